@@ -185,8 +185,8 @@ def test_effort_on_a_task_without_success_test_is_a_note(tmp_path, capsys):
 def test_study_defaults_share_the_database(monkeypatch, tmp_path):
     """`study memory --quick --analyse-only` looks where `reproduce --quick` wrote: one file,
     and the experiment names keep the quick and full presets apart."""
-    from evorobo.report.reproduce import study_args
     from evorobo.studies import memory, symmetry
+    from evorobo.studies.reproduce import study_args
 
     monkeypatch.chdir(tmp_path)
     monkeypatch.delenv("EVOROBO_DB", raising=False)
@@ -268,6 +268,7 @@ def test_reproduce_json_is_the_only_stdout(tmp_path, monkeypatch, capsys):
         return 0
 
     mod.HELP, mod.add_arguments, mod.run = "stand-in", add_arguments, run
+    mod.REPRODUCE = True
     monkeypatch.setitem(sys.modules, "evorobo.studies.memory", mod)
     db, out = tmp_path / "r.db", tmp_path / "rep"
     assert main(["reproduce", "--quick", "--only", "memory", "--db", str(db), "--out", str(out),

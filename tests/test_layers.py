@@ -27,25 +27,17 @@ FLOORS = [
     ("tasks", ["evorobo.tasks"]),
     ("runs", ["evorobo.runs"]),
     ("stats", ["evorobo.stats"]),
+    # The report is generic pieces; it finds the studies through their protocol and registry
+    # (which import no study statically: the registry imports `evorobo.studies.SLUG` or an
+    # entry point by name at run time), and the studies build their pages from its pieces.
+    ("report", ["evorobo.report", "evorobo.studies.protocol", "evorobo.studies.registry"]),
     ("studies", ["evorobo.studies"]),
-    ("report", ["evorobo.report"]),
     ("cli", ["evorobo.cli", "evorobo.__main__"]),
 ]
 
-# (c) `report/` imports no task module: the imports it still has, to move out (issue 12, section
-# 2: each task owns its replay, the studies own what the report shows of them). This list may only
-# shrink; a new task import in `report/` fails the test.
-REPORT_TASK_IMPORTS = {
-    ("evorobo.report.replays", "evorobo.tasks.ant.programs"),
-    ("evorobo.report.replays", "evorobo.tasks.ant.trace"),
-    ("evorobo.report.replays", "evorobo.tasks.ant.trails"),
-    ("evorobo.report.replays", "evorobo.tasks.modular.sim"),
-    ("evorobo.report.replays", "evorobo.tasks.modular.task"),
-    ("evorobo.report.replays", "evorobo.tasks.pursuit.genome"),
-    ("evorobo.report.replays", "evorobo.tasks.pursuit.model"),
-    ("evorobo.report.replays", "evorobo.tasks.pursuit.sim"),
-    ("evorobo.report.replays", "mujoco"),
-}
+# (c) `report/` imports no task module: each task owns its replay and player, each study what the
+# report shows of it. An allow-list that may only shrink (it is empty).
+REPORT_TASK_IMPORTS: set[tuple[str, str]] = set()
 # Upward imports still to remove (may only shrink).
 KNOWN_UPWARD: set[tuple[str, str]] = set()
 TASK_CONTRACT = ("evorobo.tasks.protocol", "evorobo.tasks.registry")
@@ -178,10 +170,10 @@ def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 
 
 def test_the_parser_sees_imports_inside_functions():
-    # config imports only errors; adapters imports the replays inside a function
+    # config imports only errors; sections imports the replays inside a function
     assert imports("evorobo.config") <= {"evorobo.errors", "dataclasses", "math", "tomllib",
                                          "types", "typing", "pathlib", "__future__"}
-    assert "evorobo.report.replays" in imports("evorobo.report.adapters")
+    assert "evorobo.report.replays" in imports("evorobo.report.sections")
     assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
 
 
@@ -215,3 +207,11 @@ def test_report_imports_no_task_module_nor_mujoco():
     assert new == [], f"report/ imports a task module (move it to the task or the study): {new}"
     gone = sorted(REPORT_TASK_IMPORTS - seen)
     assert gone == [], f"these imports are gone: remove them from REPORT_TASK_IMPORTS: {gone}"
+
+
+def test_report_imports_no_study():
+    # the report reaches the studies only through their protocol and registry
+    bad = sorted((m, d) for m in modules() if m.startswith("evorobo.report")
+                 for d in imports(m) if d.startswith("evorobo.studies")
+                 and d not in ("evorobo.studies.protocol", "evorobo.studies.registry"))
+    assert bad == []

@@ -104,7 +104,7 @@ def test_bad_databases(tmp_path, capsys):
 
 def test_reproduce_goes_on_when_a_study_fails(tmp_path, monkeypatch, capsys):
     """A study that raises, and one that is missing, are reported; the report is still written."""
-    from evorobo.report import reproduce
+    from evorobo.studies import reproduce
 
     calls = []
 
@@ -125,12 +125,13 @@ def test_reproduce_goes_on_when_a_study_fails(tmp_path, monkeypatch, capsys):
             return 0
 
         mod.HELP, mod.add_arguments, mod.run = "a stand-in study", add_arguments, run
+        mod.REPRODUCE = True
         return mod
 
     monkeypatch.setitem(sys.modules, "evorobo.studies.memory", fake("memory", False))
     monkeypatch.setitem(sys.modules, "evorobo.studies.symmetry", fake("symmetry", True))
     monkeypatch.setitem(sys.modules, "evorobo.studies.modular", None)  # import fails
-    monkeypatch.setattr(reproduce, "STUDY_ORDER", ("memory", "symmetry", "modular"))
+    monkeypatch.setattr(reproduce, "study_order", lambda: ("memory", "symmetry", "modular"))
     db, out = tmp_path / "r.db", tmp_path / "rep"
     rc = reproduce.reproduce(db, out, quick=True, workers=1)
     cap = capsys.readouterr()
@@ -151,8 +152,8 @@ def test_reproduce_refuses_a_foreign_db_before_running(tmp_path, capsys):
 
 def test_reproduce_resumes_what_is_done(tmp_path, monkeypatch, capsys):
     """A second `reproduce` finds the runs done: no new segment is computed."""
-    from evorobo.report import reproduce
     from evorobo.runs.store import Store
+    from evorobo.studies import reproduce
 
     mod = types.ModuleType("evorobo.studies.memory")
 
@@ -166,6 +167,7 @@ def test_reproduce_resumes_what_is_done(tmp_path, monkeypatch, capsys):
         return 0
 
     mod.HELP, mod.add_arguments, mod.run = "stand-in", add_arguments, run
+    mod.REPRODUCE = True
     monkeypatch.setitem(sys.modules, "evorobo.studies.memory", mod)
     db, out = tmp_path / "r.db", tmp_path / "rep"
     assert reproduce.reproduce(db, out, quick=True, workers=1, only=["memory"]) == 0

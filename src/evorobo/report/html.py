@@ -12,7 +12,7 @@ import math
 import re
 import unicodedata
 
-ASSET_VERSION = "2"
+ASSET_VERSION = "3"
 
 
 def esc(x) -> str:
@@ -133,7 +133,9 @@ def page(title: str, body: str, nav: list[tuple[str, str]] | None = None,
          scripts: bool = False) -> str:
     """A whole page; `title` is escaped here, `body` is already HTML."""
     links = "".join(f'<a href="{esc(href)}">{esc(label)}</a>' for href, label in (nav or []))
-    js = f'<script src="static/replay.js?v={ASSET_VERSION}"></script>' if scripts else ""
+    # the tasks' players first (they register themselves), then the generic player
+    js = (f'<script src="static/players.js?v={ASSET_VERSION}"></script>'
+          f'<script src="static/replay.js?v={ASSET_VERSION}"></script>') if scripts else ""
     return (
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
         '<meta name="viewport" content="width=device-width, initial-scale=1">'

@@ -15,7 +15,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from evorobo.report import adapters
+from evorobo.report import sections as blocks
 from evorobo.report.curves import final_best, summarise
 from evorobo.report.html import (
     better_text,
@@ -127,7 +127,8 @@ def write(db: Path, data: dict, stage: Path, notes: list[str]) -> list[str]:
     """Write every page into `stage`; returns the page names (index first)."""
     w = Writer(stage)
     exps = _experiments(data)
-    groups = adapters.group(data["experiments"])
+    found = _studies(notes)
+    groups = _group(data["experiments"], found)
     pages = []
     for e in exps:
         e.study = next((s for s, names in groups.items() if e.name in names), None)
@@ -138,9 +139,9 @@ def write(db: Path, data: dict, stage: Path, notes: list[str]) -> list[str]:
         pages.append(e.page)
     by_name = {e.name: e for e in exps}
     sections = []
-    for study in adapters.STUDIES:
+    for study in found:
         names = groups.get(study, [])
-        sec = adapters.section(study, db, names, data, stage / "figures")
+        sec = _section(study, db, names, data, stage / "figures")
         notes.extend(f"{study.title}: {m}" for m in sec.get("errors", []))
         fname = f"study-{study.slug}.html"
         (stage / fname).write_text(page(study.title, _study_body(
@@ -154,6 +155,41 @@ def write(db: Path, data: dict, stage: Path, notes: list[str]) -> list[str]:
         db, sections, exps, notes, data, w), scripts=True))
     pages.insert(0, "index.html")
     return pages
+
+
+def _studies(notes: list[str] | None = None) -> list:
+    """The studies with a report page, from the study registry (evorobo.studies.registry); one
+    that cannot be loaded is named in `notes` and left out."""
+    from evorobo.studies.registry import studies
+
+    broken: list = []
+    found = [s for s in studies(broken) if s.has_page]
+    if notes is not None:
+        notes.extend(f"study {slug} could not be loaded ({why})" for slug, why in broken)
+    return found
+
+
+def _group(exps, found: list) -> dict:
+    """{study: [its experiment names]} by the studies' name prefixes (first match wins)."""
+    out: dict = {}
+    for name in exps["name"]:
+        s = next((s for s in found if s.owns(name)), None)
+        if s is not None:
+            out.setdefault(s, []).append(name)
+    return out
+
+
+def _section(study, db: Path, names: list[str], data: dict, figdir: Path) -> dict:
+    """The study's own section; if its analysis fails, the generic per-experiment table and why
+    (a failing study costs only its own section)."""
+    if not names:
+        return {"tables": [], "errors": []}
+    try:
+        return study.module.report_section(db, names, data, figdir)
+    except Exception as exc:
+        return {"tables": [blocks.generic_table(names, data, "Per experiment")],
+                "errors": [f"the study's analysis failed ({type(exc).__name__}: {exc}); "
+                           "showing per-experiment statistics instead"]}
 
 
 def _experiments(data: dict) -> list[Exp]:
@@ -170,7 +206,7 @@ def _experiments(data: dict) -> list[Exp]:
         prov = data.get("provenance")
         if prov is not None and len(prov):
             e.provenance = prov[prov["experiment"] == name]
-        e.maximize = adapters.task_maximizes(cfg)
+        e.maximize = blocks.task_maximizes(cfg)
         e.curve = summarise(e.gens, e.runs, "best")
         e.mean_curve = summarise(e.gens, e.runs, "mean")
         e.final = final_best(e.runs)
@@ -259,7 +295,7 @@ def _experiment_body(e: Exp, w: Writer, notes: list[str]) -> str:
     # replay of the best run
     if e.best is not None:
         try:
-            rep = adapters.replay(cfg, json.loads(e.best["best_genome"]))
+            rep = blocks.replay(cfg, json.loads(e.best["best_genome"]))
         except Exception as exc:  # a replay is a view: its failure must not stop the report
             rep = None
             notes.append(f"experiment {e.name}: no replay ({type(exc).__name__}: {exc})")

@@ -93,18 +93,25 @@ def _owner(out: Path) -> dict | None:
     return owner if isinstance(owner, dict) and owner.get("app") == "evorobo" else None
 
 
-def _copy_static(stage: Path) -> None:
+def _copy_static(stage: Path, kinds) -> None:
+    """The style sheet, the generic player and the players of the tasks in `kinds` (each
+    task's `PLAYER`, joined into static/players.js)."""
+    from evorobo.report.replays import players_js
+
     (stage / "static").mkdir()
     (stage / "figures").mkdir()
     src = resources.files("evorobo.report") / "static"
     for name in ("report.css", "replay.js"):
         (stage / "static" / name).write_bytes((src / name).read_bytes())
+    (stage / "static" / "players.js").write_text(players_js(kinds), encoding="utf-8")
 
 
 def _write(db: Path, data: dict, stage: Path, notes: list[str], quiet: bool) -> dict:
     from evorobo.report import pages as site_pages
 
-    _copy_static(stage)
+    kinds = {c.get("task", {}).get("kind") for c in data["experiments"]["config"]
+             if isinstance(c, dict)}
+    _copy_static(stage, {k for k in kinds if isinstance(k, str)})
     pages = site_pages.write(db, data, stage, notes)
     (stage / MARKER).write_text(json.dumps({"pages": pages}))
     (stage / OWNER).write_text(json.dumps({"app": "evorobo", "db": str(Path(db).resolve()),

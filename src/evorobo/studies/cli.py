@@ -1,30 +1,59 @@
-"""`evorobo study NAME`: a thin dispatcher over the study modules.
+"""`evorobo study NAME` (each study of the registry), `evorobo reproduce` (every study that takes
+part, then the report) and `evorobo bench scaling STUDY`.
 
-Adding a study is one line in STUDIES. Each module ``evorobo.studies.<name>`` keeps its top level
-light (argparse only; numpy, numba and the runner are imported inside ``run``) and exposes
-``HELP: str``, ``add_arguments(parser)`` and ``run(args) -> int``.
+A study is found through `evorobo.studies.registry` (the built-in ones and the `evorobo.studies`
+entry points) and called through the study protocol (`evorobo.studies.protocol`): `HELP`,
+`add_arguments(parser)`, `run(args) -> int`. Nothing here knows a study by name.
 """
 
 from __future__ import annotations
 
-import importlib
+from pathlib import Path
 
-STUDIES: dict[str, str] = {
-    "modular": "evorobo.studies.modular",
-    "memory": "evorobo.studies.memory",
-    "jefferson": "evorobo.studies.jefferson",
-    "symmetry": "evorobo.studies.symmetry",
-}
+from evorobo import options
+
+DEFAULT_OUT = Path("report")
 
 
 def register(commands, bench, study) -> None:
-    for name, module_name in STUDIES.items():
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError as exc:
-            if exc.name != module_name:
-                raise
-            continue  # a study being written: the CLI still works without it
-        p = study.add_parser(name, help=module.HELP, description=module.HELP)
-        module.add_arguments(p)
-        p.set_defaults(func=module.run)
+    import sys
+
+    from evorobo.studies.registry import studies
+
+    broken: list = []
+    for s in studies(broken):
+        p = study.add_parser(s.slug, help=s.help, description=s.help)
+        s.module.add_arguments(p)
+        p.set_defaults(func=s.module.run)
+    for slug, why in broken:  # an installed study that fails to load costs only itself
+        print(f"evorobo: warning: study {slug} is not available: {why}", file=sys.stderr)
+
+    p = commands.add_parser(
+        "reproduce", help="run the three studies (resuming what is done), then write the report",
+        description="Run the memory, symmetry and modular studies into one database, resuming "
+                    "whatever is already done, then write the HTML report. A study that is "
+                    "missing or fails is reported and the others still run.")
+    p.add_argument("--quick", action="store_true", help="the studies' quick presets (minutes)")
+    options.add_db(p)
+    p.add_argument("--out", type=Path, default=DEFAULT_OUT,
+                   help=f"report folder (default {DEFAULT_OUT}/)")
+    options.add_workers(p)
+    p.add_argument("--only", action="append", default=None, metavar="STUDY",
+                   help="run only this study (repeatable); the report still shows all")
+    options.add_quiet(p)
+    options.add_json(p, "each study's status and seconds, and the report's pages")
+    p.set_defaults(func=_reproduce)
+
+    from evorobo.studies import scaling
+
+    p = bench.add_parser("scaling", help="how a study's cost grows with its work (a table)",
+                         description=scaling.__doc__.splitlines()[0])
+    scaling.add_arguments(p)
+    p.set_defaults(func=scaling.run)
+
+
+def _reproduce(args) -> int:
+    from evorobo.studies.reproduce import reproduce
+
+    return reproduce(args.db, args.out, quick=args.quick, workers=args.workers, only=args.only,
+                     quiet=args.quiet, as_json=args.json)

@@ -21,6 +21,33 @@ from pathlib import Path
 
 HELP = "how many FSM states the ant needs; FSMs against Koza GP at equal budget"
 
+# The study protocol (evorobo.studies.protocol): its report page and its place in `reproduce`.
+TITLE = 'Memory: how many states does the ant need?'
+SUMMARY = ("Kim: finite-state machines with 1..10 states against Koza's GP on the Santa Fe and "
+           "John Muir trails at equal evaluation budget; success rates, computational effort "
+           "and their intervals.")
+COMMAND = "evorobo study memory --quick"
+PREFIXES = ('memory-',)
+REPRODUCE = True
+
+
+def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
+    """Its report page (evorobo.studies.memory_section)."""
+    import sys
+
+    from evorobo.studies.memory_section import section
+
+    return section(sys.modules[__name__], db, names, data, figdir)
+
+
+def scaling_base() -> dict:
+    """A small experiment for `evorobo bench scaling memory` (enough work to be measured: a
+    point takes seconds on a shared 2-core machine)."""
+    return {"config": raw_config(QUICK, "scaling-memory", "santafe", 600, 4),
+            "set": {"experiment.runs": 4, "evolution.population": 1000,
+                    "evolution.generations": 100},
+            "vary": "evolution.population=500,1000,2000"}
+
 # One database for every command (evorobo.options: results/evorobo.db or $EVOROBO_DB); the
 # experiment names keep the presets apart: memory-*, memory-quick-*, memval-*, memval-quick-*.
 
@@ -564,8 +591,8 @@ def report_markdown(result: dict) -> str:
     return "\n".join(lines)
 
 
-def report_section(db: Path, out: Path, quick: bool = False) -> dict:
-    """For the report: the study's result dict (tables as markdown, figure paths)."""
+def report_results(db: Path, out: Path, quick: bool = False) -> dict:
+    """For its report page: the study's result dict (tables as markdown, figure paths)."""
     params = QUICK if quick else FULL
     return analyse(Path(db), make_specs(params, "memory-quick" if quick else "memory"), params,
                    Path(out))

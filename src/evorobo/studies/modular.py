@@ -17,6 +17,32 @@ from pathlib import Path
 
 HELP = "cube-module robots in MuJoCo: Messy GA on a plane, GP on stairs"
 
+# The study protocol (evorobo.studies.protocol): its report page and its place in `reproduce`.
+TITLE = 'Modular: cube-module robots'
+SUMMARY = ("Tohge, Shimada, Iba: robots of cubic modules in a 3-D physics simulator; a Messy GA "
+           "evolves a robot that moves on a plane, GP a robot that climbs stairs.")
+COMMAND = "evorobo study modular --quick"
+PREFIXES = ('modular-',)
+REPRODUCE = True
+
+
+def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
+    """Its report page (evorobo.studies.modular_section)."""
+    from evorobo.studies.modular_section import section
+
+    return section(db, names, data, figdir)
+
+
+def scaling_base() -> dict:
+    """A small experiment for `evorobo bench scaling modular` (enough work to be measured: a
+    point takes seconds on a shared 2-core machine)."""
+    # the evaluator remembers episodes of genomes it has seen; off, so that every evaluation
+    # is simulated (the study runs with it on)
+    return {"config": raw_config("plane", True, 2, 1),
+            "set": {"experiment.runs": 2, "evolution.generations": 3, "task.duration": 3.0,
+                    "task.cache_size": 0},
+            "vary": "evolution.population=6,12,24"}
+
 # Full set-ups: 10 s episodes, <= 8 modules on the plane, 12 on the stairs (so that a rear
 # support can exist). Population 60 and 60 generations (3 600 evaluations a run, against
 # 10 000 in the first version of this study) so that 10 runs per task fit the shared 2-core

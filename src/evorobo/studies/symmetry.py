@@ -20,6 +20,34 @@ from pathlib import Path
 
 HELP = "sensor morphology and GP trees co-evolved: Cases A/B, G-P noise, symmetry analysis"
 
+# The study protocol (evorobo.studies.protocol): its report page and its place in `reproduce`.
+TITLE = 'Symmetry: pursuit robots with evolved sensors'
+SUMMARY = ("Yasuda et al.: a two-wheeled robot keeps distance D from a moving target; sensor "
+           "placement (morphology) and a decision tree (control) evolve together. Cases A "
+           "(robot faster) and B (target faster).")
+COMMAND = "evorobo study symmetry --quick"
+PREFIXES = ('symmetry-', 'pursuit-')
+REPRODUCE = True
+
+
+def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
+    """Its report page (evorobo.studies.symmetry_section)."""
+    import sys
+
+    from evorobo.studies.symmetry_section import section
+
+    return section(sys.modules[__name__], db, names, data, figdir)
+
+
+def scaling_base() -> dict:
+    """A small experiment for `evorobo bench scaling symmetry` (enough work to be measured: a
+    point takes seconds on a shared 2-core machine)."""
+    return {"config": raw_config(QUICK, "scaling-symmetry", "A", 0, 2),
+            "set": {"experiment.runs": 2, "evolution.population": 200,
+                    "evolution.generations": 20, "task.trials": 2, "task.t_min": 40.0,
+                    "task.t_max": 40.0},
+            "vary": "evolution.population=100,200,400"}
+
 # One database for every command (evorobo.options: results/evorobo.db or $EVOROBO_DB); the
 # experiment names keep the presets apart (symmetry-*, symmetry-quick-*, with the settings' tag).
 

@@ -23,6 +23,7 @@ Nothing else about a task is known to the loop, the runner or the store: they ho
 
 from __future__ import annotations
 
+from pathlib import PurePath
 from typing import Any, Protocol, runtime_checkable
 
 from evorobo.evolve.problem import Problem
@@ -30,7 +31,7 @@ from evorobo.evolve.problem import Problem
 __all__ = ["Task", "REQUIRED", "OPTIONAL", "check_task"]
 
 REQUIRED = ("TaskConfig", "build")
-OPTIONAL = ("GENOME_KINDS", "check_config", "replay", "MAXIMIZE", "FITNESS_LABEL")
+OPTIONAL = ("GENOME_KINDS", "check_config", "replay", "PLAYER", "MAXIMIZE", "FITNESS_LABEL")
 
 
 @runtime_checkable
@@ -39,7 +40,7 @@ class Task(Protocol):
     module or any object with them (see `evorobo.function_task`).
 
     Required: `TaskConfig` and `build`. Optional (looked up with `getattr`, may be absent):
-    `GENOME_KINDS`, `check_config`, `replay`, `MAXIMIZE`, `FITNESS_LABEL`.
+    `GENOME_KINDS`, `check_config`, `replay`, `PLAYER`, `MAXIMIZE`, `FITNESS_LABEL`.
     """
 
     TaskConfig: type
@@ -80,9 +81,16 @@ class _Optional(Protocol):
 
     def replay(self, config: dict, genome: object) -> dict | None:
         """One stored genome (its JSON form) run again step by step, as a JSON-able dict
-        `{"kind": ..., ...}` for a report's player; None when the task has no player. (Not
-        yet read by the report: the built-in tasks' players are in `evorobo.report.replays`
-        until they move into the tasks.)"""
+        `{"kind": ..., ...}` for a report's player; None when the task has no replay. The
+        report shows it on the experiment's page (the best run) and on its study's page.
+        Rerunning must be exact: the same config and genome give the same trace."""
+
+    PLAYER: object
+    """The path (`str` or `pathlib.Path`) of a JavaScript file that draws what `replay`
+    returns: it registers `window.evoroboPlayers[KIND] = function (data, ctx, W, H)`, where
+    KIND is the `kind` of the replay's dict, `ctx` a canvas 2-D context of size W x H, and
+    returns `{frames, fps, draw(i), label(i)}` (see `evorobo/tasks/ant/player.js`). Without it
+    the report shows "no player for this replay"."""
 
 
 def check_task(obj, where: str = "task.kind") -> None:
@@ -109,6 +117,9 @@ def check_task(obj, where: str = "task.kind") -> None:
         f = getattr(obj, name, None)
         if f is not None and not callable(f):
             raise TypeError(f"{where}: {_name(obj)}.{name} is not callable")
+    player = getattr(obj, "PLAYER", None)
+    if player is not None and not isinstance(player, (str, PurePath)):
+        raise TypeError(f"{where}: {_name(obj)}.PLAYER must be the path of a JavaScript file")
     m = getattr(obj, "MAXIMIZE", None)
     if m is not None and not isinstance(m, bool):
         raise TypeError(f"{where}: {_name(obj)}.MAXIMIZE must be true or false")

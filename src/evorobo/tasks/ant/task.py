@@ -22,6 +22,15 @@ from evorobo.genomes.gp_space import GPConfig, GPSpace
 GENOME_KINDS = {"gp": GPConfig, "fsm": FSMConfig}
 MAXIMIZE = True
 FITNESS_LABEL = "food eaten"
+PLAYER = Path(__file__).with_name("player.js")  # draws what `replay` returns
+
+
+def replay(config: dict, genome) -> dict:
+    """A stored genome replayed for the report's player:
+    an FSM table or a GP program run again on its trail."""
+    from evorobo.tasks.ant.replay import replay as run
+
+    return run(config, genome)
 
 
 @dataclass(frozen=True)

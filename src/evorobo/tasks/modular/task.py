@@ -8,6 +8,7 @@ Genomes: `[genome] kind = "messy"` (the Messy GA of `evorobo.genomes.messy`, dec
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -123,6 +124,15 @@ class BodyGPConfig(GPConfig):
 GENOME_KINDS = {"messy": MessyConfig, "gp": BodyGPConfig}
 MAXIMIZE = True
 FITNESS_LABEL = "locomotion fitness (plane: distance, m; stairs: climbing level)"
+PLAYER = Path(__file__).with_name("player.js")  # draws what `replay` returns
+
+
+def replay(config: dict, genome) -> dict:
+    """A stored genome replayed for the report's player:
+    a body simulated again in MuJoCo."""
+    from evorobo.tasks.modular.replay import replay as run
+
+    return run(config, genome, body_decoder)
 
 
 def messy_space(task: TaskConfig, cfg: MessyConfig):

@@ -11,6 +11,7 @@ morphology (Gaussian, sigma relative to each gene's range). Fitness is Eq. 1 ave
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -116,6 +117,15 @@ class PursuitGenome:
 GENOME_KINDS = {"pursuit": PursuitGenome}
 MAXIMIZE = False
 FITNESS_LABEL = "distance-keeping error (Eq. 1, mean over trials)"
+PLAYER = Path(__file__).with_name("player.js")  # draws what `replay` returns
+
+
+def replay(config: dict, genome) -> dict:
+    """A stored genome replayed for the report's player:
+    one fresh trial of a robot and its target."""
+    from evorobo.tasks.pursuit.replay import replay as run
+
+    return run(config, genome)
 
 
 @dataclass

@@ -1,15 +1,15 @@
 """`evorobo bench scaling STUDY`: how a study's cost grows with its work (docs/scaling.md).
 
-Takes one experiment of the study (its own `raw_config`, small), changes one parameter at a time
-(`--vary evolution.population=30,60,120`), runs each variant into a fresh temporary database
-through the batch runner, and prints the wall time with the evaluations done. Early stopping is
-switched off so that every variant does all the work it is given. With one worker the runs
-compute in this process (the kernels' own threads still use every core).
+Takes the study's small base experiment (its `scaling_base()`, evorobo.studies.protocol),
+changes one parameter at a time (`--vary evolution.population=30,60,120`), runs each variant
+into a fresh temporary database through the batch runner, and prints the wall time with the
+evaluations done. Early stopping is switched off so that every variant does all the work it is
+given. With one worker the runs compute in this process (the kernels' own threads still use
+every core).
 """
 
 from __future__ import annotations
 
-import importlib
 import json
 import tempfile
 import time
@@ -17,38 +17,12 @@ from pathlib import Path
 
 from evorobo.errors import UserError
 
-# A small base experiment of each study, built by the study's own config function.
-BASES = {
-    "memory": lambda m: m.raw_config(m.QUICK, "scaling-memory", "santafe", 600, 4),
-    "symmetry": lambda m: _symmetry_base(m),
-    "modular": lambda m: m.raw_config("plane", True, 2, 1),
-}
-DEFAULT_VARY = {
-    "memory": "evolution.population=500,1000,2000",
-    "symmetry": "evolution.population=100,200,400",
-    "modular": "evolution.population=6,12,24",
-}
-BASE = {  # a point takes seconds on a shared 2-core machine: enough work to be measured
-    "memory": {"experiment.runs": 4, "evolution.population": 1000, "evolution.generations": 100},
-    "symmetry": {"experiment.runs": 2, "evolution.population": 200, "evolution.generations": 20,
-                 "task.trials": 2, "task.t_min": 40.0, "task.t_max": 40.0},
-    # the modular evaluator remembers episodes of genomes it has seen; off, so that every
-    # evaluation is simulated (the study runs with it on)
-    "modular": {"experiment.runs": 2, "evolution.generations": 3, "task.duration": 3.0,
-                "task.cache_size": 0},
-}
-
-
-def _symmetry_base(m):
-    import inspect
-
-    sig = inspect.signature(m.raw_config)
-    args = [m.QUICK, "scaling-symmetry", "A", 0, 2]
-    return m.raw_config(*args[: len(sig.parameters)])
-
 
 def add_arguments(p) -> None:
-    p.add_argument("study", choices=sorted(BASES))
+    from evorobo.studies.registry import studies
+
+    p.add_argument("study", choices=[s.slug for s in studies([])
+                                     if getattr(s.module, "scaling_base", None)])
     p.add_argument("--vary", action="append", default=None, metavar="KEY=V1,V2,...",
                    help="one parameter and its values (repeatable; default: population); "
                         "KEY1+KEY2 sets both to each value")
@@ -90,17 +64,19 @@ def run(args) -> int:
 
     if args.workers < 1:
         raise UserError(f"--workers: must be at least 1, got {args.workers}")
-    module = importlib.import_module(f"evorobo.studies.{args.study}")
-    base = BASES[args.study](module)
+    from evorobo.studies.registry import load_study
+
+    spec = load_study(args.study).module.scaling_base()
+    base = json.loads(json.dumps(spec["config"]))
     base["evolution"]["stop_at_success"] = False
-    for k, v in BASE[args.study].items():
+    for k, v in spec.get("set", {}).items():
         _put(base, k, v)
     for s in args.set:
         if "=" not in s:
             raise UserError(f"--set: expected KEY=VALUE, got {s!r}")
         k, v = s.split("=", 1)
         _put(base, k.strip(), parse_value(v.strip()))
-    varies = [_values(v) for v in (args.vary or [DEFAULT_VARY[args.study]])]
+    varies = [_values(v) for v in (args.vary or [spec["vary"]])]
     points = []
     for key, vals in varies:
         for v in vals:

@@ -1,8 +1,9 @@
 """`evorobo reproduce`: every study into one database, then the report.
 
-Each study is called through its Python entry point (`evorobo.studies.<name>`: `add_arguments`
-and `run(args)`, the same functions `evorobo study NAME` uses), with `--db`, `--workers`,
-`--quick` (and `--quiet` when given and the study takes it). The batch runner resumes what is
+Every study of the registry (`evorobo.studies.registry`) with `REPRODUCE = True` is called
+through the study protocol (`add_arguments` and `run(args)`, the same functions `evorobo study
+NAME` uses), with `--db`, `--workers`, `--quick` (and `--quiet` when given and the study takes
+it). The batch runner resumes what is
 already in the database, so a second call only finishes what is missing. A study that is missing
 or raises is reported and the rest go on.
 """
@@ -11,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import importlib
 import json
 import sys
 import time
@@ -20,19 +20,25 @@ from pathlib import Path
 
 from evorobo.errors import UserError
 
-STUDY_ORDER = ("memory", "symmetry", "modular")
+
+def study_order() -> tuple[str, ...]:
+    """The studies `evorobo reproduce` runs, in the registry's order."""
+    from evorobo.studies.registry import studies
+
+    return tuple(s.slug for s in studies() if s.reproduce)
 
 
 def study_args(module, db: Path, quick: bool, workers: int,
-               quiet: bool = False) -> argparse.Namespace:
+               quiet: bool = False, slug: str | None = None) -> argparse.Namespace:
     """The study's own argument parser, given the arguments `reproduce` passes down."""
-    p = argparse.ArgumentParser(prog=f"evorobo study {module.__name__.rsplit('.', 1)[-1]}")
+    slug = slug or module.__name__.rsplit(".", 1)[-1]
+    p = argparse.ArgumentParser(prog=f"evorobo study {slug}")
     module.add_arguments(p)
     argv = ["--db", str(db), "--workers", str(workers)] + (["--quick"] if quick else [])
     known = {a.dest for a in p._actions}
     for flag in ("db", "workers", "quick"):
         if flag not in known:
-            raise UserError(f"{module.__name__} takes no --{flag}")
+            raise UserError(f"study {slug} takes no --{flag}")
     if quiet and "quiet" in known:
         argv.append("--quiet")
     return p.parse_args(argv)
@@ -41,17 +47,18 @@ def study_args(module, db: Path, quick: bool, workers: int,
 def run_study(name: str, db: Path, quick: bool, workers: int,
               quiet: bool = False) -> tuple[str, str]:
     """-> (status, message); status is "done", "missing" or "failed"."""
-    modname = f"evorobo.studies.{name}"
+    from evorobo.studies.registry import load_study
+
     try:
-        module = importlib.import_module(modname)
+        module = load_study(name).module
     except ModuleNotFoundError as exc:
-        if exc.name == modname:
-            return "missing", f"{modname} is not there"
-        return "failed", f"cannot import {modname}: {exc}"
+        return "missing", f"study {name}: {exc}"
+    except UserError as exc:
+        return "missing", str(exc)
     except Exception as exc:
-        return "failed", f"cannot import {modname}: {type(exc).__name__}: {exc}"
+        return "failed", f"cannot load study {name}: {type(exc).__name__}: {exc}"
     try:
-        args = study_args(module, db, quick, workers, quiet)
+        args = study_args(module, db, quick, workers, quiet, slug=name)
         rc = int(module.run(args) or 0)
     except SystemExit as exc:  # an argparse refusal inside the study
         return "failed", f"exited with status {exc.code}"
@@ -82,11 +89,12 @@ def reproduce(db: Path, out: Path, quick: bool = False, workers: int | None = No
     from evorobo.runs.store import Store
 
     workers = options.check_workers(options.WORKERS if workers is None else workers)
-    names = list(STUDY_ORDER)
+    order = study_order()
+    names = list(order)
     if only:
-        bad = [s for s in only if s not in STUDY_ORDER]
+        bad = [s for s in only if s not in order]
         if bad:
-            raise UserError(f"--only: unknown study {bad[0]!r} (choose {', '.join(STUDY_ORDER)})")
+            raise UserError(f"--only: unknown study {bad[0]!r} (choose {', '.join(order)})")
         names = [s for s in names if s in only]
     db, out = Path(db), Path(out)
     check_out(out, db)  # before minutes of runs, not after

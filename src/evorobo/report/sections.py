@@ -1,0 +1,134 @@
+"""Building blocks for a study's report section (`evorobo.studies.protocol`): intervals as text,
+the generic per-experiment table, figures copied into the report, replays of the best runs.
+
+Generic: nothing here knows a task or a study by name. A study's `report_section` uses these,
+and the report falls back on `generic_table` when a study's own analysis fails.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import shutil
+from pathlib import Path
+
+LEVEL = 0.95
+
+
+
+def task_maximizes(cfg: dict) -> bool | None:
+    """Whether the experiment's fitness is maximised: `evolution.maximize` where the config sets
+    it, else the task's own direction (its Problem); None when the task cannot be loaded (the
+    report then says the direction is unknown rather than guessing)."""
+    m = cfg.get("evolution", {}).get("maximize")
+    if m is not None:
+        return bool(m)
+    try:
+        from evorobo.evolve.api import build_problem
+
+        return bool(build_problem(cfg).maximize)
+    except Exception:
+        return None
+
+
+def replay(cfg: dict, genome):
+    from evorobo.report.replays import replay_for
+
+    return replay_for(cfg, genome)
+
+
+def mean_ci(x, level: float = LEVEL) -> tuple[float, float, float]:
+    """Mean with a Student-t interval (`evorobo.stats.intervals.mean_t`)."""
+    from evorobo.stats.intervals import mean_t
+
+    return mean_t(x, level)
+
+
+def interval_text(m, lo, hi, digits: int = 3) -> str:
+    from evorobo.report.html import fmt
+
+    if m is None or (isinstance(m, float) and math.isnan(m)):
+        return "–"
+    if lo is None or (isinstance(lo, float) and math.isnan(lo)):
+        return f"{fmt(m, digits)}"
+    return f"{fmt(m, digits)} [{fmt(lo, digits)}, {fmt(hi, digits)}]"
+
+
+def generic_table(names: list[str], data: dict, title: str, source=None) -> dict:
+    """Per experiment: runs done, success rate with interval, best fitness mean with interval."""
+    from evorobo.report.html import fmt
+    from evorobo.stats import rates
+
+    runs = data["runs"]
+    rows = []
+    for n in names:
+        r = runs[(runs["experiment"] == n) & (runs["status"] == "done")]
+        k = int(r["first_success_generation"].notna().sum())
+        lo, hi = rates.interval(k, len(r), LEVEL) if len(r) else (math.nan, math.nan)
+        m, mlo, mhi = mean_ci(r["best_fitness"].tolist())
+        row = [n, f"{len(r)}", f"{k}/{len(r)}" + (f" = {fmt(k / len(r), 2)} [{fmt(lo, 2)}, "
+                                                   f"{fmt(hi, 2)}]" if len(r) else ""),
+               interval_text(m, mlo, mhi)]
+        if source is not None:
+            row.append(source(n))
+        rows.append(row)
+    headers = ["experiment", "runs done", f"success rate [{LEVEL:.0%} CI]",
+               f"best fitness mean [{LEVEL:.0%} CI]"] + (["source"] if source else [])
+    return {"title": title, "headers": headers, "rows": rows,
+            "note": "Intervals: Jeffreys for rates, Student t for means."}
+
+
+def copy_figures(files, figdir: Path, prefix: str, captions: dict | None = None) -> list[dict]:
+    """Copy the study's figure files (PNG, SVG, GIF; others and missing ones are skipped) into
+    the report's `figdir`, named `prefix-stem`; -> [{"file", "caption"}]."""
+    out = []
+    for f in files:
+        f = Path(f)
+        if not f.exists() or f.suffix.lower() not in (".png", ".svg", ".gif"):
+            continue
+        # the file name is built here from safe characters only (names may come from the db)
+        name = re.sub(r"[^A-Za-z0-9_.-]", "_", f"{prefix}-{f.stem}")[:80] + f.suffix.lower()
+        shutil.copyfile(f, figdir / name)
+        caption = (captions or {}).get(f.name, f.stem.replace("_", " "))
+        out.append({"file": name, "caption": caption})
+    return out
+
+
+def best_replays(names, data, genome_kinds, limit: int, group=None) -> list[dict]:
+    """Replays of the best run of each (genome kind, `group(config)`) among the experiments
+    `names` whose genome kind is in `genome_kinds`, at most `limit`, in the order first met."""
+    from evorobo.report.html import robot_title
+
+    out = []
+    exps = data["experiments"].set_index("name")
+    runs = data["runs"]
+    picked = {}
+    for n in names:
+        cfg = exps.loc[n, "config"]
+        kind = cfg["genome"].get("kind")
+        maximize = task_maximizes(cfg)
+        if kind not in genome_kinds or maximize is None:
+            continue
+        r = runs[(runs["experiment"] == n) & runs["best_genome"].notna()
+                 & runs["best_fitness"].notna()]
+        if not len(r):
+            continue
+        best = r.loc[r["best_fitness"].idxmax() if maximize else r["best_fitness"].idxmin()]
+        key = (kind, None if group is None else group(cfg))
+        if key not in picked or _better(best["best_fitness"], picked[key][1]["best_fitness"],
+                                        maximize):
+            picked[key] = (n, best, cfg, maximize)
+    for n, best, cfg, maximize in list(picked.values())[:limit]:
+        try:
+            rep = replay(cfg, json.loads(best["best_genome"]))
+        except Exception:
+            continue  # the experiment page names the failure
+        if rep is not None:
+            rep["title"] = robot_title(n, best["index"], best["best_fitness"], maximize)
+            out.append(rep)
+    return out
+
+
+def _better(a, b, maximize: bool) -> bool:
+    return a > b if maximize else a < b

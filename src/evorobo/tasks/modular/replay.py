@@ -1,0 +1,54 @@
+"""The modular robot's replay: one stored body simulated again in MuJoCo, module boxes at
+MODULAR_FPS frames per simulated second, as plain JSON for the report's player (`player.js`).
+
+Rerunning is exact: the task is deterministic given config and seed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+MODULAR_FPS = 25  # frames per simulated second in the modular player
+
+
+def _r(a, digits: int = 4) -> list:
+    return np.round(np.asarray(a, dtype=np.float64), digits).tolist()
+
+
+def replay(config: dict, genome, body_decoder) -> dict:
+    """Module boxes (centre, rotation, half sizes) at MODULAR_FPS, and the static stairs;
+    `body_decoder` is the task's (evorobo.tasks.modular.task), handed over by its `replay`."""
+    import mujoco
+
+    from evorobo.evolve.api import task_config
+    from evorobo.tasks.modular.sim import prepare
+
+    _, task = task_config(config)
+    space, decode = body_decoder(task, dict(config["genome"]))
+    body = decode(space.from_json(genome), 0)
+    episode = task.episode
+    model, data, _, ctrl = prepare(body, task.spec, episode)
+    floor_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    boxes = [g for g in range(model.ngeom)
+             if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX and g != floor_id]
+    static = [g for g in boxes if model.geom_bodyid[g] == 0]
+    moving = [g for g in boxes if model.geom_bodyid[g] != 0]
+    root = [g for g in moving if model.geom_bodyid[g] == 1]
+    every = max(1, round(1.0 / (MODULAR_FPS * episode.timestep)))
+    frames = []
+    for k in range(episode.nstep):
+        if k % every == 0:
+            frames.append(_r(np.hstack([data.geom_xpos[moving], data.geom_xmat[moving]])))
+        data.ctrl[:] = ctrl[k]
+        mujoco.mj_step(model, data)
+    frames.append(_r(np.hstack([data.geom_xpos[moving], data.geom_xmat[moving]])))
+    if not all(math.isfinite(v) for f in frames for row in f for v in row):
+        raise ValueError("the episode went numerically unstable")
+    return {"kind": "modular", "label": f"{len(moving)} modules on the {task.arena}",
+            "dt": episode.timestep * every, "settle": episode.settle,
+            "size": _r(model.geom_size[moving]), "root": [moving.index(g) for g in root],
+            "static": [_r(np.hstack([data.geom_xpos[g], data.geom_xmat[g], model.geom_size[g]]))
+                       for g in static],
+            "frames": frames}
