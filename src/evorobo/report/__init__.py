@@ -1,8 +1,13 @@
-"""The static HTML report of a results database: `build(db, out)`."""
+"""The static HTML report of a results database (`build(db, out)`), and the building blocks of
+a study's report page (`evorobo.report.sections`)."""
 from evorobo._lazy import lazy  # noqa: E402
 
 _NAMES = {
     "build": "evorobo.report.site",
+    "generic_table": "evorobo.report.sections",
+    "interval_text": "evorobo.report.sections",
+    "copy_figures": "evorobo.report.sections",
+    "best_replays": "evorobo.report.sections",
 }
 __all__ = list(_NAMES)
 __getattr__, __dir__ = lazy(__name__, _NAMES)

@@ -1,7 +1,14 @@
-"""The studies: one module per study (memory, symmetry, modular, jefferson)."""
+"""The studies: the protocol a study follows (`protocol.Study`), finding one by slug
+(`registry.load_study`: built-in or entry point `evorobo.studies`), and the built-in studies
+(memory, symmetry, modular, jefferson), one module each."""
 from evorobo._lazy import lazy  # noqa: E402
 
 _NAMES = {
+    "Study": "evorobo.studies.protocol",
+    "check_study": "evorobo.studies.protocol",
+    "studies": "evorobo.studies.registry",
+    "load_study": "evorobo.studies.registry",
+    "study_of": "evorobo.studies.registry",
     "memory": "evorobo.studies.memory",
     "symmetry": "evorobo.studies.symmetry",
     "modular": "evorobo.studies.modular",
