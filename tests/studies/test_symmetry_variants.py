@@ -203,3 +203,53 @@ def test_study_command_runs_variants_into_one_database(tmp_path):
     rows = [x.split(" | ")[0] for x in lines if x.startswith("| ") and "/2 |" in x]
     assert rows == ["| baseline", "| table-class", "| n5", "| walk-target"]
     assert any(x.startswith("Verdicts") for x in lines)
+    # a quick run shows the full study's stored verdicts beside its own, labelled as such
+    assert "For comparison, not this run: the full study, stored summary of" in r.stdout
+
+
+def test_a_variant_run_alone_is_labelled_as_itself(tmp_path):
+    """`--variant n5` on its own: its runs are the n5 row, not a "baseline" row (the baseline's
+    runs are not in the database, so no baseline row)."""
+    db = tmp_path / "v.db"
+    r = subprocess.run([sys.executable, "-m", "evorobo", "study", "symmetry", "--quick", "--db",
+                        str(db), "--cases", "B", "--noise", "0", "--runs", "2", "--population",
+                        "8", "--generations", "1", "--variant", "n5",
+                        "--out", str(tmp_path / "out"), "--quiet"],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    rows = [x.split(" | ")[0] for x in r.stdout.splitlines()
+            if x.startswith("| ") and "/2 |" in x]
+    assert rows == ["| n5"]
+
+
+def test_the_stored_full_study_summary_is_complete():
+    from evorobo.studies import symmetry_stored
+
+    stored = symmetry_stored.load()
+    assert stored is not None, "src/evorobo/studies/data/symmetry_full.json is missing"
+    res = stored["result"]
+    p = res["params"]
+    assert (p["runs"], p["population"], p["generations"]) == (20, 300, 300)
+    assert sorted(res["noise"]["A"]) == [0, 25, 50, 75, 100] == sorted(res["noise"]["B"])
+    assert len(res["verdicts"]) == len(sv.CLAIMS) and "baseline" in res["sensitivity"]
+    assert stored["date"] and stored["run_by_commits"]
+    assert set(res["cases"]) == {"A", "B"} and res["cases"]["B"]["elites"] == 200
+
+
+def test_the_report_shows_the_stored_full_study_beside_a_quick_run(tmp_path):
+    from evorobo.studies import symmetry_section, symmetry_stored
+
+    sec = {"tables": [], "findings": [], "figures": [], "errors": []}
+    symmetry_section.stored_block(symmetry, sec, tmp_path)
+    label = symmetry_stored.label(symmetry_stored.load())
+    titles = [t["title"] for t in sec["tables"]]
+    assert titles and all(label in t for t in titles)
+    assert any(t.startswith("Verdicts") for t in titles)
+    assert any(t.startswith("Sensitivity") for t in titles)
+    files = {f["file"] for f in sec["figures"] if f["file"]}
+    assert {"symmetry-full-stored-fig9_theta_cpa.png",
+            "symmetry-full-stored-table8_noise.png"} <= files
+    for f in files:  # drawn, and not blank
+        assert (tmp_path / f).stat().st_size > 10_000
+    assert all(label in f["caption"] for f in sec["figures"])
+    assert "not from this database" in sec["findings"][0]

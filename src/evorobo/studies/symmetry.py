@@ -199,6 +199,7 @@ def run(args: argparse.Namespace) -> int:
     sets = list(getattr(args, "set", None) or [])
     if getattr(args, "seed", None) is not None:
         sets.append(f"experiment.seed={args.seed}")
+    base = params  # the readings the variants are read against (the options', no variant's)
     per_variant = {}
     for name in names:
         vp = sv.variant_params(params, name) if args.variant is not None else params
@@ -209,15 +210,32 @@ def run(args: argparse.Namespace) -> int:
         todo = {s["name"]: s for _, sp in per_variant.values() for s in sp}
         run_specs(list(todo.values()), db, args.workers, args.quiet)
     seconds = time.perf_counter() - t0
-    result = analyse(db, specs, params, out, compare=None if sets else (prefix, noise_runs))
+    result = analyse(db, specs, params, out,
+                     compare=None if sets else (prefix, noise_runs, base))
     result["seconds_this_command"] = round(seconds, 1)
     out.mkdir(parents=True, exist_ok=True)
     (out / "summary.json").write_text(json.dumps(result, indent=1, default=float))
     (out / "tables.md").write_text(result["tables_md"])
     con = results_console()
     con.print(result["tables_md"], markup=False, highlight=False)
+    if args.quick:
+        con.print(stored_verdicts(), markup=False, highlight=False)
     con.print(f"tables, figures and summary.json in {out}")
     return 0
+
+
+def stored_verdicts() -> str:
+    """The verdict table of the full study's stored summary, for a quick run to show beside its
+    own (evorobo.studies.symmetry_stored); empty when there is none."""
+    from evorobo.studies import symmetry_stored
+
+    stored = symmetry_stored.load()
+    md = (stored or {}).get("result", {}).get("verdicts_md") or ""
+    table = [ln for ln in md.splitlines() if ln.startswith("|")]
+    if not table:
+        return ""
+    return (f"\nFor comparison, not this run: the {symmetry_stored.label(stored)} "
+            f"({symmetry_stored.settings(stored)}):\n\n" + "\n".join(table) + "\n")
 
 
 # -- experiments ----------------------------------------------------------------------------------
@@ -338,8 +356,10 @@ def pick(rows: list[dict], reading: str) -> list[dict]:
 def analyse(db: Path, specs: list[dict], params: SymmetryParams, out: Path,
             compare: tuple | None = None) -> dict:
     """The study's tables and figures from the stored runs of `specs`; with `compare` =
-    (prefix, noise_runs), also the sensitivity table over every variant whose noise-0 runs are
-    stored at these sizes, and the verdict table."""
+    (prefix, noise_runs[, base]), also the sensitivity table over every variant whose noise-0
+    runs are stored at these sizes, and the verdict table. `base` is the parameters each
+    variant is read against (default `params`): give it when `params` is itself a variant's,
+    or that variant's runs would be read as the baseline's."""
     import numpy as np
 
     from evorobo.errors import UserError
@@ -448,10 +468,11 @@ def compare_variants(store, stored: dict, params: SymmetryParams, compare: tuple
     """Sensitivity and verdict tables over every variant with stored noise-0 runs."""
     from evorobo.studies import symmetry_variants as sv
 
-    prefix, noise_runs = compare
+    prefix, noise_runs = compare[:2]
+    base = compare[2] if len(compare) > 2 else params
     measures, claims, seen, seen0 = {}, {}, set(), set()
     for name in sv.VARIANTS:
-        vp = sv.variant_params(params, name)
+        vp = sv.variant_params(base, name)
         zero, noise = {}, {}
         have = tuple(s["name"] for s in make_specs(vp, prefix, noise_runs) if s["name"] in stored)
         if (have, vp.classify) in seen:  # the same runs read the same way as a variant above
@@ -497,7 +518,9 @@ def examples(per, params) -> dict:
     return out
 
 
-def figures(per, gens, specs, params, out: Path, result) -> list[str]:
+def result_figures(result: dict, out: Path) -> list[str]:
+    """Figs. 9 and 10 and Table 8 as a figure, from an analysis result alone (`analyse`'s dict,
+    or the stored full-study summary, evorobo.studies.symmetry_stored)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -563,6 +586,16 @@ def figures(per, gens, specs, params, out: Path, result) -> list[str]:
     ax.set_title("Table 8: functional symmetry against G-P noise", fontsize=9)
     fig.tight_layout()
     files.append(_save(fig, out / "table8_noise.png"))
+    return files
+
+
+def figures(per, gens, specs, params, out: Path, result) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    files = result_figures(result, out)
     # fitness curves
     fig, ax = plt.subplots(figsize=(5, 3.4))
     for s in specs:

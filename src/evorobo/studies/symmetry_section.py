@@ -109,58 +109,111 @@ def section(sym, db: Path, names: list[str], data: dict, figdir: Path) -> dict:
             sec["figures"] += copy_figures(files, figdir, "symmetry-" + label.replace(", ", "-"),
                                             captions(files, label))
             sec["figures"] += [{"file": None, "caption": f"{label}: {why}"} for why in instead]
-        c = res["cases"]
-        cases = [k for k in ("A", "B") if k in c]
-        measures = [
-            ("elite fitness, best of each run (mean ± sd; lower is better)",
-             lambda v: _msd(v["fitness_best_per_run"]), lambda k: f"{ch['fitness'][k]}"),
-            ("elite fitness, all final elites", lambda v: _msd(v["fitness_elites"]),
-             lambda k: f"{ch['fitness'][k]}"),
-            ("Type I share [95 % CI, runs resampled]",
-             lambda v: _pct(v["type_i"], v["type_i_ci"]),
-             lambda k: _pct(ch["type_i"][k]) if ch["type_i"][k] is not None else "not given"),
-            ("incidence of functional symmetry [95 % CI]",
-             lambda v: _pct(v["incidence"], v["incidence_ci_runs"]),
-             lambda k: _pct(ch["incidence"][k])),
-            ("symmetric elites with θ_cpa within 10° [CP 95 %]",
-             lambda v: _pct(v["within_10deg"], v["within_10deg_cp"]),
-             lambda k: _pct(ch["within_10deg"][k])),
-            ("correlation of θ_cpa and fitness",
-             lambda v: "–" if v["corr_theta_fitness"] != v["corr_theta_fitness"]
-             else f"{v['corr_theta_fitness']:.2f}",
-             lambda k: f"{ch['corr_theta_fitness'][k]}"),
-        ]
-        rows = [[m] + [x for k in cases for x in (ours(c[k]), source(k))]
-                for m, ours, source in measures]
-        p = res["params"]
-        headers = ["measure"] + [x for k in cases for x in (f"case {k}: ours",
-                                                            f"case {k}: source")]
-        sec["tables"].append({
-            "title": f"Elites of the final generation ({label}: {p['runs']} runs, population "
-                     f"{p['population']}, {p['generations']} generations, N = {p['trials']})",
-            "headers": headers, "rows": rows,
-            "note": f"Fitness re-measured on {p['reeval_trials']} fresh trials. Source: the "
-                    "chapter (models.md section 1); case A's correlation is from a related "
-                    "report of the same experiment."})
-        noise = res.get("noise", {})
-        ratios = sorted({int(r) for d in noise.values() for r in d})
-        if len(ratios) > 1:
-            nrows = []
-            for k in cases:
-                d = {int(r): v for r, v in (noise.get(k) or {}).items()}
-                nrows.append([k] + [_pct(d[r]["incidence"], d[r]["incidence_ci_runs"])
-                                    if r in d else "not run" for r in ratios])
-            sec["tables"].append({
-                "title": f"Incidence of functional symmetry against G-P noise ({label})",
-                "headers": ["case"] + [f"{r} %" for r in ratios], "rows": nrows,
-                "note": "Source: in case A incidence falls as noise grows; in case B it peaks "
-                        "at a small noise ratio (no numbers given)."})
+        sec["tables"] += result_tables(res, label, ch)
+    stored_block(sym, sec, figdir)
     if rest:
         sec["tables"].append(generic_table(rest, data, "Other pursuit experiments",
                                            symmetry_source))
     sec["replays"] = best_replays(names, data, ("pursuit",), 2,
                                     lambda cfg: cfg["task"].get("case"))
     return sec
+
+
+def result_tables(res: dict, label: str, ch: dict) -> list[dict]:
+    """The elite measures beside the chapter's, and incidence against noise, of one analysis
+    result (`symmetry.analyse`'s dict, or the stored full-study summary)."""
+    out = []
+    c = res["cases"]
+    cases = [k for k in ("A", "B") if k in c]
+    measures = [
+        ("elite fitness, best of each run (mean ± sd; lower is better)",
+         lambda v: _msd(v["fitness_best_per_run"]), lambda k: f"{ch['fitness'][k]}"),
+        ("elite fitness, all final elites", lambda v: _msd(v["fitness_elites"]),
+         lambda k: f"{ch['fitness'][k]}"),
+        ("Type I share [95 % CI, runs resampled]",
+         lambda v: _pct(v["type_i"], v["type_i_ci"]),
+         lambda k: _pct(ch["type_i"][k]) if ch["type_i"][k] is not None else "not given"),
+        ("incidence of functional symmetry [95 % CI]",
+         lambda v: _pct(v["incidence"], v["incidence_ci_runs"]),
+         lambda k: _pct(ch["incidence"][k])),
+        ("symmetric elites with θ_cpa within 10° [CP 95 %]",
+         lambda v: _pct(v["within_10deg"], v["within_10deg_cp"]),
+         lambda k: _pct(ch["within_10deg"][k])),
+        ("correlation of θ_cpa and fitness",
+         lambda v: "–" if v["corr_theta_fitness"] != v["corr_theta_fitness"]
+         else f"{v['corr_theta_fitness']:.2f}",
+         lambda k: f"{ch['corr_theta_fitness'][k]}"),
+    ]
+    rows = [[m] + [x for k in cases for x in (ours(c[k]), source(k))]
+            for m, ours, source in measures]
+    p = res["params"]
+    headers = ["measure"] + [x for k in cases for x in (f"case {k}: ours",
+                                                        f"case {k}: source")]
+    out.append({
+        "title": f"Elites of the final generation ({label}: {p['runs']} runs, population "
+                 f"{p['population']}, {p['generations']} generations, N = {p['trials']})",
+        "headers": headers, "rows": rows,
+        "note": f"Fitness re-measured on {p['reeval_trials']} fresh trials. Source: the "
+                "chapter (models.md section 1); case A's correlation is from a related "
+                "report of the same experiment."})
+    noise = res.get("noise", {})
+    ratios = sorted({int(r) for d in noise.values() for r in d})
+    if len(ratios) > 1:
+        nrows = []
+        for k in cases:
+            d = {int(r): v for r, v in (noise.get(k) or {}).items()}
+            nrows.append([k] + [_pct(d[r]["incidence"], d[r]["incidence_ci_runs"])
+                                if r in d else "not run" for r in ratios])
+        out.append({
+            "title": f"Incidence of functional symmetry against G-P noise ({label})",
+            "headers": ["case"] + [f"{r} %" for r in ratios], "rows": nrows,
+            "note": "Source: in case A incidence falls as noise grows; in case B it peaks "
+                    "at a small noise ratio (no numbers given)."})
+    return out
+
+
+def stored_block(sym, sec: dict, figdir: Path) -> None:
+    """The full study's stored summary (evorobo.studies.symmetry_stored), beside the runs of
+    this database: its tables, sensitivity and verdicts, and Figs. 9, 10 and Table 8 drawn
+    again from it. Clearly labelled: these are not this database's runs."""
+    from evorobo.studies import symmetry_stored
+
+    stored = symmetry_stored.load()
+    if stored is None:
+        return
+    res, label = stored["result"], symmetry_stored.label(stored)
+    sec["findings"].append(
+        f"Beside this database's runs: the {label} ({symmetry_stored.settings(stored)}). "
+        "Its numbers come from the summary kept in evorobo "
+        "(evorobo/studies/data/symmetry_full.json), not from this database; "
+        "docs/symmetry-study.md explains them.")
+    sec["tables"] += result_tables(res, label, sym.CHAPTER)
+    for key in ("sensitivity_md", "verdicts_md"):
+        table = md_table(res.get(key) or "")
+        if table is not None:
+            table["title"] += f" ({label})"
+            sec["tables"].append(table)
+    with tempfile.TemporaryDirectory() as tmp:
+        files, instead = figures_with_data(
+            {**res, "figures": sym.result_figures(res, Path(tmp))})
+        sec["figures"] += copy_figures(files, figdir, "symmetry-full-stored",
+                                       captions(files, label))
+        sec["figures"] += [{"file": None, "caption": f"{label}: {why}"} for why in instead]
+
+
+def md_table(md: str) -> dict | None:
+    """A markdown table (a title line, the table, then notes) as a report table."""
+    lines = md.strip().splitlines()
+    rows = [ln for ln in lines if ln.startswith("|")]
+    if len(rows) < 3 or not lines:
+        return None
+
+    def cells(line: str) -> list[str]:
+        return [c.strip().replace("**", "") for c in line.strip().strip("|").split(" | ")]
+
+    notes = [ln for ln in lines[1:] if ln.strip() and not ln.startswith("|")]
+    return {"title": lines[0].strip(), "headers": cells(rows[0]),
+            "rows": [cells(r) for r in rows[2:]], "note": " ".join(notes)[:2000]}
 
 
 def figures_with_data(res: dict) -> tuple[list, list[str]]:
