@@ -215,3 +215,10 @@ def test_report_imports_no_study():
                  for d in imports(m) if d.startswith("evorobo.studies")
                  and d not in ("evorobo.studies.protocol", "evorobo.studies.registry"))
     assert bad == []
+
+
+def test_statistics_live_in_stats():
+    # intervals, tests and bootstraps are computed by evorobo.stats; nothing else uses scipy
+    bad = sorted((m, d) for m in modules() if not m.startswith("evorobo.stats")
+                 for d in raw_imports(m) if d == "scipy" or d.startswith("scipy."))
+    assert bad == []

@@ -799,10 +799,9 @@ def analyse_validation(db: Path, specs: list[dict], vp: ValidationParams, out: P
             t_all = rates.two_proportions(ours["successes"], ours["runs"], deap["successes"], m,
                                           vp.level)
             deap["test"] = dataclasses.asdict(t)
-            from scipy import stats as sps
+            from evorobo.stats.compare import mann_whitney
 
-            mw = sps.mannwhitneyu(ours_m["best"], deap["best"], alternative="two-sided")
-            deap["best_fitness_mann_whitney_p"] = float(mw.pvalue)
+            deap["best_fitness_mann_whitney_p"] = mann_whitney(ours_m["best"], deap["best"])
             deap["test_all"] = dataclasses.asdict(t_all)
     tests = {}
     st = [s["name"] for s in specs if s["kind"] == "study"]
