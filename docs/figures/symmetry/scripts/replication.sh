@@ -1,7 +1,9 @@
 #!/bin/sh
-# The symmetry study's full replication and sensitivity study (issue 11), for a later session.
-# Every command resumes: runs already stored in the database are not run again, so the script
-# can be stopped and restarted. Expected times are from the measured exact-kernel speed
+# The symmetry study's full replication and sensitivity study (issue 11). Run once, step by
+# step, on 2026-12-15: 500 runs in about 76 min of wall time on the 2-core machine (the times
+# of each step are in docs/symmetry-study.md, "The sensitivity study at the chapter's full
+# size"). Every command resumes: runs already stored in the database are not run again, so the
+# script can be stopped and restarted. Expected times are from the measured exact-kernel speed
 # (docs/pursuit-model.md: population 300, 20 generations, N = 5 took 2.91 s in Case A and
 # 3.20 s in Case B at load average 12 on the 2-core machine, i.e. about 0.029 s (A) and
 # 0.032 s (B) per run x generation x trial); on an idle machine expect roughly half.
@@ -28,5 +30,7 @@ $E --variant n10 --runs 10 --noise 0 --out "$OUT/sens-n10"           # about 31 
 $E --variant gp-sd1 --runs 20 --noise-runs 10 --out "$OUT/gp-sd1"
 $E --variant gp-scale --runs 20 --noise-runs 10 --out "$OUT/gp-scale"
 
-# 4. Every variant in one sensitivity and verdict table (analysis only, a few minutes).
+# 4. Every variant in one sensitivity and verdict table (analysis only, under a minute), then
+#    the compact summary kept in evorobo (the report and quick runs show it beside theirs).
 $E --variant all --analyse-only --out "$OUT/all"
+.venv/bin/python -m evorobo.studies.symmetry_stored "$OUT/all/summary.json" "$DB"
