@@ -565,6 +565,9 @@ def result_figures(result: dict, out: Path) -> list[str]:
             ax.set_title(f"case {case}: no functionally symmetric elite", fontsize=9)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=7)
+        else:  # say why the panel is empty rather than leave blank axes
+            ax.text(0.5, 0.5, "no elite with an\nactual cross point", ha="center",
+                    va="center", transform=ax.transAxes, fontsize=9, color="grey")
         ax.set_xlabel("|theta_cpa| [deg]")
     axes[0].set_ylabel("fitness (re-measured)")
     fig.tight_layout()
