@@ -29,8 +29,9 @@ def register(commands, bench, study) -> None:
         print(f"evorobo: warning: study {slug} is not available: {why}", file=sys.stderr)
 
     p = commands.add_parser(
-        "reproduce", help="run the three studies (resuming what is done), then write the report",
-        description="Run the memory, symmetry and modular studies into one database, resuming "
+        "reproduce", help="run the studies (resuming what is done), then write the report",
+        description="Run the memory, symmetry and modular studies (and any installed study "
+                    "that takes part, evorobo.studies.protocol) into one database, resuming "
                     "whatever is already done, then write the HTML report. A study that is "
                     "missing or fails is reported and the others still run.")
     p.add_argument("--quick", action="store_true", help="the studies' quick presets (minutes)")
