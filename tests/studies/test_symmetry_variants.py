@@ -185,24 +185,32 @@ def test_study_variant_bad_input_is_one_line(tmp_path, args):
     assert not (tmp_path / "x.db").exists()
 
 
-def test_study_command_runs_variants_into_one_database(tmp_path):
-    db = tmp_path / "v.db"
+def run_tiny_study(tmp_path, variant: str):
+    """`evorobo study symmetry --quick` on Case B, 2 runs of 8 for 1 generation."""
     r = subprocess.run([sys.executable, "-m", "evorobo", "study", "symmetry", "--quick", "--db",
-                        str(db), "--cases", "B", "--noise", "0", "--runs", "2", "--population",
-                        "8", "--generations", "1", "--variant", "baseline,n5,walk-target",
+                        str(tmp_path / "v.db"), "--cases", "B", "--noise", "0", "--runs", "2",
+                        "--population", "8", "--generations", "1", "--variant", variant,
                         "--out", str(tmp_path / "out"), "--quiet"],
                        capture_output=True, text=True, timeout=600)
     assert r.returncode == 0, r.stderr
+    return r
+
+
+def sensitivity_rows(stdout: str) -> list[str]:
+    return [x.split(" | ")[0] for x in stdout.splitlines() if x.startswith("| ") and "/2 |" in x]
+
+
+def test_study_command_runs_variants_into_one_database(tmp_path):
+    db = tmp_path / "v.db"
+    r = run_tiny_study(tmp_path, "baseline,n5,walk-target")
     from evorobo.runs.store import Store
 
     with Store(db, readonly=True) as store:
         names = set(store.experiments()["name"])
     stem = "symmetry-quick-B-noise000-p8g1"
     assert names == {f"{stem}n2c80e3", f"{stem}n5c80e3", f"{stem}n2c80e3-target-walk"}
-    lines = r.stdout.splitlines()
-    rows = [x.split(" | ")[0] for x in lines if x.startswith("| ") and "/2 |" in x]
-    assert rows == ["| baseline", "| table-class", "| n5", "| walk-target"]
-    assert any(x.startswith("Verdicts") for x in lines)
+    assert sensitivity_rows(r.stdout) == ["| baseline", "| table-class", "| n5", "| walk-target"]
+    assert any(x.startswith("Verdicts") for x in r.stdout.splitlines())
     # a quick run shows the full study's stored verdicts beside its own, labelled as such
     assert "For comparison, not this run: the full study, stored summary of" in r.stdout
 
@@ -210,16 +218,7 @@ def test_study_command_runs_variants_into_one_database(tmp_path):
 def test_a_variant_run_alone_is_labelled_as_itself(tmp_path):
     """`--variant n5` on its own: its runs are the n5 row, not a "baseline" row (the baseline's
     runs are not in the database, so no baseline row)."""
-    db = tmp_path / "v.db"
-    r = subprocess.run([sys.executable, "-m", "evorobo", "study", "symmetry", "--quick", "--db",
-                        str(db), "--cases", "B", "--noise", "0", "--runs", "2", "--population",
-                        "8", "--generations", "1", "--variant", "n5",
-                        "--out", str(tmp_path / "out"), "--quiet"],
-                       capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, r.stderr
-    rows = [x.split(" | ")[0] for x in r.stdout.splitlines()
-            if x.startswith("| ") and "/2 |" in x]
-    assert rows == ["| n5"]
+    assert sensitivity_rows(run_tiny_study(tmp_path, "n5").stdout) == ["| n5"]
 
 
 def test_the_stored_full_study_summary_is_complete():
