@@ -89,10 +89,20 @@ def main(argv: list[str]) -> int:
               file=sys.stderr)
         return 2
     src = Path(argv[0])
-    result = json.loads(src.read_text())
+    try:
+        result = json.loads(src.read_text())
+        if not all(k in result for k in ("params", "cases", "noise")):
+            raise ValueError("not a symmetry study summary.json (no params, cases, noise)")
+    except (OSError, ValueError) as exc:
+        print(f"symmetry_stored: {src}: {exc}", file=sys.stderr)
+        return 2
     timing = result.get("timing", {})
     seconds = sum(t.get("run_seconds_total", 0.0) for t in timing.values())
-    commits = _run_commits(Path(argv[1]), timing) if len(argv) == 2 else []
+    try:
+        commits = _run_commits(Path(argv[1]), timing) if len(argv) == 2 else []
+    except Exception as exc:  # UserError from the store: a missing or foreign database
+        print(f"symmetry_stored: {argv[1]}: {exc}", file=sys.stderr)
+        return 2
     out = compact(result, "evorobo study symmetry --variant all --analyse-only "
                           "(after docs/figures/symmetry/scripts/replication.sh)",
                   commits, time.strftime("%Y-%m-%d", time.gmtime(src.stat().st_mtime)),
