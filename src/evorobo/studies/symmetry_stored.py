@@ -50,7 +50,12 @@ def settings(stored: dict) -> str:
             f"generations, N = {p['trials']}, noise {', '.join(str(r) for r in p['noise'])} %, "
             f"readings '{p.get('variant', 'baseline')}'; runs made by evorobo at commit"
             f"{'s' if len(stored.get('run_by_commits', [])) != 1 else ''} "
-            f"{', '.join(c[:7] for c in stored.get('run_by_commits', [])) or 'unknown'}")
+            f"{', '.join(_short(c) for c in stored.get('run_by_commits', [])) or 'unknown'}")
+
+
+def _short(commit: str) -> str:
+    """A commit as the report shows it: 7 hex digits, "+dirty" kept (uncommitted changes)."""
+    return commit[:7] + ("+dirty" if commit.endswith("+dirty") else "")
 
 
 def compact(result: dict, command: str, commits: list[str], date: str,
