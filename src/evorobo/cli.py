@@ -64,6 +64,38 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+# Path options, checked before any command starts its work (a name too long for the file
+# system, a symbolic-link loop: one line, not an OSError minutes later).
+PATH_OPTIONS = ("db", "out", "trace", "config", "programs", "fsm", "plot")
+
+
+# Commands that create the --db database when it is missing.
+CREATE_DB = ("run", "study", "reproduce")
+
+
+def _check_paths(args) -> None:
+    from evorobo.files import check_db_folder, check_output_dir, check_path
+
+    for dest in PATH_OPTIONS:
+        value = getattr(args, dest, None)
+        if value is not None and str(value) != "-":
+            check_path(value, dest if dest == "config" else f"--{dest}")
+    if getattr(args, "db", None) is not None:
+        check_db_folder(args.db, create=args.command in CREATE_DB)
+    out = getattr(args, "out", None)
+    if args.command == "study" and out is not None:  # a folder, checked before the study runs
+        check_output_dir(out)
+
+
+def _error(exc: BaseException) -> str:
+    from evorobo.display import shown
+
+    msg = shown(" ".join(str(exc).splitlines()))
+    if len(msg) > 400:  # a message that quotes a whole input stays one readable line
+        msg = msg[:300] + " ... " + msg[-80:]
+    return msg
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -71,25 +103,24 @@ def main(argv: list[str] | None = None) -> int:
 
     set_command(["evorobo", *(sys.argv[1:] if argv is None else argv)])
     try:
-        out = getattr(args, "out", None)
-        if args.command == "study" and out is not None:  # checked before the study runs
-            from evorobo.files import check_output_dir
-
-            check_output_dir(out)
+        _check_paths(args)
         return int(args.func(args) or 0)
     except UserError as exc:
-        from evorobo.display import shown
-
-        msg = shown(" ".join(str(exc).splitlines()))
-        if len(msg) > 400:  # a message that quotes a whole input stays one readable line
-            msg = msg[:300] + " ... " + msg[-80:]
-        print(f"evorobo: error: {msg}", file=sys.stderr)
+        print(f"evorobo: error: {_error(exc)}", file=sys.stderr)
         return exc.exit_code
     except KeyboardInterrupt:
         print("evorobo: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:
         return 0
+    except OSError as exc:  # a full or read-only disk met while writing an output
+        from evorobo.files import OS_ERRORS, os_error_text
+
+        if exc.errno not in OS_ERRORS:
+            raise
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"evorobo: error: {_error(where + os_error_text(exc))}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -49,10 +49,10 @@ def existing(tmp_path):
 
 @pytest.mark.parametrize("override,key", BAD_SETS)
 def test_bad_override_no_database(tmp_path, capsys, override, key):
-    db = tmp_path / "sub" / "x.db"
+    db = tmp_path / "x.db"
     assert main(["run", str(CONFIG), "--db", str(db), "--set", override]) == 2
     _one_line_error(capsys, key)
-    assert not db.exists() and not db.parent.exists()
+    assert not db.exists() and not list(tmp_path.iterdir())
 
 
 @pytest.mark.parametrize("text,key", [

@@ -39,9 +39,15 @@ def build(db: Path, out: Path, notes: list[str] | None = None, quiet: bool = Fal
         except Exception as exc:  # e.g. a schema this version does not read
             first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             raise UserError(f"{db}: cannot read the database ({first[:160]})") from None
-    out.parent.mkdir(parents=True, exist_ok=True)
+    from evorobo.files import ensure_dir, os_error_text
+
+    ensure_dir(out.parent)
     stage = out.parent / f".{out.name}.tmp-{time.time_ns()}"
-    stage.mkdir()
+    try:
+        stage.mkdir()
+    except OSError as exc:
+        raise UserError(f"--out: {out}: cannot write in {out.parent} "
+                        f"({os_error_text(exc)})") from None
     try:
         result = _write(db, data, stage, list(notes or []), quiet)
         old = out.parent / f".{out.name}.old-{time.time_ns()}"
@@ -49,6 +55,9 @@ def build(db: Path, out: Path, notes: list[str] | None = None, quiet: bool = Fal
             out.rename(old)
         stage.rename(out)
         shutil.rmtree(old, ignore_errors=True)
+    except OSError as exc:  # a full or read-only disk half-way: no half-written report
+        shutil.rmtree(stage, ignore_errors=True)
+        raise UserError(f"--out: {out}: {os_error_text(exc)}; no report written") from None
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         raise
@@ -60,7 +69,10 @@ def check_out(out: Path, db: Path | None = None) -> None:
     """Refuse an `out` that could destroy something: a file, the current folder or one above it,
     a folder holding the database, or a non-empty folder that an evorobo report did not write
     (one with evorobo's owner file; a folder that merely holds a `pages.json` is not enough)."""
+    from evorobo.files import check_output_dir
+
     out = Path(out)
+    check_output_dir(out)  # a file on the way, a link loop, a name too long, unwritable
     try:
         here = Path.cwd().resolve()
     except OSError:

@@ -45,6 +45,9 @@ def register(commands, bench, study) -> None:
                    choices=("runs", "generations", "elites", "experiments"),
                    help="which table (default runs: one record per run)")
     p.add_argument("--experiment", default=None, help="only this experiment")
+    p.add_argument("--force", action="store_true",
+                   help="write even when --out ends in another format's suffix (.csv, .json, "
+                        ".parquet)")
     options.add_quiet(p)
     p.set_defaults(func=_export)
 
@@ -145,7 +148,7 @@ def _status(args: argparse.Namespace) -> int:
 def _export(args: argparse.Namespace) -> int:
     from evorobo.runs.export import export
 
-    n = export(args.db, args.format, args.out, args.table, args.experiment)
+    n = export(args.db, args.format, args.out, args.table, args.experiment, force=args.force)
     from evorobo.display import shown
 
     if not args.quiet:

@@ -11,6 +11,23 @@ from evorobo.runs.store import Store
 
 FORMATS = ("csv", "json", "parquet")
 TABLES = ("runs", "generations", "elites", "experiments")
+# The file name endings of each format: a name ending in another format's is refused unless
+# forced (CSV inside a .json file is a mistake, not a choice); other endings are the user's.
+SUFFIXES = {"csv": (".csv",), "json": (".json",), "parquet": (".parquet", ".pq")}
+
+
+def check_suffix(out, fmt: str, force: bool = False) -> None:
+    from evorobo.files import stream_fd
+
+    if force or str(out) == "-" or stream_fd(out) is not None:
+        return
+    suffix = Path(out).suffix.lower()
+    owner = next((f for f, ends in SUFFIXES.items() if suffix in ends), None)
+    if owner is not None and owner != fmt:
+        from evorobo.display import shown
+
+        raise UserError(f"--out: {shown(out)} ends in {suffix}, a {owner} name, but --format "
+                        f"is {fmt}; name it {SUFFIXES[fmt][0]} or add --force")
 
 
 def _clean(value):
@@ -46,15 +63,21 @@ def records(df) -> list[dict]:
 
 
 def export(db: Path, fmt: str, out: Path, table: str = "runs",
-           experiment: str | None = None) -> int:
+           experiment: str | None = None, force: bool = False) -> int:
     """Write one table (JSON: one record per row; runs by default) atomically to ``out``.
-    Returns the number of rows written."""
+    Returns the number of rows written. `force`: write even when the name of ``out`` ends in
+    another format's suffix."""
     if fmt not in FORMATS:
         raise UserError(f"--format: unknown format {fmt!r} (choose {', '.join(FORMATS)})")
     from evorobo.files import check_output, write_output
 
     if str(out) != "-":
         check_output(out, "--out", inputs=[db])  # before reading anything
+    check_suffix(out, fmt, force)
+    if fmt == "parquet":
+        from evorobo.files import check_binary_target
+
+        check_binary_target(out, "--out")
     if fmt == "parquet":
         try:
             import pyarrow  # noqa: F401

@@ -268,6 +268,9 @@ class Store:
 
     def __init__(self, path, create: bool = False, timeout_ms: int = BUSY_TIMEOUT_MS,
                  readonly: bool = False):
+        from evorobo.files import check_path
+
+        check_path(path, "--db")  # a name too long or a link loop: one line, not OSError
         self.path = Path(path)
         self.readonly = readonly and not create
         # Only stat() here, never open(): closing any descriptor of the database file drops

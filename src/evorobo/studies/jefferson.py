@@ -125,11 +125,18 @@ def run(args: argparse.Namespace) -> int:
     res = run_ga(p, trail, args.steps, args.seed, quiet=args.quiet)
     res["command_args"] = {k: (str(v) if isinstance(v, Path) else v)
                            for k, v in vars(args).items() if k != "func"}
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "jefferson.json").write_text(json.dumps(res, indent=1))
-    res["figure"] = figure(res, out / "jefferson_fitness.png")
-    (out / "jefferson.md").write_text(markdown(res))
-    print(markdown(res))
+    from evorobo.files import ensure_dir, write_outputs
+
+    ensure_dir(out)
+    fig_path = out / "jefferson_fitness.png"
+    res["figure"] = str(fig_path)
+    text = markdown(res)  # everything is made before anything is written
+    data = json.dumps(res, indent=1)
+    # the three files together: a full disk or a bad path leaves none of them behind
+    write_outputs([(out / "jefferson.json", lambda f: f.write(data), False),
+                   (fig_path, lambda f: figure(res, f), True),
+                   (out / "jefferson.md", lambda f: f.write(text), False)])
+    print(text)
     print(f"jefferson.json, jefferson.md and the figure in {out}")
     return 0
 
@@ -317,18 +324,23 @@ def markdown(res: dict) -> str:
                      f"{fp['minimal_states']} after merging equivalent states, "
                      f"{fp['visited_states']} visited on the trail; merged greedily while "
                      f"it stays perfect on the trail: {fp['trail_states']} states.")
-    gm = res["generation_seconds_median"]
-    if gm is not None:
-        lines.append(f"One generation (evaluate, select, vary): median {gm:.3f} s, 90th "
-                     f"percentile {res['generation_seconds_p90']:.3f} s (evaluation alone "
-                     f"{res['evaluate_seconds_median']:.3f} s; CPU time of all threads "
-                     f"{res['generation_cpu_seconds_median']:.3f} s) on {res['threads']} threads, "
+    def sec(key):  # a timing a short run may not have (too few generations to measure it)
+        v = res.get(key)
+        return "n/a" if v is None else f"{v:.3f} s"
+
+    if res["generation_seconds_median"] is not None:
+        lines.append(f"One generation (evaluate, select, vary): median "
+                     f"{sec('generation_seconds_median')}, 90th percentile "
+                     f"{sec('generation_seconds_p90')} (evaluation alone "
+                     f"{sec('evaluate_seconds_median')}; CPU time of all threads "
+                     f"{sec('generation_cpu_seconds_median')}) on {res['threads']} threads, "
                      f"load average {res['load_average'][0]:.1f}; {res['wall_seconds']:.1f} s "
                      "wall in all, compilation included.")
     return "\n".join(lines) + "\n"
 
 
-def figure(res: dict, path: Path) -> str:
+def figure(res: dict, path) -> str:
+    """The fitness curves, saved to `path` (a file name or an open binary file)."""
     from evorobo.stats import plots
 
     fig, ax = plots.figure(1, 1, figsize=(6, 3.5))
@@ -343,4 +355,10 @@ def figure(res: dict, path: Path) -> str:
     ax.set(xlabel="generation", ylabel=f"food eaten in {res['steps']} steps",
            title=f"{res['params']['population']:,} FSM ants, {res['trail']}")
     ax.legend(fontsize=8)
+    if not isinstance(path, str | Path):
+        import matplotlib.pyplot as plt
+
+        fig.savefig(path, format="png", dpi=110, bbox_inches="tight")
+        plt.close(fig)
+        return str(getattr(path, "name", ""))
     return str(plots.save(fig, path))

@@ -164,7 +164,7 @@ def _run(args: argparse.Namespace, params: MemoryParams, workers: int) -> int:
                         f"({exc.__cause__ or exc})") from None
     result["seconds_running"] = None if args.analyse_only else round(seconds, 1)
     result["workers"] = workers
-    write_outputs(result, out)
+    write_outputs(result, out, db)
     from evorobo.options import fit_table, results_console
 
     con = results_console()  # a log file: lines are not wrapped, tables fit 80 columns
@@ -567,10 +567,14 @@ def _cmap(v: float):
     return matplotlib.colormaps["viridis"](0.9 * v)
 
 
-def write_outputs(result: dict, out: Path) -> None:
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "summary.json").write_text(json.dumps(result, indent=1))
-    (out / "report.md").write_text(report_markdown(result))
+def write_outputs(result: dict, out: Path, db: Path | None = None) -> None:
+    """summary.json and report.md, both or neither (`evorobo.files.write_texts`)."""
+    from evorobo.files import ensure_dir, write_texts
+
+    texts = {out / "summary.json": json.dumps(result, indent=1),
+             out / "report.md": report_markdown(result)}
+    ensure_dir(out)
+    write_texts(texts, inputs=[db] if db is not None else [])
 
 
 def report_markdown(result: dict) -> str:
@@ -699,9 +703,11 @@ def run_validation(args: argparse.Namespace) -> int:
             timing["deap_seconds"] = round(time.perf_counter() - t0, 1)
     result = analyse_validation(db, specs, vp, out)
     result["timing"] = timing
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "validation.json").write_text(json.dumps(result, indent=1))
-    (out / "validation.md").write_text(result["markdown"])
+    from evorobo.files import ensure_dir, write_texts
+
+    ensure_dir(out)
+    write_texts({out / "validation.json": json.dumps(result, indent=1),
+                 out / "validation.md": result["markdown"]}, inputs=[db])
     print(result["markdown"])
     print(f"tables, figures and validation.json in {out}")
     return 0

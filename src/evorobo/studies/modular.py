@@ -172,8 +172,10 @@ def run(args) -> int:
                                              gifs=args.gifs,
                                              progress=not getattr(args, "quiet", False))
         summaries[task]["wall_seconds_this_command"] = wall
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "summary.json").write_text(json.dumps(summaries, indent=1))
+    from evorobo.files import ensure_dir, write_texts
+
+    ensure_dir(out)
+    write_texts({out / "summary.json": json.dumps(summaries, indent=1)}, inputs=[args.db])
     from evorobo.studies.modular_report import print_summary
 
     print_summary(summaries)  # the result: printed with --quiet too

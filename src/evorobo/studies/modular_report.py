@@ -189,8 +189,10 @@ def analyse_experiment(db: Path, config: dict, out: Path, media: bool = True,
     shares = [e["elite_finding_share"] for e in summary["runs"] if e["elite_finding_share"]
               is not None]
     summary["mean_elite_finding_share"] = sum(shares) / len(shares) if shares else None
-    (out / f"{name}-summary.json").write_text(json.dumps(summary, indent=1))
-    (out / f"{name}-tables.md").write_text(markdown(summary))
+    from evorobo.files import write_texts
+
+    write_texts({out / f"{name}-summary.json": json.dumps(summary, indent=1),
+                 out / f"{name}-tables.md": markdown(summary)}, inputs=[db])
     return summary
 
 

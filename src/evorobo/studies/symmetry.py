@@ -213,9 +213,11 @@ def run(args: argparse.Namespace) -> int:
     result = analyse(db, specs, params, out,
                      compare=None if sets else (prefix, noise_runs, base))
     result["seconds_this_command"] = round(seconds, 1)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "summary.json").write_text(json.dumps(result, indent=1, default=float))
-    (out / "tables.md").write_text(result["tables_md"])
+    from evorobo.files import ensure_dir, write_texts
+
+    ensure_dir(out)
+    write_texts({out / "summary.json": json.dumps(result, indent=1, default=float),
+                 out / "tables.md": result["tables_md"]}, inputs=[db])
     con = results_console()
     con.print(result["tables_md"], markup=False, highlight=False)
     if args.quick:

@@ -192,8 +192,15 @@ def plot(ours: dict, theirs: dict | None, path) -> None:
     a.legend()
     b.legend()
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    from pathlib import Path
+
+    from evorobo.files import write_output
+
+    fmt = Path(path).suffix[1:].lower() or "png"
+    try:
+        write_output(path, lambda f: fig.savefig(f, format=fmt, dpi=120), "--plot", binary=True)
+    finally:
+        plt.close(fig)
 
 
 def bench_run(runs: int = 20, deap_runs: int | None = None, workers: int = 2,

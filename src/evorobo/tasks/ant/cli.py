@@ -145,6 +145,14 @@ def cmd_bench_run(args) -> int:
         except ImportError:
             raise UserError("DEAP is not installed (pip install 'evorobo[bench]'), or use "
                             "--deap-runs 0") from None
+    if args.plot is not None:  # before minutes of runs
+        from pathlib import Path
+
+        from evorobo.files import check_output
+
+        check_output(args.plot, "--plot")
+        if Path(args.plot).suffix.lower() not in ("", ".png", ".svg", ".pdf"):
+            raise UserError(f"--plot: {args.plot}: give a .png, .svg or .pdf name")
     from evorobo.tasks.ant.benchrun import bench_run
 
     out = bench_run(args.runs, args.deap_runs, args.workers, args.seed, args.quiet, args.plot)

@@ -218,20 +218,14 @@ def _write_trace(f, rows) -> None:
 
 
 def _output_folder(key: str, path):
-    """The output path, after checking that its folder exists and is a folder."""
+    """The output path, after checking (`evorobo.files.check_output`) that its folder exists
+    and is a folder, that the name can be looked up and that it is not a folder."""
     from pathlib import Path
 
-    from evorobo.errors import UserError
+    from evorobo.files import check_output
 
-    path = Path(path)
-    parent = path.parent
-    if not parent.exists():
-        raise UserError(f"{key}: folder {str(parent)!r} does not exist")
-    if not parent.is_dir():
-        raise UserError(f"{key}: {str(parent)!r} is not a folder")
-    if path.is_dir():
-        raise UserError(f"{key}: {str(path)!r} is a folder")
-    return path
+    check_output(path, key)
+    return Path(path)
 
 
 def _write_whole(key: str, path, write) -> None:
