@@ -18,7 +18,7 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 # Floors, low to high: a module may import its own floor and the floors below it.
 FLOORS = [
     ("base", ["evorobo", "evorobo._lazy", "evorobo.errors", "evorobo.config", "evorobo.display",
-              "evorobo.files", "evorobo.options"]),
+              "evorobo.files", "evorobo.options", "evorobo.signals"]),
     ("genomes", ["evorobo.genomes"]),
     # The task protocol and the lookup by `task.kind` are the contract the run contract
     # (`evolve.api`) finds a task through; they import no task statically (the registry imports
@@ -32,7 +32,7 @@ FLOORS = [
     # entry point by name at run time), and the studies build their pages from its pieces.
     ("report", ["evorobo.report", "evorobo.studies.protocol", "evorobo.studies.registry"]),
     ("studies", ["evorobo.studies"]),
-    ("cli", ["evorobo.cli", "evorobo.__main__"]),
+    ("cli", ["evorobo.cli", "evorobo.__main__", "evorobo.start"]),
 ]
 
 # (c) `report/` imports no task module: each task owns its replay and player, each study what the

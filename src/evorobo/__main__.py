@@ -1,3 +1,3 @@
-from evorobo.cli import main
+from evorobo.start import main
 
 raise SystemExit(main())

@@ -97,30 +97,41 @@ def _error(exc: BaseException) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    from evorobo.runs.provenance import set_command
+    from evorobo import signals
 
-    set_command(["evorobo", *(sys.argv[1:] if argv is None else argv)])
-    try:
-        _check_paths(args)
-        return int(args.func(args) or 0)
-    except UserError as exc:
-        print(f"evorobo: error: {_error(exc)}", file=sys.stderr)
-        return exc.exit_code
-    except KeyboardInterrupt:
-        print("evorobo: interrupted", file=sys.stderr)
-        return 130
-    except BrokenPipeError:
-        return 0
-    except OSError as exc:  # a full or read-only disk met while writing an output
-        from evorobo.files import OS_ERRORS, os_error_text
+    with signals.handled():
+        try:
+            parser = build_parser()
+            args = parser.parse_args(argv)
+            from evorobo.runs.provenance import set_command
 
-        if exc.errno not in OS_ERRORS:
-            raise
-        where = f"{exc.filename}: " if exc.filename else ""
-        print(f"evorobo: error: {_error(where + os_error_text(exc))}", file=sys.stderr)
-        return 2
+            set_command(["evorobo", *(sys.argv[1:] if argv is None else argv)])
+            _check_paths(args)
+            return int(args.func(args) or 0)
+        except UserError as exc:
+            print(f"evorobo: error: {_error(exc)}", file=sys.stderr)
+            return exc.exit_code
+        except signals.Terminated:
+            print(signals.message(15), file=sys.stderr)
+            return signals.exit_status(15)
+        except KeyboardInterrupt:
+            print("evorobo: interrupted", file=sys.stderr)
+            return 130
+        except BrokenPipeError:
+            return 0
+        except MemoryError:
+            print("evorobo: error: out of memory (a population, genome or table larger than "
+                  "this machine holds: lower evolution.population or the genome's size)",
+                  file=sys.stderr)
+            return 2
+        except OSError as exc:  # a full or read-only disk met while writing an output
+            from evorobo.files import OS_ERRORS, os_error_text
+
+            if exc.errno not in OS_ERRORS:
+                raise
+            where = f"{exc.filename}: " if exc.filename else ""
+            print(f"evorobo: error: {_error(where + os_error_text(exc))}", file=sys.stderr)
+            return 2
 
 
 if __name__ == "__main__":

@@ -190,6 +190,7 @@ def run_experiment(
         raise
     holder = holder_id()
     heartbeat = progress = exp_id = None
+    aborted = False
     inflight: dict = {}  # future -> (run index, checkpoint, tries)
     try:
         from evorobo.runs import provenance
@@ -256,6 +257,9 @@ def run_experiment(
                     progress.run_done(int(final["generations_run"]), final)
                 else:
                     submit(idx, store.load_checkpoint(exp_id, idx))
+    except BaseException:
+        aborted = True  # Ctrl-C, SIGTERM or an error: stop the workers, keep nothing half done
+        raise
     finally:
         for fut in inflight:
             fut.cancel()
@@ -269,7 +273,7 @@ def run_experiment(
                 store.release(exp_id, holder)
         finally:
             store.close()
-            ex.close()
+            ex.close(abort=aborted)
     if not quiet:
         _summary(db, exp_id)
     return exp_id

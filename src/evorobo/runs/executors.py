@@ -24,6 +24,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor
 from concurrent.futures import wait as cf_wait
 from concurrent.futures.process import BrokenProcessPool
 
+from evorobo import signals
 from evorobo.errors import UserError
 
 
@@ -108,7 +109,7 @@ class InProcess:
     def retryable(self, exc: BaseException) -> bool:
         return False
 
-    def close(self) -> None:
+    def close(self, abort: bool = False) -> None:
         pass
 
 
@@ -134,25 +135,29 @@ class LocalPool:
         self.pool = self._new_pool()
 
     def _new_pool(self) -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(
-            max_workers=self.workers, mp_context=self.ctx, initializer=_init_worker,
-            initargs=(_threads_per_worker(self.workers), os.getpid()),
-        )
+        with signals.blocked_in_children():  # the resource tracker starts here
+            return ProcessPoolExecutor(
+                max_workers=self.workers, mp_context=self.ctx, initializer=_init_worker,
+                initargs=(_threads_per_worker(self.workers), os.getpid()),
+            )
 
     def submit(self, fn, *args) -> Future:
         self.count += 1
         path = os.path.join(self.spool, f"{self.count}.args")
         with open(path, "wb") as f:
             pickle.dump(args, f, protocol=pickle.HIGHEST_PROTOCOL)
-        try:
-            inner = self.pool.submit(_spooled_segment, path, fn)
-        except BrokenProcessPool:
-            self.pool.shutdown(wait=False, cancel_futures=True)
-            self.pool = self._new_pool()
-            inner = self.pool.submit(_spooled_segment, path, fn)
-        outer: Future = Future()
-        outer.set_running_or_notify_cancel()
-        inner.add_done_callback(lambda f: self._deliver(f, outer, path))
+        # Deferred: Ctrl-C half-way through the pool's locks would leave one held for ever.
+        # Workers start inside submit: with Ctrl-C blocked, so it stays the runner's.
+        with signals.deferred(), signals.blocked_in_children():
+            try:
+                inner = self.pool.submit(_spooled_segment, path, fn)
+            except BrokenProcessPool:
+                self.pool.shutdown(wait=False, cancel_futures=True)
+                self.pool = self._new_pool()
+                inner = self.pool.submit(_spooled_segment, path, fn)
+            outer: Future = Future()
+            outer.set_running_or_notify_cancel()
+            inner.add_done_callback(lambda f: self._deliver(f, outer, path))
         return outer
 
     @staticmethod
@@ -173,15 +178,29 @@ class LocalPool:
             outer.set_result(result)
 
     def wait(self, futures, timeout):
-        done, _ = cf_wait(futures, timeout=timeout, return_when=FIRST_COMPLETED)
+        with signals.deferred():  # see submit
+            done, _ = cf_wait(futures, timeout=timeout, return_when=FIRST_COMPLETED)
         return done
 
     def retryable(self, exc: BaseException) -> bool:
         return isinstance(exc, BrokenProcessPool)
 
-    def close(self) -> None:
+    def close(self, abort: bool = False) -> None:
+        """Shut the pool down; `abort` (Ctrl-C, SIGTERM, an error): stop the workers now
+        instead of waiting for the segments they compute (their results would be dropped)."""
         try:
-            self.pool.shutdown(wait=True, cancel_futures=True)
+            with signals.deferred():
+                if abort:
+                    procs = list((getattr(self.pool, "_processes", None) or {}).values())
+                    self.pool.shutdown(wait=False, cancel_futures=True)
+                    for p in procs:
+                        p.terminate()
+                    for p in procs:
+                        p.join(5)
+                        if p.is_alive():
+                            p.kill()
+                            p.join(5)
+                self.pool.shutdown(wait=True, cancel_futures=True)
         finally:
             shutil.rmtree(self.spool, ignore_errors=True)
 
@@ -203,12 +222,13 @@ class DaskExecutor:
         self.workers = workers
         level = logging.ERROR if quiet else logging.WARNING
         if scheduler is None:
-            self.cluster = LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True,
-                dashboard_address=None, silence_logs=level,
-                env={"NUMBA_NUM_THREADS": str(_threads_per_worker(workers))},
-            )
-            self.client = Client(self.cluster)
+            with signals.blocked_in_children():  # Ctrl-C is the runner's (see LocalPool)
+                self.cluster = LocalCluster(
+                    n_workers=workers, threads_per_worker=1, processes=True,
+                    dashboard_address=None, silence_logs=level,
+                    env={"NUMBA_NUM_THREADS": str(_threads_per_worker(workers))},
+                )
+                self.client = Client(self.cluster)
         else:
             try:
                 self.client = Client(scheduler, timeout=10)
@@ -235,7 +255,8 @@ class DaskExecutor:
         from distributed.client import FIRST_COMPLETED as D_FIRST
 
         try:
-            done, _ = wait(list(futures), timeout=timeout, return_when=D_FIRST)
+            with signals.deferred():
+                done, _ = wait(list(futures), timeout=timeout, return_when=D_FIRST)
         except TimeoutError:
             return set()
         return set(done)
@@ -246,10 +267,11 @@ class DaskExecutor:
 
         return isinstance(exc, KilledWorker | CommClosedError)
 
-    def close(self) -> None:
-        self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
+    def close(self, abort: bool = False) -> None:
+        with signals.deferred():
+            self.client.close()
+            if self.cluster is not None:
+                self.cluster.close()
 
 
 def make_executor(kind: str, workers: int, scheduler: str | None = None, quiet: bool = False):

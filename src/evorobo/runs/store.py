@@ -444,6 +444,8 @@ class Store:
 
     @contextmanager
     def transaction(self) -> Iterator[sqlite3.Connection]:
+        if self.con.in_transaction:  # left open by Ctrl-C between BEGIN and the try below
+            self.con.execute("ROLLBACK")
         self.con.execute("BEGIN IMMEDIATE")
         try:
             yield self.con

@@ -1,0 +1,38 @@
+"""Ctrl-C landing between two of `concurrent.futures`' lock acquisitions, made to happen on
+purpose: the loop that takes the waited-on futures' locks in turn sends SIGINT to this process
+after the first one (the signal's handler runs at the next bytecode, with that lock held).
+Without `evorobo.signals.deferred` the lock stays held for ever and the runner hangs on
+shutdown (the rare hang of `run --workers 2` on Ctrl-C); with it, the command exits 130.
+
+    python -m tests.runs.lockprobe DB CONFIG [old]    # old: without the deferral
+"""
+
+import concurrent.futures._base as base
+import contextlib
+import os
+import signal
+import sys
+
+from evorobo import signals, start
+
+CALLS = {"n": 0}
+
+
+def enter(self):
+    for i, future in enumerate(self.futures):
+        future._condition.acquire()
+        if i == 0 and len(self.futures) >= 2:
+            CALLS["n"] += 1
+            if CALLS["n"] == 6:
+                os.kill(os.getpid(), signal.SIGINT)  # arrives now, one lock taken
+
+
+if __name__ == "__main__":
+    db, config = sys.argv[1:3]
+    if sys.argv[3:] == ["old"]:
+        signals.deferred = contextlib.nullcontext
+    base._AcquireFutures.__enter__ = enter
+    sys.argv = ["evorobo", "run", config, "--db", db, "--quiet", "--workers", "2", "--segment",
+                "2", "--set", "experiment.runs=4", "--set", "evolution.generations=30",
+                "--set", "evolution.population=300", "--set", "evolution.stop_at_success=false"]
+    sys.exit(start.main())  # as the installed command runs

@@ -1,0 +1,159 @@
+"""Ctrl-C and SIGTERM (issue 24): "interrupted" and status 130 (SIGTERM: "terminated", 143)
+from the command's first instruction, claims released, workers stopped, no traceback and no
+"leaked semaphore" warning; Ctrl-C landing inside `concurrent.futures`' locks no longer hangs
+the runner, and a second signal stops a hung command at once with every thread's stack in a
+file it names."""
+
+from __future__ import annotations
+
+import os
+import random
+import re
+import signal
+import sqlite3
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+CONFIG = Path(__file__).with_name("ant.toml")
+EVOROBO = Path(sys.executable).with_name("evorobo")  # the installed command, as users run it
+ENV = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+WORK = ["--set", "experiment.runs=4", "--set", "evolution.generations=30",
+        "--set", "evolution.population=300", "--set", "evolution.stop_at_success=false"]
+
+
+def popen(args, **kw):
+    return subprocess.Popen([str(a) for a in args], cwd=ROOT, env=ENV, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True, **kw)
+
+
+def finish(proc, timeout=60):
+    try:
+        return proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+        raise AssertionError("the command hung after the signal") from None
+
+
+def claims_held(db: Path) -> int:
+    if not db.exists():
+        return 0
+    con = sqlite3.connect(db)
+    try:
+        return con.execute("SELECT COUNT(*) FROM runs WHERE claimed_by IS NOT NULL").fetchone()[0]
+    except sqlite3.OperationalError:  # interrupted before the schema was made
+        return 0
+    finally:
+        con.close()
+
+
+def interpreter_start() -> float:
+    """Seconds this machine (at its present load) takes to start Python itself, before any
+    evorobo code runs: a signal in that window is the interpreter's, not ours."""
+    times = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "pass"], env=ENV)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.skipif(not EVOROBO.exists(), reason="the evorobo command is not installed here")
+def test_ctrl_c_from_the_first_instruction(tmp_path):
+    """Signals spread over start-up (imports, argument parsing, opening the database) and the
+    first segments: every one ends in one line and 130 (143), never a traceback."""
+    start = interpreter_start()
+    rnd = random.Random(24)
+    seen = []
+    for k in range(14):
+        sig = signal.SIGTERM if k % 4 == 3 else signal.SIGINT
+        db = tmp_path / f"s{k}.db"
+        delay = rnd.uniform(2 * start, 2 * start + 1.2)
+        proc = popen([EVOROBO, "run", CONFIG, "--db", db, "--quiet", "--set",
+                      f"experiment.name=s{k}", *WORK])
+        time.sleep(delay)
+        proc.send_signal(sig)
+        out, err = finish(proc)
+        word = "terminated" if sig == signal.SIGTERM else "interrupted"
+        assert (proc.returncode, err.strip()) == (128 + sig, f"evorobo: {word}"), (delay, err)
+        assert claims_held(db) == 0
+        seen.append(db.exists())
+    assert any(seen) and not all(seen), "the signals all fell before, or all after, start-up"
+
+
+@pytest.mark.timeout(90)
+def test_sigterm_is_handled_like_ctrl_c(tmp_path):
+    db = tmp_path / "t.db"
+    proc = popen([sys.executable, "-m", "evorobo", "run", CONFIG, "--db", db, "--quiet",
+                  "--workers", "2", "--segment", "2", *WORK])
+    t0 = time.time()
+    while time.time() - t0 < 60 and not _segments(db):
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGTERM)
+    _, err = finish(proc)
+    assert proc.returncode == 143 and err.strip() == "evorobo: terminated", err
+    assert claims_held(db) == 0  # no stale claims, no "leaked semaphore" warning
+    assert _family_gone(proc.pid)
+
+
+def _segments(db: Path) -> int:
+    try:
+        con = sqlite3.connect(db, timeout=1)
+        try:
+            return con.execute("SELECT COUNT(*) FROM segments").fetchone()[0]
+        finally:
+            con.close()
+    except sqlite3.Error:
+        return 0
+
+
+def _family_gone(sid: int) -> bool:
+    """No process of the command's session (its workers, the resource tracker) is left."""
+    for _ in range(50):
+        left = []
+        for d in os.listdir("/proc"):
+            if d.isdigit():
+                try:
+                    if os.getsid(int(d)) == sid:
+                        left.append(d)
+                except OSError:
+                    pass
+        if not left:
+            return True
+        time.sleep(0.1)
+    return False
+
+
+@pytest.mark.timeout(90)
+def test_ctrl_c_inside_the_pools_locks_does_not_hang(tmp_path):
+    db = tmp_path / "lock.db"
+    proc = popen([sys.executable, "-m", "tests.runs.lockprobe", db, CONFIG])
+    _, err = finish(proc, timeout=45)
+    assert proc.returncode == 130 and err.strip() == "evorobo: interrupted", err
+    assert claims_held(db) == 0
+
+
+@pytest.mark.timeout(90)
+def test_a_second_signal_stops_a_hung_command_with_its_stacks(tmp_path):
+    db = tmp_path / "hung.db"
+    proc = popen([sys.executable, "-m", "tests.runs.lockprobe", db, CONFIG, "old"])
+    try:
+        assert proc.wait(timeout=12) is None, "the probe did not hang"
+    except subprocess.TimeoutExpired:
+        pass  # hung, as the old runner did: one lock held for ever
+    proc.send_signal(signal.SIGINT)
+    _, err = finish(proc, timeout=20)
+    assert proc.returncode == 130
+    m = re.search(r"interrupted (again|while exiting): stopping at once; every thread's stack "
+                  r"is in (\S+)", err)
+    assert m, err
+    stacks = Path(m.group(2)).read_text()
+    os.unlink(m.group(2))
+    assert "Thread" in stacks and "concurrent/futures" in stacks
