@@ -17,7 +17,6 @@ import pickle
 import shutil
 import signal
 import sys
-import tempfile
 import threading
 import time
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor
@@ -26,6 +25,7 @@ from concurrent.futures.process import BrokenProcessPool
 
 from evorobo import signals
 from evorobo.errors import UserError
+from evorobo.runs import spool
 
 
 def timed_segment(fn, config, run_index, checkpoint, max_generations):
@@ -130,7 +130,7 @@ class LocalPool:
     def __init__(self, workers: int, start_method: str = "spawn"):
         self.workers = self.slots = workers
         self.ctx = multiprocessing.get_context(start_method)
-        self.spool = tempfile.mkdtemp(prefix="evorobo-spool-")
+        self.spool = spool.make()
         self.count = 0
         self.pool = self._new_pool()
 
@@ -277,6 +277,7 @@ class DaskExecutor:
 def make_executor(kind: str, workers: int, scheduler: str | None = None, quiet: bool = False):
     if workers < 1:
         raise UserError(f"--workers: must be at least 1, got {workers}")
+    spool.clean_stale()  # what runners killed with SIGKILL left in the temporary folder
     if kind == "local":
         if scheduler is not None:
             raise UserError("--scheduler: only used with --executor dask")
