@@ -326,3 +326,28 @@ def test_trace_to_a_device_or_a_link_never_replaces_it(tmp_path, capsys):
     assert link.is_symlink() and real.read_text().startswith("time,")
     one_line_error(capsys, main([*base, "--trace", str(tmp_path)]), "--trace")
     assert not list(tmp_path.glob(".*.tmp"))
+
+
+# -- configs that are not configs (issue 24) ----------------------------------------------------
+@pytest.mark.parametrize("kind", ["file", "set", "set-key", "dev-zero", "folder"])
+def test_configs_nested_deep_or_endless_are_one_line(tmp_path, capsys, kind):
+    cfg, extra = CONFIG, []
+    deep = "[" * 500 + "]" * 500
+    if kind == "file":
+        cfg = tmp_path / "deep.toml"
+        cfg.write_text(f"[task]\nkind = 'ant'\n[experiment]\nname = {deep}\n")
+    elif kind == "set":
+        extra = ["--set", f"experiment.name={deep}"]
+    elif kind == "set-key":
+        extra = ["--set", "a." * 500 + "b=1"]
+    elif kind == "dev-zero":
+        cfg = Path("/dev/zero")
+        if not cfg.exists():
+            pytest.skip("no /dev/zero")
+    else:
+        cfg = tmp_path
+    db = tmp_path / "x.db"
+    rc = main(["run", str(cfg), "--db", str(db), "--quiet", *SMALL, *extra])
+    one_line_error(capsys, rc, *{"dev-zero": ["larger than"], "folder": ["folder"]}.get(
+        kind, ["nested too deeply" if kind == "file" else "too deeply"]))
+    assert not db.exists()

@@ -35,27 +35,72 @@ def param(default=_MISSING, *, min=None, max=None, min_open=False, max_open=Fals
     return dataclasses.field(default=default, metadata=meta)
 
 
+MAX_CONFIG_BYTES = 1 << 20  # a config is a few KB: more is not a config (`run /dev/zero`)
+MAX_NESTING = 32  # tables and arrays inside each other; evorobo's own configs nest 3 deep
+
+
+def _nesting(obj) -> int:
+    """How deep tables and arrays nest in `obj` (iterative: no recursion limit to hit)."""
+    deepest, stack = 0, [(obj, 0)]
+    while stack:
+        node, depth = stack.pop()
+        if isinstance(node, dict | list):
+            if depth + 1 > MAX_NESTING:
+                return depth + 1
+            deepest = max(deepest, depth + 1)
+            stack.extend((v, depth + 1) for v in (node.values() if isinstance(node, dict)
+                                                  else node))
+    return deepest
+
+
+def _loads(text: str, where: str) -> dict:
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:  # its message carries "(at line L, column C)"
+        raise UserError(f"{where}: malformed TOML: {exc}") from None
+    except RecursionError:
+        raise UserError(f"{where}: malformed TOML: tables or arrays nested too deeply "
+                        f"(at most {MAX_NESTING})") from None
+    if _nesting(data) > MAX_NESTING:
+        raise UserError(f"{where}: tables or arrays nested too deeply (at most {MAX_NESTING})")
+    return data
+
+
 def load_toml(path: str | Path) -> dict:
     path = Path(path)
     try:
-        text = path.read_text()
+        with open(path, "rb") as f:  # a bounded read: a device or a huge file is no config
+            data = f.read(MAX_CONFIG_BYTES + 1)
     except FileNotFoundError:
         raise UserError(f"{path}: no such config file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise UserError(f"{path}: cannot read the config ({exc})") from None
+    except IsADirectoryError:
+        raise UserError(f"{path}: is a folder, not a config file") from None
+    except OSError as exc:
+        raise UserError(f"{path}: cannot read the config ({exc.strerror or exc})") from None
+    if len(data) > MAX_CONFIG_BYTES:
+        raise UserError(f"{path}: not a config: larger than {MAX_CONFIG_BYTES >> 20} MiB")
     try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:  # its message carries "(at line L, column C)"
-        raise UserError(f"{path}: malformed TOML: {exc}") from None
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise UserError(f"{path}: cannot read the config (not UTF-8 text: {exc.reason} at "
+                        f"byte {exc.start})") from None
+    return _loads(text, str(path))
 
 
 def parse_value(text: str):
     """A `--set` value: a TOML value when it parses as one (1, 0.5, true, [1, 2], "x"), else
     the text itself as a string."""
     try:
-        return tomllib.loads(f"v = {text}")["v"]
+        value = tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text
+    except RecursionError:
+        raise UserError(f"--set: the value {text[:40]!r}... nests too deeply (at most "
+                        f"{MAX_NESTING})") from None
+    if _nesting(value) > MAX_NESTING:
+        raise UserError(f"--set: the value {text[:40]!r}... nests too deeply (at most "
+                        f"{MAX_NESTING})")
+    return value
 
 
 def apply_overrides(raw: dict, overrides: list[str] | None) -> dict:
@@ -67,7 +112,10 @@ def apply_overrides(raw: dict, overrides: list[str] | None) -> dict:
         key, value = item.split("=", 1)
         parts = [p.strip() for p in key.strip().split(".")]
         if len(parts) < 2 or not all(parts):
-            raise UserError(f"--set {item!r}: the key must look like section.key")
+            raise UserError(f"--set {item[:60]!r}: the key must look like section.key")
+        if len(parts) > MAX_NESTING:
+            raise UserError(f"--set {item[:40]!r}...: the key nests too deeply (at most "
+                            f"{MAX_NESTING})")
         node = out
         for depth, p in enumerate(parts[:-1]):
             nxt = node.setdefault(p, {})
