@@ -351,3 +351,30 @@ def test_configs_nested_deep_or_endless_are_one_line(tmp_path, capsys, kind):
     one_line_error(capsys, rc, *{"dev-zero": ["larger than"], "folder": ["folder"]}.get(
         kind, ["nested too deeply" if kind == "file" else "too deeply"]))
     assert not db.exists()
+
+
+def _strict(text):
+    def bad(name):
+        raise AssertionError(f"{name} is not JSON")
+    return json.loads(text, parse_constant=bad)
+
+
+def test_non_finite_numbers_are_written_as_null(db, capsys):
+    import sqlite3
+
+    con = sqlite3.connect(db)  # a fitness of +inf (a task may score a genome so)
+    con.execute("UPDATE runs SET best_fitness = 9e999")
+    con.execute("UPDATE generations SET best = -9e999")
+    con.commit()
+    con.close()
+    capsys.readouterr()
+    assert main(["export", "--db", str(db), "--format", "json", "--out", "-"]) == 0
+    assert _strict(capsys.readouterr().out)[0]["best_fitness"] is None
+    assert main(["export", "--db", str(db), "--format", "json", "--table", "generations",
+                 "--out", "-"]) == 0
+    assert {r["best"] for r in _strict(capsys.readouterr().out)} == {None}
+    assert main(["status", "--db", str(db), "--json"]) == 0
+    assert _strict(capsys.readouterr().out)["experiments"][0]["best_median"] is None
+    assert main(["run", str(CONFIG), "--db", str(db), "--quiet", "--json", *SMALL]) == 0
+    out = _strict(capsys.readouterr().out)
+    assert out["best_median"] is None and out["runs"][0]["best_fitness"] is None

@@ -210,7 +210,8 @@ def check_db_folder(path, create: bool, key: str = "--db") -> None:
     if create and standard:
         return
     hint = f" (create it first, e.g. mkdir -p {_short(parent)})" if create else ""
-    raise UserError(f"{key}: {_short(path)}: the folder {_short(parent)} does not exist{hint}")
+    raise UserError(f"{key}: {_short(path)}: no such database, and its folder {_short(parent)} "
+                    f"does not exist{hint}")
 
 
 def check_output(path, key: str = "--out", inputs: Iterable = ()) -> Path:

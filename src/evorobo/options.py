@@ -6,7 +6,9 @@
   `memory-quick-santafe-fsm03`, so quick and full runs never collide in one file).
 - `--workers N`: parallel worker processes, 1 by default everywhere (results never depend on N).
 - `--quiet`: no progress bars or status lines; errors are still printed.
-- `--json`: the result as JSON on stdout (progress and status always go to stderr).
+- `--json`: the result as JSON on stdout (progress and status always go to stderr). Numbers
+  that JSON cannot hold (a fitness of +-inf, NaN) are written as null (`dumps`), as in
+  `export --format json` and the studies' summary files: the output is always strict JSON.
 - `--set SECTION.KEY=VALUE`: override a config key (repeatable); a study applies it to every
   experiment it runs, and names those experiments after the overrides.
 - `--seed N`: the seed of a command's randomness (each command documents its default).
@@ -35,6 +37,40 @@ HELP = {
            "it to each experiment it runs)",
     "seed": "random seed",
 }
+
+
+def finite(obj):
+    """`obj` with every non-finite float (inf, -inf, NaN; numpy's too) replaced by None."""
+    import math
+
+    if isinstance(obj, dict):
+        return {k: finite(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [finite(v) for v in obj]
+    if isinstance(obj, float) or type(obj).__name__.startswith("float"):
+        try:
+            x = float(obj)
+        except (TypeError, ValueError):
+            return obj
+        return x if math.isfinite(x) else None
+    return obj
+
+
+def dumps(obj, **kw) -> str:
+    """Strict JSON text: non-finite numbers become null (never `Infinity`, which is not JSON).
+    `default=float` turns numpy numbers into Python ones."""
+    import json
+
+    kw.setdefault("default", _plain)
+    return json.dumps(finite(obj), allow_nan=False, **kw)
+
+
+def _plain(v):
+    if hasattr(v, "item"):  # a numpy scalar
+        return finite(v.item())
+    if hasattr(v, "tolist"):  # a numpy array
+        return finite(v.tolist())
+    raise TypeError(f"{type(v).__name__} is not JSON-able")
 
 
 def default_db() -> Path:

@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from evorobo import options
+from evorobo.options import dumps
 
 DEFAULT_DB = options.STANDARD_DB
 DEFAULT_OUT = Path("report")
@@ -24,14 +25,13 @@ def register(commands, bench, study) -> None:
 
 
 def _report(args) -> int:
-    import json
     import sys
 
     from evorobo.report.site import build
 
     result = build(args.db, args.out, quiet=args.quiet)
     if args.json:
-        print(json.dumps({"out": str(args.out), "index": str(args.out / "index.html"),
+        print(dumps({"out": str(args.out), "index": str(args.out / "index.html"),
                           "pages": result["pages"], "notes": result["notes"]}))
     elif not args.quiet:
         print(f"report: {len(result['pages'])} pages in {args.out}/ "

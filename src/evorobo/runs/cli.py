@@ -10,6 +10,7 @@ from pathlib import Path
 
 from evorobo import options
 from evorobo.errors import UserError
+from evorobo.options import dumps
 
 DEFAULT_DB = options.STANDARD_DB
 
@@ -88,7 +89,7 @@ def _run(args: argparse.Namespace) -> int:
         segment_generations=batch.SEGMENT_GENERATIONS if args.segment is None else args.segment,
     )
     if args.json:
-        print(json.dumps(_run_summary(args.db, exp_id)))
+        print(dumps(_run_summary(args.db, exp_id)))
     return 0
 
 
@@ -115,7 +116,7 @@ def _status(args: argparse.Namespace) -> int:
 
     rows, stale = status_rows(args.db)
     if args.json:
-        print(json.dumps({"db": str(args.db), "experiments": rows, "stale_claims": stale},
+        print(dumps({"db": str(args.db), "experiments": rows, "stale_claims": stale},
                          indent=1))
         return 0
     from rich import box

@@ -31,10 +31,10 @@ def check_suffix(out, fmt: str, force: bool = False) -> None:
 
 
 def _clean(value):
-    """A JSON-able Python value: NaN -> None, numpy scalars -> Python."""
+    """A JSON-able Python value: NaN and +-inf -> None, numpy scalars -> Python."""
     if hasattr(value, "item") and not isinstance(value, list | dict):
         value = value.item()
-    if isinstance(value, float) and math.isnan(value):
+    if isinstance(value, float) and not math.isfinite(value):
         return None
     return value
 
@@ -93,9 +93,10 @@ def export(db: Path, fmt: str, out: Path, table: str = "runs",
                 df[col] = df[col].map(lambda v: json.dumps(v, sort_keys=True))
 
     def write(f):
-        if fmt == "json":
-            json.dump(records(df), f, indent=1, allow_nan=False)
-            f.write("\n")
+        if fmt == "json":  # +-inf and NaN are null: strict JSON (evorobo.options.dumps)
+            from evorobo.options import dumps
+
+            f.write(dumps(records(df), indent=1) + "\n")
         elif fmt == "csv":
             df.to_csv(f, index=False)
         else:

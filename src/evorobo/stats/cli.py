@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sqlite3
 import sys
 from pathlib import Path
 
 from evorobo import options
 from evorobo.errors import UserError
+from evorobo.options import dumps
 
 DEFAULT_DB = options.STANDARD_DB
 
@@ -58,7 +58,7 @@ def _effort(args: argparse.Namespace) -> int:
         return 0
     if args.json:
         for s in summaries:
-            print(json.dumps(s))
+            print(dumps(s))
     elif summaries:
         print_table(summaries)
     failed = [s["experiment"] for s in summaries if s["successes"] == 0]

@@ -10,12 +10,13 @@ comes from the public record and what is ours: docs/memory-study.md.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 import time
 from dataclasses import asdict, replace
 from pathlib import Path
+
+from evorobo.options import dumps
 
 HELP = "Jefferson et al.'s Tracker: 65,536 FSM ants on John Muir, to the first perfect ant"
 
@@ -131,7 +132,7 @@ def run(args: argparse.Namespace) -> int:
     fig_path = out / "jefferson_fitness.png"
     res["figure"] = str(fig_path)
     text = markdown(res)  # everything is made before anything is written
-    data = json.dumps(res, indent=1)
+    data = dumps(res, indent=1)
     # the three files together: a full disk or a bad path leaves none of them behind
     write_outputs([(out / "jefferson.json", lambda f: f.write(data), False),
                    (fig_path, lambda f: figure(res, f), True),

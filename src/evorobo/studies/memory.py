@@ -19,6 +19,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from evorobo.options import dumps
+
 HELP = "how many FSM states the ant needs; FSMs against Koza GP at equal budget"
 
 # The study protocol (evorobo.studies.protocol): its report page and its place in `reproduce`.
@@ -571,7 +573,7 @@ def write_outputs(result: dict, out: Path, db: Path | None = None) -> None:
     """summary.json and report.md, both or neither (`evorobo.files.write_texts`)."""
     from evorobo.files import ensure_dir, write_texts
 
-    texts = {out / "summary.json": json.dumps(result, indent=1),
+    texts = {out / "summary.json": dumps(result, indent=1),
              out / "report.md": report_markdown(result)}
     ensure_dir(out)
     write_texts(texts, inputs=[db] if db is not None else [])
@@ -706,7 +708,7 @@ def run_validation(args: argparse.Namespace) -> int:
     from evorobo.files import ensure_dir, write_texts
 
     ensure_dir(out)
-    write_texts({out / "validation.json": json.dumps(result, indent=1),
+    write_texts({out / "validation.json": dumps(result, indent=1),
                  out / "validation.md": result["markdown"]}, inputs=[db])
     print(result["markdown"])
     print(f"tables, figures and validation.json in {out}")

@@ -15,6 +15,8 @@ import json
 import time
 from pathlib import Path
 
+from evorobo.options import dumps
+
 HELP = "cube-module robots in MuJoCo: Messy GA on a plane, GP on stairs"
 
 # The study protocol (evorobo.studies.protocol): its report page and its place in `reproduce`.
@@ -175,7 +177,7 @@ def run(args) -> int:
     from evorobo.files import ensure_dir, write_texts
 
     ensure_dir(out)
-    write_texts({out / "summary.json": json.dumps(summaries, indent=1)}, inputs=[args.db])
+    write_texts({out / "summary.json": dumps(summaries, indent=1)}, inputs=[args.db])
     from evorobo.studies.modular_report import print_summary
 
     print_summary(summaries)  # the result: printed with --quiet too

@@ -12,6 +12,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from evorobo.options import dumps
+
 
 def _body_of(problem, genome):
     pop = problem.space.from_json(genome)
@@ -191,7 +193,7 @@ def analyse_experiment(db: Path, config: dict, out: Path, media: bool = True,
     summary["mean_elite_finding_share"] = sum(shares) / len(shares) if shares else None
     from evorobo.files import write_texts
 
-    write_texts({out / f"{name}-summary.json": json.dumps(summary, indent=1),
+    write_texts({out / f"{name}-summary.json": dumps(summary, indent=1),
                  out / f"{name}-tables.md": markdown(summary)}, inputs=[db])
     return summary
 

@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import json
 import sys
 import time
 import traceback
 from pathlib import Path
 
 from evorobo.errors import UserError
+from evorobo.options import dumps
 
 
 def study_order() -> tuple[str, ...]:
@@ -137,7 +137,7 @@ def reproduce(db: Path, out: Path, quick: bool = False, workers: int | None = No
     con.print(f"  total {time.perf_counter() - t_all:.0f} s", highlight=False)
     failed = [n for n, s, _, _ in results if s != "done"]
     if as_json:
-        print(json.dumps({
+        print(dumps({
             "db": str(db), "preset": preset, "workers": workers,
             "studies": [{"study": n, "status": s, "message": m, "seconds": round(secs, 1)}
                         for n, s, m, secs in results],

@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 
 from evorobo.errors import UserError
+from evorobo.options import dumps
 
 
 def add_arguments(p) -> None:
@@ -113,7 +114,7 @@ def run(args) -> int:
             row["evals_per_s"] = round(row["evaluations"] / wall, 1) if wall > 0 else None
         rows.append(row)
         if args.json:
-            print(json.dumps(row), flush=True)
+            print(dumps(row), flush=True)
     if not args.json:
         print("| parameter | value | runs | evaluations | wall s | compute s | CPU s | "
               "evaluations/s |")

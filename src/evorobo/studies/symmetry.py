@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -214,9 +213,10 @@ def run(args: argparse.Namespace) -> int:
                      compare=None if sets else (prefix, noise_runs, base))
     result["seconds_this_command"] = round(seconds, 1)
     from evorobo.files import ensure_dir, write_texts
+    from evorobo.options import dumps
 
     ensure_dir(out)
-    write_texts({out / "summary.json": json.dumps(result, indent=1, default=float),
+    write_texts({out / "summary.json": dumps(result, indent=1, default=float),
                  out / "tables.md": result["tables_md"]}, inputs=[db])
     con = results_console()
     con.print(result["tables_md"], markup=False, highlight=False)

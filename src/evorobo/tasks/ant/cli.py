@@ -9,6 +9,7 @@ from pathlib import Path
 
 from evorobo import options
 from evorobo.errors import UserError
+from evorobo.options import dumps
 
 
 def register(commands, bench, study) -> None:
@@ -126,7 +127,7 @@ def cmd_bench(args) -> int:
         repeats=args.repeats,
         seed=args.seed,
     )
-    print(json.dumps(result, indent=2))
+    print(dumps(result, indent=2))
     return 0
 
 
@@ -156,5 +157,5 @@ def cmd_bench_run(args) -> int:
     from evorobo.tasks.ant.benchrun import bench_run
 
     out = bench_run(args.runs, args.deap_runs, args.workers, args.seed, args.quiet, args.plot)
-    print(json.dumps(out, indent=2))
+    print(dumps(out, indent=2))
     return 0

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from evorobo.options import dumps
+
 
 def register(commands, bench, study) -> None:
     p = bench.add_parser("modular", help="cube-module robots: evorobo's episodes vs bare MuJoCo")
@@ -15,7 +17,6 @@ def register(commands, bench, study) -> None:
 
 
 def _bench(args) -> int:
-    import json
 
     from evorobo.errors import UserError
 
@@ -27,7 +28,7 @@ def _bench(args) -> int:
 
     res = run_bench(args.modules, args.duration, args.repeats)
     if args.json:
-        print(json.dumps(res, indent=1))
+        print(dumps(res, indent=1))
     else:
         for k, v in res.items():
             print(f"{k:36s} {v:.4g}" if isinstance(v, float) else f"{k:36s} {v}")

@@ -11,6 +11,7 @@ import json
 import math
 
 from evorobo import options
+from evorobo.options import dumps
 
 SEED_MAX = 2**64 - 1
 SECONDS_MAX = 3600.0
@@ -194,7 +195,7 @@ def _eval(args) -> int:
            "integrator": arena.integrator, "sensor_axis": arena.sensor_axis,
            "target": arena.target, "seed": args.seed}
     if args.json:
-        print(json.dumps(out))
+        print(dumps(out))
     else:
         trials = ", ".join(f"{f:.4g}" for f in out["trial_fitness"])
         print(f"case {arena.case}: fitness {out['fitness']:.6g} (lower is better) over "
@@ -296,7 +297,7 @@ def _classify(args) -> int:
     out = {"case": arena.case, **res.to_json(), "trials": args.trials, "seed": seed,
            "min_share": share, "sensor_axis": arena.sensor_axis, "target": arena.target}
     if args.json:
-        print(json.dumps(out))
+        print(dumps(out))
     else:
         regions = "; ".join(f"{r['action']} on {','.join(r['states'])} ({100 * r['share']:.0f} %)"
                             for r in out["regions"])
@@ -316,7 +317,7 @@ def _dt_study(args) -> int:
     _int_range("--trials", args.trials, 1, 1000)
     integ = _choice("--integrator", args.integrator, INTEGRATORS)
     _seed(args.seed)
-    print(json.dumps(step_study(case, args.genomes, args.trials, seed=args.seed,
+    print(dumps(step_study(case, args.genomes, args.trials, seed=args.seed,
                                 integrator=integ, **_model(args))))
     return 0
 
@@ -363,5 +364,5 @@ def _bench(args) -> int:
                     trials=args.trials, accuracy_genomes=args.accuracy_genomes,
                     accuracy_trials=args.accuracy_trials, lanes=args.lanes, seconds=seconds,
                     repeats=args.repeats, seed=args.seed, **_model(args))
-    print(json.dumps(out))
+    print(dumps(out))
     return 0
