@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import os
 import signal
+import sys
 import threading
 from contextlib import contextmanager
 
@@ -75,9 +76,24 @@ def handled():
     _state["count"] = 0
     for s in SIGNALS:
         signal.signal(s, _raise)
+    old_hook = sys.unraisablehook
+
+    def unraisable(u):
+        """An interrupt raised where exceptions cannot propagate (a callback from C: numba's
+        cache, ctypes, a weakref callback, a `__del__`) is lost, with an "Exception ignored"
+        traceback: send it again, to land where it can be raised, and print nothing."""
+        if isinstance(u.exc_value, KeyboardInterrupt):
+            _state["count"] = max(0, _state["count"] - 1)
+            again = signal.SIGTERM if isinstance(u.exc_value, Terminated) else signal.SIGINT
+            threading.Timer(0.02, os.kill, (os.getpid(), again)).start()
+            return
+        old_hook(u)
+
+    sys.unraisablehook = unraisable
     try:
         yield
     finally:
+        sys.unraisablehook = old_hook
         for s, h in old.items():
             signal.signal(s, h if h is not None else signal.SIG_DFL)
 
