@@ -198,6 +198,8 @@ def _experiments(data: dict) -> list[Exp]:
     out = []
     for _, row in frame.iterrows():
         name, cfg = row["name"], row["config"]
+        if not isinstance(cfg, dict):  # a config that is not JSON: named in the notes
+            continue
         e = Exp(name=name, cfg=cfg, slug=slugs[name],
                 runs=data["runs"][data["runs"]["experiment"] == name],
                 gens=data["generations"][data["generations"]["experiment"] == name],
@@ -206,7 +208,7 @@ def _experiments(data: dict) -> list[Exp]:
         prov = data.get("provenance")
         if prov is not None and len(prov):
             e.provenance = prov[prov["experiment"] == name]
-        e.maximize = blocks.task_maximizes(cfg)
+        e.maximize = blocks.task_maximizes(cfg, row.get("maximize"))
         e.curve = summarise(e.gens, e.runs, "best")
         e.mean_curve = summarise(e.gens, e.runs, "mean")
         e.final = final_best(e.runs)
@@ -217,7 +219,7 @@ def _experiments(data: dict) -> list[Exp]:
 
 def _best_run(runs, maximize):
     done = runs[runs["best_genome"].notna() & runs["best_fitness"].notna()]
-    if not len(done):
+    if not len(done) or maximize is None:  # an unknown direction: no run is called best
         return None
     col = done["best_fitness"].astype(float)
     return done.loc[col.idxmin() if maximize is False else col.idxmax()]
@@ -225,8 +227,9 @@ def _best_run(runs, maximize):
 
 def _direction_note(e: Exp) -> str:
     if e.maximize is None:
-        return ("Fitness direction unknown: the task could not be loaded, so “best” below "
-                "assumes higher is better.")
+        return ("Fitness direction unknown: the database does not record it (written before "
+                "evorobo stored it) and the task could not be loaded here, so no run is called "
+                "the best.")
     where = ("set by <code>evolution.maximize</code>"
              if e.cfg.get("evolution", {}).get("maximize") is not None
              else f"the {esc(e.kind)} task's own direction")
@@ -319,7 +322,7 @@ PROVENANCE_ROWS = (("evorobo version", "evorobo"), ("git commit", "git_commit"),
 def _reproduce_section(e: Exp, w: Writer) -> str:
     """The software and command that created the experiment, its config hash, and a warning
     when a later command resumed it with other software (from `Store.provenance()`)."""
-    from evorobo.runs.provenance import describe, same_software
+    from evorobo.runs.provenance import describe, describe_code, same_software
 
     head = "<h2>Reproduce</h2>"
     digest = e.cfg_hash or "–"
@@ -334,7 +337,10 @@ def _reproduce_section(e: Exp, w: Writer) -> str:
     table_rows = [[label, "–" if created.get(key) is None else str(created.get(key))]
                   for label, key in PROVENANCE_ROWS]
     table_rows.append(["config hash", digest])
+    if "code" in created:  # the user's own task code (built-in tasks: the version above)
+        table_rows.append(["task code", describe_code(created.get("code"))])
     other = [d for d in data if not same_software(created, d)]
+    changed = [c for d in data for c in d.get("changed_code") or []]
     parts = [head, "<p>The software and command that created this experiment; the same "
                    "versions, this command and the config below give the same runs.</p>",
              w.table(f"{e.slug}-reproduce", ["what", "value"], table_rows)]
@@ -342,6 +348,10 @@ def _reproduce_section(e: Exp, w: Writer) -> str:
         parts.append(f'<p class="warning">Warning: resumed with other software: '
                      f"{esc(', '.join(dict.fromkeys(describe(d) for d in other)))} "
                      f"(created with {esc(describe(created))}).</p>")
+    if changed:
+        parts.append('<p class="warning">Warning: resumed with other task code '
+                     "(--allow-changed-code): its runs do not all measure the same function: "
+                     f"{esc('; '.join(dict.fromkeys(changed)))}.</p>")
     if len(data) > 1:
         parts.append(f'<p class="note">{len(data)} commands created or resumed it; '
                      "<code>evorobo status --json</code> lists them.</p>")

@@ -17,10 +17,13 @@ LEVEL = 0.95
 
 
 
-def task_maximizes(cfg: dict) -> bool | None:
-    """Whether the experiment's fitness is maximised: `evolution.maximize` where the config sets
-    it, else the task's own direction (its Problem); None when the task cannot be loaded (the
-    report then says the direction is unknown rather than guessing)."""
+def task_maximizes(cfg: dict, stored: bool | None = None) -> bool | None:
+    """Whether the experiment's fitness is maximised: the direction stored with it (`stored`,
+    the experiments table's `maximize`) when there is one, else `evolution.maximize` where the
+    config sets it, else the task's own direction (its Problem); None when none of these is
+    known (the report then says so and calls no run the best, rather than guessing)."""
+    if stored is not None and stored == stored:  # not None, not NaN
+        return bool(stored)
     m = cfg.get("evolution", {}).get("maximize")
     if m is not None:
         return bool(m)
@@ -106,8 +109,10 @@ def best_replays(names, data, genome_kinds, limit: int, group=None) -> list[dict
     picked = {}
     for n in names:
         cfg = exps.loc[n, "config"]
+        if not isinstance(cfg, dict):  # damaged (not JSON): the report's notes say so
+            continue
         kind = cfg["genome"].get("kind")
-        maximize = task_maximizes(cfg)
+        maximize = task_maximizes(cfg, exps.loc[n].get("maximize"))
         if kind not in genome_kinds or maximize is None:
             continue
         r = runs[(runs["experiment"] == n) & runs["best_genome"].notna()

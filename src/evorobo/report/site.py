@@ -39,6 +39,9 @@ def build(db: Path, out: Path, notes: list[str] | None = None, quiet: bool = Fal
         except Exception as exc:  # e.g. a schema this version does not read
             first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             raise UserError(f"{db}: cannot read the database ({first[:160]})") from None
+    damaged = store.damage_error()  # left out of the pages; said once the report is written
+    if damaged is not None:
+        notes = [*(notes or []), f"left out, damaged: {'; '.join(dict.fromkeys(store.damage))}"]
     from evorobo.files import ensure_dir, os_error_text
 
     ensure_dir(out.parent)
@@ -62,6 +65,8 @@ def build(db: Path, out: Path, notes: list[str] | None = None, quiet: bool = Fal
         shutil.rmtree(stage, ignore_errors=True)
         raise
     result["out"] = str(out)
+    if damaged is not None:
+        raise UserError(f"{damaged} (left out of the report written to {out})")
     return result
 
 

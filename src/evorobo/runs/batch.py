@@ -159,20 +159,23 @@ def run_experiment(
     segment_generations: int = SEGMENT_GENERATIONS,
     lease_seconds: float = LEASE_SECONDS,
     segment=None,
+    allow_changed_code: bool = False,
 ) -> int:
     """Run (or resume) every run of the experiment described by the resolved ``config``.
 
     Returns the experiment id once all its runs are done (also those another command ran).
     ``segment`` replaces ``evorobo.evolve.api.run_segment`` (tests); it must be importable by
-    the workers.
+    the workers. The task's code is recorded with the experiment; resuming it with other code
+    is refused unless ``allow_changed_code`` (`Store.ensure_experiment`).
     """
     if segment_generations < 1:
         raise UserError(f"--segment: must be at least 1, got {segment_generations}")
     db = Path(db)
+    problem = None
     if segment is None:  # a config the task cannot build is refused before the database
         from evorobo.evolve.api import build_problem
 
-        build_problem(config)
+        problem = build_problem(config)
     fn = segment or _default_segment()
     n_runs = int(config["experiment"]["runs"])
     ex = make_executor(executor, workers, scheduler, quiet)  # checks its arguments first
@@ -196,7 +199,11 @@ def run_experiment(
         from evorobo.runs import provenance
 
         prov = provenance.collect()
-        exp_id = store.ensure_experiment(config, provenance=prov)
+        if problem is not None:  # the user's own task code, hashed (built-in: by version)
+            prov["code"] = provenance.task_code(config)
+        maximize = _direction(config) if problem is not None else None
+        exp_id = store.ensure_experiment(config, provenance=prov, maximize=maximize,
+                                         allow_changed_code=allow_changed_code)
         before = store.created_with(exp_id)
         if not quiet and not provenance.same_software(before, prov):
             import sys
@@ -209,7 +216,8 @@ def run_experiment(
         heartbeat = _Heartbeat(db, exp_id, holder, lease_seconds)
         heartbeat.start()
         progress = _Progress(quiet, str(config["experiment"]["name"]), n_runs,
-                             _planned_generations(config), None if quiet else _direction(config))
+                             _planned_generations(config), None if quiet else
+                             (maximize if problem is not None else _direction(config)))
         done, gens_done, successes = store.con.execute(
             "SELECT COUNT(*) FILTER (WHERE status = 'done'), COALESCE(SUM(generations_run), 0),"
             " COUNT(first_success_generation) FROM runs WHERE experiment = ? AND idx < ?",
@@ -230,7 +238,7 @@ def run_experiment(
                 idx = store.claim(exp_id, holder, lease_seconds, n_runs)
                 if idx is None:
                     break
-                submit(idx, store.load_checkpoint(exp_id, idx))
+                submit(idx, _resumable(store, exp_id, idx, problem))
             if not inflight:
                 counts = store.run_counts(exp_id, below=n_runs)
                 progress.others(counts["done"])
@@ -265,7 +273,10 @@ def run_experiment(
             fut.cancel()
         if heartbeat is not None:
             heartbeat.stop.set()
-            heartbeat.join()  # its connection closes before we return
+            try:
+                heartbeat.join()  # its connection closes before we return
+            except RuntimeError:  # Ctrl-C inside start(): it stops at once when it runs
+                pass
         if progress is not None:
             progress.close()
         try:
@@ -277,6 +288,24 @@ def run_experiment(
     if not quiet:
         _summary(db, exp_id)
     return exp_id
+
+
+def _resumable(store: Store, exp_id: int, idx: int, problem) -> dict | None:
+    """A claimed run's checkpoint, checked before any worker gets it: one that cannot be
+    resumed (damaged past SQLite's checks) is a one-line error naming the experiment, the run
+    and the table, not a traceback from a worker."""
+    ckpt = store.load_checkpoint(exp_id, idx)  # names the table when it does not decode
+    if ckpt is None or problem is None:
+        return ckpt
+    from evorobo.evolve.loop import from_checkpoint
+
+    try:
+        from_checkpoint(problem, ckpt)
+    except (KeyError, TypeError, ValueError, AttributeError, IndexError, UserError) as exc:
+        why = str(exc) if isinstance(exc, UserError) else f"{type(exc).__name__}: {exc}"
+        raise UserError(f"{store._where(exp_id, idx, 'checkpoints')}: the checkpoint cannot be "
+                        f"resumed ({why[:120]}); the other runs are intact") from None
+    return ckpt
 
 
 def _summary(db: Path, exp_id: int) -> None:

@@ -28,6 +28,9 @@ def register(commands, bench, study) -> None:
                    help="Dask scheduler address (default: start a local cluster)")
     p.add_argument("--segment", type=int, default=None, metavar="N",
                    help="generations between checkpoints (default 10)")
+    p.add_argument("--allow-changed-code", action="store_true",
+                   help="resume an experiment although its task's code changed since it was "
+                        "run (refused otherwise; recorded in its provenance)")
     options.add_quiet(p)
     options.add_json(p, "the experiment's runs when they are done")
     p.set_defaults(func=_run)
@@ -87,6 +90,7 @@ def _run(args: argparse.Namespace) -> int:
         config, args.db, workers=args.workers, executor=args.executor,
         scheduler=args.scheduler, quiet=args.quiet,
         segment_generations=batch.SEGMENT_GENERATIONS if args.segment is None else args.segment,
+        allow_changed_code=args.allow_changed_code,
     )
     if args.json:
         print(dumps(_run_summary(args.db, exp_id)))
@@ -114,11 +118,12 @@ def _run_summary(db: Path, exp_id: int) -> dict:
 def _status(args: argparse.Namespace) -> int:
     from evorobo.runs.export import status_rows
 
-    rows, stale = status_rows(args.db)
+    damage: list[str] = []
+    rows, stale = status_rows(args.db, damage)
     if args.json:
-        print(dumps({"db": str(args.db), "experiments": rows, "stale_claims": stale},
-                         indent=1))
-        return 0
+        print(dumps({"db": str(args.db), "experiments": rows, "stale_claims": stale,
+                     "damaged": list(dict.fromkeys(damage))}, indent=1))
+        return _damaged(args.db, damage)
     from rich import box
     from rich.table import Table
 
@@ -142,6 +147,16 @@ def _status(args: argparse.Namespace) -> int:
     console.print(options.fit_table(table, console))
     if stale:
         console.print(f"{stale} run(s) claimed by processes that died: `evorobo run` resumes them")
+    return _damaged(args.db, damage)
+
+
+def _damaged(db, damage: list[str]) -> int:
+    """After everything readable is shown: one line naming what is damaged, exit 2."""
+    from evorobo.runs.store import damage_error
+
+    err = damage_error(db, damage)
+    if err is not None:
+        raise err
     return 0
 
 

@@ -50,14 +50,20 @@ def frame(store: Store, table: str, experiment: str | None):
     return getattr(store, table)(experiment)
 
 
-def records(df) -> list[dict]:
-    """JSON records; genome columns are parsed JSON objects, missing values are null."""
+def records(df, store: Store | None = None) -> list[dict]:
+    """JSON records; genome columns are parsed JSON objects, missing values are null (a genome
+    that is not JSON too: `store.damage` then says where)."""
     out = []
     cols = list(df.columns)
     for row in df.itertuples(index=False, name=None):
         rec = {c: _clean(v) for c, v in zip(cols, row)}
         if isinstance(rec.get("best_genome"), str):
-            rec["best_genome"] = json.loads(rec["best_genome"])
+            where = (f"experiment {rec.get('experiment')!r}, run {rec.get('index')}, table "
+                     "runs: best_genome")
+            if store is not None:
+                rec["best_genome"] = store._parse(rec["best_genome"], where)
+            else:
+                rec["best_genome"] = json.loads(rec["best_genome"])
         out.append(rec)
     return out
 
@@ -87,6 +93,7 @@ def export(db: Path, fmt: str, out: Path, table: str = "runs",
     with Store(db, readonly=True) as store:
         store.check_integrity()
         df = frame(store, table, experiment)
+        recs = records(df, store) if fmt == "json" else None
     if fmt != "json":
         for col in ("genome", "config"):  # nested objects go out as JSON text
             if col in df.columns:
@@ -96,22 +103,28 @@ def export(db: Path, fmt: str, out: Path, table: str = "runs",
         if fmt == "json":  # +-inf and NaN are null: strict JSON (evorobo.options.dumps)
             from evorobo.options import dumps
 
-            f.write(dumps(records(df), indent=1) + "\n")
+            f.write(dumps(recs, indent=1) + "\n")
         elif fmt == "csv":
             df.to_csv(f, index=False)
         else:
             df.to_parquet(f, index=False)
 
     write_output(out, write, "--out", inputs=[db], binary=fmt == "parquet")
+    damaged = store.damage_error()
+    if damaged is not None:  # written without it (null); said after everything else is out
+        raise UserError(f"{damaged} (exported as null; the rest was written)")
     return len(df)
 
 
-def status_rows(db: Path) -> tuple[list[dict], int]:
+def status_rows(db: Path, damage: list | None = None) -> tuple[list[dict], int]:
     """One summary per experiment (run counts, successes, best fitness, compute time), and the
-    number of claims held by dead processes on this host (resumable at once)."""
+    number of claims held by dead processes on this host (resumable at once). Content that is
+    damaged is left out and described in `damage` (when given)."""
     from evorobo.runs.store import holder_dead
 
     with Store(db, readonly=True) as store:
+        if damage is not None:
+            store.damage = damage
         store.check_integrity()
         exps = store.experiments()
         runs = store.runs()
@@ -143,9 +156,11 @@ def _provenance(rows) -> dict:
     from evorobo.runs.provenance import same_software
 
     if len(rows) == 0:
-        return {"created_with": None, "resumed_with_other_software": False, "commands": 0}
+        return {"created_with": None, "resumed_with_other_software": False,
+                "resumed_with_other_code": False, "commands": 0}
     data = rows["data"].tolist()
     created = next((d for d, ev in zip(data, rows["event"]) if ev == "created"), data[0])
     return {"created_with": created,
             "resumed_with_other_software": any(not same_software(created, d) for d in data),
+            "resumed_with_other_code": any(bool(d.get("changed_code")) for d in data),
             "commands": len(data)}

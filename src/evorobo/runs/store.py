@@ -27,10 +27,12 @@ from evorobo import __version__
 from evorobo.errors import UserError
 
 APP = "evorobo"
-SCHEMA_VERSION = 2
-# Version 2 adds the provenance table; a version-1 file is migrated (the table added) when a
-# command opens it for writing, and read as it is otherwise.
-READABLE_VERSIONS = ("1", "2")
+SCHEMA_VERSION = 3
+# Version 2 adds the provenance table, version 3 the fitness direction of each experiment
+# (experiments.maximize); an older file is migrated (the table and column added, the direction
+# filled in from each experiment's task where it can be imported) when a command opens it for
+# writing, and read as it is otherwise.
+READABLE_VERSIONS = ("1", "2", "3")
 BUSY_TIMEOUT_MS = 30_000
 
 _SCHEMA = """
@@ -41,7 +43,8 @@ CREATE TABLE experiments (
     config TEXT NOT NULL,          -- resolved config, canonical JSON
     config_hash TEXT NOT NULL,     -- sha256 of the config without experiment.runs
     version TEXT NOT NULL,         -- evorobo version that created the experiment
-    created REAL NOT NULL
+    created REAL NOT NULL,
+    maximize INTEGER               -- 1: higher fitness is better, 0: lower, NULL: unknown
 );
 CREATE TABLE runs (
     id INTEGER PRIMARY KEY,
@@ -243,6 +246,34 @@ def _make_parent(path: Path) -> None:
         raise UserError(f"{path}: cannot create the database folder ({exc.strerror})") from None
 
 
+def damage_error(path, damage: list[str]) -> UserError | None:
+    """One error naming the damaged items (`Store.damage`) of the database at `path`."""
+    items = list(dict.fromkeys(damage))
+    if not items:
+        return None
+    shown = "; ".join(items[:3]) + (f"; and {len(items) - 3} more" if len(items) > 3 else "")
+    return UserError(f"{path}: damaged content (everything else was read): {shown}")
+
+
+def config_direction(config: dict) -> bool | None:
+    """Whether an experiment's fitness is maximised: `evolution.maximize` where the config
+    sets it, else its task's own direction (`MAXIMIZE`, else the task's Problem); None when the
+    task cannot be imported here."""
+    if not isinstance(config, dict):
+        return None
+    m = (config.get("evolution") or {}).get("maximize")
+    if m is not None:
+        return bool(m)
+    try:
+        from evorobo.evolve.api import build_problem, task_module
+
+        task = task_module(config["task"]["kind"])
+        m = getattr(task, "MAXIMIZE", None)
+        return bool(m) if m is not None else bool(build_problem(config).maximize)
+    except Exception:  # a user's task not on this path, a stand-in config
+        return None
+
+
 # ---------------------------------------------------------------------------------------------
 # The store
 
@@ -273,6 +304,10 @@ class Store:
         check_path(path, "--db")  # a name too long or a link loop: one line, not OSError
         self.path = Path(path)
         self.readonly = readonly and not create
+        # Content past `quick_check` that does not parse (a config or genome that is not JSON):
+        # the loaders leave it out (None) and say here what and where; commands report it after
+        # showing everything else (`damage_error`).
+        self.damage: list[str] = []
         # Only stat() here, never open(): closing any descriptor of the database file drops
         # every POSIX lock this process's SQLite connections hold on it (a documented SQLite
         # hazard), and another process then takes itself for the last user, checkpoints and
@@ -375,7 +410,7 @@ class Store:
                 )
             self.con.execute("COMMIT")
         except BaseException:
-            self.con.execute("ROLLBACK")
+            self._rollback()
             raise
 
     def _check(self) -> None:
@@ -390,15 +425,17 @@ class Store:
                 f"{self.path}: unknown schema version {version!r} "
                 f"(this evorobo {__version__} reads versions {', '.join(READABLE_VERSIONS)})"
             )
-        if version == "1" and not self.readonly:
-            self._migrate_1_to_2()
-            version = "2"
+        if version in ("1", "2") and not self.readonly:
+            self._migrate(version)
+            version = str(SCHEMA_VERSION)
         self.schema_version = int(version)
         # Every table and column of the schema must be there (a file written by a pre-release
         # build of version 1 may lack some): a clear refusal, not an SQL error later.
         want = dict(_schema_columns())
         if version == "1":
             want.pop("provenance", None)
+        if int(version) < 3:
+            want["experiments"] = want["experiments"] - {"maximize"}
         for table, cols in want.items():
             have = {r[1] for r in self.con.execute(f"PRAGMA table_info({table})")}
             missing = sorted(cols - have)
@@ -409,19 +446,43 @@ class Store:
                     "(written by a pre-release evorobo); use a new database"
                 )
 
-    def _migrate_1_to_2(self) -> None:
+    def _migrate(self, version: str) -> None:
+        """Bring a version-1 or -2 file up to date: the provenance table (2), the direction
+        column (3), filled in for the experiments whose task can be imported here."""
         self.con.execute("BEGIN IMMEDIATE")
         try:
             if "provenance" not in self._tables():
                 for stmt in _schema_statements():
                     if stmt.strip().startswith("CREATE TABLE provenance"):
                         self.con.execute(stmt)
+            cols = {r[1] for r in self.con.execute("PRAGMA table_info(experiments)")}
+            if "maximize" not in cols:
+                self.con.execute("ALTER TABLE experiments ADD COLUMN maximize INTEGER")
             self.con.execute("UPDATE meta SET value = ? WHERE key = 'schema_version'",
                              (str(SCHEMA_VERSION),))
             self.con.execute("COMMIT")
         except BaseException:
-            self.con.execute("ROLLBACK")
+            self._rollback()
             raise
+        self.fill_directions()
+
+    def fill_directions(self) -> int:
+        """Store the fitness direction of every experiment that has none yet, read from its
+        task where that can be imported (a migration of older files); returns how many."""
+        todo = []
+        for exp_id, text in self.con.execute(
+                "SELECT id, config FROM experiments WHERE maximize IS NULL").fetchall():
+            try:
+                m = config_direction(json.loads(text))
+            except (ValueError, TypeError):
+                m = None
+            if m is not None:
+                todo.append((int(m), exp_id))
+        if todo:
+            with self.transaction() as con:
+                con.executemany("UPDATE experiments SET maximize = ? WHERE id = ? AND "
+                                "maximize IS NULL", todo)
+        return len(todo)
 
     def check_integrity(self) -> None:
         """Full read check (``PRAGMA quick_check``): catches truncated or damaged files."""
@@ -432,6 +493,12 @@ class Store:
         if rows != ["ok"]:
             first = " ".join(rows[0].split())  # quick_check's rows hold newlines
             raise UserError(f"{self.path}: damaged database ({first[:200]})")
+
+    def _rollback(self) -> None:
+        # Only when a transaction is open: Ctrl-C may land before BEGIN ran or after COMMIT,
+        # and a failing ROLLBACK must not replace the interrupt with an SQL error.
+        if self.con.in_transaction:
+            self.con.execute("ROLLBACK")
 
     def close(self) -> None:
         self.con.close()
@@ -445,37 +512,45 @@ class Store:
     @contextmanager
     def transaction(self) -> Iterator[sqlite3.Connection]:
         if self.con.in_transaction:  # left open by Ctrl-C between BEGIN and the try below
-            self.con.execute("ROLLBACK")
+            self._rollback()
         self.con.execute("BEGIN IMMEDIATE")
         try:
             yield self.con
         except BaseException:
-            self.con.execute("ROLLBACK")
+            self._rollback()
             raise
         else:
             self.con.execute("COMMIT")
 
     # -- experiments and runs ---------------------------------------------------------------
 
-    def ensure_experiment(self, config: dict, provenance: dict | None = None) -> int:
+    def ensure_experiment(self, config: dict, provenance: dict | None = None,
+                          maximize: bool | None = None, allow_changed_code: bool = False) -> int:
         """The id of the experiment named in ``config``, created with its runs when new.
 
         The same name with a different resolved config is refused: results are never mixed.
         Asking for more runs than stored adds the missing runs. ``provenance`` (see
-        `evorobo.runs.provenance.collect`) is recorded as a 'created' or 'resumed' event.
+        `evorobo.runs.provenance.collect`) is recorded as a 'created' or 'resumed' event; when
+        it holds the user's code (``provenance["code"]``) and that differs from the code of the
+        last command that ran the experiment, resuming it (runs still to do) is refused, naming
+        what changed, unless ``allow_changed_code`` (then recorded as ``changed_code``).
+        ``maximize``: the fitness direction, stored with a new experiment (and with an old one
+        that has none).
         """
         exp = config["experiment"]
         name, seed, n_runs = str(exp["name"]), int(exp["seed"]), int(exp["runs"])
         digest = config_hash(config)
+        direction = None if maximize is None else int(bool(maximize))
         with self.transaction() as con:
             row = con.execute(
                 "SELECT id, config_hash, config FROM experiments WHERE name = ?",
                 (name,)).fetchone()
             if row is None:
                 cur = con.execute(
-                    "INSERT INTO experiments (name, config, config_hash, version, created) "
-                    "VALUES (?, ?, ?, ?, ?)",
-                    (name, canonical_json(config), digest, __version__, time.time()),
+                    "INSERT INTO experiments (name, config, config_hash, version, created, "
+                    "maximize) VALUES (?, ?, ?, ?, ?, ?)",
+                    (name, canonical_json(config), digest, __version__, time.time(),
+                     direction),
                 )
                 exp_id = cur.lastrowid
             else:
@@ -486,9 +561,22 @@ class Store:
                         f"experiment.name: {name!r} is already in {self.path} with a different "
                         f"config ({where}); choose a new experiment.name or another --db"
                     )
+                if direction is not None:
+                    con.execute("UPDATE experiments SET maximize = ? WHERE id = ? AND "
+                                "maximize IS NULL", (direction, exp_id))
             have = con.execute(
                 "SELECT COALESCE(MAX(idx) + 1, 0) FROM runs WHERE experiment = ?", (exp_id,)
             ).fetchone()[0]
+            if row is not None and provenance is not None:
+                todo = con.execute(
+                    "SELECT COUNT(*) FROM runs WHERE experiment = ? AND idx < ? AND "
+                    "status != 'done'", (exp_id, n_runs)).fetchone()[0] + max(0, n_runs - have)
+                # a command with nothing left to run computes nothing with its code: it is not
+                # the code the experiment's runs are compared with later
+                provenance = {**provenance, "ran": todo > 0}
+                if todo and provenance.get("code"):
+                    provenance = self._check_code(con, exp_id, name, provenance,
+                                                  allow_changed_code)
             con.executemany(
                 "INSERT INTO runs (experiment, idx, seed) VALUES (?, ?, ?)",
                 [(exp_id, i, seed) for i in range(have, n_runs)],
@@ -504,6 +592,31 @@ class Store:
                      canonical_json(provenance)))
         return exp_id
 
+    def _check_code(self, con, exp_id: int, name: str, provenance: dict, allow: bool) -> dict:
+        """Refuse (or, allowed, record) code that differs from the code of the last command
+        that ran some of the experiment's runs."""
+        from evorobo.runs.provenance import code_changes
+
+        old = None
+        for (text,) in con.execute("SELECT data FROM provenance WHERE experiment = ? ORDER BY "
+                                   "id DESC", (exp_id,)):
+            try:
+                data = json.loads(text)
+            except ValueError:
+                continue
+            if isinstance(data, dict) and data.get("ran", True):
+                old = data.get("code")
+                break
+        changes = code_changes(old, provenance["code"])
+        if not changes:
+            return provenance
+        if not allow:
+            raise UserError(
+                f"experiment.name: {name!r} in {self.path} was run with other code "
+                f"({'; '.join(changes)}); its runs would measure different functions. Choose "
+                "a new experiment.name, or resume it anyway with --allow-changed-code (recorded)")
+        return {**provenance, "changed_code": changes}
+
     def provenance(self, experiment=None):
         """One row per command that created or resumed an experiment (its `data` parsed)."""
         import pandas as pd
@@ -514,7 +627,9 @@ class Store:
         sql = ("SELECT e.name AS experiment, p.event, p.recorded, p.data FROM provenance p "
                "JOIN experiments e ON e.id = p.experiment")
         df = self._query(sql, experiment, "e.id, p.id")
-        df["data"] = df["data"].map(json.loads)
+        df["data"] = [self._parse(t, f"experiment {n!r}, table provenance: data", dict)
+                      for n, t in zip(df["experiment"], df["data"])]
+        df = df[df["data"].notna()].reset_index(drop=True)
         return df
 
     def created_with(self, exp_id: int) -> dict | None:
@@ -533,8 +648,17 @@ class Store:
         return row[0]
 
     def experiment_config(self, exp_id: int) -> dict:
-        row = self.con.execute("SELECT config FROM experiments WHERE id = ?", (exp_id,)).fetchone()
-        return json.loads(row[0])
+        row = self.con.execute("SELECT name, config FROM experiments WHERE id = ?",
+                               (exp_id,)).fetchone()
+        cfg = self._parse(row[1], f"experiment {row[0]!r}, table experiments: config", dict)
+        if cfg is None:
+            raise self.damage_error()
+        return cfg
+
+    def _where(self, exp_id: int, idx: int | None, table: str) -> str:
+        row = self.con.execute("SELECT name FROM experiments WHERE id = ?", (exp_id,)).fetchone()
+        run = "" if idx is None else f", run {idx}"
+        return f"{self.path}: experiment {row[0] if row else exp_id!r}{run}, table {table}"
 
     def run_counts(self, exp_id: int, below: int | None = None) -> dict[str, int]:
         q = "SELECT status, COUNT(*) FROM runs WHERE experiment = ?"
@@ -606,7 +730,20 @@ class Store:
         ).fetchone()
         if row is None:
             return None
-        return {"meta": json.loads(row[0]), "arrays": arrays_from_bytes(row[1])}
+        try:
+            meta = json.loads(row[0])
+        except (TypeError, ValueError) as exc:
+            raise UserError(f"{self._where(exp_id, idx, 'checkpoints')}: the checkpoint's meta "
+                            f"is damaged (not JSON: {type(exc).__name__})") from None
+        if not isinstance(meta, dict):
+            raise UserError(f"{self._where(exp_id, idx, 'checkpoints')}: the checkpoint's meta "
+                            "is damaged (not a JSON object)")
+        try:
+            arrays = arrays_from_bytes(row[1])
+        except Exception as exc:  # BadZipFile, a CRC or a header error, a truncated blob
+            raise UserError(f"{self._where(exp_id, idx, 'checkpoints')}: the checkpoint's "
+                            f"arrays are damaged ({type(exc).__name__})") from None
+        return {"meta": meta, "arrays": arrays}
 
     def commit_segment(self, exp_id: int, idx: int, holder: str, result: dict,
                        seconds: float, lease_s: float, cpu_seconds: float = 0.0) -> bool:
@@ -685,12 +822,18 @@ class Store:
     # -- pandas loaders ---------------------------------------------------------------------
 
     def experiments(self):
+        """One row per experiment; ``maximize`` is True, False or None (not stored: a file
+        older than schema version 3 whose task could not be read when it was migrated)."""
         import pandas as pd
 
+        direction = "maximize" if self.schema_version >= 3 else "NULL AS maximize"
         df = pd.read_sql_query(
-            "SELECT id, name, version, created, config_hash, config FROM experiments ORDER BY id",
-            self.con)
-        df["config"] = df["config"].map(json.loads)
+            f"SELECT id, name, version, created, config_hash, config, {direction} "
+            "FROM experiments ORDER BY id", self.con)
+        df["config"] = [self._parse(t, f"experiment {n!r}, table experiments: config", dict)
+                        for n, t in zip(df["name"], df["config"])]
+        df["maximize"] = [None if v is None or v != v else bool(v) for v in df["maximize"]]
+        df["maximize"] = df["maximize"].astype(object)
         return df
 
     def runs(self, experiment=None):
@@ -718,8 +861,25 @@ class Store:
                "l.fitness, l.text, l.genome FROM elites l JOIN runs r ON r.id = l.run "
                "JOIN experiments e ON e.id = r.experiment")
         df = self._query(sql, experiment, "e.id, r.idx, l.kind, l.generation, l.rank")
-        df["genome"] = df["genome"].map(json.loads)
+        df["genome"] = [self._parse(t, f"experiment {n!r}, run {r}, table elites: genome")
+                        for n, r, t in zip(df["experiment"], df["run"], df["genome"])]
         return df
+
+    def _parse(self, text, where: str, kind: type | None = None):
+        """JSON text, or None (and a line in `damage`) when it does not parse."""
+        try:
+            value = json.loads(text)
+        except (TypeError, ValueError) as exc:
+            self.damage.append(f"{where} is not JSON ({type(exc).__name__})")
+            return None
+        if kind is not None and not isinstance(value, kind):
+            self.damage.append(f"{where} is not a JSON {'object' if kind is dict else kind}")
+            return None
+        return value
+
+    def damage_error(self) -> UserError | None:
+        """One error naming every damaged item the loaders met (None: none met)."""
+        return damage_error(self.path, self.damage)
 
     def segments(self, experiment=None):
         sql = ("SELECT e.name AS experiment, r.idx AS run, s.first_generation, "

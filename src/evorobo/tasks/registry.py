@@ -12,6 +12,7 @@ import functools
 import importlib
 import importlib.metadata
 import importlib.util
+import inspect
 import os
 import pkgutil
 import re
@@ -19,7 +20,7 @@ import sys
 
 from evorobo.errors import UserError
 
-__all__ = ["ENTRY_POINT_GROUP", "known_tasks", "load_task", "entry_point_tasks"]
+__all__ = ["ENTRY_POINT_GROUP", "known_tasks", "load_task", "entry_point_tasks", "task_source"]
 
 ENTRY_POINT_GROUP = "evorobo.tasks"
 _BARE = re.compile(r"[a-z_][a-z0-9_]*")
@@ -73,6 +74,23 @@ def load_task(kind):
                                 f"load: {_one_line(exc)}") from None
             return _as_task(obj, kind)
     return _as_task(_import_path(kind), kind)
+
+
+def task_source(kind: str, task=None):
+    """The module whose code defines the task `kind` names (what the provenance hashes): the
+    built-in task module, the entry point's module, or the module of the dotted path."""
+    if task is not None and inspect.ismodule(task):
+        return task
+    if _BARE.fullmatch(kind) and (kind in builtin_tasks() or _is_package_task(kind)):
+        return importlib.import_module(f"evorobo.tasks.{kind}.task")
+    module = kind.partition(":")[0]
+    if ":" not in kind and "." not in kind:
+        ep = entry_point_tasks().get(kind)
+        if ep is not None:
+            module = ep.module
+    if module not in sys.modules and "." in module and ":" not in kind:
+        module = module.rpartition(".")[0]  # "pkg.mod.obj": an attribute of pkg.mod
+    return sys.modules.get(module) or importlib.import_module(module)
 
 
 def _import_path(kind: str):
