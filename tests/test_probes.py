@@ -84,6 +84,8 @@ def test_gp_parser_round_trips_a_deep_tree():
     ('{"states":' + "[" * 3000 + "]" * 3000 + "}", "nested too deeply"),
     ('{"states": true, "action": [["move","move"]], "next": [[0,0]]}', "'states'"),
     ('{"states": 1.0, "action": [["move","move"]], "next": [[0,0]]}', "'states'"),
+    ('{"action": [["move","move"]], "next": [[0,0]], "action": [["left","left"]]}',
+     "duplicate key 'action'"),
 ])
 def test_fsm_json_probes(tmp_path, capsys, line, needle):
     p = tmp_path / "f.json"
@@ -118,7 +120,8 @@ def test_run_refuses_bad_arguments_before_touching_the_database(tmp_path, capsys
     assert not path.exists()
 
 
-@pytest.mark.parametrize("name", ["[/x]", "[link=h://e]x[/link]", "[bold]b"])
+@pytest.mark.parametrize("name", ["[/x]", "[link=h://e]x[/link]", "[bold]b", ":smile:",
+                                  "go :thumbs_up:"])
 def test_markup_in_names_and_paths_is_printed_as_written(tmp_path, name):
     path = tmp_path / f"{name.replace('/', '_')}.db"
     env = dict(os.environ, PYTHONPATH=str(ROOT / "src"), COLUMNS="200")
@@ -126,10 +129,13 @@ def test_markup_in_names_and_paths_is_printed_as_written(tmp_path, name):
         [sys.executable, "-m", "evorobo", "run", str(CONFIG), "--db", str(path), *SMALL,
          "--set", f'experiment.name="{name}"'], capture_output=True, text=True, env=env)
     assert run.returncode == 0, run.stderr
+    assert f"{name} runs" in run.stderr and path.name in run.stderr  # progress, summary
+    assert "\U0001f604" not in run.stderr and "\U0001f44d" not in run.stderr  # no emoji
     status = subprocess.run([sys.executable, "-m", "evorobo", "status", "--db", str(path)],
                             capture_output=True, text=True, env=env)
     assert status.returncode == 0, status.stderr
     assert name in status.stdout and path.name in status.stdout.replace("\n", "")
+    assert "\U0001f604" not in status.stdout and "\U0001f44d" not in status.stdout
 
 
 def test_control_characters_in_paths_do_not_reach_the_terminal(tmp_path, capsys):
@@ -378,3 +384,12 @@ def test_non_finite_numbers_are_written_as_null(db, capsys):
     assert main(["run", str(CONFIG), "--db", str(db), "--quiet", "--json", *SMALL]) == 0
     out = _strict(capsys.readouterr().out)
     assert out["best_median"] is None and out["runs"][0]["best_fitness"] is None
+
+
+@pytest.mark.parametrize("flag,lowest", [("--runs", 1), ("--generations", 1), ("--trials", 1),
+                                         ("--population", 2)])
+def test_symmetry_study_counts_name_their_own_minimum(tmp_path, capsys, flag, lowest):
+    rc = main(["study", "symmetry", "--quick", "--db", str(tmp_path / "s.db"), flag,
+               str(lowest - 1)])
+    line = one_line_error(capsys, rc, f"{flag}: must be at least {lowest}, got {lowest - 1}")
+    assert "population" not in line.replace("--population", "")

@@ -13,7 +13,8 @@
   experiment it runs, and names those experiments after the overrides.
 - `--seed N`: the seed of a command's randomness (each command documents its default).
 
-Output: results go to stdout, progress and status to stderr (`status_console()`); a console on
+Output: results go to stdout, progress and status to stderr (`status_console()`); neither
+console turns `:name:` codes into emoji (user strings are printed as written); a console on
 stdout that is not a terminal never hard-wraps lines (`results_console()`), and `fit_table`
 makes a Rich table fit 80 columns (or the terminal) by dropping columns, saying which.
 """
@@ -147,17 +148,17 @@ def status_console():
     are not hard-wrapped when stderr is not a terminal)."""
     from rich.console import Console
 
-    con = Console(stderr=True)
-    return con if con.is_terminal else Console(stderr=True, soft_wrap=True)
+    con = Console(stderr=True, emoji=False)
+    return con if con.is_terminal else Console(stderr=True, soft_wrap=True, emoji=False)
 
 
 def results_console():
     """Results on stdout; when stdout is not a terminal, lines are never hard-wrapped."""
     from rich.console import Console
 
-    con = Console()
+    con = Console(emoji=False)  # a name such as ":smile:" is printed as written
     if not con.is_terminal:
-        con = Console(width=TABLE_WIDTH, soft_wrap=True)
+        con = Console(width=TABLE_WIDTH, soft_wrap=True, emoji=False)
     return con
 
 

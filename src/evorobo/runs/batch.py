@@ -71,14 +71,15 @@ class _Progress:
             TimeRemainingColumn,
         )
 
-        self.bar = Progress(
-            TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
+        self.bar = Progress(  # descriptions as written: no markup, no :emoji: codes
+            TextColumn("{task.description}", style="bold", markup=False), BarColumn(),
+            MofNCompleteColumn(),
             TextColumn("{task.fields[info]}"), TimeElapsedColumn(), TimeRemainingColumn(),
             transient=False, console=status_console(),
         )
-        from evorobo.display import markup
+        from evorobo.display import shown
 
-        self.runs = self.bar.add_task(f"{markup(name)} runs", total=n_runs, info="")
+        self.runs = self.bar.add_task(f"{shown(name)} runs", total=n_runs, info="")
         self.gens = self.bar.add_task("generations", total=(n_runs * generations)
                                       if generations else None, info="")
         self.bar.start()

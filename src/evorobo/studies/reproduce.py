@@ -100,7 +100,7 @@ def reproduce(db: Path, out: Path, quick: bool = False, workers: int | None = No
     check_out(out, db)  # before minutes of runs, not after
     if db.exists():
         Store(db).close()  # a foreign or damaged file is refused before any study starts
-    con = Console(stderr=True, quiet=quiet, soft_wrap=True)
+    con = Console(stderr=True, quiet=quiet, soft_wrap=True, emoji=False)
     preset = "quick" if quick else "full"
     con.print(f"[bold]evorobo reproduce[/bold]: {len(names)} studies ({preset} presets) into "
               f"{db}, {workers} worker{'s' if workers != 1 else ''}")
