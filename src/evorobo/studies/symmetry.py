@@ -168,8 +168,9 @@ def params_from_args(args) -> tuple[SymmetryParams, int | None]:
     for name in ("runs", "generations", "population", "trials"):
         v = getattr(args, name)
         if v is not None:
-            if v < (2 if name == "population" else 1):
-                raise UserError(f"--{name}: must be at least 1 (population 2), got {v}")
+            lowest = 2 if name == "population" else 1  # selection needs two to choose from
+            if v < lowest:
+                raise UserError(f"--{name}: must be at least {lowest}, got {v}")
             kw[name] = v
     if args.cull is not None:
         if not 0.0 <= args.cull < 1.0:
