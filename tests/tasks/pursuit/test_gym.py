@@ -104,3 +104,29 @@ def test_render_draws_the_arena():
     assert PursuitEnv("A", morph=MORPH).render() is None
     with pytest.raises(Exception, match="render_mode"):
         PursuitEnv("A", morph=MORPH, render_mode="human")
+
+
+@pytest.mark.parametrize("action", [2.7, True, False, "1", 5, -1, np.float64(1.0), [1],
+                                    np.array([1, 2])])
+def test_actions_outside_the_action_space_are_refused(action):
+    from evorobo.errors import UserError
+    from evorobo.tasks.pursuit.gym_env import PursuitEnv
+
+    env = PursuitEnv("A", morph=MORPH, seed=1)
+    env.reset()
+    with pytest.raises(UserError, match="action space"):
+        env.step(action)
+    env.step(np.int64(2))  # what the space holds is taken
+    env.step(np.array(4))
+
+
+@pytest.mark.parametrize("seed", [-5, 2**64, 1.5, "7", True])
+def test_bad_seeds_are_one_line_errors(seed):
+    from evorobo.errors import UserError
+    from evorobo.tasks.pursuit.gym_env import PursuitEnv
+
+    with pytest.raises(UserError, match="seed"):
+        PursuitEnv("A", morph=MORPH, seed=seed)
+    env = PursuitEnv("A", morph=MORPH, seed=1)
+    with pytest.raises(UserError, match="seed"):
+        env.reset(seed=seed)

@@ -52,6 +52,20 @@ def _base():
     return gym.Env
 
 
+SEED_MAX = 2**64 - 1  # the kernels' counter-based random numbers take a uint64 key
+
+
+def _seed(seed, where: str) -> int:
+    """A seed the kernels can key their random numbers with: an integer in 0..2**64-1."""
+    import numbers
+
+    if isinstance(seed, bool) or not isinstance(seed, numbers.Integral):
+        raise UserError(f"{where}: expected an integer seed, got {seed!r}")
+    if not 0 <= int(seed) <= SEED_MAX:
+        raise UserError(f"{where}: must be in 0..{SEED_MAX}, got {seed}")
+    return int(seed)
+
+
 def _morph(morph):
     from evorobo.tasks.pursuit.model import check_morph
 
@@ -90,7 +104,7 @@ class PursuitEnv(_base() if gym is not None else object):
             self.observation_space = spaces.Box(lo, hi, dtype=np.float64)
         else:
             self.observation_space = spaces.MultiBinary(2)
-        self._seed = int(seed)
+        self._seed = _seed(seed, "seed")
         self._episode = -1
         self.state = np.zeros(10)
         self.n_samples = 0
@@ -119,9 +133,11 @@ class PursuitEnv(_base() if gym is not None else object):
     def reset(self, *, seed=None, options=None):
         from evorobo.tasks.pursuit import sim
 
+        if seed is not None:
+            seed = _seed(seed, "reset(seed=...)")
         super().reset(seed=seed)
         if seed is not None:
-            self._seed, self._episode = int(seed), -1
+            self._seed, self._episode = seed, -1
         self._episode += 1
         st = sim.setups(self.arena, self._seed, self._episode + 1)[self._episode]
         self.state[:] = 0.0
@@ -138,9 +154,11 @@ class PursuitEnv(_base() if gym is not None else object):
 
         if self.n_samples == 0:
             raise UserError("step before reset: call reset() first")
+        # What the action space holds, no more: not 2.7 (truncated to 2), True or "1"
+        if isinstance(action, bool | np.bool_) or not self.action_space.contains(action):
+            raise UserError("action must be an integer 0..4 (MOVE_F, TURN_L, TURN_R, MOVE_B, "
+                            f"STOP) in the action space, got {action!r}")
         a = int(action)
-        if not 0 <= a < 5:
-            raise UserError(f"action must be 0..4 (MOVE_F, TURN_L, TURN_R, MOVE_B, STOP), got {a}")
         if self.k >= self.n_samples:
             raise UserError("the episode is over: call reset()")
         f, d = kernel.advance(self.state, a, self.P, np.uint64(self._seed), self._episode, self.k)
