@@ -63,10 +63,20 @@ def _action(v, where: str) -> int:
     raise ParseError(f"{where}: expected an action (move, left, right), found {v!r}")
 
 
+def _no_duplicates(pairs):
+    """A JSON object whose keys are all different (json keeps the last of two, silently)."""
+    seen = set()
+    for key, _ in pairs:
+        if key in seen:
+            raise ParseError(f"duplicate key {key!r} (each key once)")
+        seen.add(key)
+    return dict(pairs)
+
+
 def fsm_from_json(obj) -> FSM:
     if isinstance(obj, str):
         try:
-            obj = json.loads(obj)
+            obj = json.loads(obj, object_pairs_hook=_no_duplicates)
         except json.JSONDecodeError as exc:
             raise ParseError(f"not valid JSON ({exc.msg} at column {exc.colno})") from None
         except RecursionError:
