@@ -93,6 +93,11 @@ class GPSpace(SpaceBase):
                             f"least {need} nodes)")
 
     # -- making and varying ---------------------------------------------------------------
+    def bytes_per_genome(self) -> int:
+        """The most memory one genome takes while a generation runs (`evorobo.runs.memory`):
+        its code row as made and varied, padded to max_size, its length and unchanged flag."""
+        return self.cfg.max_size * np.dtype(CODE_DTYPE).itemsize + 4 + 1
+
     def init_population(self, n: int, rng) -> GPPop:
         c = self.cfg
         code = np.zeros((n, c.max_size), CODE_DTYPE)

@@ -179,6 +179,12 @@ def run_experiment(
         problem = build_problem(config)
     fn = segment or _default_segment()
     n_runs = int(config["experiment"]["runs"])
+    if problem is not None:  # before any population is allocated (it only reads the config)
+        from evorobo.runs.memory import check
+
+        local = executor == "local" or scheduler is None  # a remote cluster's memory is its own
+        check(problem, int(config["evolution"]["population"]),
+              min(workers, n_runs) if local else 1)
     ex = make_executor(executor, workers, scheduler, quiet)  # checks its arguments first
     try:
         existed = db.exists()

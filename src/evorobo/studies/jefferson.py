@@ -60,21 +60,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def memory_available() -> int | None:
-    """Bytes the system can still hand out (MemAvailable), None when unknown."""
-    try:
-        for line in Path("/proc/meminfo").read_text().splitlines():
-            if line.startswith("MemAvailable:"):
-                return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    try:
-        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
-    except (ValueError, OSError, AttributeError):
-        return None
+    """Bytes the system can still hand out (`evorobo.runs.memory.available`)."""
+    from evorobo.runs.memory import available
+
+    return available()
 
 
 def _size(b: float) -> str:
-    return f"{b / 2**30:.1f} GiB" if b >= 2**30 else f"{b / 2**20:.0f} MiB"
+    from evorobo.runs.memory import size_text
+
+    return size_text(b)
 
 
 def check(params, trail_name: str, steps: int):

@@ -1,0 +1,89 @@
+"""How much memory a run will need, checked before anything is allocated.
+
+A population of 10,000,000 genomes (the largest `evolution.population` allowed) or FSMs of
+100,000 states in a big population would end in a NumPy out-of-memory traceback minutes into
+a run. `check(problem, population, workers)` estimates the need first and refuses, naming both
+sizes, when it is more than the machine has free. The estimate: the bytes of one genome as the
+genome space stores it (measured on a population of two, made with a generator of its own,
+so no run's random numbers are touched), times the population, times `COPIES` (during a
+generation the loop holds the population, the selected parents and their children, and a
+segment's end writes a checkpoint copy), times the runs computing at once on this machine.
+It is a lower bound of sorts: a task's own simulator memory is not counted.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from evorobo.errors import UserError
+
+COPIES = 4
+SHARE = 0.8  # refuse above this share of the free memory
+
+
+def available() -> int | None:
+    """Bytes the system can still hand out (MemAvailable), None when unknown."""
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def size_text(b: float) -> str:
+    if b >= 2**30:
+        return f"{b / 2**30:.1f} GiB"
+    if b >= 2**20:
+        return f"{b / 2**20:.0f} MiB"
+    return f"{b / 2**10:.1f} KiB"
+
+
+def _arrays(obj) -> list[np.ndarray]:
+    if isinstance(obj, np.ndarray):
+        return [obj]
+    if isinstance(obj, dict):
+        items = obj.values()
+    elif isinstance(obj, list | tuple):
+        items = obj
+    elif hasattr(obj, "__dict__"):  # a dataclass or plain object of arrays
+        items = vars(obj).values()
+    elif hasattr(obj, "__slots__"):
+        items = [getattr(obj, n, None) for n in obj.__slots__]
+    else:
+        return []
+    return [a for v in items for a in _arrays(v) if isinstance(a, np.ndarray)]
+
+
+def genome_bytes(space) -> int:
+    """Bytes one genome takes in `space`'s population as the space holds it in memory (padded
+    to the widest genome allowed: FSM tables to `max_states`), or what the space says it
+    takes at most (`bytes_per_genome()`: GP code rows are made `max_size` wide)."""
+    pop = space.init_population(2, np.random.default_rng(0))
+    held = sum(a.nbytes for a in _arrays(pop))
+    stored = sum(np.asarray(a).nbytes for a in space.to_arrays(pop).values())
+    said = getattr(space, "bytes_per_genome", None)
+    return max(1, max(held, stored) // 2, int(said()) if callable(said) else 0)
+
+
+def check(problem, population: int, at_once: int = 1) -> int:
+    """The estimated bytes (see the module docstring); a one-line `UserError` when that is
+    more than `SHARE` of the memory free now."""
+    per = genome_bytes(problem.space) + 3 * 8  # fitness, success and a sort key per genome
+    need = per * int(population) * COPIES * max(1, int(at_once))
+    have = available()
+    if have is not None and need > SHARE * have:
+        runs = f" x {at_once} runs at once" if at_once > 1 else ""
+        raise UserError(
+            f"evolution.population: {population:,} genomes of {size_text(per)} each need about "
+            f"{size_text(need)} ({COPIES} copies during a generation{runs}), more than this "
+            f"machine has free ({size_text(have)} available); lower evolution.population or "
+            "the genome's size (genome.max_size, genome.states, genome.length), or --workers")
+    return need
