@@ -19,7 +19,7 @@ import signal
 import sys
 import threading
 import time
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor
+from concurrent.futures import FIRST_COMPLETED, CancelledError, Future, ProcessPoolExecutor
 from concurrent.futures import wait as cf_wait
 from concurrent.futures.process import BrokenProcessPool
 
@@ -205,9 +205,49 @@ class LocalPool:
             shutil.rmtree(self.spool, ignore_errors=True)
 
 
+class _OneLine(logging.Handler):
+    """Dask's log records in this process as evorobo's status lines: one line each
+    ("evorobo: dask: ..."), no traceback; nothing at all with --quiet."""
+
+    def __init__(self, quiet: bool):
+        super().__init__(logging.CRITICAL + 1 if quiet else logging.WARNING)
+
+    def emit(self, record):
+        try:
+            text = record.getMessage().strip().splitlines()
+        except Exception:  # a record whose arguments do not format
+            text = [str(record.msg)]
+        from evorobo.display import shown
+
+        print(f"evorobo: dask: {shown(text[0] if text else record.levelname)[:300]}",
+              file=sys.stderr)
+
+
+DASK_LOGGERS = ("distributed", "dask", "tornado", "asyncio", "bokeh")
+
+
+def _route_dask_logging(quiet: bool) -> None:
+    """Every Dask logger of this process through one `_OneLine` handler (Dask's own logging
+    config gives some of them, distributed.client among them, handlers of their own)."""
+    handler = _OneLine(quiet)
+    for name in DASK_LOGGERS:
+        lg = logging.getLogger(name)
+        lg.handlers[:] = [handler]
+        lg.propagate = False
+        lg.setLevel(handler.level)
+    for name in list(logging.root.manager.loggerDict):
+        if name.split(".")[0] in DASK_LOGGERS and "." in name:
+            lg = logging.getLogger(name)
+            lg.handlers[:] = []
+            lg.propagate = True
+            lg.setLevel(logging.NOTSET)
+
+
 class DaskExecutor:
     """Segments on a Dask distributed cluster: the one at ``scheduler``, or a local cluster of
-    ``workers`` single-threaded worker processes started for this command."""
+    ``workers`` single-threaded worker processes started for this command. Dask's logging in
+    this process goes through `_OneLine` (silent with --quiet); a scheduler that goes away
+    mid-run ends the command with one line (its claims are given back, the run resumes)."""
 
     name = "dask"
 
@@ -220,7 +260,9 @@ class DaskExecutor:
             ) from None
         self.cluster = None
         self.workers = workers
-        level = logging.ERROR if quiet else logging.WARNING
+        self.scheduler = scheduler
+        level = logging.CRITICAL if quiet else logging.WARNING
+        _route_dask_logging(quiet)
         if scheduler is None:
             with signals.blocked_in_children():  # Ctrl-C is the runner's (see LocalPool)
                 self.cluster = LocalCluster(
@@ -235,6 +277,13 @@ class DaskExecutor:
             except (OSError, TimeoutError, ValueError, TypeError) as exc:
                 first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
                 raise UserError(f"--scheduler: cannot connect to {scheduler!r} ({first})") from None
+        _route_dask_logging(quiet)  # again: a local cluster sets its own handlers
+
+    def _gone(self) -> UserError:
+        where = repr(self.scheduler) if self.scheduler else "of the local cluster"
+        return UserError(f"--scheduler: the Dask scheduler {where} is gone (connection lost); "
+                         "this command stopped and gave back its claims: `evorobo run` resumes "
+                         "the experiment once a scheduler is up")
 
     @property
     def slots(self) -> int:
@@ -253,12 +302,17 @@ class DaskExecutor:
     def wait(self, futures, timeout):
         from distributed import wait
         from distributed.client import FIRST_COMPLETED as D_FIRST
+        from distributed.client import FuturesCancelledError
 
         try:
             with signals.deferred():
                 done, _ = wait(list(futures), timeout=timeout, return_when=D_FIRST)
         except TimeoutError:
             return set()
+        except (FuturesCancelledError, CancelledError, OSError):
+            raise self._gone() from None
+        if any(f.status == "cancelled" for f in done):  # cancelled by a lost scheduler
+            raise self._gone()
         return set(done)
 
     def retryable(self, exc: BaseException) -> bool:
