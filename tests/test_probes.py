@@ -84,6 +84,8 @@ def test_gp_parser_round_trips_a_deep_tree():
     ('{"states":' + "[" * 3000 + "]" * 3000 + "}", "nested too deeply"),
     ('{"states": true, "action": [["move","move"]], "next": [[0,0]]}', "'states'"),
     ('{"states": 1.0, "action": [["move","move"]], "next": [[0,0]]}', "'states'"),
+    ('{"action": [["move","move"]], "next": [[0,0]], "action": [["left","left"]]}',
+     "duplicate key 'action'"),
 ])
 def test_fsm_json_probes(tmp_path, capsys, line, needle):
     p = tmp_path / "f.json"
@@ -118,7 +120,8 @@ def test_run_refuses_bad_arguments_before_touching_the_database(tmp_path, capsys
     assert not path.exists()
 
 
-@pytest.mark.parametrize("name", ["[/x]", "[link=h://e]x[/link]", "[bold]b"])
+@pytest.mark.parametrize("name", ["[/x]", "[link=h://e]x[/link]", "[bold]b", ":smile:",
+                                  "go :thumbs_up:"])
 def test_markup_in_names_and_paths_is_printed_as_written(tmp_path, name):
     path = tmp_path / f"{name.replace('/', '_')}.db"
     env = dict(os.environ, PYTHONPATH=str(ROOT / "src"), COLUMNS="200")
@@ -126,10 +129,13 @@ def test_markup_in_names_and_paths_is_printed_as_written(tmp_path, name):
         [sys.executable, "-m", "evorobo", "run", str(CONFIG), "--db", str(path), *SMALL,
          "--set", f'experiment.name="{name}"'], capture_output=True, text=True, env=env)
     assert run.returncode == 0, run.stderr
+    assert f"{name} runs" in run.stderr and path.name in run.stderr  # progress, summary
+    assert "\U0001f604" not in run.stderr and "\U0001f44d" not in run.stderr  # no emoji
     status = subprocess.run([sys.executable, "-m", "evorobo", "status", "--db", str(path)],
                             capture_output=True, text=True, env=env)
     assert status.returncode == 0, status.stderr
     assert name in status.stdout and path.name in status.stdout.replace("\n", "")
+    assert "\U0001f604" not in status.stdout and "\U0001f44d" not in status.stdout
 
 
 def test_control_characters_in_paths_do_not_reach_the_terminal(tmp_path, capsys):
@@ -326,3 +332,74 @@ def test_trace_to_a_device_or_a_link_never_replaces_it(tmp_path, capsys):
     assert link.is_symlink() and real.read_text().startswith("time,")
     one_line_error(capsys, main([*base, "--trace", str(tmp_path)]), "--trace")
     assert not list(tmp_path.glob(".*.tmp"))
+
+
+# -- configs that are not configs (issue 24) ----------------------------------------------------
+@pytest.mark.parametrize("kind", ["file", "set", "set-key", "dev-zero", "folder"])
+def test_configs_nested_deep_or_endless_are_one_line(tmp_path, capsys, kind):
+    cfg, extra = CONFIG, []
+    deep = "[" * 500 + "]" * 500
+    if kind == "file":
+        cfg = tmp_path / "deep.toml"
+        cfg.write_text(f"[task]\nkind = 'ant'\n[experiment]\nname = {deep}\n")
+    elif kind == "set":
+        extra = ["--set", f"experiment.name={deep}"]
+    elif kind == "set-key":
+        extra = ["--set", "a." * 500 + "b=1"]
+    elif kind == "dev-zero":
+        cfg = Path("/dev/zero")
+        if not cfg.exists():
+            pytest.skip("no /dev/zero")
+    else:
+        cfg = tmp_path
+    db = tmp_path / "x.db"
+    rc = main(["run", str(cfg), "--db", str(db), "--quiet", *SMALL, *extra])
+    one_line_error(capsys, rc, *{"dev-zero": ["larger than"], "folder": ["folder"]}.get(
+        kind, ["nested too deeply" if kind == "file" else "too deeply"]))
+    assert not db.exists()
+
+
+def _strict(text):
+    def bad(name):
+        raise AssertionError(f"{name} is not JSON")
+    return json.loads(text, parse_constant=bad)
+
+
+def test_non_finite_numbers_are_written_as_null(db, capsys):
+    import sqlite3
+
+    con = sqlite3.connect(db)  # a fitness of +inf (a task may score a genome so)
+    con.execute("UPDATE runs SET best_fitness = 9e999")
+    con.execute("UPDATE generations SET best = -9e999")
+    con.commit()
+    con.close()
+    capsys.readouterr()
+    assert main(["export", "--db", str(db), "--format", "json", "--out", "-"]) == 0
+    assert _strict(capsys.readouterr().out)[0]["best_fitness"] is None
+    assert main(["export", "--db", str(db), "--format", "json", "--table", "generations",
+                 "--out", "-"]) == 0
+    assert {r["best"] for r in _strict(capsys.readouterr().out)} == {None}
+    assert main(["status", "--db", str(db), "--json"]) == 0
+    assert _strict(capsys.readouterr().out)["experiments"][0]["best_median"] is None
+    assert main(["run", str(CONFIG), "--db", str(db), "--quiet", "--json", *SMALL]) == 0
+    out = _strict(capsys.readouterr().out)
+    assert out["best_median"] is None and out["runs"][0]["best_fitness"] is None
+
+
+@pytest.mark.parametrize("flag,lowest", [("--runs", 1), ("--generations", 1), ("--trials", 1),
+                                         ("--population", 2)])
+def test_symmetry_study_counts_name_their_own_minimum(tmp_path, capsys, flag, lowest):
+    rc = main(["study", "symmetry", "--quick", "--db", str(tmp_path / "s.db"), flag,
+               str(lowest - 1)])
+    line = one_line_error(capsys, rc, f"{flag}: must be at least {lowest}, got {lowest - 1}")
+    assert "population" not in line.replace("--population", "")
+
+
+def test_jefferson_with_two_generations_writes_its_files(tmp_path, capsys):
+    out = tmp_path / "j"
+    assert main(["study", "jefferson", "--quick", "--generations", "2", "--quiet", "--out",
+                 str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["jefferson.json", "jefferson.md",
+                                                     "jefferson_fitness.png"]
+    assert "n/a" in (out / "jefferson.md").read_text()  # a timing two generations cannot give
+    assert json.loads((out / "jefferson.json").read_text())["generations_run"] == 2

@@ -10,6 +10,7 @@ from pathlib import Path
 
 from evorobo import options
 from evorobo.errors import UserError
+from evorobo.options import dumps
 
 DEFAULT_DB = options.STANDARD_DB
 
@@ -27,6 +28,9 @@ def register(commands, bench, study) -> None:
                    help="Dask scheduler address (default: start a local cluster)")
     p.add_argument("--segment", type=int, default=None, metavar="N",
                    help="generations between checkpoints (default 10)")
+    p.add_argument("--allow-changed-code", action="store_true",
+                   help="resume an experiment although its task's code changed since it was "
+                        "run (refused otherwise; recorded in its provenance)")
     options.add_quiet(p)
     options.add_json(p, "the experiment's runs when they are done")
     p.set_defaults(func=_run)
@@ -45,6 +49,9 @@ def register(commands, bench, study) -> None:
                    choices=("runs", "generations", "elites", "experiments"),
                    help="which table (default runs: one record per run)")
     p.add_argument("--experiment", default=None, help="only this experiment")
+    p.add_argument("--force", action="store_true",
+                   help="write even when --out ends in another format's suffix (.csv, .json, "
+                        ".parquet)")
     options.add_quiet(p)
     p.set_defaults(func=_export)
 
@@ -83,9 +90,10 @@ def _run(args: argparse.Namespace) -> int:
         config, args.db, workers=args.workers, executor=args.executor,
         scheduler=args.scheduler, quiet=args.quiet,
         segment_generations=batch.SEGMENT_GENERATIONS if args.segment is None else args.segment,
+        allow_changed_code=args.allow_changed_code,
     )
     if args.json:
-        print(json.dumps(_run_summary(args.db, exp_id)))
+        print(dumps(_run_summary(args.db, exp_id)))
     return 0
 
 
@@ -110,11 +118,12 @@ def _run_summary(db: Path, exp_id: int) -> dict:
 def _status(args: argparse.Namespace) -> int:
     from evorobo.runs.export import status_rows
 
-    rows, stale = status_rows(args.db)
+    damage: list[str] = []
+    rows, stale = status_rows(args.db, damage)
     if args.json:
-        print(json.dumps({"db": str(args.db), "experiments": rows, "stale_claims": stale},
-                         indent=1))
-        return 0
+        print(dumps({"db": str(args.db), "experiments": rows, "stale_claims": stale,
+                     "damaged": list(dict.fromkeys(damage))}, indent=1))
+        return _damaged(args.db, damage)
     from rich import box
     from rich.table import Table
 
@@ -138,6 +147,16 @@ def _status(args: argparse.Namespace) -> int:
     console.print(options.fit_table(table, console))
     if stale:
         console.print(f"{stale} run(s) claimed by processes that died: `evorobo run` resumes them")
+    return _damaged(args.db, damage)
+
+
+def _damaged(db, damage: list[str]) -> int:
+    """After everything readable is shown: one line naming what is damaged, exit 2."""
+    from evorobo.runs.store import damage_error
+
+    err = damage_error(db, damage)
+    if err is not None:
+        raise err
     return 0
 
 
@@ -145,7 +164,7 @@ def _status(args: argparse.Namespace) -> int:
 def _export(args: argparse.Namespace) -> int:
     from evorobo.runs.export import export
 
-    n = export(args.db, args.format, args.out, args.table, args.experiment)
+    n = export(args.db, args.format, args.out, args.table, args.experiment, force=args.force)
     from evorobo.display import shown
 
     if not args.quiet:

@@ -17,14 +17,15 @@ import pickle
 import shutil
 import signal
 import sys
-import tempfile
 import threading
 import time
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor
+from concurrent.futures import FIRST_COMPLETED, CancelledError, Future, ProcessPoolExecutor
 from concurrent.futures import wait as cf_wait
 from concurrent.futures.process import BrokenProcessPool
 
+from evorobo import signals
 from evorobo.errors import UserError
+from evorobo.runs import spool
 
 
 def timed_segment(fn, config, run_index, checkpoint, max_generations):
@@ -108,7 +109,7 @@ class InProcess:
     def retryable(self, exc: BaseException) -> bool:
         return False
 
-    def close(self) -> None:
+    def close(self, abort: bool = False) -> None:
         pass
 
 
@@ -129,30 +130,34 @@ class LocalPool:
     def __init__(self, workers: int, start_method: str = "spawn"):
         self.workers = self.slots = workers
         self.ctx = multiprocessing.get_context(start_method)
-        self.spool = tempfile.mkdtemp(prefix="evorobo-spool-")
+        self.spool = spool.make()
         self.count = 0
         self.pool = self._new_pool()
 
     def _new_pool(self) -> ProcessPoolExecutor:
-        return ProcessPoolExecutor(
-            max_workers=self.workers, mp_context=self.ctx, initializer=_init_worker,
-            initargs=(_threads_per_worker(self.workers), os.getpid()),
-        )
+        with signals.blocked_in_children():  # the resource tracker starts here
+            return ProcessPoolExecutor(
+                max_workers=self.workers, mp_context=self.ctx, initializer=_init_worker,
+                initargs=(_threads_per_worker(self.workers), os.getpid()),
+            )
 
     def submit(self, fn, *args) -> Future:
         self.count += 1
         path = os.path.join(self.spool, f"{self.count}.args")
         with open(path, "wb") as f:
             pickle.dump(args, f, protocol=pickle.HIGHEST_PROTOCOL)
-        try:
-            inner = self.pool.submit(_spooled_segment, path, fn)
-        except BrokenProcessPool:
-            self.pool.shutdown(wait=False, cancel_futures=True)
-            self.pool = self._new_pool()
-            inner = self.pool.submit(_spooled_segment, path, fn)
-        outer: Future = Future()
-        outer.set_running_or_notify_cancel()
-        inner.add_done_callback(lambda f: self._deliver(f, outer, path))
+        # Deferred: Ctrl-C half-way through the pool's locks would leave one held for ever.
+        # Workers start inside submit: with Ctrl-C blocked, so it stays the runner's.
+        with signals.deferred(), signals.blocked_in_children():
+            try:
+                inner = self.pool.submit(_spooled_segment, path, fn)
+            except BrokenProcessPool:
+                self.pool.shutdown(wait=False, cancel_futures=True)
+                self.pool = self._new_pool()
+                inner = self.pool.submit(_spooled_segment, path, fn)
+            outer: Future = Future()
+            outer.set_running_or_notify_cancel()
+            inner.add_done_callback(lambda f: self._deliver(f, outer, path))
         return outer
 
     @staticmethod
@@ -173,22 +178,76 @@ class LocalPool:
             outer.set_result(result)
 
     def wait(self, futures, timeout):
-        done, _ = cf_wait(futures, timeout=timeout, return_when=FIRST_COMPLETED)
+        with signals.deferred():  # see submit
+            done, _ = cf_wait(futures, timeout=timeout, return_when=FIRST_COMPLETED)
         return done
 
     def retryable(self, exc: BaseException) -> bool:
         return isinstance(exc, BrokenProcessPool)
 
-    def close(self) -> None:
+    def close(self, abort: bool = False) -> None:
+        """Shut the pool down; `abort` (Ctrl-C, SIGTERM, an error): stop the workers now
+        instead of waiting for the segments they compute (their results would be dropped)."""
         try:
-            self.pool.shutdown(wait=True, cancel_futures=True)
+            with signals.deferred():
+                if abort:
+                    procs = list((getattr(self.pool, "_processes", None) or {}).values())
+                    self.pool.shutdown(wait=False, cancel_futures=True)
+                    for p in procs:
+                        p.terminate()
+                    for p in procs:
+                        p.join(5)
+                        if p.is_alive():
+                            p.kill()
+                            p.join(5)
+                self.pool.shutdown(wait=True, cancel_futures=True)
         finally:
             shutil.rmtree(self.spool, ignore_errors=True)
 
 
+class _OneLine(logging.Handler):
+    """Dask's log records in this process as evorobo's status lines: one line each
+    ("evorobo: dask: ..."), no traceback; nothing at all with --quiet."""
+
+    def __init__(self, quiet: bool):
+        super().__init__(logging.CRITICAL + 1 if quiet else logging.WARNING)
+
+    def emit(self, record):
+        try:
+            text = record.getMessage().strip().splitlines()
+        except Exception:  # a record whose arguments do not format
+            text = [str(record.msg)]
+        from evorobo.display import shown
+
+        print(f"evorobo: dask: {shown(text[0] if text else record.levelname)[:300]}",
+              file=sys.stderr)
+
+
+DASK_LOGGERS = ("distributed", "dask", "tornado", "asyncio", "bokeh")
+
+
+def _route_dask_logging(quiet: bool) -> None:
+    """Every Dask logger of this process through one `_OneLine` handler (Dask's own logging
+    config gives some of them, distributed.client among them, handlers of their own)."""
+    handler = _OneLine(quiet)
+    for name in DASK_LOGGERS:
+        lg = logging.getLogger(name)
+        lg.handlers[:] = [handler]
+        lg.propagate = False
+        lg.setLevel(handler.level)
+    for name in list(logging.root.manager.loggerDict):
+        if name.split(".")[0] in DASK_LOGGERS and "." in name:
+            lg = logging.getLogger(name)
+            lg.handlers[:] = []
+            lg.propagate = True
+            lg.setLevel(logging.NOTSET)
+
+
 class DaskExecutor:
     """Segments on a Dask distributed cluster: the one at ``scheduler``, or a local cluster of
-    ``workers`` single-threaded worker processes started for this command."""
+    ``workers`` single-threaded worker processes started for this command. Dask's logging in
+    this process goes through `_OneLine` (silent with --quiet); a scheduler that goes away
+    mid-run ends the command with one line (its claims are given back, the run resumes)."""
 
     name = "dask"
 
@@ -201,20 +260,30 @@ class DaskExecutor:
             ) from None
         self.cluster = None
         self.workers = workers
-        level = logging.ERROR if quiet else logging.WARNING
+        self.scheduler = scheduler
+        level = logging.CRITICAL if quiet else logging.WARNING
+        _route_dask_logging(quiet)
         if scheduler is None:
-            self.cluster = LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True,
-                dashboard_address=None, silence_logs=level,
-                env={"NUMBA_NUM_THREADS": str(_threads_per_worker(workers))},
-            )
-            self.client = Client(self.cluster)
+            with signals.blocked_in_children():  # Ctrl-C is the runner's (see LocalPool)
+                self.cluster = LocalCluster(
+                    n_workers=workers, threads_per_worker=1, processes=True,
+                    dashboard_address=None, silence_logs=level,
+                    env={"NUMBA_NUM_THREADS": str(_threads_per_worker(workers))},
+                )
+                self.client = Client(self.cluster)
         else:
             try:
                 self.client = Client(scheduler, timeout=10)
             except (OSError, TimeoutError, ValueError, TypeError) as exc:
                 first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
                 raise UserError(f"--scheduler: cannot connect to {scheduler!r} ({first})") from None
+        _route_dask_logging(quiet)  # again: a local cluster sets its own handlers
+
+    def _gone(self) -> UserError:
+        where = repr(self.scheduler) if self.scheduler else "of the local cluster"
+        return UserError(f"--scheduler: the Dask scheduler {where} is gone (connection lost); "
+                         "this command stopped and gave back its claims: `evorobo run` resumes "
+                         "the experiment once a scheduler is up")
 
     @property
     def slots(self) -> int:
@@ -233,11 +302,17 @@ class DaskExecutor:
     def wait(self, futures, timeout):
         from distributed import wait
         from distributed.client import FIRST_COMPLETED as D_FIRST
+        from distributed.client import FuturesCancelledError
 
         try:
-            done, _ = wait(list(futures), timeout=timeout, return_when=D_FIRST)
+            with signals.deferred():
+                done, _ = wait(list(futures), timeout=timeout, return_when=D_FIRST)
         except TimeoutError:
             return set()
+        except (FuturesCancelledError, CancelledError, OSError):
+            raise self._gone() from None
+        if any(f.status == "cancelled" for f in done):  # cancelled by a lost scheduler
+            raise self._gone()
         return set(done)
 
     def retryable(self, exc: BaseException) -> bool:
@@ -246,15 +321,17 @@ class DaskExecutor:
 
         return isinstance(exc, KilledWorker | CommClosedError)
 
-    def close(self) -> None:
-        self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
+    def close(self, abort: bool = False) -> None:
+        with signals.deferred():
+            self.client.close()
+            if self.cluster is not None:
+                self.cluster.close()
 
 
 def make_executor(kind: str, workers: int, scheduler: str | None = None, quiet: bool = False):
     if workers < 1:
         raise UserError(f"--workers: must be at least 1, got {workers}")
+    spool.clean_stale()  # what runners killed with SIGKILL left in the temporary folder
     if kind == "local":
         if scheduler is not None:
             raise UserError("--scheduler: only used with --executor dask")

@@ -11,13 +11,30 @@ from evorobo.runs.store import Store
 
 FORMATS = ("csv", "json", "parquet")
 TABLES = ("runs", "generations", "elites", "experiments")
+# The file name endings of each format: a name ending in another format's is refused unless
+# forced (CSV inside a .json file is a mistake, not a choice); other endings are the user's.
+SUFFIXES = {"csv": (".csv",), "json": (".json",), "parquet": (".parquet", ".pq")}
+
+
+def check_suffix(out, fmt: str, force: bool = False) -> None:
+    from evorobo.files import stream_fd
+
+    if force or str(out) == "-" or stream_fd(out) is not None:
+        return
+    suffix = Path(out).suffix.lower()
+    owner = next((f for f, ends in SUFFIXES.items() if suffix in ends), None)
+    if owner is not None and owner != fmt:
+        from evorobo.display import shown
+
+        raise UserError(f"--out: {shown(out)} ends in {suffix}, a {owner} name, but --format "
+                        f"is {fmt}; name it {SUFFIXES[fmt][0]} or add --force")
 
 
 def _clean(value):
-    """A JSON-able Python value: NaN -> None, numpy scalars -> Python."""
+    """A JSON-able Python value: NaN and +-inf -> None, numpy scalars -> Python."""
     if hasattr(value, "item") and not isinstance(value, list | dict):
         value = value.item()
-    if isinstance(value, float) and math.isnan(value):
+    if isinstance(value, float) and not math.isfinite(value):
         return None
     return value
 
@@ -33,28 +50,40 @@ def frame(store: Store, table: str, experiment: str | None):
     return getattr(store, table)(experiment)
 
 
-def records(df) -> list[dict]:
-    """JSON records; genome columns are parsed JSON objects, missing values are null."""
+def records(df, store: Store | None = None) -> list[dict]:
+    """JSON records; genome columns are parsed JSON objects, missing values are null (a genome
+    that is not JSON too: `store.damage` then says where)."""
     out = []
     cols = list(df.columns)
     for row in df.itertuples(index=False, name=None):
         rec = {c: _clean(v) for c, v in zip(cols, row)}
         if isinstance(rec.get("best_genome"), str):
-            rec["best_genome"] = json.loads(rec["best_genome"])
+            where = (f"experiment {rec.get('experiment')!r}, run {rec.get('index')}, table "
+                     "runs: best_genome")
+            if store is not None:
+                rec["best_genome"] = store._parse(rec["best_genome"], where)
+            else:
+                rec["best_genome"] = json.loads(rec["best_genome"])
         out.append(rec)
     return out
 
 
 def export(db: Path, fmt: str, out: Path, table: str = "runs",
-           experiment: str | None = None) -> int:
+           experiment: str | None = None, force: bool = False) -> int:
     """Write one table (JSON: one record per row; runs by default) atomically to ``out``.
-    Returns the number of rows written."""
+    Returns the number of rows written. `force`: write even when the name of ``out`` ends in
+    another format's suffix."""
     if fmt not in FORMATS:
         raise UserError(f"--format: unknown format {fmt!r} (choose {', '.join(FORMATS)})")
     from evorobo.files import check_output, write_output
 
     if str(out) != "-":
         check_output(out, "--out", inputs=[db])  # before reading anything
+    check_suffix(out, fmt, force)
+    if fmt == "parquet":
+        from evorobo.files import check_binary_target
+
+        check_binary_target(out, "--out")
     if fmt == "parquet":
         try:
             import pyarrow  # noqa: F401
@@ -64,30 +93,38 @@ def export(db: Path, fmt: str, out: Path, table: str = "runs",
     with Store(db, readonly=True) as store:
         store.check_integrity()
         df = frame(store, table, experiment)
+        recs = records(df, store) if fmt == "json" else None
     if fmt != "json":
         for col in ("genome", "config"):  # nested objects go out as JSON text
             if col in df.columns:
                 df[col] = df[col].map(lambda v: json.dumps(v, sort_keys=True))
 
     def write(f):
-        if fmt == "json":
-            json.dump(records(df), f, indent=1, allow_nan=False)
-            f.write("\n")
+        if fmt == "json":  # +-inf and NaN are null: strict JSON (evorobo.options.dumps)
+            from evorobo.options import dumps
+
+            f.write(dumps(recs, indent=1) + "\n")
         elif fmt == "csv":
             df.to_csv(f, index=False)
         else:
             df.to_parquet(f, index=False)
 
     write_output(out, write, "--out", inputs=[db], binary=fmt == "parquet")
+    damaged = store.damage_error()
+    if damaged is not None:  # written without it (null); said after everything else is out
+        raise UserError(f"{damaged} (exported as null; the rest was written)")
     return len(df)
 
 
-def status_rows(db: Path) -> tuple[list[dict], int]:
+def status_rows(db: Path, damage: list | None = None) -> tuple[list[dict], int]:
     """One summary per experiment (run counts, successes, best fitness, compute time), and the
-    number of claims held by dead processes on this host (resumable at once)."""
+    number of claims held by dead processes on this host (resumable at once). Content that is
+    damaged is left out and described in `damage` (when given)."""
     from evorobo.runs.store import holder_dead
 
     with Store(db, readonly=True) as store:
+        if damage is not None:
+            store.damage = damage
         store.check_integrity()
         exps = store.experiments()
         runs = store.runs()
@@ -119,9 +156,11 @@ def _provenance(rows) -> dict:
     from evorobo.runs.provenance import same_software
 
     if len(rows) == 0:
-        return {"created_with": None, "resumed_with_other_software": False, "commands": 0}
+        return {"created_with": None, "resumed_with_other_software": False,
+                "resumed_with_other_code": False, "commands": 0}
     data = rows["data"].tolist()
     created = next((d for d, ev in zip(data, rows["event"]) if ev == "created"), data[0])
     return {"created_with": created,
             "resumed_with_other_software": any(not same_software(created, d) for d in data),
+            "resumed_with_other_code": any(bool(d.get("changed_code")) for d in data),
             "commands": len(data)}

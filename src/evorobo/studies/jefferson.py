@@ -10,12 +10,13 @@ comes from the public record and what is ours: docs/memory-study.md.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 import time
 from dataclasses import asdict, replace
 from pathlib import Path
+
+from evorobo.options import dumps
 
 HELP = "Jefferson et al.'s Tracker: 65,536 FSM ants on John Muir, to the first perfect ant"
 
@@ -59,21 +60,16 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def memory_available() -> int | None:
-    """Bytes the system can still hand out (MemAvailable), None when unknown."""
-    try:
-        for line in Path("/proc/meminfo").read_text().splitlines():
-            if line.startswith("MemAvailable:"):
-                return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    try:
-        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
-    except (ValueError, OSError, AttributeError):
-        return None
+    """Bytes the system can still hand out (`evorobo.runs.memory.available`)."""
+    from evorobo.runs.memory import available
+
+    return available()
 
 
 def _size(b: float) -> str:
-    return f"{b / 2**30:.1f} GiB" if b >= 2**30 else f"{b / 2**20:.0f} MiB"
+    from evorobo.runs.memory import size_text
+
+    return size_text(b)
 
 
 def check(params, trail_name: str, steps: int):
@@ -125,11 +121,18 @@ def run(args: argparse.Namespace) -> int:
     res = run_ga(p, trail, args.steps, args.seed, quiet=args.quiet)
     res["command_args"] = {k: (str(v) if isinstance(v, Path) else v)
                            for k, v in vars(args).items() if k != "func"}
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "jefferson.json").write_text(json.dumps(res, indent=1))
-    res["figure"] = figure(res, out / "jefferson_fitness.png")
-    (out / "jefferson.md").write_text(markdown(res))
-    print(markdown(res))
+    from evorobo.files import ensure_dir, write_outputs
+
+    ensure_dir(out)
+    fig_path = out / "jefferson_fitness.png"
+    res["figure"] = str(fig_path)
+    text = markdown(res)  # everything is made before anything is written
+    data = dumps(res, indent=1)
+    # the three files together: a full disk or a bad path leaves none of them behind
+    write_outputs([(out / "jefferson.json", lambda f: f.write(data), False),
+                   (fig_path, lambda f: figure(res, f), True),
+                   (out / "jefferson.md", lambda f: f.write(text), False)])
+    print(text)
     print(f"jefferson.json, jefferson.md and the figure in {out}")
     return 0
 
@@ -317,18 +320,23 @@ def markdown(res: dict) -> str:
                      f"{fp['minimal_states']} after merging equivalent states, "
                      f"{fp['visited_states']} visited on the trail; merged greedily while "
                      f"it stays perfect on the trail: {fp['trail_states']} states.")
-    gm = res["generation_seconds_median"]
-    if gm is not None:
-        lines.append(f"One generation (evaluate, select, vary): median {gm:.3f} s, 90th "
-                     f"percentile {res['generation_seconds_p90']:.3f} s (evaluation alone "
-                     f"{res['evaluate_seconds_median']:.3f} s; CPU time of all threads "
-                     f"{res['generation_cpu_seconds_median']:.3f} s) on {res['threads']} threads, "
+    def sec(key):  # a timing a short run may not have (too few generations to measure it)
+        v = res.get(key)
+        return "n/a" if v is None else f"{v:.3f} s"
+
+    if res["generation_seconds_median"] is not None:
+        lines.append(f"One generation (evaluate, select, vary): median "
+                     f"{sec('generation_seconds_median')}, 90th percentile "
+                     f"{sec('generation_seconds_p90')} (evaluation alone "
+                     f"{sec('evaluate_seconds_median')}; CPU time of all threads "
+                     f"{sec('generation_cpu_seconds_median')}) on {res['threads']} threads, "
                      f"load average {res['load_average'][0]:.1f}; {res['wall_seconds']:.1f} s "
                      "wall in all, compilation included.")
     return "\n".join(lines) + "\n"
 
 
-def figure(res: dict, path: Path) -> str:
+def figure(res: dict, path) -> str:
+    """The fitness curves, saved to `path` (a file name or an open binary file)."""
     from evorobo.stats import plots
 
     fig, ax = plots.figure(1, 1, figsize=(6, 3.5))
@@ -343,4 +351,10 @@ def figure(res: dict, path: Path) -> str:
     ax.set(xlabel="generation", ylabel=f"food eaten in {res['steps']} steps",
            title=f"{res['params']['population']:,} FSM ants, {res['trail']}")
     ax.legend(fontsize=8)
+    if not isinstance(path, str | Path):
+        import matplotlib.pyplot as plt
+
+        fig.savefig(path, format="png", dpi=110, bbox_inches="tight")
+        plt.close(fig)
+        return str(getattr(path, "name", ""))
     return str(plots.save(fig, path))

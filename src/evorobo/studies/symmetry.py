@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -169,8 +168,9 @@ def params_from_args(args) -> tuple[SymmetryParams, int | None]:
     for name in ("runs", "generations", "population", "trials"):
         v = getattr(args, name)
         if v is not None:
-            if v < (2 if name == "population" else 1):
-                raise UserError(f"--{name}: must be at least 1 (population 2), got {v}")
+            lowest = 2 if name == "population" else 1  # selection needs two to choose from
+            if v < lowest:
+                raise UserError(f"--{name}: must be at least {lowest}, got {v}")
             kw[name] = v
     if args.cull is not None:
         if not 0.0 <= args.cull < 1.0:
@@ -213,9 +213,12 @@ def run(args: argparse.Namespace) -> int:
     result = analyse(db, specs, params, out,
                      compare=None if sets else (prefix, noise_runs, base))
     result["seconds_this_command"] = round(seconds, 1)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "summary.json").write_text(json.dumps(result, indent=1, default=float))
-    (out / "tables.md").write_text(result["tables_md"])
+    from evorobo.files import ensure_dir, write_texts
+    from evorobo.options import dumps
+
+    ensure_dir(out)
+    write_texts({out / "summary.json": dumps(result, indent=1, default=float),
+                 out / "tables.md": result["tables_md"]}, inputs=[db])
     con = results_console()
     con.print(result["tables_md"], markup=False, highlight=False)
     if args.quick:
