@@ -87,6 +87,10 @@ class SymmetryParams:
     gp_mode: str = "share"  # the G-P ratio as the share of disturbed developments; or "scale"
     gp_sd: float = 1.0 / 3.0  # deg, sd of the G-P disturbance (clipped to +-gp_clip)
     gp_clip: float = 1.0
+    # Search readings (issue 20): the genome space's keys, at today's values by default
+    mutation_unit: str = "offspring"  # the mutation ratio per offspring; or "node" (per node/gene)
+    morph_mutation: str = "gaussian"  # a morphology mutation: Gaussian steps; or "uniform"
+    mutation_depth: int = 3  # depth of the subtrees grown by tree mutation
     classify: str = "met"  # Type I/II on the states met in traces (classify.py); or "table"
     classify_trials: int = 5  # traced trials per elite for the met-state classification
     variant: str = "baseline"  # the name of the set of readings (symmetry_variants.VARIANTS)
@@ -132,7 +136,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--variant", default=None,
                    help="comma-separated readings to run and compare (baseline, table-class, n5, "
                         "n10, keep80, keep80-n5, gp-sd1, gp-scale, heading-axis, walk-target, "
-                        "old-model, or all; docs/symmetry-study.md); default baseline")
+                        "old-model, mut-node, mut60, morph-uniform, mutdepth1, or all; "
+                        "docs/symmetry-study.md); default baseline")
     p.add_argument("--out", type=Path, default=None, help="folder for tables and figures")
     p.add_argument("--analyse-only", action="store_true", help="analyse what the db holds")
     options.add_quiet(p)
@@ -266,11 +271,18 @@ def raw_config(params: SymmetryParams, name: str, case: str, ratio: int, runs: i
     if ratio > 0:  # at noise 0 the G-P readings change nothing: the baseline's experiment
         task.update(gp_noise_mode=params.gp_mode, gp_noise_sd=params.gp_sd,
                     gp_noise_clip=params.gp_clip)
+    genome = {"kind": "pursuit"}
+    if params.mutation_unit != "offspring":  # the search readings only when they are read
+        genome["mutation_unit"] = params.mutation_unit
+    if params.morph_mutation != "gaussian":
+        genome["morph_mutation"] = params.morph_mutation
+    if params.mutation_depth != 3:
+        genome["mutation_depth"] = params.mutation_depth
     return {
         "experiment": {"name": name, "seed": params.seed, "runs": runs,
                        "description": f"symmetry study: case {case}, G-P noise {ratio} %"},
         "task": task,
-        "genome": {"kind": "pursuit"},
+        "genome": genome,
         "evolution": {"population": params.population, "generations": params.generations,
                       "selection": "truncation", "selection_ratio": params.selection_ratio,
                       "crossover": params.crossover, "mutation": params.mutation,

@@ -49,9 +49,23 @@ VARIANTS: dict[str, tuple[str, dict]] = {
                     {"target": "heading-walk"}),
     "old-model": ("both model readings before issue 10 (heading axis, heading-walk target; "
                   "exact integrator)", {"sensor_axis": "heading", "target": "heading-walk"}),
+    # the search readings (issue 20): the same model, another reading of the variation
+    "mut-node": ("mutation ratio 0.1 read per node and gene: every offspring has each tree node "
+                 "point-mutated and each morphology gene mutated with probability 0.1 (no "
+                 "offspring-wise mutation)", {"mutation": 0.0, "mutation_unit": "node"}),
+    "mut60": ("mutation ratio per offspring 0.6 instead of 0.1 (with crossover 0.3, 10 % "
+              "copies)", {"mutation": 0.6}),
+    "morph-uniform": ("a morphology mutation redraws one gene uniformly over its range instead "
+                      "of a Gaussian step (sd 10 % of the range) of every gene",
+                      {"morph_mutation": "uniform"}),
+    "mutdepth1": ("tree mutation grows subtrees of depth 1 instead of 3",
+                  {"mutation_depth": 1}),
 }
 READING_FIELDS = ("trials", "cull", "sensor_axis", "target", "gp_mode", "gp_sd", "gp_clip",
-                  "classify")
+                  "classify", "mutation", "mutation_unit", "morph_mutation", "mutation_depth")
+# The variants that read the search differently (the model is the baseline's): their runs are
+# measured against the landscape optimum (evorobo.studies.symmetry_search).
+SEARCH_VARIANTS = ("baseline", "mut-node", "mut60", "morph-uniform", "mutdepth1")
 
 
 def variant_params(params, name: str):
@@ -96,6 +110,15 @@ def name_suffix(params, ratio: int) -> str:
     if ratio > 0 and (params.gp_mode, params.gp_sd, params.gp_clip) != ("share", 1.0 / 3.0,
                                                                           1.0):
         parts.append(f"gp-{params.gp_mode}{params.gp_sd:g}c{params.gp_clip:g}")
+    # the search readings (issue 20)
+    if params.mutation_unit == "node":
+        parts.append("mut-node")
+    elif round(params.mutation, 9) != 0.1:
+        parts.append(f"mut{100 * params.mutation:g}")
+    if params.morph_mutation != "gaussian":
+        parts.append(f"morph-{params.morph_mutation}")
+    if params.mutation_depth != 3:
+        parts.append(f"mutdepth{params.mutation_depth}")
     return "".join(f"-{p}" for p in parts)
 
 

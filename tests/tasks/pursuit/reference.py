@@ -13,7 +13,17 @@ import math
 
 MASK = (1 << 64) - 1
 GOLD = 0x9E3779B97F4A7C15
-TORQUES = {0: (1, 1), 1: (-1, 1), 2: (1, -1), 3: (-1, -1), 4: (0, 0)}
+TORQUES = {0: (1, 1), 1: (-1, 1), 2: (1, -1), 3: (-1, -1), 4: (0, 0)}  # the target's
+
+
+def robot_torques(arena):
+    """The robot's (left, right) torques per action under the arena's motor readings: a pivot
+    turn drives the outer wheel only; MOVE_B runs at `backward_speed` of MOVE_F."""
+    t = dict(TORQUES)
+    if arena.turn == "pivot":
+        t[1], t[2] = (0, 1), (1, 0)
+    t[3] = (-arena.backward_speed, -arena.backward_speed)
+    return t
 
 
 def mix(z):
@@ -147,7 +157,9 @@ def simulate(table, morph_deg, arena, seed, key, trial, record=False):
         act = int(table[2 * sL + sR])
         if record:
             rows.append((k * arena.sample, x, y, th, v, tx, ty, int(sL), int(sR), act))
-        qL, qR = TORQUES[act]
+        qL, qR = robot_torques(arena)[act]
+        if arena.stop == "brake" and act == 4:
+            v = w = 0.0
         force = t0 * (qL + qR) / rw
         torque = t0 * (qR - qL) * r / rw
         if wheeled:

@@ -52,6 +52,10 @@ MODELS = [
     ("A", {"integrator": "rk4", "dt": 0.05}), ("B", {"integrator": "rk4", "dt": 0.02}),
     ("A", {"integrator": "rk4", "dt": 0.05, "target": "heading-walk", "init_half": 1.9}),
     ("B", {"integrator": "rk4", "dt": 0.1, "sensor_axis": "heading", "init_half": 1.9}),
+    # the motor readings (issue 20)
+    ("A", {"turn": "pivot", "init_half": 1.85}), ("B", {"backward_speed": 0.5}),
+    ("A", {"stop": "brake", "turn": "pivot", "backward_speed": 0.25}),
+    ("B", {"integrator": "rk4", "dt": 0.05, "turn": "pivot", "stop": "brake"}),
 ]
 
 
@@ -141,6 +145,54 @@ def test_move_f_reaches_max_speed_and_turns_spin_at_v_over_r(extra):
         rate = (rows[-1, 3] - rows[-2, 3]) / arena.sample
         assert rate == pytest.approx(arena.v_robot / arena.radius, rel=1e-3)
         assert abs(rows[-1, 1] + 1.5) < 1e-9  # a turn in place does not move the centre
+
+
+@pytest.mark.parametrize("extra", BOTH)
+def test_motor_readings_pivot_backward_speed_and_brake(extra):
+    far = (-1.5, 0.0, 0.0, 1.5, 1.5, 0.0)
+    for case in "AB":
+        arena = Arena(case, target_speed=0.0, target_turn_sd=0.0, turn="pivot",
+                      backward_speed=0.5, stop="brake", **extra)
+        vmax, r = arena.v_robot, arena.radius
+        # a pivot about the inner (left) wheel: centre speed v/2, turn rate v/(2r)
+        _, _, rows = _custom(arena, [1, 1, 1, 1], [0] * 6, far, 3.0)
+        rate = (rows[-1, 3] - rows[-2, 3]) / arena.sample
+        assert rate == pytest.approx(vmax / (2 * r), rel=1e-3)
+        assert rows[-1, 4] == pytest.approx(vmax / 2, rel=1e-3)
+        _, _, rows = _custom(arena, [2, 2, 2, 2], [0] * 6, far, 3.0)
+        assert (rows[-1, 3] - rows[-2, 3]) / arena.sample == pytest.approx(-vmax / (2 * r),
+                                                                          rel=1e-3)
+        _, _, rows = _custom(arena, [3, 3, 3, 3], [0] * 6, far, 2.0)
+        assert rows[-1, 4] == pytest.approx(-0.5 * vmax, rel=1e-3)
+        # spin until sensor L (straight ahead, 50 deg wide) sees the still target, then STOP:
+        # braked, the heading no longer changes; coasting, the turn rate decays over tau_w
+        k = rk4 if arena.integrator == "rk4" else kernel
+        st = np.array([0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 40.0])  # target 1 m to the left
+        for a, braked in ((arena, True), (arena.with_(stop="coast"), False)):
+            _, _, rows = k.trace_lane(np.array([1, 1, 4, 4], dtype=np.int8),
+                                      np.radians([0, 50, 0, 0, 0, 0]), a.pack(), st,
+                                      np.uint64(1), 0, 0)
+            seen = int(np.flatnonzero(rows[:, 7] == 1)[0])
+            assert seen > 2
+            turn = rows[seen + 1, 3] - rows[seen, 3]
+            assert (turn == 0.0) if braked else (turn > 1e-3)
+        # the target keeps the default readings: its motion does not change with the robot's
+        base = Arena(case, t_min=6.0, t_max=6.0, **extra)
+        read = base.with_(turn="pivot", backward_speed=0.5, stop="brake")
+        tab, mo = np.zeros(4, np.int8) + 4, np.zeros(6)  # a robot that always STOPs
+        _, _, r1 = sim.trace(tab, mo, base, 3)
+        _, _, r2 = sim.trace(tab, mo, read, 3)
+        np.testing.assert_array_equal(r1[:, 5:7], r2[:, 5:7])
+
+
+def test_default_motor_readings_pack_the_old_torques():
+    from evorobo.tasks.pursuit.model import P_STOP_BRAKE, P_TORQUE, TORQUES
+
+    P = Arena("A").pack()
+    np.testing.assert_array_equal(P[P_TORQUE:P_TORQUE + 10], TORQUES.reshape(-1))
+    assert P[P_STOP_BRAKE] == 0.0
+    assert Arena("A", turn="pivot").torques()[1].tolist() == [0.0, 1.0]
+    assert Arena("A", backward_speed=0.5).torques()[3].tolist() == [-0.5, -0.5]
 
 
 @pytest.mark.parametrize("extra", BOTH)

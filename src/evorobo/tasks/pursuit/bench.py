@@ -77,6 +77,7 @@ def numpy_lanes(tables, morphs_rad, arena: Arena, setups, seed, keys):
     w_in = arena.weight_inside
     t0 = cv * arena.v_robot * rw / 2.0
     nsub = round(arena.sample / dt)
+    robot_q = arena.torques()  # the robot's motor readings; the target keeps TORQUES
     rx, ry, th, tx, ty, phi = (st[:, c].copy() for c in range(6))
     v = np.zeros(len(ind))
     w = np.zeros(len(ind))
@@ -105,7 +106,10 @@ def numpy_lanes(tables, morphs_rad, arena: Arena, setups, seed, keys):
         s_l = _sensor(rx, ry, th, mo[:, 0], ax_l, mo[:, 1], tx, ty, e_l, sr)
         s_r = _sensor(rx, ry, th, -mo[:, 3], ax_r, mo[:, 4], tx, ty, e_r, sr)
         act = tab[np.arange(len(ind)), 2 * s_l + s_r]
-        q = TORQUES[act]
+        q = robot_q[act]
+        if arena.stop == "brake":
+            v = np.where(act == 4, 0.0, v)
+            w = np.where(act == 4, 0.0, w)
         force = t0 * (q[:, 0] + q[:, 1]) / rw
         torque = t0 * (q[:, 1] - q[:, 0]) * r / rw
         if wheeled:

@@ -90,6 +90,16 @@ def _model_args(p) -> None:
     p.add_argument("--sensor-axis", default="radial", help="radial (default) or heading")
     p.add_argument("--target", default="two-wheeled", help="two-wheeled (default) or "
                                                            "heading-walk")
+    motor_args(p)
+
+
+def motor_args(p) -> None:
+    """The robot's motor readings (model.py): --turn, --backward-speed, --stop."""
+    p.add_argument("--turn", default="spin", help="the robot's turns: spin (in place, default) "
+                                                  "or pivot (about the inner wheel)")
+    p.add_argument("--backward-speed", type=float, default=1.0,
+                   help="MOVE_B's speed as a fraction of MOVE_F's (default 1)")
+    p.add_argument("--stop", default="coast", help="the robot's STOP: coast (default) or brake")
 
 
 def _individual_args(p) -> None:
@@ -126,7 +136,20 @@ def _model(args) -> dict:
     from evorobo.tasks.pursuit.model import SENSOR_AXES, TARGETS
 
     return {"sensor_axis": _choice("--sensor-axis", args.sensor_axis, SENSOR_AXES),
-            "target": _choice("--target", args.target, TARGETS)}
+            "target": _choice("--target", args.target, TARGETS), **motor(args)}
+
+
+def motor(args) -> dict:
+    """The checked motor readings of --turn, --backward-speed, --stop."""
+    from evorobo.errors import UserError
+    from evorobo.tasks.pursuit.model import STOPS, TURNS
+
+    b = args.backward_speed
+    if not (math.isfinite(b) and 0.0 <= b <= 1.0):
+        raise UserError(f"--backward-speed must be a fraction of the forward speed in [0, 1], "
+                        f"got {b:g}")
+    return {"turn": _choice("--turn", args.turn, TURNS), "backward_speed": float(b),
+            "stop": _choice("--stop", args.stop, STOPS)}
 
 
 def _int_range(key: str, value: int, lo: int, hi: int) -> int:
@@ -192,7 +215,7 @@ def _eval(args) -> int:
            "trial_fitness": ftr[0].tolist(), "mean_distance": dist[0].tolist(),
            "trial_seconds": (st[:, 6] * arena.sample).tolist(), "dt": arena.dt,
            "integrator": arena.integrator, "sensor_axis": arena.sensor_axis,
-           "target": arena.target, "seed": args.seed}
+           "target": arena.target, **arena.motor_reading(), "seed": args.seed}
     if args.json:
         print(json.dumps(out))
     else:
@@ -300,7 +323,8 @@ def _classify(args) -> int:
         raise UserError(f"--min-share must be in (0, 1], got {args.min_share:g}")
     res = cl.classify(table, morph, arena, trials=args.trials, seed=seed, min_share=share)
     out = {"case": arena.case, **res.to_json(), "trials": args.trials, "seed": seed,
-           "min_share": share, "sensor_axis": arena.sensor_axis, "target": arena.target}
+           "min_share": share, "sensor_axis": arena.sensor_axis, "target": arena.target,
+           **arena.motor_reading()}
     if args.json:
         print(json.dumps(out))
     else:

@@ -57,8 +57,10 @@ from evorobo.tasks.pursuit.model import (
     P_RADIUS,
     P_SAMPLE,
     P_SENSOR_R,
+    P_STOP_BRAKE,
     P_TARGET_HOLD,
     P_TARGET_WHEELED,
+    P_TORQUE,
     P_TURN_SD,
     P_VROBOT,
     P_VTARGET,
@@ -74,7 +76,8 @@ TWO_PI = 2.0 * math.pi
 STREAM_SENSOR, STREAM_TARGET, STREAM_INIT, STREAM_GP = 1, 2, 3, 4
 TRACE_COLS = ("time", "robot_x", "robot_y", "heading", "speed", "target_x", "target_y",
               "left", "right", "action")
-_TORQ = TORQUES.copy()
+_TORQ = TORQUES.copy()  # the random target's actions (the default motor readings)
+STOP_ACTION = 4
 _CDF = TARGET_ACTION_CDF.copy()
 _GL = 0.5 / math.sqrt(3.0)  # 2-point Gauss-Legendre nodes at (1/2 -+ _GL) dt, weights dt / 2
 _EDGE_MARGIN = 1e-9  # rad: a reading this close to certain is computed with its error anyway
@@ -380,9 +383,18 @@ def _period(rx, ry, th, v, w, c, s, tx, ty, phi, tv, tw, tc, ts, vinf, winf, tvi
 
 @njit(cache=True, inline="always")
 def _inputs(act, vmax, r):
-    """Terminal speed and turn rate of an action (torques in units of c_v vmax R_t / 2)."""
+    """Terminal speed and turn rate of a target action (torques in units of c_v vmax R_t / 2)."""
     return (vmax * 0.5 * (_TORQ[act, 0] + _TORQ[act, 1]),
             vmax * 0.5 * (_TORQ[act, 1] - _TORQ[act, 0]) / r)
+
+
+@njit(cache=True, inline="always")
+def robot_inputs(P, act, vmax, r):
+    """Terminal speed and turn rate of a robot action: its torques from the packed parameters
+    (the arena's motor readings), in units of c_v vmax R_t / 2."""
+    q_l = P[P_TORQUE + 2 * act]
+    q_r = P[P_TORQUE + 2 * act + 1]
+    return vmax * 0.5 * (q_l + q_r), vmax * 0.5 * (q_r - q_l) / r
 
 
 @njit(cache=True)
@@ -402,6 +414,7 @@ def _lane(table, morph, P, setup, seed, ind, trial, trace, rec):
     flush = P[P_FLUSH]
     wheeled = P[P_TARGET_WHEELED] != 0.0
     hold = int(P[P_TARGET_HOLD])
+    brake = P[P_STOP_BRAKE] != 0.0
     C = flow_constants(P, P[P_DT])
     Cc = flow_constants(P, sample)
     pos_l, ax_l, pos_r, ax_r = sensor_axes(morph, P[P_AXIS_RADIAL] != 0.0)
@@ -439,7 +452,10 @@ def _lane(table, morph, P, setup, seed, ind, trial, trace, rec):
             row[1], row[2], row[3], row[4] = rx, ry, th, v
             row[5], row[6] = tx, ty
             row[7], row[8], row[9] = s_l, s_r, act
-        vinf, winf = _inputs(act, vr, r)
+        vinf, winf = robot_inputs(P, act, vr, r)
+        if brake and act == STOP_ACTION:
+            v = 0.0
+            w = 0.0
         if wheeled:
             if k % hold == 0:
                 u = uniform(key_hash(seed, STREAM_TARGET, trial, k // hold, 1))
@@ -514,7 +530,9 @@ def advance(state, act, P, seed, trial, k):
     Cc = flow_constants(P, P[P_SAMPLE])
     rx, ry, th, v, w = state[0], state[1], state[2], state[3], state[4]
     tx, ty, phi, tv, tw = state[5], state[6], state[7], state[8], state[9]
-    vinf, winf = _inputs(act, P[P_VROBOT], r)
+    vinf, winf = robot_inputs(P, act, P[P_VROBOT], r)
+    if P[P_STOP_BRAKE] != 0.0 and act == STOP_ACTION:
+        v = w = 0.0
     if wheeled:
         u = uniform(key_hash(seed, STREAM_TARGET, trial, k // hold, 1))
         tvinf, twinf = _inputs(target_action(u), vt, r)

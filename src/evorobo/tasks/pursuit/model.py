@@ -24,6 +24,16 @@ counter-based generator, shared by every individual of a generation), with torqu
 c_v v_target R_t / 2, so its top speed is the case's target speed. "heading-walk" (the model
 before issue 10) drives at the case's target speed while its heading takes a normal step (sd
 `target_turn_sd`) at every sensor sample and is mirrored at a wall.
+Motor readings (issue 20; the chapter's Fig. 4, "robotic behaviors for each motor node", is not
+in our copy of the text, so these are readings, each a field): `turn` "spin" (the default: the
+wheels turn in opposite directions and the robot turns in place at v_max / r) or "pivot" (the
+inner wheel stands still and the robot pivots about it: centre speed v_max / 2, turn rate
+v_max / (2 r)); `backward_speed` is MOVE_B's speed as a fraction of MOVE_F's (1.0, the default);
+`stop` "coast" (the default: STOP is zero torque, the floor friction stops the robot within a
+few tau) or "brake" (STOP stops the robot at once: its speed and turn rate are set to 0 at the
+start of the sample). The readings are the robot's motor nodes: the random target keeps the
+default actions (spin, full backward speed, coast). The robot's torques reach the kernels
+through the packed parameter vector (`P_TORQUE`), not as a constant frozen at compile time.
 Integrators (`integrator`): "exact" (the default) advances v, w and theta in closed form between
 samples (the torques are constant there) and the positions by 2-point Gauss-Legendre quadrature,
 one interval per sample, or sub-intervals of `dt` for a sample at whose end the bodies overlap;
@@ -48,7 +58,11 @@ from evorobo.errors import UserError
 ACTIONS = ("MOVE_F", "TURN_L", "TURN_R", "MOVE_B", "STOP")
 MOVE_F, TURN_L, TURN_R, MOVE_B, STOP = range(5)
 # Wheel torques (left, right) of each action in units of T0.
+# These are the default readings (turn "spin", backward speed 1, coast); the random target always
+# uses them, the robot those of its arena (`Arena.torques`).
 TORQUES = np.array([[1.0, 1.0], [-1.0, 1.0], [1.0, -1.0], [-1.0, -1.0], [0.0, 0.0]])
+TURNS = ("spin", "pivot")
+STOPS = ("coast", "brake")
 
 CASES = {"A": (0.2, 0.1), "B": (0.1, 0.2)}  # (robot, target) max speed, m/s
 SENSOR_AXES = ("radial", "heading")
@@ -64,7 +78,9 @@ T_MAX_LIMIT = 3600.0  # s: the longest trial accepted
 (P_DT, P_MASS, P_INERTIA, P_RADIUS, P_WHEEL, P_CV, P_CW, P_VROBOT, P_VTARGET, P_D, P_H,
  P_SENSOR_R, P_SAMPLE, P_NOISE_SD, P_NOISE_CLIP, P_TURN_SD, P_WEIGHT_IN, P_NSUB,
  P_FLUSH, P_AXIS_RADIAL, P_TARGET_WHEELED, P_TARGET_HOLD) = range(22)
-N_PARAMS = 22
+P_TORQUE = 22  # 10 slots: the robot's (left, right) torques of each action, in units of T0
+P_STOP_BRAKE = 32  # 1: STOP sets the robot's speeds to 0 at the start of the sample
+N_PARAMS = 33
 
 # Morphology gene: (alpha_L, beta_L, gamma_L, alpha_R, beta_R, gamma_R) in degrees.
 MORPH_LOW = np.array([0.0, 0.0, -90.0, 0.0, 0.0, -90.0])
@@ -97,13 +113,17 @@ class Arena:
     target: str = "two-wheeled"  # or "heading-walk" (the model before issue 10)
     target_hold: int = 5  # sensor samples each random target action is held (0.5 s)
     integrator: str = "exact"  # or "rk4"
+    turn: str = "spin"  # the robot's TURN_L/TURN_R: "spin" in place or "pivot" about a wheel
+    backward_speed: float = 1.0  # MOVE_B's speed as a fraction of MOVE_F's
+    stop: str = "coast"  # the robot's STOP: "coast" (zero torque) or "brake" (stops at once)
 
     def __post_init__(self):
         if self.case not in CASES:
             raise UserError(f"unknown case {self.case!r} (choose A or B)")
         for key, value, names in (("sensor_axis", self.sensor_axis, SENSOR_AXES),
                                   ("target", self.target, TARGETS),
-                                  ("integrator", self.integrator, INTEGRATORS)):
+                                  ("integrator", self.integrator, INTEGRATORS),
+                                  ("turn", self.turn, TURNS), ("stop", self.stop, STOPS)):
             if value not in names:
                 raise UserError(f"{key}: unknown value {value!r} (choose {' or '.join(names)})")
         check_dt(self.dt, self.sample)
@@ -111,6 +131,11 @@ class Arena:
                 and 0 < self.t_min <= self.t_max <= T_MAX_LIMIT):
             raise UserError(f"t_min, t_max: need 0 < t_min <= t_max <= {T_MAX_LIMIT:g} s, found "
                             f"{self.t_min:g}, {self.t_max:g}")
+        b = self.backward_speed
+        if isinstance(b, bool) or not isinstance(b, int | float) or not (
+                math.isfinite(b) and 0.0 <= b <= 1.0):
+            raise UserError(f"backward_speed: must be a fraction of the forward speed in [0, 1], "
+                            f"found {b!r}")
         if not (isinstance(self.target_hold, int) and 1 <= self.target_hold <= 100000):
             raise UserError(f"target_hold: must be a whole number of samples >= 1, found "
                             f"{self.target_hold!r}")
@@ -138,6 +163,20 @@ class Arena:
     @property
     def weight_inside(self) -> float:
         return math.sqrt(2.0) * self.side / self.distance  # Eq. 1's alpha inside the circle
+
+    def torques(self) -> np.ndarray:
+        """The robot's (left, right) wheel torques of each action in units of T0 (the motor
+        readings `turn` and `backward_speed`)."""
+        t = TORQUES.copy()
+        if self.turn == "pivot":
+            t[1] = (0.0, 1.0)  # TURN_L: the left (inner) wheel stands, the right one drives
+            t[2] = (1.0, 0.0)
+        t[3] = (-float(self.backward_speed), -float(self.backward_speed))
+        return t
+
+    def motor_reading(self) -> dict:
+        return {"turn": self.turn, "backward_speed": float(self.backward_speed),
+                "stop": self.stop}
 
     def with_(self, **kw) -> Arena:
         return replace(self, **kw)
@@ -169,6 +208,8 @@ class Arena:
         p[P_AXIS_RADIAL] = 1.0 if self.sensor_axis == "radial" else 0.0
         p[P_TARGET_WHEELED] = 1.0 if self.target == "two-wheeled" else 0.0
         p[P_TARGET_HOLD] = self.target_hold
+        p[P_TORQUE:P_TORQUE + 10] = self.torques().reshape(-1)
+        p[P_STOP_BRAKE] = 1.0 if self.stop == "brake" else 0.0
         return p
 
 

@@ -43,8 +43,10 @@ from evorobo.tasks.pursuit.model import (
     P_RADIUS,
     P_SAMPLE,
     P_SENSOR_R,
+    P_STOP_BRAKE,
     P_TARGET_HOLD,
     P_TARGET_WHEELED,
+    P_TORQUE,
     P_TURN_SD,
     P_VROBOT,
     P_VTARGET,
@@ -132,6 +134,7 @@ def _lane(table, morph, P, setup, seed, ind, trial, trace, rec):
     flush = P[P_FLUSH]
     wheeled = P[P_TARGET_WHEELED] != 0.0
     hold = int(P[P_TARGET_HOLD])
+    brake = P[P_STOP_BRAKE] != 0.0
     t0 = cv * P[P_VROBOT] * rw / 2.0
     tt0 = cv * vt * rw / 2.0
     pos_l, ax_l, pos_r, ax_r = sensor_axes(morph, P[P_AXIS_RADIAL] != 0.0)
@@ -162,8 +165,13 @@ def _lane(table, morph, P, setup, seed, ind, trial, trace, rec):
             row[1], row[2], row[3], row[4] = rx, ry, th, v
             row[5], row[6] = tx, ty
             row[7], row[8], row[9] = s_l, s_r, act
-        force = t0 * (_TORQ[act, 0] + _TORQ[act, 1]) / rw
-        torque = t0 * (_TORQ[act, 1] - _TORQ[act, 0]) * r / rw
+        q_l = P[P_TORQUE + 2 * act]  # the robot's motor readings (model.Arena.torques)
+        q_r = P[P_TORQUE + 2 * act + 1]
+        force = t0 * (q_l + q_r) / rw
+        torque = t0 * (q_r - q_l) * r / rw
+        if brake and act == 4:  # STOP read as "brake": the robot stops at once
+            v = 0.0
+            w = 0.0
         if wheeled:
             if k % hold == 0:
                 ta = target_action(uniform(key_hash(seed, STREAM_TARGET, trial, k // hold, 1)))

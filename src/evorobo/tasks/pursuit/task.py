@@ -6,6 +6,15 @@ crossover pair crosses its trees (subtree crossover) and its morphologies (BLX-a
 individual has its tree mutated (subtree mutation) or, with probability `morph_share`, its
 morphology (Gaussian, sigma relative to each gene's range). Fitness is Eq. 1 averaged over
 `trials` trials (minimised); every generation draws fresh trials from the loop's seed.
+
+Search readings (issue 20; `[genome]` keys, recorded only when they differ from the default, so
+older configs keep their hashes): `mutation_unit = "node"` reads the chapter's mutation ratio per
+node and gene instead of per offspring: every offspring (copied or crossed, as the loop's
+operators made it) then has each tree node point-mutated (replaced by a primitive of the same
+signature: L <-> R, AND <-> OR, an action by another) and each morphology gene mutated with
+probability `node_rate`; the study sets the loop's own mutation share to 0 for it.
+`morph_mutation = "uniform"`: a morphology mutation redraws one gene, chosen at random,
+uniformly over its range (instead of the Gaussian step of every gene).
 """
 
 from __future__ import annotations
@@ -29,8 +38,10 @@ from evorobo.tasks.pursuit.model import (
     MORPH_LOW,
     MORPH_NAMES,
     SENSOR_AXES,
+    STOPS,
     T_MAX_LIMIT,
     TARGETS,
+    TURNS,
     Arena,
     check_dt,
 )
@@ -63,6 +74,17 @@ class TaskConfig:
     gp_noise_clip: float = param(1.0, min=0.0, max=90.0,
                                  help="G-P disturbance clipped to +- this, deg (source: 1)",
                                  omit_default=True)
+    # The motor readings (issue 20; Fig. 4 is missing from the text): the robot's actions only,
+    # the random target keeps the defaults. Omitted from resolved configs at their defaults.
+    turn: str = param("spin", choices=TURNS,
+                      help="the robot's TURN_L/R: spin in place (wheels opposite) or pivot about "
+                           "the inner wheel (outer wheel only)", omit_default=True)
+    backward_speed: float = param(1.0, min=0.0, max=1.0,
+                                  help="MOVE_B's speed as a fraction of MOVE_F's",
+                                  omit_default=True)
+    stop: str = param("coast", choices=STOPS,
+                      help="the robot's STOP: coast (zero torque, friction stops it) or brake "
+                           "(stops at once)", omit_default=True)
     t_min: float = param(20.0, min=0.1, max=T_MAX_LIMIT,
                          help="each trial's T is uniform in [t_min, t_max] s")
     t_max: float = param(90.0, min=0.1, max=T_MAX_LIMIT)
@@ -86,7 +108,12 @@ class TaskConfig:
                      distance=self.distance, side=self.side, sensor_sd_deg=self.sensor_sd_deg,
                      target_turn_sd=self.target_turn_sd, tau=self.tau, init_half=self.init_half,
                      integrator=self.integrator, sensor_axis=self.sensor_axis,
-                     target=self.target, target_hold=self.target_hold)
+                     target=self.target, target_hold=self.target_hold, turn=self.turn,
+                     backward_speed=self.backward_speed, stop=self.stop)
+
+
+MUTATION_UNITS = ("offspring", "node")
+MORPH_MUTATIONS = ("gaussian", "uniform")
 
 
 @dataclass(frozen=True)
@@ -104,6 +131,18 @@ class PursuitGenome:
     morph_share: float = param(0.5, min=0.0, max=1.0,
                                help="share of mutations that change the morphology")
     blend_alpha: float = param(0.5, min=0.0)
+    # the search readings (issue 20), omitted from resolved configs at their defaults
+    mutation_unit: str = param("offspring", choices=MUTATION_UNITS,
+                               help="offspring: the loop's mutation share mutates an offspring "
+                                    "once; node: every offspring's nodes and genes are each "
+                                    "mutated with probability node_rate", omit_default=True)
+    node_rate: float = param(0.1, min=0.0, max=1.0,
+                             help="mutation_unit node: the probability per tree node and per "
+                                  "morphology gene", omit_default=True)
+    morph_mutation: str = param("gaussian", choices=MORPH_MUTATIONS,
+                                help="gaussian: every gene takes a normal step of sd "
+                                     "morph_sigma; uniform: one gene is redrawn over its range",
+                                omit_default=True)
 
     def gp(self) -> GPConfig:
         return GPConfig(max_depth=self.max_depth, max_size=self.max_size,
@@ -158,8 +197,46 @@ class PursuitSpace(SpaceBase):
         to_morph = mut & (rng.random(len(ops)) < self.cfg.morph_share)
         tree_ops = np.where(to_morph, 0, ops).astype(np.int8)
         morph_ops = np.where(mut & ~to_morph, 0, ops).astype(np.int8)
-        return PursuitPop(self.trees.vary_ops(parents.tree, tree_ops, rng),
+        uniform = self.cfg.morph_mutation == "uniform"
+        if uniform:  # the Gaussian step is replaced by a redraw below
+            redraw = morph_ops == OP_MUTATE
+            morph_ops = np.where(redraw, 0, morph_ops).astype(np.int8)
+        kids = PursuitPop(self.trees.vary_ops(parents.tree, tree_ops, rng),
                           self.morphs.vary_ops(parents.morph, morph_ops, rng))
+        if uniform:
+            self._redraw_one_gene(kids.morph.x, np.flatnonzero(redraw), rng)
+        if self.cfg.mutation_unit == "node":
+            kids = self._mutate_per_node(kids, rng)
+        return kids
+
+    def _redraw_one_gene(self, x, rows, rng) -> None:
+        genes = rng.integers(0, x.shape[1], size=len(rows))
+        x[rows, genes] = MORPH_LOW[genes] + rng.random(len(rows)) * (MORPH_HIGH - MORPH_LOW)[genes]
+
+    def _mutate_per_node(self, kids, rng):
+        """Every node of every tree is point-mutated, and every morphology gene mutated, with
+        probability node_rate (the per-node reading of the mutation ratio)."""
+        from evorobo.genomes.gp_space import GPPop
+
+        rate = self.cfg.node_rate
+        tree = kids.tree
+        code = tree.code.copy()
+        inside = np.arange(code.shape[1])[None, :] < tree.length[:, None]
+        alt, n_alt = self.trees.alt, self.trees.n_alt
+        hit = inside & (rng.random(code.shape) < rate)
+        hit &= n_alt[code] > 0
+        old = code[hit].astype(np.int64)
+        pick = (rng.random(len(old)) * n_alt[old]).astype(np.int64)
+        code[hit] = alt[old, pick]
+        x = kids.morph.x.copy()
+        genes = rng.random(x.shape) < rate
+        if self.cfg.morph_mutation == "uniform":
+            new = MORPH_LOW + rng.random(x.shape) * (MORPH_HIGH - MORPH_LOW)
+        else:
+            new = x + rng.normal(0.0, 1.0, x.shape) * self.cfg.morph_sigma * (MORPH_HIGH
+                                                                             - MORPH_LOW)
+        x = np.clip(np.where(genes, new, x), MORPH_LOW, MORPH_HIGH)
+        return PursuitPop(GPPop(code, tree.length.copy()), VecPop(x))
 
     def take(self, pop, idx):
         return PursuitPop(self.trees.take(pop.tree, idx), self.morphs.take(pop.morph, idx))
