@@ -65,6 +65,31 @@ def register(commands, bench, study) -> None:
     _model_args(d)
     d.set_defaults(func=_dt_study)
 
+    ls = sub.add_parser("landscape", help="every decision table's optimum: the morphology of "
+                                          "each of the 625 (L, R) -> action tables optimised "
+                                          "by CMA-ES (needs pycma)")
+    ls.add_argument("--case", default="A,B", help="A, B or A,B (default A,B)")
+    ls.add_argument("--dt", type=float, default=None,
+                    help="contact sub-interval, s (default: the symmetry study's, A 0.05, "
+                         "B 0.02)")
+    ls.add_argument("--budget", type=float, default=1.0,
+                    help="scales the CMA-ES and sampling budgets (default 1: both cases in "
+                         "about 8 minutes on a quiet 2-core machine)")
+    ls.add_argument("--popsize", type=int, default=None,
+                    help="CMA-ES's first population (default pycma's, 4 + 3 ln d)")
+    ls.add_argument("--validate-trials", type=int, default=200,
+                    help="fresh trials each optimum is re-measured on (at least 100)")
+    ls.add_argument("--elites", default=None,
+                    help="a symmetry study's summary.json whose final elites' fitness to draw "
+                         "beside the landscape (default: the full study's stored summary)")
+    ls.add_argument("--out", default=None, help="folder for landscape_A.json, landscape_B.json, "
+                                                "landscape.png and landscape.md")
+    options.add_seed(ls, 2020, "2020; it seeds the CMA-ES searches")
+    options.add_quiet(ls)
+    options.add_json(ls, "the landscape of each case; the default is a short table")
+    _model_args(ls)
+    ls.set_defaults(func=_landscape)
+
     b = bench.add_parser("pursuit", help="new kernel vs the RK4 kernel (robot-seconds/s, "
                                          "accuracy against 1 ms) and vs a NumPy twin")
     options.add_json(b, "the default and only form")
@@ -395,3 +420,150 @@ def _bench(args) -> int:
                     repeats=args.repeats, seed=args.seed, **_model(args))
     print(json.dumps(out))
     return 0
+
+
+STUDY_DT = {"A": 0.05, "B": 0.02}  # the symmetry study's steps (studies/symmetry.py dt_a, dt_b)
+# The full study's stored summary, read as a data file for the GP elites of the landscape's
+# figure (tasks/ imports nothing from studies/; the file is package data).
+STORED_SUMMARY = "studies/data/symmetry_full.json"
+
+
+def gp_elites(path) -> dict:
+    """case -> {"elites": (mean, sd, n), "best": (mean, sd, n)} from a symmetry summary.json
+    (the study's, or the stored full study's, whose tables sit under "result")."""
+    from pathlib import Path
+
+    from evorobo.errors import UserError
+
+    try:
+        data = json.loads(Path(path).read_text())
+    except (OSError, ValueError) as exc:
+        raise UserError(f"--elites: cannot read {str(path)!r} ({exc})") from None
+    data = data.get("result", data) if isinstance(data, dict) else {}
+    cases = data.get("cases") if isinstance(data, dict) else None
+    if not isinstance(cases, dict):
+        raise UserError(f"--elites: {str(path)!r} is not a symmetry study summary (no cases)")
+    out = {}
+    for case, c in cases.items():
+        if isinstance(c, dict) and "fitness_elites" in c:
+            out[case] = {"elites": tuple(c["fitness_elites"]),
+                         "best": tuple(c.get("fitness_best_per_run") or ())}
+    return out
+
+
+def _landscape(args) -> int:
+    import sys
+    import time
+    from pathlib import Path
+
+    import evorobo
+    from evorobo.errors import UserError
+    from evorobo.files import check_output_dir, write_output
+    from evorobo.tasks.pursuit import landscape as ls
+    from evorobo.tasks.pursuit.model import INTEGRATORS, Arena
+
+    cases = [c.strip().upper() for c in str(args.case).split(",") if c.strip()]
+    if not cases or any(c not in ("A", "B") for c in cases) or len(set(cases)) != len(cases):
+        raise UserError(f"--case: unknown case {args.case!r} (choose A, B or A,B)")
+    model = _model(args)
+    dt = None if args.dt is None else _dt("--dt", args.dt)
+    if not math.isfinite(args.budget) or args.budget <= 0:
+        raise UserError(f"--budget: the CMA-ES budget must be a positive number, got "
+                        f"{args.budget:g}")
+    _int_range("--validate-trials", args.validate_trials, 100, 100000)
+    _seed(args.seed)
+    budget = ls.Budget(validate_trials=args.validate_trials, seed=args.seed,
+                       popsize=args.popsize).scaled(args.budget)
+    budget.check()
+    elites_path = args.elites or Path(evorobo.__file__).parent / STORED_SUMMARY
+    elites = gp_elites(elites_path) if (args.elites or Path(elites_path).exists()) else {}
+    out = check_output_dir(args.out) if args.out else None
+    ls._cma()  # a missing pycma is one line before any work
+    arenas = {c: Arena(c, dt=STUDY_DT[c] if dt is None else dt, integrator=INTEGRATORS[0],
+                       **model) for c in cases}
+    show = _Progress(args.quiet)
+    results, seconds = {}, {}
+    for case in cases:
+        t0 = time.perf_counter()
+        results[case] = ls.landscape(arenas[case], budget, show.callback(case))
+        seconds[case] = round(time.perf_counter() - t0, 1)
+        results[case]["seconds"] = seconds[case]
+    show.close()
+    md = ls.summary_md(results, elites)
+    if out is not None:
+        for case, res in results.items():
+            write_output(out / f"landscape_{case}.json",
+                         lambda f, r=res: f.write(json.dumps(r, indent=1, default=float) + "\n"))
+        write_output(out / "landscape.md", lambda f: f.write(md))
+        chapter = {"A": 0.218, "B": 0.278}  # Table 2's elite fitness
+        _figure_whole(out / "landscape.png", lambda p: ls.figure(results, p, elites, chapter))
+    if args.json:
+        print(json.dumps(results[cases[0]] if len(cases) == 1 else results, default=float))
+    else:
+        print(md, end="")
+        print(f"seconds: {', '.join(f'{c} {s:g}' for c, s in seconds.items())}"
+              + (f"; files in {out}" if out is not None else ""))
+    if not args.quiet:
+        print(f"landscape: {', '.join(f'case {c} {s:g} s' for c, s in seconds.items())}",
+              file=sys.stderr)
+    return 0
+
+
+def _figure_whole(path, draw) -> None:
+    """A figure drawn to a temporary name beside `path`, then renamed (never half a file)."""
+    import os
+    import tempfile
+
+    from evorobo.errors import UserError
+
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".png")
+    os.close(fd)
+    try:
+        draw(tmp)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise UserError(f"--out: cannot write {str(path)!r} ({exc.strerror or exc})") from None
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+class _Progress:
+    """Progress of the landscape on stderr: a bar on a terminal, a line every 15 s otherwise."""
+
+    def __init__(self, quiet: bool):
+        import sys
+
+        self.quiet, self.tty = quiet, sys.stderr.isatty()
+        self.bar = None
+        self.last = 0.0
+        if not quiet and self.tty:
+            from rich.console import Console
+            from rich.progress import Progress
+
+            self.bar = Progress(console=Console(stderr=True), transient=True)
+            self.bar.start()
+            self.task = self.bar.add_task("landscape", total=1)
+
+    def callback(self, case: str):
+        import sys
+        import time
+
+        def tick(stage, done, total):
+            if self.quiet:
+                return
+            if self.bar is not None:
+                self.bar.update(self.task, description=f"case {case}: {stage}", completed=done,
+                                total=max(total, 1))
+            elif time.monotonic() - self.last > 15 or done == total:
+                self.last = time.monotonic()
+                print(f"landscape case {case}: {stage} {done}/{total}", file=sys.stderr,
+                      flush=True)
+        return tick
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.stop()
