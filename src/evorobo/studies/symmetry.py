@@ -224,9 +224,23 @@ def run(args: argparse.Namespace) -> int:
     con = results_console()
     con.print(result["tables_md"], markup=False, highlight=False)
     if args.quick:
+        con.print(stored_landscape(), markup=False, highlight=False)
         con.print(stored_verdicts(), markup=False, highlight=False)
     con.print(f"tables, figures and summary.json in {out}")
     return 0
+
+
+def stored_landscape() -> str:
+    """The stored landscape summary (evorobo.studies.symmetry_search), for a quick run to show:
+    the optimum of each case, the best Type I and II, the chapter's robots; empty when none."""
+    from evorobo.studies import symmetry_search as ss
+
+    land = ss.load()
+    if not land:
+        return ""
+    return (f"\nFor comparison, not this run: the landscape of the pursuit task, stored summary "
+            f"of {land.get('date', '?')} (evorobo pursuit landscape):\n\n"
+            + ss.landscape_md(land))
 
 
 def stored_verdicts() -> str:
@@ -470,9 +484,44 @@ def analyse(db: Path, specs: list[dict], params: SymmetryParams, out: Path,
     result["tables_md"] = tables_md(result, params)
     if compare is not None:
         result.update(comparison)
-        result["tables_md"] += "\n" + comparison["sensitivity_md"] + "\n" + \
-            comparison["verdicts_md"]
+        result.update(model_or_search(db, params, compare, comparison))
+        result["tables_md"] += "\n" + result["sensitivity_md"] + "\n" + result["verdicts_md"]
+        for key, title in (("landscape_md", "Landscape (stored: `evorobo pursuit landscape`)"),
+                           ("search_md", "Search readings against the landscape"),
+                           ("motor_md", "Motor readings: evidence to move a default")):
+            if result.get(key):
+                result["tables_md"] += f"\n{title}\n\n" + result[key]
     return result
+
+
+def model_or_search(db: Path, params: SymmetryParams, compare: tuple, comparison: dict) -> dict:
+    """The runs of the search variants against the stored landscape, and the verdicts' causes
+    (evorobo.studies.symmetry_search); nothing when no landscape is stored."""
+    from evorobo.studies import symmetry_search as ss
+    from evorobo.studies import symmetry_variants as sv
+
+    land = ss.load()
+    if not land or "default" not in land.get("readings", {}):
+        return {}
+    prefix, noise_runs = compare[:2]
+    base = compare[2] if len(compare) > 2 else params
+    variants = {}
+    for name in sv.SEARCH_VARIANTS:
+        specs = make_specs(dataclasses.replace(sv.variant_params(base, name), noise=(0,)),
+                           prefix, noise_runs)
+        variants[name] = {s["case"]: s["name"] for s in specs}
+    search = ss.search_results(db, variants, land, lambda cfg: stored_task(cfg).arena())
+    cases = land["readings"]["default"]["cases"]
+    rows = ss.add_causes(comparison["verdicts"], cases, search)
+    title = comparison["verdicts_md"].splitlines()[0]
+    slim = {n: {c: {k: v for k, v in s.items() if k != "rows"} for c, s in by.items()}
+            for n, by in search.items()}
+    motor = ss.motor_evidence(land, CHAPTER)
+    return {"verdicts": rows, "verdicts_md": ss.verdicts_md(rows, title), "search": slim,
+            "search_runs": {n: {c: s["rows"] for c, s in by.items()} for n, by in search.items()},
+            "search_md": ss.search_md(search) if search else "",
+            "landscape_md": ss.landscape_md(land), "motor": motor,
+            "motor_md": ss.motor_md(motor)}
 
 
 def compare_variants(store, stored: dict, params: SymmetryParams, compare: tuple,

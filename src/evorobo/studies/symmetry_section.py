@@ -193,12 +193,46 @@ def stored_block(sym, sec: dict, figdir: Path) -> None:
         if table is not None:
             table["title"] += f" ({label})"
             sec["tables"].append(table)
+    landscape_block(sym, sec, figdir, res)
     with tempfile.TemporaryDirectory() as tmp:
         files, instead = figures_with_data(
             {**res, "figures": sym.result_figures(res, Path(tmp))})
         sec["figures"] += copy_figures(files, figdir, "symmetry-full-stored",
                                        captions(files, label))
         sec["figures"] += [{"file": None, "caption": f"{label}: {why}"} for why in instead]
+
+
+def landscape_block(sym, sec: dict, figdir: Path, res: dict) -> None:
+    """The stored landscape (evorobo.studies.symmetry_search): its table under each motor
+    reading, the search readings against it, the motor evidence, and the figure of every
+    table's optimum beside the GP elites."""
+    from evorobo.studies import symmetry_search as ss
+
+    land = ss.load()
+    if not land or "default" not in land.get("readings", {}):
+        return
+    what = f"landscape, stored summary of {land.get('date', '?')}"
+    for title, md in ((f"Landscape of the pursuit task under each motor reading ({what})",
+                       ss.landscape_md(land)),
+                      ("Search readings against the landscape (full study's runs, stored)",
+                       res.get("search_md") or ""),
+                      ("Motor readings: evidence to move a default (stored)",
+                       ss.motor_md(ss.motor_evidence(land, sym.CHAPTER)))):
+        table = md_table(f"{title}\n\n{md}") if md else None
+        if table is not None:
+            sec["tables"].append(table)
+    from evorobo.tasks.pursuit import landscape as ls
+
+    elites = {c: {"elites": v["fitness_elites"], "best": v["fitness_best_per_run"]}
+              for c, v in (res.get("cases") or {}).items()}
+    with tempfile.TemporaryDirectory() as tmp:
+        f = ls.figure(land["readings"]["default"]["cases"], Path(tmp) / "landscape.png",
+                      elites, sym.CHAPTER["fitness"])
+        sec["figures"] += copy_figures([f], figdir, "symmetry-landscape-stored", {
+            "landscape.png": f"{what}: every decision table's optimum (its morphology "
+                             "optimised by CMA-ES), by rank and coloured by class, with 95 % "
+                             "intervals; the full study's GP elites (band: mean +- sd) and the "
+                             "chapter's own trees (free and constrained) beside it."})
 
 
 def md_table(md: str) -> dict | None:

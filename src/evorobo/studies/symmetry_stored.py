@@ -24,7 +24,7 @@ PATH = Path(__file__).with_name("data") / "symmetry_full.json"
 # What the report and the quick run use; the rest of summary.json (figure paths, example
 # genomes, the arenas) stays out.
 KEEP = ("params", "cases", "noise", "chapter", "sensitivity", "verdicts", "sensitivity_md",
-        "verdicts_md", "tables_md")
+        "verdicts_md", "tables_md", "search", "search_md", "landscape_md", "motor", "motor_md")
 
 
 def load(path: Path = PATH) -> dict | None:
@@ -88,9 +88,64 @@ def _commit() -> str:
         return "unknown"
 
 
+def merge_search(stored: dict, result: dict, commits: list[str], command: str) -> dict:
+    """The stored full study with the search readings of issue 20 merged in: their sensitivity
+    rows and claims (from `result`, the summary.json of `evorobo study symmetry --variant
+    baseline,mut-node,... --noise 0 --analyse-only` on their database), the verdicts again over
+    every variant with their causes, the search table against the landscape, the landscape and
+    the motor readings. The baseline's own tables stay those of the full study; whether the
+    search database's baseline runs reproduce them exactly is recorded."""
+    from evorobo.studies import symmetry_search as ss
+    from evorobo.studies import symmetry_variants as sv
+
+    res = dict(stored["result"])
+    CHAPTER = res["chapter"]  # noqa: N806 (the study's, as stored)
+    new = [n for n in sv.SEARCH_VARIANTS if n != "baseline" and n in result.get("sensitivity", {})]
+    sens = dict(res.get("sensitivity") or {})
+    for n in new:
+        sens[n] = result["sensitivity"][n]
+    claims: dict[str, dict] = {}
+    for row in res.get("verdicts") or []:
+        for n, v in (row.get("by_variant") or {}).items():
+            claims.setdefault(n, {})[row["key"]] = tuple(v)
+    for n in new:
+        claims[n] = {k: tuple(v) for k, v in result["claims"][n].items()}
+    p = res["params"]
+    size = f"{p['population']} x {p['generations']} generations, top {p['top_k']} of each run"
+    rows = sv.verdicts(claims, "baseline")
+    land = ss.load()
+    search = result.get("search") or {}
+    if land:
+        rows = ss.add_causes(rows, land["readings"]["default"]["cases"], search)
+        motor = ss.motor_evidence(land, CHAPTER)
+        res.update(landscape_md=ss.landscape_md(land), motor=motor, motor_md=ss.motor_md(motor))
+    res["sensitivity"] = sens
+    res["sensitivity_md"] = sv.sensitivity_md(sens, CHAPTER,
+                                              f"Sensitivity: each reading at noise 0 ({size})")
+    res["verdicts"] = rows
+    title = f"Verdicts ({size}; rules in docs/symmetry-study.md)"
+    res["verdicts_md"] = (ss.verdicts_md(rows, title) if land else sv.verdicts_md(rows, title))
+    res["search"] = search
+    res["search_md"] = result.get("search_md") or ""
+    base_new = (result.get("sensitivity") or {}).get("baseline")
+    base_old = (stored["result"].get("sensitivity") or {}).get("baseline")
+    same = json.loads(json.dumps(base_new, default=float)) == json.loads(
+        json.dumps(base_old, default=float)) if base_new and base_old else None
+    out = dict(stored)
+    out["result"] = res
+    out["search_readings"] = {"run_by_commits": commits, "command": command,
+                              "baseline_rerun_equals_stored": same,
+                              "summarised_at_commit": _commit(),
+                              "date": time.strftime("%Y-%m-%d", time.gmtime())}
+    return out
+
+
 def main(argv: list[str]) -> int:
+    if argv[:1] == ["--merge-search"]:
+        return _merge_main(argv[1:])
     if len(argv) not in (1, 2):
-        print("usage: python -m evorobo.studies.symmetry_stored SUMMARY.json [DB]",
+        print("usage: python -m evorobo.studies.symmetry_stored SUMMARY.json [DB]\n"
+              "       python -m evorobo.studies.symmetry_stored --merge-search SUMMARY.json DB",
               file=sys.stderr)
         return 2
     src = Path(argv[0])
@@ -115,6 +170,33 @@ def main(argv: list[str]) -> int:
     PATH.parent.mkdir(parents=True, exist_ok=True)
     PATH.write_text(json.dumps(out, indent=1, default=float) + "\n")
     print(f"wrote {PATH} ({PATH.stat().st_size:,} bytes)")
+    return 0
+
+
+def _merge_main(argv: list[str]) -> int:
+    if len(argv) != 2:
+        print("usage: python -m evorobo.studies.symmetry_stored --merge-search SUMMARY.json DB",
+              file=sys.stderr)
+        return 2
+    stored = load()
+    try:
+        result = json.loads(Path(argv[0]).read_text())
+        if "sensitivity" not in result or "claims" not in result:
+            raise ValueError("not a symmetry summary with sensitivity and claims")
+        commits = _run_commits(Path(argv[1]), result.get("timing", {}))
+    except Exception as exc:  # a bad file or database: one line
+        print(f"symmetry_stored: {exc}", file=sys.stderr)
+        return 2
+    if stored is None:
+        print(f"symmetry_stored: no stored summary at {PATH}", file=sys.stderr)
+        return 2
+    out = merge_search(stored, result, commits,
+                       "evorobo study symmetry --variant baseline,mut-node,mut60,morph-uniform,"
+                       "mutdepth1 --noise 0 --analyse-only (docs/figures/symmetry/scripts/"
+                       "search-readings.sh)")
+    PATH.write_text(json.dumps(out, indent=1, default=float) + "\n")
+    print(f"wrote {PATH} ({PATH.stat().st_size:,} bytes); baseline re-run equals the stored "
+          f"one: {out['search_readings']['baseline_rerun_equals_stored']}")
     return 0
 
 

@@ -1,0 +1,412 @@
+"""Model or search (issue 20): the symmetry study's runs measured against the landscape.
+
+The landscape (`evorobo pursuit landscape`, evorobo.tasks.pursuit.landscape) gives each case's
+optimum over every decision table and morphology. Against it:
+
+- **Find rule.** A run *finds* the optimum when its best final elite, re-measured on the
+  landscape's validation trials (the same trials that measured the optimum, so the comparison
+  is paired), is within `FIND_MARGIN` (15 %) of the optimum's fitness. The share of runs that
+  find it gets a Clopper-Pearson interval (evorobo.stats.rates).
+- **Koza's effort.** A run's first success is the first generation whose best individual (as
+  stored for every generation) is within 15 % of the optimum: every generation's best is
+  screened on `SCREEN_TRIALS` trials and those within twice the margin are confirmed in order on
+  the validation trials. E = min over i of I(M, i, z = 0.99) (evorobo.stats.effort), with its
+  interval from the pointwise Clopper-Pearson intervals of P(M, i).
+- **Causes.** Each verdict of the chapter's claims gets a cause (reproduced, model, search or
+  open) by the rules of `CAUSE_RULES`, from the landscape (does the model reward the chapter's
+  robots?) and the search readings (do the runs find the optimum, does a search reading bring
+  the claim back?).
+- **Motor readings.** `motor_evidence` applies the issue's rule for moving a motor default: the
+  chapter's constrained Table 3 robot near A's optimum *and* Table 4's near B's (within 15 %),
+  and the optima near the chapter's Table 2 (within `TABLE2_MARGIN` of 0.218 and 0.278).
+
+The stored landscape summary (`data/symmetry_landscape.json`) keeps, per motor reading and
+case, what the report, the quick run and these rules need; `python -m
+evorobo.studies.symmetry_search store DIR...` writes it from the landscape command's outputs.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+FIND_MARGIN = 0.15
+TABLE2_MARGIN = 0.25  # the optimum within 25 % of the chapter's Table 2 value
+SCREEN_TRIALS = 20
+SCREEN_SEED = 10**9 + 17
+PATH = Path(__file__).with_name("data") / "symmetry_landscape.json"
+READINGS = {  # name -> (arena's motor reading, what it reads)
+    "default": ({"turn": "spin", "backward_speed": 1.0, "stop": "coast"},
+                "spin turns, MOVE_B at full speed, STOP coasts (the model's default)"),
+    "pivot": ({"turn": "pivot", "backward_speed": 1.0, "stop": "coast"},
+              "turns pivot about the inner wheel"),
+    "back50": ({"turn": "spin", "backward_speed": 0.5, "stop": "coast"},
+               "MOVE_B at half the forward speed"),
+    "brake": ({"turn": "spin", "backward_speed": 1.0, "stop": "brake"},
+              "STOP brakes at once"),
+    "pivot-back50": ({"turn": "pivot", "backward_speed": 0.5, "stop": "coast"},
+                     "pivot turns and MOVE_B at half speed"),
+}
+
+
+def finds(best: float, optimum: float, margin: float = FIND_MARGIN) -> bool:
+    """The find rule: a fitness (lower is better) within `margin` of the optimum."""
+    return bool(math.isfinite(best) and math.isfinite(optimum) and
+                best <= (1.0 + margin) * optimum)
+
+
+# -- the stored landscape -------------------------------------------------------------------------
+def compact(res: dict) -> dict:
+    """What the study keeps of one case's landscape (the figure's points, the optima)."""
+    keep = ("fitness", "ci", "type", "table", "morph", "bias_deg", "theta_cpa", "rank")
+    return {"case": res["case"], "model": res["model"], "classes": res["classes"],
+            "tables_total": res["tables_total"], "seconds": res.get("seconds"),
+            "budget": res["budget"],
+            "optimum": {k: res["optimum"].get(k) for k in keep},
+            "class_optima": {c: {k: e.get(k) for k in keep}
+                             for c, e in res["class_optima"].items()},
+            "chapter_robot": res.get("chapter_robot") and {
+                "tree": res["chapter_robot"]["tree"], "table": res["chapter_robot"]["table"],
+                **{w: {k: res["chapter_robot"][w].get(k) for k in keep + ("constraint",)}
+                   for w in ("free", "constrained")}},
+            "tables": [{k: e[k] for k in ("rank", "fitness", "ci", "type")}
+                       for e in res["tables"]]}
+
+
+def load(path: Path = PATH) -> dict | None:
+    try:
+        return json.loads(Path(path).read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def store(dirs: list[str], commands: dict | None = None) -> dict:
+    """data/symmetry_landscape.json from landscape folders named after READINGS."""
+    from evorobo.errors import UserError
+
+    out = {"what": "the pursuit task's landscape under each motor reading "
+                   "(evorobo.studies.symmetry_search)",
+           "date": time.strftime("%Y-%m-%d", time.gmtime()), "readings": {}}
+    for d in dirs:
+        d = Path(d)
+        if d.name not in READINGS:
+            raise UserError(f"{d}: a landscape folder must be named after a reading "
+                            f"({', '.join(READINGS)})")
+        cases = {}
+        for case in ("A", "B"):
+            f = d / f"landscape_{case}.json"
+            if f.exists():
+                cases[case] = compact(json.loads(f.read_text()))
+        if not cases:
+            raise UserError(f"{d}: no landscape_A.json or landscape_B.json")
+        for case, c in cases.items():
+            want = READINGS[d.name][0]
+            got = {k: c["model"][k] for k in want}
+            if got != want:
+                raise UserError(f"{d}: case {case} was run under {got}, not {want}")
+        out["readings"][d.name] = {"what": READINGS[d.name][1], "cases": cases,
+                                   "command": (commands or {}).get(d.name)}
+    return out
+
+
+def landscape_md(stored: dict) -> str:
+    """Per reading and case: the optimum, the best Type I and Type II, the chapter's robots
+    free and constrained (fitness [95 %], lower is better)."""
+    from evorobo.tasks.pursuit.landscape import CLASS_NAMES
+
+    def cell(e):
+        if not e:
+            return "–"
+        ty = {"I": "I", "II": "II", "cross4": "4-action", "other": "other"}[e["type"]]
+        extra = ""
+        if e["type"] == "I" and e.get("bias_deg") is not None:
+            extra = f", {e['bias_deg']:.0f} deg"
+        elif e.get("theta_cpa") is not None:
+            extra = f", {e['theta_cpa']:.0f} deg"
+        return f"{e['fitness']:.3f} [{e['ci'][0]:.3f}, {e['ci'][1]:.3f}] ({ty}{extra})"
+
+    L = ["| reading | case | optimum | best Type I | best Type II | chapter's tree, free | "
+         "chapter's tree, constrained | seconds |", "|---|---|---|---|---|---|---|---|"]
+    for name, r in stored["readings"].items():
+        for case, c in r["cases"].items():
+            cr = c.get("chapter_robot") or {}
+            L.append(f"| {name} | {case} | {cell(c['optimum'])} | "
+                     f"{cell(c['class_optima'].get('I'))} | {cell(c['class_optima'].get('II'))}"
+                     f" | {cell(cr.get('free'))} | {cell(cr.get('constrained'))} | "
+                     f"{c.get('seconds') or '–'} |")
+    L += ["", "Fitness re-measured on the landscape's validation trials (normal 95 % "
+          "intervals); the type on the states the robot meets (" +
+          "; ".join(f"{k}: {v}" for k, v in CLASS_NAMES.items()) + "). Chapter's tree: "
+          "Table 3's (if (not L) TURN_L MOVE_F) in A, constrained to a sensor axis 25-35 deg "
+          "right of the heading; Table 4's in B, constrained to an actual cross point within "
+          "10 deg of the heading."]
+    return "\n".join(L) + "\n"
+
+
+# -- motor readings -------------------------------------------------------------------------------
+def motor_evidence(stored: dict, chapter: dict) -> list[dict]:
+    """The issue's rule for moving a motor default, per reading: the chapter's constrained
+    robots within FIND_MARGIN of their case's optimum in both cases, and both optima within
+    TABLE2_MARGIN of the chapter's Table 2."""
+    rows = []
+    for name, r in stored["readings"].items():
+        cases = r["cases"]
+        if not all(c in cases for c in ("A", "B")):
+            continue
+        near, table2, txt = [], [], []
+        for case in ("A", "B"):
+            c = cases[case]
+            opt = c["optimum"]["fitness"]
+            rob = (c.get("chapter_robot") or {}).get("constrained") or {}
+            f = rob.get("fitness", math.nan)
+            near.append(finds(f, opt))
+            t2 = chapter["fitness"][case]
+            table2.append(abs(opt - t2) <= TABLE2_MARGIN * t2)
+            txt.append(f"{case}: optimum {opt:.3f} (Table 2 {t2}), chapter's robot {f:.3f} "
+                       f"({100 * (f / opt - 1):+.0f} %)")
+        rows.append({"reading": name, "what": r["what"], "robots_near": all(near),
+                     "optima_near_table2": all(table2), "moves_default": all(near + table2),
+                     "text": "; ".join(txt)})
+    return rows
+
+
+def motor_md(rows: list[dict]) -> str:
+    L = ["| reading | chapter's robots within 15 % of the optimum (A, B) | optima within 25 % "
+         "of Table 2 | evidence to move the default | numbers |", "|---|---|---|---|---|"]
+    for r in rows:
+        L.append(f"| {r['reading']} ({r['what']}) | {'yes' if r['robots_near'] else 'no'} | "
+                 f"{'yes' if r['optima_near_table2'] else 'no'} | "
+                 f"**{'yes' if r['moves_default'] else 'no'}** | {r['text']} |")
+    return "\n".join(L) + "\n"
+
+
+# -- the runs against the landscape ---------------------------------------------------------------
+def _tables_morphs(genomes):
+    from evorobo.tasks.pursuit.genome import parse_tree, table_of
+
+    tables = np.array([table_of(parse_tree(g["tree"])) for g in genomes], dtype=np.int8)
+    return tables, np.array([g["morph"] for g in genomes], dtype=float)
+
+
+def run_rows(store, name: str, arena, optimum: float, validate_trials: int,
+             effort: bool = True) -> list[dict]:
+    """Per run of experiment `name`: its best final elite re-measured on the validation trials,
+    whether it finds the optimum, and the first generation whose best does (-1: none)."""
+    from evorobo.tasks.pursuit.landscape import VALIDATE_SEED, trial_fitness
+
+    el = store.elites(name)
+    top = el[el["kind"] == "top"]
+    rows = []
+    if top.empty:
+        return rows
+    tables, morphs = _tables_morphs(top["genome"])
+    f = trial_fitness(tables, morphs, arena, VALIDATE_SEED, validate_trials,
+                      same_errors=True).mean(axis=1)
+    top = top.assign(validated=f)
+    cache: dict[str, float] = {}
+    for run, g in top.groupby("run"):
+        best = float(g["validated"].min())
+        row = {"run": int(run), "best": best, "found": finds(best, optimum), "first": -1}
+        if effort:
+            row["first"] = _first_success(el[(el["kind"] == "best") & (el["run"] == run)],
+                                          arena, optimum, validate_trials, cache)
+        rows.append(row)
+    return rows
+
+
+def _first_success(best, arena, optimum, validate_trials, cache) -> int:
+    """The first generation whose stored best is within the margin of the optimum."""
+    from evorobo.tasks.pursuit.landscape import VALIDATE_SEED, trial_fitness
+
+    best = best.sort_values("generation")
+    keys = [json.dumps(g, sort_keys=True) for g in best["genome"]]
+    todo = [k for k in dict.fromkeys(keys) if ("s", k) not in cache]
+    if todo:
+        t, m = _tables_morphs([json.loads(k) for k in todo])
+        f = trial_fitness(t, m, arena, SCREEN_SEED, SCREEN_TRIALS, same_errors=True).mean(1)
+        cache.update({("s", k): float(v) for k, v in zip(todo, f)})
+    for gen, k in zip(best["generation"], keys):
+        if cache[("s", k)] > (1.0 + 2 * FIND_MARGIN) * optimum:
+            continue
+        if ("v", k) not in cache:
+            t, m = _tables_morphs([json.loads(k)])
+            cache[("v", k)] = float(trial_fitness(t, m, arena, VALIDATE_SEED, validate_trials,
+                                                  same_errors=True).mean())
+        if finds(cache[("v", k)], optimum):
+            return int(gen)
+    return -1
+
+
+def summarise(rows: list[dict], population: int, generations: int) -> dict:
+    """Find rate with its Clopper-Pearson interval, Koza's effort with its interval."""
+    from evorobo.stats.effort import effort_interval, minimum_effort
+    from evorobo.stats.rates import clopper_pearson
+
+    n = len(rows)
+    k = sum(r["found"] for r in rows)
+    lo, hi = clopper_pearson(k, n) if n else (math.nan, math.nan)
+    first = [r["first"] for r in rows]
+    out = {"runs": n, "found": k, "rate": k / n if n else math.nan, "rate_ci": [lo, hi],
+           "best_mean": float(np.mean([r["best"] for r in rows])) if n else math.nan,
+           "ever": sum(f >= 0 for f in first)}
+    if n and any(f >= 0 for f in first):
+        e = minimum_effort(first, generations, population)
+        out["effort"] = e.effort
+        out["effort_generation"] = e.generation
+        out["effort_ci"] = list(effort_interval(first, generations, population))
+    else:
+        out["effort"] = None
+        out["effort_ci"] = [math.nan, math.nan]
+    return out
+
+
+def search_results(db, variants: dict, stored_landscape: dict, arena_of) -> dict:
+    """variants: name -> {case: experiment name} (noise 0); arena_of(config) -> the Arena an
+    experiment ran in (the study's `stored_task(config).arena()`). -> name -> case -> summary."""
+    from evorobo.runs.store import Store
+
+    land = stored_landscape["readings"]["default"]["cases"]
+    out = {}
+    with Store(db, readonly=True) as store:
+        configs = store.experiments().set_index("name")["config"].to_dict()
+        for name, by_case in variants.items():
+            for case, exp in by_case.items():
+                if exp not in configs or case not in land:
+                    continue
+                cfg = configs[exp]
+                arena = arena_of(cfg)
+                opt = land[case]["optimum"]["fitness"]
+                trials = land[case]["budget"]["validate_trials"]
+                rows = run_rows(store, exp, arena, opt, trials)
+                if not rows:
+                    continue
+                evo = cfg["evolution"]
+                s = summarise(rows, int(evo["population"]), int(evo["generations"]))
+                s.update(optimum=opt, rows=rows, experiment=exp)
+                out.setdefault(name, {})[case] = s
+    return out
+
+
+def _effort(s) -> str:
+    if s.get("effort") is None:
+        return "unbounded (no run found it)"
+    lo, hi = s["effort_ci"]
+    hi_t = "inf" if not math.isfinite(hi) else f"{hi / 1e3:,.0f}k"
+    return f"{s['effort'] / 1e3:,.0f}k [{lo / 1e3:,.0f}k, {hi_t}] (gen. {s['effort_generation']})"
+
+
+def search_md(results: dict) -> str:
+    L = ["| search reading | case | landscape optimum | runs that find it [CP 95 %] | best "
+         "final elite, mean over runs | Koza's effort E [95 %] |", "|---|---|---|---|---|---|"]
+    for name, by_case in results.items():
+        for case, s in sorted(by_case.items()):
+            lo, hi = s["rate_ci"]
+            L.append(f"| {name} | {case} | {s['optimum']:.3f} | {s['found']}/{s['runs']} = "
+                     f"{100 * s['rate']:.0f} % [{100 * lo:.0f}, {100 * hi:.0f}] | "
+                     f"{s['best_mean']:.3f} | {_effort(s)} |")
+    L += ["", f"A run finds the optimum when its best final elite, re-measured on the "
+          f"landscape's validation trials, is within {100 * FIND_MARGIN:.0f} % of it. Effort: "
+          "individuals to process for a 99 % chance of a run that finds it, I(M, i, z), "
+          "minimised over the generations (a run's success: the first generation whose best "
+          "individual is within 15 %)."]
+    return "\n".join(L) + "\n"
+
+
+# -- causes ---------------------------------------------------------------------------------------
+CAUSE_RULES = {
+    "reproduced": "the verdict is reproduced.",
+    "model": "the model does not reward what the claim needs: the landscape's best robot of "
+             "the chapter's kind (the constrained chapter robot of the case, or for the fitness "
+             "order the two optima) is more than 15 % worse than the optimum (or the optima "
+             "are in the other order).",
+    "search": "the model rewards it (within 15 % of the optimum, or optima in the chapter's "
+              "order) but the baseline's runs do not get there: the claim is not reproduced and "
+              "fewer than half the runs of the case find the optimum, or a search reading "
+              "reproduces the claim.",
+    "open": "the landscape cannot decide: claims about G-P noise (the landscape has none), "
+            "about correlations over elites or about structure, and claims without data.",
+}
+CLAIM_CASE = {"fitter": None, "type_i": "A", "b_symmetry": "B", "theta_small": "B"}
+
+
+def cause(row: dict, land: dict, search: dict) -> tuple[str, str]:
+    """(cause, why) of one verdict row (symmetry_variants.verdicts) by CAUSE_RULES."""
+    key, verdict = row["key"], row["verdict"]
+    if verdict == "reproduced":
+        return "reproduced", "reproduced under the baseline"
+    if key not in CLAIM_CASE or not land:
+        return "open", "not a claim the landscape can decide" if key not in CLAIM_CASE \
+            else "no landscape"
+    base = search.get("baseline", {})
+    helped = sorted(n for n, v in row.get("by_variant", {}).items()
+                    if n in search and n != "baseline" and v[1] == "reproduced")
+    if key == "fitter":
+        a, b = land["A"]["optimum"]["fitness"], land["B"]["optimum"]["fitness"]
+        if a >= b:
+            return "model", f"A's optimum {a:.3f} is not better than B's {b:.3f}"
+        return "search", f"A's optimum {a:.3f} is better than B's {b:.3f}, the runs' elites not"
+    case = CLAIM_CASE[key]
+    c = land.get(case)
+    if not c:
+        return "open", f"no landscape of case {case}"
+    opt = c["optimum"]["fitness"]
+    rob = (c.get("chapter_robot") or {}).get("constrained") or {}
+    f = rob.get("fitness", math.nan)
+    why = f"chapter's robot {f:.3f} against the optimum {opt:.3f} ({100 * (f / opt - 1):+.0f} %)"
+    if not finds(f, opt):
+        return "model", why
+    s = base.get(case)
+    if helped:
+        return "search", why + f"; reproduced under {', '.join(helped)}"
+    if s is not None and s["rate"] < 0.5:
+        return "search", why + f"; {s['found']}/{s['runs']} baseline runs find the optimum"
+    return "open", why + ("; the baseline's runs find the optimum" if s else "; no search data")
+
+
+def add_causes(rows: list[dict], land: dict, search: dict) -> list[dict]:
+    out = []
+    for r in rows:
+        c, why = cause(r, land, search)
+        out.append({**r, "cause": c, "cause_why": why})
+    return out
+
+
+def verdicts_md(rows: list[dict], title: str) -> str:
+    """The verdict table with its cause column (rules in CAUSE_RULES and symmetry_variants)."""
+    from evorobo.studies.symmetry_variants import CLAIMS
+
+    L = [title, "", "| claim of the chapter | our value [95 %] (baseline) | verdict | cause |",
+         "|---|---|---|---|"]
+    for r in rows:
+        L.append(f"| {r['claim']} | {r['value']} | **{r['verdict']}** | **{r['cause']}**: "
+                 f"{r['cause_why']} |")
+    L += ["", "Rules:"] + [f"- {CLAIMS[r['key']]}: {r['rule']}" for r in rows]
+    L += ["", "Causes:"] + [f"- {k}: {v}" for k, v in CAUSE_RULES.items()]
+    return "\n".join(L) + "\n"
+
+
+def main(argv: list[str]) -> int:
+    """`store DIR...`: write data/symmetry_landscape.json from landscape folders."""
+    from evorobo.errors import UserError
+
+    if len(argv) < 2 or argv[0] != "store":
+        print("usage: python -m evorobo.studies.symmetry_search store DIR [DIR ...]",
+              file=sys.stderr)
+        return 2
+    try:
+        out = store(argv[1:])
+    except (UserError, OSError, ValueError, KeyError) as exc:
+        print(f"symmetry_search: {exc}", file=sys.stderr)
+        return 2
+    PATH.write_text(json.dumps(out, indent=1, default=float) + "\n")
+    print(f"wrote {PATH} ({PATH.stat().st_size:,} bytes)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
