@@ -256,3 +256,13 @@ def test_the_budget_scales():
         ls.Budget().scaled(math.inf)
     with pytest.raises(UserError, match="at least 1"):
         ls.Budget(refine_evals=0).check()
+
+
+def test_the_chapter_constraints():
+    t3, t4 = ls.chapter_table("A"), ls.chapter_table("B")
+    assert t3 == (1, 1, 0, 0) and t4 == (2, 3, 0, 1)
+    assert ls.keeps_constraint("A", t3, [40, 10, -70, 0, 0, 0], "radial")  # axis -30
+    assert not ls.keeps_constraint("A", t3, [40, 10, -50, 0, 0, 0], "radial")  # axis -10
+    assert ls.keeps_constraint("A", t3, [40, 10, -30, 0, 0, 0], "heading")
+    assert ls.keeps_constraint("B", t4, [60, 41, -38, 41, 14, -58], "radial")
+    assert not ls.keeps_constraint("B", t4, [12, 19, -29, 79, 21, -75], "radial")

@@ -230,6 +230,16 @@ def type_ii_feasible(table, morph, sensor_axis: str) -> tuple[bool, float]:
     return off <= TYPE_II_THETA, (off - TYPE_II_THETA) / 90.0
 
 
+def keeps_constraint(case: str, table, morph, sensor_axis: str) -> bool:
+    """The chapter's arrangement: in A the used sensor L's axis in TYPE_I_AXIS (R unused), in
+    B an actual cross point within TYPE_II_THETA deg of the heading."""
+    m = np.asarray(morph, dtype=float)
+    if case == "A":
+        axis = m[0] + m[2] if sensor_axis == "radial" else m[2]
+        return bool(TYPE_I_AXIS[0] - 1e-9 <= axis <= TYPE_I_AXIS[1] + 1e-9)
+    return type_ii_feasible(table, m, sensor_axis)[0]
+
+
 # -- CMA-ES ---------------------------------------------------------------------------------------
 def _cma():
     try:
@@ -596,9 +606,15 @@ def landscape(arena: Arena, budget: Budget = Budget(), progress=None,
            "classes": len(classes), "tables_total": 625,
            "optimum": tables[0], "class_optima": best_of, "tables": tables}
     if chap:
-        # the constrained optimum is a point of the free problem: the free robot is the best
-        # of both searches' candidates
-        chap[0][1].cands += chap[1][1].cands
+        # the constrained optimum is a point of the free problem, and so is the optimum of the
+        # table's class (mirrored onto the chapter's table if need be): the free robot is the
+        # best of all of them, the constrained one of those that keep the constraint
+        t = chapter_table(arena.case)
+        k = next(i for i, tc in enumerate(classes) if t in tc.members)
+        own = chosen[k][0] if t == classes[k].rep else mirror_morph(chosen[k][0])
+        chap[0][1].cands += chap[1][1].cands + [own]
+        if keeps_constraint(arena.case, t, own, arena.sensor_axis):
+            chap[1][1].cands.append(own)
         picks = pick_best([(s.table, s.cands) for _, s in chap], arena, budget)
         ents = validate([(s.table, m) for (_, s), (m, _) in zip(chap, picks)], arena, budget)
         robot = {"tree": CHAPTER_TREES[arena.case], "table": table_json(chap[0][1].table)}
