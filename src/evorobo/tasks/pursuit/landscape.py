@@ -654,7 +654,7 @@ def figure(results: dict, path, elites: dict | None = None, chapter: dict | None
     for ax, case in zip(axes[0], cases):
         res = results[case]
         tabs = res["tables"]
-        ranks = np.array([e["rank"] for e in tabs])
+        ranks = np.array([e["rank"] for e in tabs]) + 1  # log axis: the best ranks spread
         fit = np.array([e["fitness"] for e in tabs])
         lo = fit - np.array([e["ci"][0] for e in tabs])
         hi = np.array([e["ci"][1] for e in tabs]) - fit
@@ -676,19 +676,22 @@ def figure(results: dict, path, elites: dict | None = None, chapter: dict | None
         if robot:
             for key, marker in (("free", "*"), ("constrained", "P")):
                 e = robot[key]
-                ax.plot([-8], [e["fitness"]], marker, ms=10, color="black",
+                ax.plot([0.6], [e["fitness"]], marker, ms=10, color="black",
                         label=f"chapter's tree, {key}: {e['fitness']:.3f}")
         if chapter and case in chapter:
             ax.axhline(chapter[case], color="black", lw=0.8, ls=":",
                        label=f"chapter's Table 2: {chapter[case]}")
         ax.set_yscale("log")
-        ax.set_xlabel(f"rank of the table's optimum ({res['classes']} classes of "
-                      f"{res['tables_total']} tables)")
+        ax.set_xscale("log")
+        ax.set_xlim(0.4, len(tabs) * 1.3)
+        ax.set_xlabel("rank of the table's optimum (1 = best, log scale); the chapter's trees "
+                      "at the left", fontsize=8)
         ax.set_ylabel("fitness, re-measured (lower is better)")
         m = res["model"]
-        ax.set_title(f"case {case}: turn {m['turn']}, backward speed {m['backward_speed']:g}, "
-                     f"stop {m['stop']}", fontsize=9)
-        ax.legend(fontsize=6.5, loc="lower right")
+        ax.set_title(f"case {case}: {res['classes']} classes of {res['tables_total']} tables; "
+                     f"turn {m['turn']}, backward speed {m['backward_speed']:g}, stop "
+                     f"{m['stop']}", fontsize=8)
+        ax.legend(fontsize=6.5, loc="upper left")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
