@@ -236,13 +236,14 @@ def test_the_stored_full_study_summary_is_complete():
 
 
 def test_the_report_shows_the_stored_full_study_beside_a_quick_run(tmp_path):
-    from evorobo.studies import symmetry_section, symmetry_stored
+    from evorobo.studies import symmetry_search, symmetry_section, symmetry_stored
 
     sec = {"tables": [], "findings": [], "figures": [], "errors": []}
     symmetry_section.stored_block(symmetry, sec, tmp_path)
     label = symmetry_stored.label(symmetry_stored.load())
     titles = [t["title"] for t in sec["tables"]]
-    assert titles and all(label in t for t in titles)
+    # every table is labelled stored: the full study's, or the landscape's (issue 20)
+    assert titles and all(label in t or "landscape, stored summary of" in t for t in titles)
     assert any(t.startswith("Verdicts") for t in titles)
     assert any(t.startswith("Sensitivity") for t in titles)
     files = {f["file"] for f in sec["figures"] if f["file"]}
@@ -250,5 +251,9 @@ def test_the_report_shows_the_stored_full_study_beside_a_quick_run(tmp_path):
             "symmetry-full-stored-table8_noise.png"} <= files
     for f in files:  # drawn, and not blank
         assert (tmp_path / f).stat().st_size > 10_000
-    assert all(label in f["caption"] for f in sec["figures"])
+    assert all(label in f["caption"] or "landscape, stored summary of" in f["caption"]
+               for f in sec["figures"])
+    if symmetry_search.load():  # the landscape's table and figure (issue 20)
+        assert any(t.startswith("Landscape of the pursuit task") for t in titles)
+        assert "symmetry-landscape-stored-landscape.png" in files
     assert "not from this database" in sec["findings"][0]

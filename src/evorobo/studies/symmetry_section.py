@@ -211,12 +211,15 @@ def landscape_block(sym, sec: dict, figdir: Path, res: dict) -> None:
     land = ss.load()
     if not land or "default" not in land.get("readings", {}):
         return
+    from evorobo.studies import symmetry_stored
+
     what = f"landscape, stored summary of {land.get('date', '?')}"
+    full = symmetry_stored.label(symmetry_stored.load() or {})
     for title, md in ((f"Landscape of the pursuit task under each motor reading ({what})",
                        ss.landscape_md(land)),
-                      ("Search readings against the landscape (full study's runs, stored)",
+                      (f"Search readings against the landscape ({full})",
                        res.get("search_md") or ""),
-                      ("Motor readings: evidence to move a default (stored)",
+                      (f"Motor readings: evidence to move a default ({what})",
                        ss.motor_md(ss.motor_evidence(land, sym.CHAPTER)))):
         table = md_table(f"{title}\n\n{md}") if md else None
         if table is not None:
