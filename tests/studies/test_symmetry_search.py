@@ -40,13 +40,16 @@ def test_find_rate_and_effort_come_from_stats():
     assert "unbounded" in ss.search_md({"baseline": {"A": {**none, "optimum": 0.1}}})
 
 
+ELITES = {"A": 0.197, "B": 0.278}
+
+
 def _land(a_opt=0.15, b_opt=0.11, a_robot=0.31, b_robot=0.12):
     def case(opt, robot):
         e = {"fitness": opt, "ci": [opt - 0.01, opt + 0.01], "type": "other"}
+        r = {**e, "fitness": robot, "ci": [robot - 0.01, robot + 0.01]}
         return {"optimum": e, "class_optima": {"other": e},
-                "chapter_robot": {"tree": "t", "table": {},
-                                  "free": {**e, "fitness": robot},
-                                  "constrained": {**e, "fitness": robot, "type": "II"}},
+                "chapter_robot": {"tree": "t", "table": {}, "free": r,
+                                  "constrained": {**r, "type": "II"}},
                 "model": {}, "classes": 335, "tables_total": 625, "budget": {},
                 "tables": [{"rank": 0, **e}]}
     return {"A": case(a_opt, a_robot), "B": case(b_opt, b_robot)}
@@ -63,30 +66,36 @@ def test_causes_follow_their_written_rules():
                            "A": {"rate": 0.9, "found": 18, "runs": 20}}}
     c = {r["key"]: (r["cause"], r["cause_why"]) for r in ss.add_causes([
         _row("fitter", "reproduced"),
-        _row("type_i", "partly"),  # Table 3's robot 0.31 against A's optimum 0.15: the model
-        _row("b_symmetry", "partly"),  # Table 4's 0.12 within 15 % of 0.11, 1/20 find it
+        _row("type_i", "partly"),  # Table 3's robot 0.31, worse than A's elites (0.197): model
+        _row("b_symmetry", "partly"),  # Table 4's 0.12, far better than B's 0.278, 1/20 find
         _row("theta_small", "reproduced"),
         _row("corr", "no data"),
         _row("a_falls", "not reproduced"),
         _row("structure", "reproduced"),
-    ], land, search)}
+    ], land, search, ELITES)}
     assert c["fitter"][0] == "reproduced" and c["theta_small"][0] == "reproduced"
     assert c["type_i"][0] == "model" and "+107 %" in c["type_i"][1]
+    assert ss.elite_means({"A": {"fitness_elites": [0.2, 0.1, 200]}}) == {"A": 0.2}
     assert c["b_symmetry"][0] == "search" and "1/20" in c["b_symmetry"][1]
     assert c["corr"][0] == "open" and c["a_falls"][0] == "open"
     # a search reading that reproduces the claim makes it search too
     row = _row("b_symmetry", "depends on a reading",
                {"baseline": ("x", "partly"), "mut-node": ("y", "reproduced")})
-    assert ss.cause(row, land, {"mut-node": {}, "baseline": {}}) [0] == "search"
+    assert ss.cause(row, land, {"mut-node": {}, "baseline": {}}, ELITES)[0] == "search"
     # runs that mostly find the optimum leave the claim open
     assert ss.cause(_row("b_symmetry", "partly"), land,
-                    {"baseline": {"B": {"rate": 0.8, "found": 16, "runs": 20}}})[0] == "open"
-    # the fitness order: optima in the other order is the model
-    assert ss.cause(_row("fitter", "not reproduced"), _land(a_opt=0.2, b_opt=0.1), {})[0] == \
+                    {"baseline": {"B": {"rate": 0.8, "found": 16, "runs": 20}}},
+                    ELITES)[0] == "open"
+    # a chapter robot whose interval reaches the elites' mean is not rewarded: the model
+    assert ss.cause(_row("b_symmetry", "partly"), _land(b_robot=0.27), search, ELITES)[0] == \
         "model"
-    assert ss.cause(_row("fitter", "not reproduced"), _land(a_opt=0.1, b_opt=0.2), {})[0] == \
-        "search"
-    md = ss.verdicts_md(ss.add_causes([_row("type_i", "partly")], land, search), "Verdicts")
+    # the fitness order: optima in the other order is the model
+    assert ss.cause(_row("fitter", "not reproduced"), _land(a_opt=0.2, b_opt=0.1), {},
+                    ELITES)[0] == "model"
+    assert ss.cause(_row("fitter", "not reproduced"), _land(a_opt=0.1, b_opt=0.2), {},
+                    ELITES)[0] == "search"
+    md = ss.verdicts_md(ss.add_causes([_row("type_i", "partly")], land, search, ELITES),
+                        "Verdicts")
     assert "| verdict | cause |" in md and "**model**" in md and "Causes:" in md
 
 

@@ -484,7 +484,7 @@ def analyse(db: Path, specs: list[dict], params: SymmetryParams, out: Path,
     result["tables_md"] = tables_md(result, params)
     if compare is not None:
         result.update(comparison)
-        result.update(model_or_search(db, params, compare, comparison))
+        result.update(model_or_search(db, params, compare, comparison, result["cases"]))
         result["tables_md"] += "\n" + result["sensitivity_md"] + "\n" + result["verdicts_md"]
         for key, title in (("landscape_md", "Landscape (stored: `evorobo pursuit landscape`)"),
                            ("search_md", "Search readings against the landscape"),
@@ -494,7 +494,8 @@ def analyse(db: Path, specs: list[dict], params: SymmetryParams, out: Path,
     return result
 
 
-def model_or_search(db: Path, params: SymmetryParams, compare: tuple, comparison: dict) -> dict:
+def model_or_search(db: Path, params: SymmetryParams, compare: tuple, comparison: dict,
+                    elites: dict) -> dict:
     """The runs of the search variants against the stored landscape, and the verdicts' causes
     (evorobo.studies.symmetry_search); nothing when no landscape is stored."""
     from evorobo.studies import symmetry_search as ss
@@ -512,7 +513,7 @@ def model_or_search(db: Path, params: SymmetryParams, compare: tuple, comparison
         variants[name] = {s["case"]: s["name"] for s in specs}
     search = ss.search_results(db, variants, land, lambda cfg: stored_task(cfg).arena())
     cases = land["readings"]["default"]["cases"]
-    rows = ss.add_causes(comparison["verdicts"], cases, search)
+    rows = ss.add_causes(comparison["verdicts"], cases, search, ss.elite_means(elites))
     title = comparison["verdicts_md"].splitlines()[0]
     slim = {n: {c: {k: v for k, v in s.items() if k != "rows"} for c, s in by.items()}
             for n, by in search.items()}

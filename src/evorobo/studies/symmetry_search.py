@@ -320,28 +320,31 @@ def search_md(results: dict) -> str:
 # -- causes ---------------------------------------------------------------------------------------
 CAUSE_RULES = {
     "reproduced": "the verdict is reproduced.",
-    "model": "the model does not reward what the claim needs: the landscape's best robot of "
-             "the chapter's kind (the constrained chapter robot of the case, or for the fitness "
-             "order the two optima) is more than 15 % worse than the optimum (or the optima "
-             "are in the other order).",
-    "search": "the model rewards it (within 15 % of the optimum, or optima in the chapter's "
-              "order) but the baseline's runs do not get there: the claim is not reproduced and "
-              "fewer than half the runs of the case find the optimum, or a search reading "
-              "reproduces the claim.",
+    "model": "the model does not reward what the claim needs: the landscape's robot of the "
+             "chapter's kind (the case's chapter tree constrained to the chapter's arrangement) "
+             "is not better than the GP elites' mean re-measured fitness (the upper end of its "
+             "95 % interval is not below it); for the fitness order, A's optimum is not better "
+             "than B's.",
+    "search": "the model rewards it (the chapter's robot's interval lies below the GP elites' "
+              "mean; for the fitness order, A's optimum is better than B's) and the runs do not "
+              "get there: fewer than half the baseline's runs of the case find the optimum "
+              "(find rule: within 15 %), or a search reading reproduces the claim.",
     "open": "the landscape cannot decide: claims about G-P noise (the landscape has none), "
-            "about correlations over elites or about structure, and claims without data.",
+            "about correlations over elites or about structure, claims without data, and "
+            "claims whose robot the model rewards while most runs find the optimum.",
 }
 CLAIM_CASE = {"fitter": None, "type_i": "A", "b_symmetry": "B", "theta_small": "B"}
 
 
-def cause(row: dict, land: dict, search: dict) -> tuple[str, str]:
-    """(cause, why) of one verdict row (symmetry_variants.verdicts) by CAUSE_RULES."""
+def cause(row: dict, land: dict, search: dict, elites: dict) -> tuple[str, str]:
+    """(cause, why) of one verdict row (symmetry_variants.verdicts) by CAUSE_RULES; `elites`:
+    case -> the baseline elites' mean re-measured fitness."""
     key, verdict = row["key"], row["verdict"]
     if verdict == "reproduced":
         return "reproduced", "reproduced under the baseline"
     if key not in CLAIM_CASE or not land:
-        return "open", "not a claim the landscape can decide" if key not in CLAIM_CASE \
-            else "no landscape"
+        return "open", ("not a claim the landscape can decide" if key not in CLAIM_CASE
+                        else "no landscape")
     base = search.get("baseline", {})
     helped = sorted(n for n, v in row.get("by_variant", {}).items()
                     if n in search and n != "baseline" and v[1] == "reproduced")
@@ -351,29 +354,36 @@ def cause(row: dict, land: dict, search: dict) -> tuple[str, str]:
             return "model", f"A's optimum {a:.3f} is not better than B's {b:.3f}"
         return "search", f"A's optimum {a:.3f} is better than B's {b:.3f}, the runs' elites not"
     case = CLAIM_CASE[key]
-    c = land.get(case)
-    if not c:
-        return "open", f"no landscape of case {case}"
+    c, el = land.get(case), elites.get(case)
+    if not c or el is None:
+        return "open", f"no landscape or no elites of case {case}"
     opt = c["optimum"]["fitness"]
     rob = (c.get("chapter_robot") or {}).get("constrained") or {}
-    f = rob.get("fitness", math.nan)
-    why = f"chapter's robot {f:.3f} against the optimum {opt:.3f} ({100 * (f / opt - 1):+.0f} %)"
-    if not finds(f, opt):
+    f, hi = rob.get("fitness", math.nan), (rob.get("ci") or [math.nan, math.nan])[1]
+    why = (f"chapter's robot {f:.3f} [..{hi:.3f}], GP elites {el:.3f}, optimum {opt:.3f} "
+           f"(robot {100 * (f / opt - 1):+.0f} %)")
+    if not hi < el:
         return "model", why
     s = base.get(case)
     if helped:
         return "search", why + f"; reproduced under {', '.join(helped)}"
     if s is not None and s["rate"] < 0.5:
         return "search", why + f"; {s['found']}/{s['runs']} baseline runs find the optimum"
-    return "open", why + ("; the baseline's runs find the optimum" if s else "; no search data")
+    return "open", why + ("; most baseline runs find the optimum" if s else "; no search data")
 
 
-def add_causes(rows: list[dict], land: dict, search: dict) -> list[dict]:
+def add_causes(rows: list[dict], land: dict, search: dict, elites: dict) -> list[dict]:
     out = []
     for r in rows:
-        c, why = cause(r, land, search)
+        c, why = cause(r, land, search, elites)
         out.append({**r, "cause": c, "cause_why": why})
     return out
+
+
+def elite_means(cases: dict) -> dict:
+    """case -> the mean re-measured fitness of the final elites, from a study result's cases."""
+    return {c: v["fitness_elites"][0] for c, v in (cases or {}).items()
+            if v.get("fitness_elites")}
 
 
 def verdicts_md(rows: list[dict], title: str) -> str:

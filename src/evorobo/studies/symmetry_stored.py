@@ -116,7 +116,8 @@ def merge_search(stored: dict, result: dict, commits: list[str], command: str) -
     land = ss.load()
     search = result.get("search") or {}
     if land:
-        rows = ss.add_causes(rows, land["readings"]["default"]["cases"], search)
+        rows = ss.add_causes(rows, land["readings"]["default"]["cases"], search,
+                             ss.elite_means(res.get("cases")))
         motor = ss.motor_evidence(land, CHAPTER)
         res.update(landscape_md=ss.landscape_md(land), motor=motor, motor_md=ss.motor_md(motor))
     res["sensitivity"] = sens
