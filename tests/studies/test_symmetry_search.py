@@ -132,7 +132,12 @@ def test_the_landscape_is_stored_from_its_folders(tmp_path):
     (d / "landscape_A.json").write_text(json.dumps(res))
     out = ss.store([str(d)])
     c = out["readings"]["pivot"]["cases"]["A"]
-    assert c["optimum"]["fitness"] == 0.2 and c["tables"] == [
+    assert c["optimum"]["fitness"] == 0.2 and c["tables"] == []  # only the default's are kept
+    d0 = tmp_path / "default"
+    d0.mkdir()
+    (d0 / "landscape_A.json").write_text(json.dumps(
+        {**res, "model": {**res["model"], "turn": "spin"}}))
+    assert ss.store([str(d0)])["readings"]["default"]["cases"]["A"]["tables"] == [
         {"rank": 0, "fitness": 0.2, "ci": [0.19, 0.21], "type": "I"}]
     assert "pivot" in ss.landscape_md(out)
     wrong = tmp_path / "back50"  # run under pivot turns, named after another reading

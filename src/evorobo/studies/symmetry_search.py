@@ -61,8 +61,23 @@ def finds(best: float, optimum: float, margin: float = FIND_MARGIN) -> bool:
 
 
 # -- the stored landscape -------------------------------------------------------------------------
-def compact(res: dict) -> dict:
-    """What the study keeps of one case's landscape (the figure's points, the optima)."""
+def _round(x):
+    if isinstance(x, float):
+        return round(x, 5)
+    if isinstance(x, list):
+        return [_round(v) for v in x]
+    if isinstance(x, dict):
+        return {k: _round(v) for k, v in x.items()}
+    return x
+
+
+def compact(res: dict, tables: bool = True) -> dict:
+    """What the study keeps of one case's landscape: the optima, and with `tables` every
+    table's optimum for the figure (rank, fitness, interval, type)."""
+    return _round(_compact(res, tables))
+
+
+def _compact(res: dict, tables: bool) -> dict:
     keep = ("fitness", "ci", "type", "table", "morph", "bias_deg", "theta_cpa", "rank")
     return {"case": res["case"], "model": res["model"], "classes": res["classes"],
             "tables_total": res["tables_total"], "seconds": res.get("seconds"),
@@ -75,7 +90,7 @@ def compact(res: dict) -> dict:
                 **{w: {k: res["chapter_robot"][w].get(k) for k in keep + ("constraint",)}
                    for w in ("free", "constrained")}},
             "tables": [{k: e[k] for k in ("rank", "fitness", "ci", "type")}
-                       for e in res["tables"]]}
+                       for e in res["tables"]] if tables else []}
 
 
 def load(path: Path = PATH) -> dict | None:
@@ -101,7 +116,7 @@ def store(dirs: list[str], commands: dict | None = None) -> dict:
         for case in ("A", "B"):
             f = d / f"landscape_{case}.json"
             if f.exists():
-                cases[case] = compact(json.loads(f.read_text()))
+                cases[case] = compact(json.loads(f.read_text()), tables=d.name == "default")
         if not cases:
             raise UserError(f"{d}: no landscape_A.json or landscape_B.json")
         for case, c in cases.items():
