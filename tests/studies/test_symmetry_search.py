@@ -82,6 +82,10 @@ def test_causes_follow_their_written_rules():
     row = _row("b_symmetry", "depends on a reading",
                {"baseline": ("x", "partly"), "mut-node": ("y", "reproduced")})
     assert ss.cause(row, land, {"mut-node": {}, "baseline": {}}, ELITES)[0] == "search"
+    # reproduced under the baseline, whatever other readings say
+    row = _row("theta_small", "depends on a reading: ...",
+               {"baseline": ("x", "reproduced"), "mut-node": ("y", "not reproduced")})
+    assert ss.cause(row, land, search, ELITES)[0] == "reproduced"
     # runs that mostly find the optimum leave the claim open
     assert ss.cause(_row("b_symmetry", "partly"), land,
                     {"baseline": {"B": {"rate": 0.8, "found": 16, "runs": 20}}},

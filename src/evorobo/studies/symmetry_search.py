@@ -334,7 +334,7 @@ def search_md(results: dict) -> str:
 
 # -- causes ---------------------------------------------------------------------------------------
 CAUSE_RULES = {
-    "reproduced": "the verdict is reproduced.",
+    "reproduced": "the verdict is reproduced (under the baseline's readings).",
     "model": "the model does not reward what the claim needs: the landscape's robot of the "
              "chapter's kind (the case's chapter tree constrained to the chapter's arrangement) "
              "is not better than the GP elites' mean re-measured fitness (the upper end of its "
@@ -355,7 +355,8 @@ def cause(row: dict, land: dict, search: dict, elites: dict) -> tuple[str, str]:
     """(cause, why) of one verdict row (symmetry_variants.verdicts) by CAUSE_RULES; `elites`:
     case -> the baseline elites' mean re-measured fitness."""
     key, verdict = row["key"], row["verdict"]
-    if verdict == "reproduced":
+    base_verdict = (row.get("by_variant", {}).get("baseline") or (None, None))[1]
+    if verdict == "reproduced" or base_verdict == "reproduced":
         return "reproduced", "reproduced under the baseline"
     if key not in CLAIM_CASE or not land:
         return "open", ("not a claim the landscape can decide" if key not in CLAIM_CASE
