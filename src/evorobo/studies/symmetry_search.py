@@ -427,24 +427,14 @@ def redraw(d: Path, elites: dict, chapter: dict) -> str:
 
 
 def main(argv: list[str]) -> int:
-    """`store DIR...`: write data/symmetry_landscape.json from landscape folders;
-    `figures DIR...`: draw their figures again from their JSON files."""
+    """`store DIR...`: write data/symmetry_landscape.json from landscape folders (their
+    figures are drawn again by `python -m evorobo.studies.symmetry_stored --figures DIR...`)."""
     from evorobo.errors import UserError
 
-    if len(argv) < 2 or argv[0] not in ("store", "figures"):
-        print("usage: python -m evorobo.studies.symmetry_search store|figures DIR [DIR ...]",
+    if len(argv) < 2 or argv[0] != "store":
+        print("usage: python -m evorobo.studies.symmetry_search store DIR [DIR ...]",
               file=sys.stderr)
         return 2
-    if argv[0] == "figures":
-        from evorobo.studies import symmetry_stored
-
-        stored = symmetry_stored.load() or {"result": {}}
-        cases = stored["result"].get("cases") or {}
-        elites = {c: {"elites": v["fitness_elites"], "best": v["fitness_best_per_run"]}
-                  for c, v in cases.items()}
-        for d in argv[1:]:
-            print(redraw(Path(d), elites, stored["result"].get("chapter", {}).get("fitness")))
-        return 0
     try:
         out = store(argv[1:])
     except (UserError, OSError, ValueError, KeyError) as exc:

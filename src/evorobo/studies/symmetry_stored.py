@@ -144,6 +144,15 @@ def merge_search(stored: dict, result: dict, commits: list[str], command: str) -
 def main(argv: list[str]) -> int:
     if argv[:1] == ["--merge-search"]:
         return _merge_main(argv[1:])
+    if argv[:1] == ["--figures"]:  # landscape folders' figures, with the stored GP elites
+        from evorobo.studies import symmetry_search as ss
+
+        res = (load() or {"result": {}})["result"]
+        elites = {c: {"elites": v["fitness_elites"], "best": v["fitness_best_per_run"]}
+                  for c, v in (res.get("cases") or {}).items()}
+        for d in argv[1:]:
+            print(ss.redraw(Path(d), elites, (res.get("chapter") or {}).get("fitness")))
+        return 0
     if len(argv) not in (1, 2):
         print("usage: python -m evorobo.studies.symmetry_stored SUMMARY.json [DB]\n"
               "       python -m evorobo.studies.symmetry_stored --merge-search SUMMARY.json DB",

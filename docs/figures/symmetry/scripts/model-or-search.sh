@@ -18,9 +18,9 @@ $L --out "$LS/default"
 $L --turn pivot --out "$LS/pivot"
 $L --backward-speed 0.5 --out "$LS/back50"
 $L --stop brake --out "$LS/brake"
-$L --turn pivot --backward-speed 0.5 --out "$LS/pivot-back50"
+$L --seed 2021 --out "$LS/default-seed2021"    # the search's own spread (not stored)
 .venv/bin/python -m evorobo.studies.symmetry_search store "$LS/default" "$LS/pivot" \
-    "$LS/back50" "$LS/brake" "$LS/pivot-back50"
+    "$LS/back50" "$LS/brake"
 
 # 2. The search readings at full size: 20 runs per case, population 300, 300 generations,
 #    N = 2, noise 0 % (the baseline's runs are the same as the full replication's).
@@ -34,5 +34,5 @@ done
 $E --variant baseline,mut-node,mut60,morph-uniform,mutdepth1 --noise 0 --analyse-only \
    --out "$OUT/all"
 .venv/bin/python -m evorobo.studies.symmetry_stored --merge-search "$OUT/all/summary.json" "$DB"
-.venv/bin/python -m evorobo.studies.symmetry_search figures "$LS/default" "$LS/pivot" \
-    "$LS/back50" "$LS/brake" "$LS/pivot-back50"
+.venv/bin/python -m evorobo.studies.symmetry_stored --figures "$LS/default" "$LS/pivot" \
+    "$LS/back50" "$LS/brake" "$LS/default-seed2021"
