@@ -193,7 +193,9 @@ def _merge_main(argv: list[str]) -> int:
         result = json.loads(Path(argv[0]).read_text())
         if "sensitivity" not in result or "claims" not in result:
             raise ValueError("not a symmetry summary with sensitivity and claims")
-        commits = _run_commits(Path(argv[1]), result.get("timing", {}))
+        names = {s["experiment"] for by in (result.get("search") or {}).values()
+                 for s in by.values()} | set(result.get("timing", {}))
+        commits = _run_commits(Path(argv[1]), names)
     except Exception as exc:  # a bad file or database: one line
         print(f"symmetry_stored: {exc}", file=sys.stderr)
         return 2
@@ -203,7 +205,7 @@ def _merge_main(argv: list[str]) -> int:
     out = merge_search(stored, result, commits,
                        "evorobo study symmetry --variant baseline,mut-node,mut60,morph-uniform,"
                        "mutdepth1 --noise 0 --analyse-only (docs/figures/symmetry/scripts/"
-                       "search-readings.sh)")
+                       "model-or-search.sh)")
     PATH.write_text(json.dumps(out, indent=1, default=float) + "\n")
     print(f"wrote {PATH} ({PATH.stat().st_size:,} bytes); baseline re-run equals the stored "
           f"one: {out['search_readings']['baseline_rerun_equals_stored']}")
