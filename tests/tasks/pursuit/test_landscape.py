@@ -266,3 +266,26 @@ def test_the_chapter_constraints():
     assert ls.keeps_constraint("A", t3, [40, 10, -30, 0, 0, 0], "heading")
     assert ls.keeps_constraint("B", t4, [60, 41, -38, 41, 14, -58], "radial")
     assert not ls.keeps_constraint("B", t4, [12, 19, -29, 79, 21, -75], "radial")
+
+
+def test_the_command_writes_its_files_whole(tmp_path, capsys, monkeypatch):
+    real = ls.landscape
+    tiny = ls.Budget(samples=2, sample_trials=1, screen_evals=4, screen_starts=1,
+                     screen_trials=1, refine_top=1, refine_samples=4, refine_evals=8,
+                     refine_trials=1, restarts=0, select_trials=1, validate_trials=2,
+                     classify_trials=1)
+    monkeypatch.setattr(ls, "landscape", lambda arena, budget, progress: real(
+        arena.with_(t_min=5.0, t_max=5.0), tiny, progress))
+    from evorobo.cli import main
+
+    out = tmp_path / "ls"
+    assert main(["pursuit", "landscape", "--case", "B", "--out", str(out), "--json"]) == 0
+    cap = capsys.readouterr()
+    res = json.loads(cap.out)
+    assert set(res) >= {"optimum", "class_optima", "chapter_robot", "tables", "model"}
+    assert set(res["optimum"]) >= {"fitness", "ci", "table", "morph", "type"}
+    assert "landscape case B" in cap.err  # progress on stderr
+    assert sorted(p.name for p in out.iterdir()) == ["landscape.md", "landscape.png",
+                                                     "landscape_B.json"]
+    assert json.loads((out / "landscape_B.json").read_text())["optimum"] == res["optimum"]
+    assert (out / "landscape.png").read_bytes()[:4] == b"\x89PNG"

@@ -496,7 +496,8 @@ def _landscape(args) -> int:
                          lambda f, r=res: f.write(json.dumps(r, indent=1, default=float) + "\n"))
         write_output(out / "landscape.md", lambda f: f.write(md))
         chapter = {"A": 0.218, "B": 0.278}  # Table 2's elite fitness
-        _figure_whole(out / "landscape.png", lambda p: ls.figure(results, p, elites, chapter))
+        write_output(out / "landscape.png", lambda f: ls.figure(results, f, elites, chapter),
+                     binary=True)
     if args.json:
         print(json.dumps(results[cases[0]] if len(cases) == 1 else results, default=float))
     else:
@@ -507,28 +508,6 @@ def _landscape(args) -> int:
         print(f"landscape: {', '.join(f'case {c} {s:g} s' for c, s in seconds.items())}",
               file=sys.stderr)
     return 0
-
-
-def _figure_whole(path, draw) -> None:
-    """A figure drawn to a temporary name beside `path`, then renamed (never half a file)."""
-    import os
-    import tempfile
-
-    from evorobo.errors import UserError
-
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".png")
-    os.close(fd)
-    try:
-        draw(tmp)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except OSError as exc:
-        raise UserError(f"--out: cannot write {str(path)!r} ({exc.strerror or exc})") from None
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 class _Progress:

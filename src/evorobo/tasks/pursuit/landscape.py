@@ -693,9 +693,9 @@ def figure(results: dict, path, elites: dict | None = None, chapter: dict | None
                      f"{m['stop']}", fontsize=8)
         ax.legend(fontsize=6.5, loc="upper left")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, format="png")  # a path or a file opened for writing bytes
     plt.close(fig)
-    return str(path)
+    return str(path.name if hasattr(path, "write") else path)
 
 
 def summary_md(results: dict, elites: dict | None = None) -> str:
