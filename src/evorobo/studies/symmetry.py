@@ -86,6 +86,10 @@ class SymmetryParams:
     gp_mode: str = "share"  # the G-P ratio as the share of disturbed developments; or "scale"
     gp_sd: float = 1.0 / 3.0  # deg, sd of the G-P disturbance (clipped to +-gp_clip)
     gp_clip: float = 1.0
+    # Search readings (issue 20): the genome space's keys, at today's values by default
+    mutation_unit: str = "offspring"  # the mutation ratio per offspring; or "node" (per node/gene)
+    morph_mutation: str = "gaussian"  # a morphology mutation: Gaussian steps; or "uniform"
+    mutation_depth: int = 3  # depth of the subtrees grown by tree mutation
     classify: str = "met"  # Type I/II on the states met in traces (classify.py); or "table"
     classify_trials: int = 5  # traced trials per elite for the met-state classification
     variant: str = "baseline"  # the name of the set of readings (symmetry_variants.VARIANTS)
@@ -131,7 +135,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--variant", default=None,
                    help="comma-separated readings to run and compare (baseline, table-class, n5, "
                         "n10, keep80, keep80-n5, gp-sd1, gp-scale, heading-axis, walk-target, "
-                        "old-model, or all; docs/symmetry-study.md); default baseline")
+                        "old-model, mut-node, mut60, morph-uniform, mutdepth1, or all; "
+                        "docs/symmetry-study.md); default baseline")
     p.add_argument("--out", type=Path, default=None, help="folder for tables and figures")
     p.add_argument("--analyse-only", action="store_true", help="analyse what the db holds")
     options.add_quiet(p)
@@ -222,9 +227,23 @@ def run(args: argparse.Namespace) -> int:
     con = results_console()
     con.print(result["tables_md"], markup=False, highlight=False)
     if args.quick:
+        con.print(stored_landscape(), markup=False, highlight=False)
         con.print(stored_verdicts(), markup=False, highlight=False)
     con.print(f"tables, figures and summary.json in {out}")
     return 0
+
+
+def stored_landscape() -> str:
+    """The stored landscape summary (evorobo.studies.symmetry_search), for a quick run to show:
+    the optimum of each case, the best Type I and II, the chapter's robots; empty when none."""
+    from evorobo.studies import symmetry_search as ss
+
+    land = ss.load()
+    if not land:
+        return ""
+    return (f"\nFor comparison, not this run: the landscape of the pursuit task, stored summary "
+            f"of {land.get('date', '?')} (evorobo pursuit landscape):\n\n"
+            + ss.landscape_md(land))
 
 
 def stored_verdicts() -> str:
@@ -269,11 +288,18 @@ def raw_config(params: SymmetryParams, name: str, case: str, ratio: int, runs: i
     if ratio > 0:  # at noise 0 the G-P readings change nothing: the baseline's experiment
         task.update(gp_noise_mode=params.gp_mode, gp_noise_sd=params.gp_sd,
                     gp_noise_clip=params.gp_clip)
+    genome = {"kind": "pursuit"}
+    if params.mutation_unit != "offspring":  # the search readings only when they are read
+        genome["mutation_unit"] = params.mutation_unit
+    if params.morph_mutation != "gaussian":
+        genome["morph_mutation"] = params.morph_mutation
+    if params.mutation_depth != 3:
+        genome["mutation_depth"] = params.mutation_depth
     return {
         "experiment": {"name": name, "seed": params.seed, "runs": runs,
                        "description": f"symmetry study: case {case}, G-P noise {ratio} %"},
         "task": task,
-        "genome": {"kind": "pursuit"},
+        "genome": genome,
         "evolution": {"population": params.population, "generations": params.generations,
                       "selection": "truncation", "selection_ratio": params.selection_ratio,
                       "crossover": params.crossover, "mutation": params.mutation,
@@ -461,9 +487,45 @@ def analyse(db: Path, specs: list[dict], params: SymmetryParams, out: Path,
     result["tables_md"] = tables_md(result, params)
     if compare is not None:
         result.update(comparison)
-        result["tables_md"] += "\n" + comparison["sensitivity_md"] + "\n" + \
-            comparison["verdicts_md"]
+        result.update(model_or_search(db, params, compare, comparison, result["cases"]))
+        result["tables_md"] += "\n" + result["sensitivity_md"] + "\n" + result["verdicts_md"]
+        for key, title in (("landscape_md", "Landscape (stored: `evorobo pursuit landscape`)"),
+                           ("search_md", "Search readings against the landscape"),
+                           ("motor_md", "Motor readings: evidence to move a default")):
+            if result.get(key):
+                result["tables_md"] += f"\n{title}\n\n" + result[key]
     return result
+
+
+def model_or_search(db: Path, params: SymmetryParams, compare: tuple, comparison: dict,
+                    elites: dict) -> dict:
+    """The runs of the search variants against the stored landscape, and the verdicts' causes
+    (evorobo.studies.symmetry_search); nothing when no landscape is stored."""
+    from evorobo.studies import symmetry_search as ss
+    from evorobo.studies import symmetry_variants as sv
+
+    land = ss.load()
+    if not land or "default" not in land.get("readings", {}):
+        return {}
+    prefix, noise_runs = compare[:2]
+    base = compare[2] if len(compare) > 2 else params
+    variants = {}
+    for name in sv.SEARCH_VARIANTS:
+        specs = make_specs(dataclasses.replace(sv.variant_params(base, name), noise=(0,)),
+                           prefix, noise_runs)
+        variants[name] = {s["case"]: s["name"] for s in specs}
+    search = ss.search_results(db, variants, land, lambda cfg: stored_task(cfg).arena())
+    cases = land["readings"]["default"]["cases"]
+    rows = ss.add_causes(comparison["verdicts"], cases, search, ss.elite_means(elites))
+    title = comparison["verdicts_md"].splitlines()[0]
+    slim = {n: {c: {k: v for k, v in s.items() if k != "rows"} for c, s in by.items()}
+            for n, by in search.items()}
+    motor = ss.motor_evidence(land, CHAPTER)
+    return {"verdicts": rows, "verdicts_md": ss.verdicts_md(rows, title), "search": slim,
+            "search_runs": {n: {c: s["rows"] for c, s in by.items()} for n, by in search.items()},
+            "search_md": ss.search_md(search) if search else "",
+            "landscape_md": ss.landscape_md(land), "motor": motor,
+            "motor_md": ss.motor_md(motor)}
 
 
 def compare_variants(store, stored: dict, params: SymmetryParams, compare: tuple,
