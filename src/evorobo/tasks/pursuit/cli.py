@@ -453,7 +453,7 @@ def _landscape(args) -> int:
 
     import evorobo
     from evorobo.errors import UserError
-    from evorobo.files import check_output_dir, write_output
+    from evorobo.files import check_output_dir, ensure_dir, write_outputs
     from evorobo.tasks.pursuit import landscape as ls
     from evorobo.tasks.pursuit.model import INTEGRATORS, Arena
 
@@ -485,14 +485,15 @@ def _landscape(args) -> int:
         results[case]["seconds"] = seconds[case]
     show.close()
     md = ls.summary_md(results, elites)
-    if out is not None:
-        for case, res in results.items():
-            write_output(out / f"landscape_{case}.json",
-                         lambda f, r=res: f.write(json.dumps(r, indent=1, default=float) + "\n"))
-        write_output(out / "landscape.md", lambda f: f.write(md))
+    if out is not None:  # every file or none
+        ensure_dir(out)
         chapter = {"A": 0.218, "B": 0.278}  # Table 2's elite fitness
-        write_output(out / "landscape.png", lambda f: ls.figure(results, f, elites, chapter),
-                     binary=True)
+        files = [(out / f"landscape_{case}.json",
+                  lambda f, r=res: f.write(json.dumps(r, indent=1, default=float) + "\n"), False)
+                 for case, res in results.items()]
+        files += [(out / "landscape.md", lambda f: f.write(md), False),
+                  (out / "landscape.png", lambda f: ls.figure(results, f, elites, chapter), True)]
+        write_outputs(files)
     if args.json:
         print(json.dumps(results[cases[0]] if len(cases) == 1 else results, default=float))
     else:
