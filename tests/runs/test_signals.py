@@ -23,8 +23,10 @@ ROOT = Path(__file__).resolve().parents[2]
 CONFIG = Path(__file__).with_name("ant.toml")
 EVOROBO = Path(sys.executable).with_name("evorobo")  # the installed command, as users run it
 ENV = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
-WORK = ["--set", "experiment.runs=4", "--set", "evolution.generations=30",
-        "--set", "evolution.population=300", "--set", "evolution.stop_at_success=false"]
+# Long enough (about 20 s on an idle machine) that every signal lands before the batch ends: CI's
+# idle runner finished the former 4 x 30 generations in 1.5 s, before some of the signals.
+WORK = ["--set", "experiment.runs=40", "--set", "evolution.generations=100",
+        "--set", "evolution.population=1000", "--set", "evolution.stop_at_success=false"]
 
 
 def popen(args, **kw):
