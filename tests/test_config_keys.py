@@ -68,7 +68,7 @@ def test_bad_use_is_one_line_exit_2(capsys):
     err = capsys.readouterr().err
     assert err.startswith("evorobo: error: config show: unknown KIND 'no_such_kind_xyz' "
                           "(sections: experiment, evolution; genome kinds: gp, fsm, vector; "
-                          "tasks: ant, modular, pursuit") and err.count("\n") == 1
+                          "tasks: ant, external, modular, pursuit") and err.count("\n") == 1
     assert main(["config", "show", "nosuchpkg_xyz.mod"]) == 2
     assert "task.kind: unknown task 'nosuchpkg_xyz.mod'" in capsys.readouterr().err
     assert main(["config", "show", "messy"]) == 0

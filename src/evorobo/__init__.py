@@ -6,6 +6,7 @@ The names a user needs, importable from here (each is loaded on first use):
   `Problem`, `Evaluation`, `UserError`;
 - configs and runs: `load_config`, `resolve_config`, `run_experiment`, `run_segment`, `Store`,
   `EvolutionParams`, `build_report`;
+- your own evaluator (ask/tell): `AskTell`;
 - genomes: `Primitive`, `PrimitiveSet`, `GPSpace`, `FSMSpace`, `VectorSpace`.
 
 See docs/tutorial.md and docs/architecture.md.
@@ -30,6 +31,7 @@ _NAMES = {
     "EvolutionParams": "evorobo.evolve.loop",
     "UserError": "evorobo.errors",
     "run_experiment": "evorobo.runs.batch",
+    "AskTell": "evorobo.runs.asktell",
     "Store": "evorobo.runs.store",
     "build_report": "evorobo.report.site:build",
     "Primitive": "evorobo.genomes.gp",

@@ -10,6 +10,8 @@
 - `--set SECTION.KEY=VALUE`: override a config key (repeatable); a study applies it to every
   experiment it runs, and names those experiments after the overrides.
 - `--seed N`: the seed of a command's randomness (each command documents its default).
+- `--eval-workers N`: processes that share each generation's evaluation (`run` and the studies
+  that run experiments; the config key `experiment.eval_workers`); results never depend on N.
 
 Output: results go to stdout, progress and status to stderr (`status_console()`); a console on
 stdout that is not a terminal never hard-wraps lines (`results_console()`), and `fit_table`
@@ -34,6 +36,9 @@ HELP = {
     "set": "override a config key, e.g. evolution.population=50 (repeatable; a study applies "
            "it to each experiment it runs)",
     "seed": "random seed",
+    "eval_workers": "processes that share each generation's evaluation (default: the config's "
+                    "experiment.eval_workers, else 1; with --executor dask, tasks of the "
+                    "cluster; results do not depend on it)",
 }
 
 
@@ -48,6 +53,19 @@ def add_db(p) -> None:
 
 def add_workers(p) -> None:
     p.add_argument("--workers", type=int, default=WORKERS, metavar="N", help=HELP["workers"])
+
+
+def add_eval_workers(p) -> None:
+    p.add_argument("--eval-workers", type=int, default=None, metavar="N",
+                   help=HELP["eval_workers"])
+
+
+def check_eval_workers(n: int | None) -> int | None:
+    from evorobo.errors import UserError
+
+    if n is not None and n < 1:
+        raise UserError(f"--eval-workers: must be at least 1, got {n}")
+    return n
 
 
 def add_quiet(p) -> None:
@@ -94,11 +112,14 @@ def study_overrides(specs: list[dict], overrides: list[str]) -> list[dict]:
 
     if not overrides:
         return specs
-    tag = "-".join(o.replace(" ", "") for o in overrides)
+    # how many processes score a generation is not part of what an experiment is: no new name
+    named = [o for o in overrides if o.split("=", 1)[0].strip() != "experiment.eval_workers"]
+    tag = "-".join(o.replace(" ", "") for o in named)
     out = []
     for s in specs:
         cfg = apply_overrides(s["config"], overrides)
-        cfg["experiment"]["name"] = f"{s['config']['experiment']['name']}-{tag}"
+        if tag:
+            cfg["experiment"]["name"] = f"{s['config']['experiment']['name']}-{tag}"
         out.append({**s, "config": cfg, "name": cfg["experiment"]["name"]})
     return out
 

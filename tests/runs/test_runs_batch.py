@@ -58,8 +58,11 @@ def test_interrupted_batch_resumes_to_the_same_results(reference, tmp_path, monk
             raise Boom("interrupted")
         return run_segment(*args)
 
-    with pytest.raises(Boom):
+    # a segment that raises: one line naming the run, its traceback in a log beside the db
+    with pytest.raises(UserError, match=r"run \d, generations from \d+: Boom: interrupted; "
+                                        r"traceback in .*i-errors\.log; the run is resumable"):
         run_experiment(CFG, db, segment=flaky, quiet=True, segment_generations=2)
+    assert "Boom: interrupted" in (tmp_path / "i-errors.log").read_text()
     with Store(db) as s:
         counts = s.run_counts(1)
         assert counts["done"] < 5 and s.con.execute(

@@ -145,8 +145,10 @@ def test_bad_arguments():
 
 
 def test_wrong_number_of_scores(module):
+    from evorobo.evolve.evaluation import EvaluationError
+
     module(evorobo.function_task(lambda X: [1.0], batch=True))
-    with pytest.raises(ValueError, match="returned 1 scores for 30 genomes"):
+    with pytest.raises(EvaluationError, match="returned 1 scores for 30 genomes"):
         run_full(cfg(), 0)
 
 

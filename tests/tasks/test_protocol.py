@@ -10,10 +10,21 @@ from evorobo.tasks.protocol import OPTIONAL, REQUIRED, Task, check_task
 from evorobo.tasks.registry import builtin_tasks, load_task
 
 BUILTIN = ["ant", "pursuit", "modular"]
+OUTSIDE = ["external"]  # scored outside evorobo (ask/tell): its direction is a key
 
 
 def test_the_builtin_tasks_are_these():
-    assert sorted(builtin_tasks()) == sorted(BUILTIN)
+    assert sorted(builtin_tasks()) == sorted(BUILTIN + OUTSIDE)
+
+
+def test_the_external_task_conforms_and_takes_its_direction_from_a_key():
+    task = load_task("external")
+    check_task(task)
+    assert isinstance(task, Task) and task.TaskConfig.__dataclass_params__.frozen
+    assert not hasattr(task, "MAXIMIZE")
+    cfg = resolve_config({"experiment": {"name": "x"},
+                          "task": {"kind": "external", "maximize": False}})
+    assert build_problem(cfg).maximize is False
 
 
 @pytest.mark.parametrize("kind", BUILTIN)

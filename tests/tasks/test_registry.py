@@ -124,7 +124,7 @@ def test_entry_point_group(pkg, monkeypatch, tmp_path, capsys):
     with pytest.raises(UserError, match=r"^task\.kind: entry point 'gone' \(mytasks.nosuch\) "
                                         r"failed to load"):
         load_task("gone")
-    with pytest.raises(UserError, match=r"\(known: ant, gone, modular, pursuit, simple, "
+    with pytest.raises(UserError, match=r"\(known: ant, external, gone, modular, pursuit, simple, "
                                         r"viaattr; a task of your own"):
         load_task("nosuch_task_xyz")
     # and from the CLI

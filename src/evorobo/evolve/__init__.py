@@ -1,6 +1,6 @@
 """Evolution: the problem a task hands the loop (`Problem`, `Evaluation`), the generational
-loop with explicit state (`init`, `step`, checkpoints) and the run contract (`resolve_config`,
-`run_segment`)."""
+loop with explicit state, split into ask and tell (`start`, `ask`, `tell`; `init`, `step`;
+checkpoints) and the run contract (`resolve_config`, `run_segment`)."""
 from evorobo._lazy import lazy  # noqa: E402
 
 _NAMES = {
@@ -9,8 +9,13 @@ _NAMES = {
     "Evaluator": "evorobo.evolve.problem",
     "EvolutionParams": "evorobo.evolve.loop",
     "RunState": "evorobo.evolve.loop",
+    "Asked": "evorobo.evolve.loop",
     "init": "evorobo.evolve.loop",
     "step": "evorobo.evolve.loop",
+    "start": "evorobo.evolve.loop",
+    "ask": "evorobo.evolve.loop",
+    "tell": "evorobo.evolve.loop",
+    "EvaluationError": "evorobo.evolve.evaluation",
     "to_checkpoint": "evorobo.evolve.loop",
     "from_checkpoint": "evorobo.evolve.loop",
     "final_summary": "evorobo.evolve.loop",

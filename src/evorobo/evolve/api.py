@@ -33,6 +33,9 @@ class ExperimentConfig:
     seed: int = param(0, min=0, max=2**63 - 1, help="experiment seed; run i uses (seed, i)")
     runs: int = param(1, min=1, max=1_000_000)
     description: str = param("")
+    eval_workers: int = param(1, min=1, max=4096, omit_default=True,
+                              help="processes (or Dask tasks) that share each generation's "
+                                   "evaluation (--eval-workers); results do not depend on it")
 
     def validate(self) -> None:
         if not self.name.strip():
@@ -148,14 +151,39 @@ def build_problem(config: dict) -> Problem:
     return prob
 
 
+def check_run(config: dict, problem: Problem | None = None, own_evaluator: bool = False
+              ) -> Problem:
+    """Checks across the config and the task's Problem, before anything runs (UserError).
+    `own_evaluator`: the genomes are scored outside (ask/tell), not by the task."""
+    problem = build_problem(config) if problem is None else problem
+    params = evolution_params(config)
+    kind = config["task"]["kind"]
+    if getattr(problem.evaluate, "external", False) and not own_evaluator:
+        raise UserError(f"task.kind: {kind!r} is scored outside evorobo: drive it with "
+                        f"evorobo.AskTell (ask for genomes, tell their scores)")
+    n = int(config["experiment"].get("eval_workers", 1))
+    if n > 1 and problem.split is None:
+        raise UserError(f"experiment.eval_workers: task {kind!r} scores a generation in one call "
+                        f"(its Problem.split is None, e.g. a fitness drawing one random stream "
+                        f"over the whole batch), so it cannot be split over {n} workers; use 1")
+    if params.replacement != "generational" and problem.observe is not None:
+        raise UserError(f"evolution.replacement: task {kind!r} re-expresses its population "
+                        f"from each generation's scores (Problem.observe: e.g. the Messy GA's "
+                        f"competitive template), which only the generational scheme supports; "
+                        f"found {params.replacement!r}")
+    return problem
+
+
 def run_rng(experiment_seed: int, run_index: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence([int(experiment_seed), int(run_index)]))
 
 
 def run_segment(config: dict, run_index: int, checkpoint: dict | None,
-                max_generations: int) -> dict:
+                max_generations: int, chunks=None) -> dict:
     """Run up to `max_generations` more generations of run `run_index` (generation 0, the initial
-    population, counts as one). Returns generations (records), checkpoint, finished, final."""
+    population, counts as one). Returns generations (records), checkpoint, finished, final.
+    `chunks` (a `evorobo.evolve.evaluation.ChunkMap`): score each generation in chunks on other
+    processes (the same results)."""
     if max_generations < 1:
         raise ValueError("max_generations must be >= 1")
     problem = build_problem(config)
@@ -163,19 +191,34 @@ def run_segment(config: dict, run_index: int, checkpoint: dict | None,
     records = []
     if checkpoint is None:
         rng = run_rng(config["experiment"]["seed"], run_index)
-        state, rec = loop.init(problem, params, rng)
+        state, rec = loop.init(problem, params, rng, chunks)
         records.append(rec)
     else:
         state = loop.from_checkpoint(problem, checkpoint)
     while not state.finished and len(records) < max_generations:
-        state, rec = loop.step(problem, params, state)
+        state, rec = loop.step(problem, params, state, chunks)
         records.append(rec)
+    return segment_result(problem, params, state, records)
+
+
+def segment_result(problem: Problem, params, state, records: list) -> dict:
+    """What `run_segment` returns for a state reached after `records`."""
     return {
         "generations": records,
         "checkpoint": loop.to_checkpoint(problem, state),
         "finished": state.finished,
         "final": loop.final_summary(problem, params, state) if state.finished else None,
     }
+
+
+def evaluate_chunk(config: dict, pop, generation: int, seed: int, index):
+    """A worker's part of a generation scored in chunks: (fitness, success, extra). The task's
+    Problem is built once per process (`build_problem`), so its heavy state (compiled models,
+    Numba kernels, caches) is made once per worker, not once per chunk."""
+    from evorobo.evolve.evaluation import score
+
+    problem = build_problem(config)
+    return score(problem, pop, generation, seed, index)
 
 
 def run_full(config: dict, run_index: int) -> dict:

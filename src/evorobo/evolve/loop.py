@@ -1,30 +1,52 @@
-"""The generational loop with explicit, checkpointable state.
+"""The generational loop with explicit, checkpointable state, split into ask and tell.
 
-    state, record = init(problem, params, rng)
-    while not state.finished:
-        state, record = step(problem, params, state)
+    asked = start(problem, params, rng)                 # generation 0: the initial population
+    while True:
+        fit, ok, extra = evaluate(problem, asked.pop, asked.generation, asked.seed)
+        state, record = tell(problem, params, asked, fit, ok)
+        if state.finished:
+            break
+        asked = ask(problem, params, state)             # the next generation's new genomes
+
+`init` (start + evaluate + tell) and `step` (ask + evaluate + tell) do the same in one call. Ask
+makes the offspring and returns only the genomes whose score is not known yet (with a
+deterministic task, copies and unchanged children keep their parent's score); tell takes their
+scores, applies the replacement scheme and returns the new state and the generation's record.
 
 Generation 0 is the initial population; `generations = 51` evaluates generations 0..50 (Koza).
 Each generation draws, in this order from the run's Generator: the selection, the variation
-(operator choice, then one kernel seed), and one evaluation seed. The Generator's state is part
-of the checkpoint, so a resumed run continues bit for bit.
+(operator choice, then one kernel seed; then a user's own operators), and one evaluation seed,
+all in `ask`; `tell` draws nothing. The Generator's state is part of the checkpoint, so a
+resumed run continues bit for bit, and a generation asked again after a resume is the same.
+
+Replacement (`evolution.replacement`), with mu = `population` and lambda = `offspring`:
+generational (lambda = mu children replace the parents, the `elitism` best parents kept),
+plus ((mu + lambda): the best mu of parents and children, ties to the earlier, parents first),
+comma ((mu, lambda), lambda >= mu: the best mu children) and steady-state (lambda children,
+default 1, replace the lambda worst parents, ties to the earlier). Survivors keep their order
+(parents, then children); a steady-state child takes the place of the parent it replaces.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from evorobo.config import param
 from evorobo.errors import UserError
+from evorobo.evolve import operators
+from evorobo.evolve.evaluation import EvaluationError, evaluate
 from evorobo.evolve.kernels import generation_stats
 from evorobo.evolve.problem import Problem
 from evorobo.evolve.selection import SELECTIONS, elite_indices, select
 from evorobo.genomes.rand import draw_seed
-from evorobo.genomes.space import OP_COPY, draw_ops
+from evorobo.genomes.space import OP_COPY, OP_CROSS, OP_MUTATE, draw_ops
 
 CHECKPOINT_VERSION = 1
+STRATEGIES = ("ga",)
+REPLACEMENTS = ("generational", "plus", "comma", "steady-state")
+NON_FINITE = ("worst", "error")
 
 
 @dataclass(frozen=True)
@@ -35,7 +57,9 @@ class EvolutionParams:
     population: int = param(500, min=2, max=10_000_000)
     generations: int = param(51, min=1, max=10_000_000,
                              help="generations evaluated, the initial one included")
-    selection: str = param("tournament", choices=SELECTIONS)
+    selection: str = param("tournament",
+                           help=f"one of {', '.join(SELECTIONS)}, or the dotted path of a function "
+                                "(fitness, n, maximize, rng) -> n parent indices")
     tournament_size: int = param(7, min=1, max=100_000)
     selection_ratio: float = param(1.0, min=0.0, max=1.0, min_open=True,
                                    help="truncation: share of the population allowed to breed")
@@ -46,6 +70,23 @@ class EvolutionParams:
     maximize: bool | None = param(None)
     stop_at_success: bool = param(True)
     top_k: int = param(10, min=0, help="final genomes reported")
+    strategy: str = param("ga", choices=STRATEGIES, omit_default=True,
+                          help="the algorithm: ga, the genetic algorithm of this loop")
+    replacement: str = param("generational", choices=REPLACEMENTS, omit_default=True,
+                             help="generational; plus: (mu + lambda); comma: (mu, lambda); "
+                                  "steady-state: children replace the worst (mu = population)")
+    offspring: int | None = param(None, min=1, max=10_000_000, omit_default=True,
+                                  help="lambda, children per generation (none: the population; "
+                                       "steady-state: 1)")
+    crossover_op: str = param("", omit_default=True,
+                              help="dotted path of a function (a, b, rng) -> (child, child) "
+                                   "used for crossover instead of the genome's own")
+    mutation_op: str = param("", omit_default=True,
+                             help="dotted path of a function (genome, rng) -> genome used for "
+                                  "mutation instead of the genome's own")
+    non_finite: str = param("worst", choices=NON_FINITE, omit_default=True,
+                            help="a NaN or infinite score: worst (stored as missing, ranks last, "
+                                 "counted) or error (stops the run, which stays resumable)")
 
     def validate(self) -> None:
         if self.crossover + self.mutation > 1 + 1e-9:
@@ -56,12 +97,48 @@ class EvolutionParams:
         ) > 1e-9:
             raise UserError(f"evolution.reproduction: crossover + mutation + reproduction must "
                             f"be 1, found {self.crossover + self.mutation + self.reproduction:g}")
+        if self.selection not in SELECTIONS:
+            if not operators.is_path(self.selection):
+                raise UserError(f"evolution.selection: must be one of {', '.join(SELECTIONS)} "
+                                f"or a dotted path to a function; found {self.selection!r}")
+            operators.check("selection", self.selection)
+        for key in ("crossover_op", "mutation_op"):
+            if getattr(self, key):
+                operators.check(key, getattr(self, key))
         if self.selection == "tournament" and self.tournament_size > self.population:
             raise UserError(f"evolution.tournament_size: must be <= evolution.population "
                             f"({self.population}), found {self.tournament_size}")
         if self.elitism >= self.population:
             raise UserError(f"evolution.elitism: must be < evolution.population "
                             f"({self.population}), found {self.elitism}")
+        self._check_replacement()
+
+    def _check_replacement(self) -> None:
+        mu, lam, scheme = self.population, self.offspring, self.replacement
+        if scheme == "generational":
+            if lam is not None and lam != mu:
+                raise UserError(f"evolution.offspring: the generational scheme makes "
+                                f"evolution.population ({mu}) children; found {lam} (use "
+                                f"replacement = \"plus\" or \"comma\" for another number)")
+            return
+        if self.elitism:
+            raise UserError(f"evolution.elitism: only with replacement = \"generational\" "
+                            f"({scheme!r} chooses its survivors itself); found {self.elitism}")
+        if scheme == "comma" and lam is not None and lam < mu:
+            raise UserError(f"evolution.offspring: replacement \"comma\" keeps the best "
+                            f"evolution.population ({mu}) of the children, so it needs "
+                            f"offspring >= population; found {lam}")
+        if scheme == "steady-state" and lam is not None and lam > mu:
+            raise UserError(f"evolution.offspring: steady-state children replace as many "
+                            f"parents, so offspring must be <= evolution.population ({mu}); "
+                            f"found {lam}")
+
+    @property
+    def lam(self) -> int:
+        """Children per generation (lambda)."""
+        if self.offspring is not None:
+            return self.offspring
+        return 1 if self.replacement == "steady-state" else self.population
 
 
 @dataclass
@@ -77,6 +154,31 @@ class RunState:
     first_success: int | None
     finished: bool
     rng: np.random.Generator
+    non_finite: int = 0  # scores that were NaN or infinite, over the run
+
+
+@dataclass
+class Asked:
+    """A generation asked for: `pop`, the genomes that need a score (a population of the
+    genome space), `generation` and `seed` (the evaluation seed: a noisy evaluator draws its
+    noise from it). The rest is what `tell` needs to finish the generation."""
+
+    generation: int
+    pop: object
+    seed: int
+    offspring: object = None  # all children (pop is offspring[todo])
+    todo: np.ndarray | None = None  # positions of pop's genomes in offspring; None: all
+    known_fit: np.ndarray | None = None  # the others' scores (from their parents)
+    known_ok: np.ndarray | None = None
+    parent: RunState | None = None
+    rng: np.random.Generator | None = field(default=None, repr=False)
+
+    def __len__(self) -> int:
+        return len(self.todo) if self.todo is not None else _size(self.offspring)
+
+
+def _size(pop) -> int:
+    return len(pop)
 
 
 def _better(a: float, b: float, maximize: bool) -> bool:
@@ -86,7 +188,8 @@ def _better(a: float, b: float, maximize: bool) -> bool:
 
 
 def _after_eval(problem: Problem, params: EvolutionParams, pop, fit, ok, generation: int,
-                evaluations: int, prev: RunState | None, rng, maximize: bool):
+                evaluations: int, prev: RunState | None, rng, maximize: bool,
+                non_finite: int = 0):
     space = problem.space
     b, best, mean, median, worst, mean_size = generation_stats(fit, maximize, space.sizes(pop))
     b = int(b)
@@ -101,7 +204,9 @@ def _after_eval(problem: Problem, params: EvolutionParams, pop, fit, ok, generat
     else:
         bf, bg, bt = prev.best_fitness, prev.best_genome, prev.best_text
     finished = generation >= params.generations - 1 or (params.stop_at_success and n_ok > 0)
-    state = RunState(pop, fit, ok, generation, evaluations, bf, bg, bt, first, finished, rng)
+    total_bad = (prev.non_finite if prev is not None else 0) + non_finite
+    state = RunState(pop, fit, ok, generation, evaluations, bf, bg, bt, first, finished, rng,
+                     total_bad)
     record = {
         "generation": generation,
         "best": float(best),
@@ -112,6 +217,7 @@ def _after_eval(problem: Problem, params: EvolutionParams, pop, fit, ok, generat
         "success": n_ok > 0,
         "successes": n_ok,
         "evaluations": evaluations,  # cumulative evaluator calls (reused scores not counted)
+        "non_finite": non_finite,  # this generation's NaN or infinite scores
         "best_genome": best_genome,
         "best_text": best_text,
     }
@@ -122,28 +228,26 @@ def direction(problem: Problem, params: EvolutionParams) -> bool:
     return problem.maximize if params.maximize is None else params.maximize
 
 
-def init(problem: Problem, params: EvolutionParams, rng: np.random.Generator):
-    maximize = direction(problem, params)
+# -- ask -----------------------------------------------------------------------------------------
+def start(problem: Problem, params: EvolutionParams, rng: np.random.Generator) -> Asked:
+    """Generation 0: the initial population, all of it to be scored."""
     pop = problem.space.init_population(params.population, rng)
-    fit, ok = problem.evaluate_batch(pop, 0, draw_seed(rng))
-    return _after_eval(problem, params, pop, fit, ok, 0, len(fit), None, rng, maximize)
+    return Asked(0, pop, draw_seed(rng), offspring=pop, rng=rng)
 
 
-def step(problem: Problem, params: EvolutionParams, state: RunState):
+def ask(problem: Problem, params: EvolutionParams, state: RunState) -> Asked:
+    """The next generation: select, vary, and return the children whose score is unknown."""
     if state.finished:
         raise ValueError("the run is finished")
     maximize = direction(problem, params)
-    space, rng, n = problem.space, state.rng, params.population
-    idx = select(state.fitness, n, params, maximize, rng, best=problem.best_fitness)
+    space, rng = problem.space, state.rng
+    n = params.lam
+    idx = _select(state.fitness, n, params, maximize, rng, problem)
     ops = draw_ops(n, rng, params.crossover, min(params.mutation, 1.0 - params.crossover))
-    if hasattr(space, "vary_selected"):  # same result as vary_ops(take(...)), without the copy
-        kids = space.vary_selected(state.pop, idx, ops, rng)
-    else:
-        kids = space.vary_ops(space.take(state.pop, idx), ops, rng)
+    kids, unchanged = _vary(problem, params, state.pop, idx, ops, rng)
     # Scores already known: copies of parents (and elites), when the task is deterministic. A
     # space may also flag children that came out identical to their parent (`unchanged`).
     known = ops == OP_COPY
-    unchanged = getattr(kids, "unchanged", None)
     if unchanged is not None:
         known = known | unchanged
     known_fit, known_ok = state.fitness[idx], state.success[idx]
@@ -158,15 +262,185 @@ def step(problem: Problem, params: EvolutionParams, state: RunState):
     seed = draw_seed(rng)
     if problem.deterministic and known.any():
         todo = np.flatnonzero(~known)
-        fit, ok = known_fit.copy(), known_ok.copy()
-        if len(todo):
-            fit[todo], ok[todo] = problem.evaluate_batch(space.take(kids, todo), g, seed)
-        evaluated = len(todo)
+        return Asked(g, space.take(kids, todo), seed, kids, todo, known_fit, known_ok, state,
+                     rng)
+    return Asked(g, kids, seed, kids, None, None, None, state, rng)
+
+
+def _select(fit, n, params, maximize, rng, problem) -> np.ndarray:
+    if params.selection in SELECTIONS:
+        return select(fit, n, params, maximize, rng, best=problem.best_fitness)
+    fn = operators.check("selection", params.selection)
+    clean = np.where(np.isfinite(fit), fit, np.nan)
+    idx = np.asarray(fn(clean.copy(), int(n), bool(maximize), rng))
+    if idx.shape != (n,) or not np.issubdtype(idx.dtype, np.integer) or (
+            n and (idx.min() < 0 or idx.max() >= len(fit))):
+        raise UserError(f"evolution.selection: {params.selection!r} must return {n} integer "
+                        f"indices in 0..{len(fit) - 1}; found {_shape_of(idx)}")
+    return idx.astype(np.int64)
+
+
+def _shape_of(a: np.ndarray) -> str:
+    if a.dtype.kind not in "iu":
+        return f"dtype {a.dtype}"
+    if a.ndim != 1:
+        return f"shape {a.shape}"
+    if len(a) and (a.min() < 0):
+        return f"index {int(a.min())}"
+    return f"{len(a)} values (largest {int(a.max()) if len(a) else '-'})"
+
+
+def _vary(problem, params, pop, idx, ops, rng):
+    """Children of pop[idx] by ops, and which came out identical to their parent (or None)."""
+    space = problem.space
+    user = np.zeros(len(ops), bool)
+    if params.crossover_op:
+        user |= ops == OP_CROSS
+    if params.mutation_op:
+        user |= ops == OP_MUTATE
+    builtin = np.where(user, OP_COPY, ops).astype(np.int8) if user.any() else ops
+    if hasattr(space, "vary_selected"):  # same result as vary_ops(take(...)), without the copy
+        kids = space.vary_selected(pop, idx, builtin, rng)
     else:
-        fit, ok = problem.evaluate_batch(kids, g, seed)
-        evaluated = len(fit)
-    return _after_eval(problem, params, kids, fit, ok, g, state.evaluations + evaluated, state,
-                       rng, maximize)
+        kids = space.vary_ops(space.take(pop, idx), builtin, rng)
+    unchanged = getattr(kids, "unchanged", None)
+    if not user.any():
+        return kids, unchanged
+    return _vary_user(problem, params, pop, idx, ops, user, kids, unchanged, rng)
+
+
+def _vary_user(problem, params, pop, idx, ops, user, kids, unchanged, rng):
+    """Replace the children that a user's own operator makes, in order of their position (a
+    crossover pair, then a mutant, ...; an unpaired crossover stays the copy it is)."""
+    space = problem.space
+    made, rows = [], []
+    i, n = 0, len(ops)
+    while i < n:
+        if not user[i]:
+            i += 1
+            continue
+        a = _genome_in(space, pop, int(idx[i]))
+        if ops[i] == OP_MUTATE:
+            out = operators.check("mutation_op", params.mutation_op)(a, rng)
+            made.append(_genome_out(space, out, "mutation_op", params.mutation_op))
+            rows.append(i)
+        elif i + 1 < n and ops[i + 1] == OP_CROSS:
+            b = _genome_in(space, pop, int(idx[i + 1]))
+            out = operators.check("crossover_op", params.crossover_op)(a, b, rng)
+            try:
+                c1, c2 = out
+            except (TypeError, ValueError):
+                raise UserError(f"evolution.crossover_op: {params.crossover_op!r} must return "
+                                f"two genomes, found {type(out).__name__}") from None
+            made += [_genome_out(space, c1, "crossover_op", params.crossover_op),
+                     _genome_out(space, c2, "crossover_op", params.crossover_op)]
+            rows += [i, i + 1]
+            i += 1
+        i += 1
+    if not rows:
+        return kids, unchanged
+    order = np.arange(n)
+    order[rows] = n + np.arange(len(rows))
+    merged = space.take(space.concat([kids, *made]), order)
+    unchanged = np.zeros(n, bool) if unchanged is None else unchanged.copy()
+    unchanged[rows] = False
+    return merged, unchanged
+
+
+def _genome_in(space, pop, i: int):
+    obj = space.to_json(pop, i)
+    if isinstance(obj, list):  # a vector genome: a float64 array
+        return np.asarray(obj, np.float64)
+    return obj
+
+
+def _genome_out(space, obj, key: str, path: str):
+    if isinstance(obj, np.ndarray):
+        obj = obj.tolist()
+    try:
+        return space.from_json(obj)
+    except UserError as exc:
+        raise UserError(f"evolution.{key}: {path!r} returned a bad genome ({exc})") from None
+    except Exception as exc:
+        raise UserError(f"evolution.{key}: {path!r} returned a bad genome "
+                        f"({type(exc).__name__}: {exc})") from None
+
+
+# -- tell ----------------------------------------------------------------------------------------
+def tell(problem: Problem, params: EvolutionParams, asked: Asked, fitness, success=None,
+         extra: dict | None = None):
+    """The scores of `asked.pop` -> (the new state, the generation's record)."""
+    maximize = direction(problem, params)
+    space = problem.space
+    fit, ok = problem.outcome(fitness, success)
+    m = space.size(asked.pop)
+    if fit.shape != (m,) or ok.shape != (m,):
+        raise UserError(f"tell: expected {m} scores (and success flags) for generation "
+                        f"{asked.generation}, found shapes {fit.shape} and {ok.shape}")
+    bad = ~np.isfinite(fit)
+    n_bad = int(np.count_nonzero(bad))
+    if n_bad:
+        if params.non_finite == "error":
+            i = int(np.argmax(bad))
+            raise EvaluationError(f"the fitness is {fit[i]} (evolution.non_finite = \"error\")",
+                                  asked.generation, problem.genome_text(asked.pop, i))
+        fit = np.where(bad, np.nan, fit)  # worst: missing, ranked below every score
+    kids = asked.offspring
+    absorb = getattr(space, "absorb", None)
+    if extra and absorb is not None:  # by-products of evaluation a space keeps (GP marks)
+        absorb(kids, asked.todo, extra)
+    if asked.todo is not None:
+        full_fit, full_ok = asked.known_fit.copy(), asked.known_ok.copy()
+        full_fit[asked.todo], full_ok[asked.todo] = fit, ok
+        fit, ok = full_fit, full_ok
+    if problem.observe is not None:
+        problem.observe(kids, fit)
+    prev = asked.parent
+    evaluations = (prev.evaluations if prev is not None else 0) + m
+    pop = kids
+    if prev is not None and params.replacement != "generational":
+        pop, fit, ok = _replace(space, params, prev, kids, fit, ok, maximize)
+    return _after_eval(problem, params, pop, fit, ok, asked.generation, evaluations, prev,
+                       asked.rng, maximize, n_bad)
+
+
+def _replace(space, params, prev: RunState, kids, fit, ok, maximize: bool):
+    """Survivors of (mu + lambda), (mu, lambda) or steady-state replacement."""
+    from evorobo.evolve.selection import rank_key
+
+    mu = params.population
+    if params.replacement == "comma":
+        keep = np.sort(np.argsort(-rank_key(fit, maximize), kind="stable")[:mu])
+        return space.take(kids, keep), fit[keep], ok[keep]
+    union = space.concat([prev.pop, kids])
+    ufit = np.concatenate([prev.fitness, fit])
+    uok = np.concatenate([prev.success, ok])
+    if params.replacement == "plus":
+        keep = np.sort(np.argsort(-rank_key(ufit, maximize), kind="stable")[:mu])
+    else:  # steady-state: child j takes the place of the j-th worst parent
+        lam = len(fit)
+        worst = np.argsort(rank_key(prev.fitness, maximize), kind="stable")[:lam]
+        keep = np.arange(mu)
+        keep[worst] = mu + np.arange(lam)
+    return space.take(union, keep), ufit[keep], uok[keep]
+
+
+# -- ask + evaluate + tell ------------------------------------------------------------------------
+def init(problem: Problem, params: EvolutionParams, rng: np.random.Generator, chunks=None):
+    asked = start(problem, params, rng)
+    return tell(problem, params, asked, *evaluate_asked(problem, asked, chunks))
+
+
+def step(problem: Problem, params: EvolutionParams, state: RunState, chunks=None):
+    asked = ask(problem, params, state)
+    return tell(problem, params, asked, *evaluate_asked(problem, asked, chunks))
+
+
+def evaluate_asked(problem: Problem, asked: Asked, chunks=None):
+    """(fitness, success, extra) of an asked generation (nothing to score: empty arrays)."""
+    if len(asked) == 0:
+        return np.zeros(0), np.zeros(0, bool), {}
+    return evaluate(problem, asked.pop, asked.generation, asked.seed, chunks)
 
 
 def final_summary(problem: Problem, params: EvolutionParams, state: RunState) -> dict:
@@ -182,6 +456,7 @@ def final_summary(problem: Problem, params: EvolutionParams, state: RunState) ->
         "best_genome": state.best_genome,
         "best_text": state.best_text,
         "top": top,
+        "non_finite": state.non_finite,
     }
 
 
@@ -201,6 +476,8 @@ def to_checkpoint(problem: Problem, state: RunState) -> dict:
         "finished": state.finished,
         "rng": state.rng.bit_generator.state,
     }
+    if state.non_finite:  # only then: checkpoints of runs without any stay as they were
+        meta["non_finite"] = state.non_finite
     return {"meta": meta, "arrays": arrays}
 
 
@@ -225,4 +502,5 @@ def from_checkpoint(problem: Problem, checkpoint: dict) -> RunState:
         first_success=meta["first_success"],
         finished=bool(meta["finished"]),
         rng=np.random.Generator(bitgen),
+        non_finite=int(meta.get("non_finite", 0)),
     )

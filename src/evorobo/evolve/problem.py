@@ -19,8 +19,12 @@ class Evaluation:
 
 # evaluate(pop, generation, rng_seed) -> Evaluation. `rng_seed` is a uint64-sized int drawn from
 # the run's stream for this generation: a noisy task derives its trials from it (never from
-# global state), so results do not depend on workers or resumption.
+# global state), so results do not depend on workers or resumption. A Problem with
+# split="index" is also called as evaluate(pop, generation, rng_seed, index=positions): the
+# positions of these genomes in the generation's whole batch (a noisy task keys each genome's
+# noise by it, so a batch cut into chunks scores exactly as the whole batch).
 Evaluator = Callable[[object, int, int], Evaluation]
+SPLITS = (None, "genome", "index")
 
 
 @dataclass
@@ -34,7 +38,13 @@ class Problem:
     genome never changes (no noise, no dependence on the generation), so the loop reuses the
     scores of unchanged copies (reproduction, elites) instead of evaluating them again.
     best_fitness: the best attainable score if known (used by Koza's fitness-proportionate
-    selection).
+    selection). split: whether a batch may be scored in chunks on several processes
+    (`--eval-workers`): None, never (one call per batch: a task that draws one random stream
+    over the whole batch); "genome", each genome's score depends only on the genome, the
+    generation and the seed; "index", the same given the genome's position, which the evaluator
+    then receives as `index=`. observe: optional `(pop, fitness)` called once a generation's
+    scores are complete (the whole population, in the loop's process): the Messy GA's
+    competitive template learns from it.
     """
 
     space: object
@@ -47,19 +57,40 @@ class Problem:
     # The best attainable score, when the task knows it (the ant: all the food); Koza's adjusted
     # fitness (selection "koza") needs it on a maximised task.
     best_fitness: float | None = None
+    split: str | None = None
+    observe: Callable[[object, np.ndarray], None] | None = None
 
-    def evaluate_batch(self, pop, generation: int, rng_seed: int) -> tuple[np.ndarray, np.ndarray]:
-        ev = self.evaluate(pop, generation, rng_seed)
-        fit = np.asarray(ev.fitness, dtype=np.float64)
-        if ev.success is not None:
-            ok = np.asarray(ev.success, dtype=bool)
+    def __post_init__(self):
+        if self.split not in SPLITS:
+            raise ValueError(f"Problem.split must be one of {SPLITS}, found {self.split!r}")
+
+    def evaluate_batch(self, pop, generation: int, rng_seed: int,
+                       index: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        fit, ok, _ = self.evaluate_full(pop, generation, rng_seed, index)
+        return fit, ok
+
+    def evaluate_full(self, pop, generation: int, rng_seed: int, index: np.ndarray | None = None):
+        """(fitness float64[n], success bool[n], extra) of a batch; `index` (split "index"
+        only): the genomes' positions in the whole batch (None: 0..n-1)."""
+        if index is not None and self.split == "index":
+            ev = self.evaluate(pop, generation, rng_seed, index=np.asarray(index, np.int64))
+        else:
+            ev = self.evaluate(pop, generation, rng_seed)
+        fit, ok = self.outcome(ev.fitness, ev.success)
+        n = self.space.size(pop)
+        if fit.shape != (n,) or ok.shape != (n,):
+            raise ValueError(f"evaluator returned shapes {fit.shape}, {ok.shape} for {n} genomes")
+        return fit, ok, dict(ev.extra or {})
+
+    def outcome(self, fitness, success=None) -> tuple[np.ndarray, np.ndarray]:
+        """Scores as float64 and success flags: given, else from `success(fitness)`, else none."""
+        fit = np.asarray(fitness, dtype=np.float64)
+        if success is not None:
+            ok = np.asarray(success, dtype=bool)
         elif self.success is not None:
             ok = np.asarray(self.success(fit), dtype=bool)
         else:
             ok = np.zeros(len(fit), dtype=bool)
-        n = self.space.size(pop)
-        if fit.shape != (n,) or ok.shape != (n,):
-            raise ValueError(f"evaluator returned shapes {fit.shape}, {ok.shape} for {n} genomes")
         return fit, ok
 
     def genome_text(self, pop, i: int) -> str:

@@ -12,6 +12,9 @@ def _key(fit: np.ndarray, maximize: bool) -> np.ndarray:
     return np.where(np.isnan(fit), -np.inf, fit if maximize else -fit)
 
 
+rank_key = _key  # for the replacement schemes: larger is better, NaN is worst
+
+
 def tournament(fit, n, size, maximize, rng):
     """n tournaments of `size` drawn with replacement; ties go to the first drawn (a Numba
     kernel keyed by one seed drawn from `rng`)."""

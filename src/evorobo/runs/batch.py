@@ -9,11 +9,14 @@ its lease expires or its holder process on this host has died.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import threading
 import time
 from pathlib import Path
 
 from evorobo.errors import UserError
+from evorobo.evolve.evaluation import EvaluationError
 from evorobo.options import status_console
 from evorobo.runs.executors import make_executor
 from evorobo.runs.store import Store, holder_id
@@ -22,12 +25,34 @@ SEGMENT_GENERATIONS = 10  # generations per checkpoint: little lost work, few tr
 LEASE_SECONDS = 60.0  # a claim whose holder stops renewing it is free after this long
 MAX_RETRIES = 10  # resubmissions of a segment whose worker died (crash, kill, OOM)
 POLL_SECONDS = 0.5
+# `--eval-workers` of a command that runs a study: the default for every experiment it runs
+# whose config does not say (`experiment.eval_workers`).
+_EVAL_WORKERS: contextvars.ContextVar[int | None] = contextvars.ContextVar("eval_workers",
+                                                                           default=None)
+
+
+@contextlib.contextmanager
+def eval_workers(n: int | None):
+    """Within the block, experiments whose config does not set `experiment.eval_workers` score
+    their generations on `n` processes (None: leave them as they are)."""
+    token = _EVAL_WORKERS.set(n)
+    try:
+        yield
+    finally:
+        _EVAL_WORKERS.reset(token)
+
+
+def _with_eval_workers(config: dict) -> dict:
+    n = _EVAL_WORKERS.get()
+    if n is None or "eval_workers" in config.get("experiment", {}):
+        return config
+    return {**config, "experiment": {**config["experiment"], "eval_workers": int(n)}}
 
 
 def _default_segment():
-    from evorobo.evolve.api import run_segment
+    from evorobo.runs.evalpool import segment
 
-    return run_segment
+    return segment  # run_segment, each generation scored on experiment.eval_workers processes
 
 
 class _Heartbeat(threading.Thread):
@@ -168,14 +193,17 @@ def run_experiment(
     """
     if segment_generations < 1:
         raise UserError(f"--segment: must be at least 1, got {segment_generations}")
+    config = _with_eval_workers(config)
     db = Path(db)
     if segment is None:  # a config the task cannot build is refused before the database
-        from evorobo.evolve.api import build_problem
+        from evorobo.evolve.api import check_run
 
-        build_problem(config)
+        check_run(config)
     fn = segment or _default_segment()
     n_runs = int(config["experiment"]["runs"])
-    ex = make_executor(executor, workers, scheduler, quiet)  # checks its arguments first
+    eval_workers = int(config["experiment"].get("eval_workers", 1))
+    # checks its arguments first
+    ex = make_executor(executor, workers, scheduler, quiet, eval_workers=eval_workers)
     try:
         existed = db.exists()
         store = Store(db, create=True)
@@ -191,11 +219,16 @@ def run_experiment(
     holder = holder_id()
     heartbeat = progress = exp_id = None
     inflight: dict = {}  # future -> (run index, checkpoint, tries)
+    numba = [0.0]  # seconds the workers spent compiling (or loading) Numba kernels
     try:
         from evorobo.runs import provenance
 
         prov = provenance.collect()
-        exp_id = store.ensure_experiment(config, provenance=prov)
+        # How many processes score a generation is not part of the experiment (its results do
+        # not depend on it): the stored config is the same for any --eval-workers.
+        stored = {**config, "experiment": {k: v for k, v in config["experiment"].items()
+                                           if k != "eval_workers"}}
+        exp_id = store.ensure_experiment(stored, provenance=prov)
         before = store.created_with(exp_id)
         if not quiet and not provenance.same_software(before, prov):
             import sys
@@ -245,7 +278,11 @@ def run_experiment(
                     if ex.retryable(exc) and tries < MAX_RETRIES:
                         submit(idx, checkpoint, tries + 1)
                         continue
-                    raise
+                    if isinstance(exc, UserError) and not isinstance(exc, EvaluationError):
+                        raise
+                    raise segment_failed(exc, db, config, idx, checkpoint, tries,
+                                         ex.retryable(exc)) from None
+                numba[0] += float(result.get("numba_seconds", 0.0) or 0.0)
                 if not store.commit_segment(exp_id, idx, holder, result, wall, lease_seconds,
                                             cpu):
                     continue  # lost the claim (lease expired): the new holder redoes it
@@ -259,6 +296,12 @@ def run_experiment(
     finally:
         for fut in inflight:
             fut.cancel()
+        if numba[0] and exp_id is not None and store.last_provenance is not None:
+            try:
+                store.note_provenance(store.last_provenance, "numba_seconds",
+                                      round(numba[0], 3))
+            except Exception:  # only a note: never lose the run over it
+                pass
         if heartbeat is not None:
             heartbeat.stop.set()
             heartbeat.join()  # its connection closes before we return
@@ -269,23 +312,73 @@ def run_experiment(
                 store.release(exp_id, holder)
         finally:
             store.close()
-            ex.close()
+            try:
+                ex.close()
+            finally:
+                from evorobo.runs.evalpool import close_pools
+
+                close_pools()  # this process's evaluation helpers (--workers 1)
     if not quiet:
-        _summary(db, exp_id)
+        _summary(db, exp_id, numba[0])
     return exp_id
 
 
-def _summary(db: Path, exp_id: int) -> None:
+def _summary(db: Path, exp_id: int, numba: float = 0.0) -> None:
     from evorobo.display import markup
 
     with Store(db, readonly=True) as store:
         runs = store.runs(exp_id)
     ok = runs["first_success_generation"].notna().sum()
+    apart = f"; Numba compilation {numba:.1f} s, not counted" if numba >= 0.05 else ""
     status_console().print(
         f"{len(runs)} runs done in {markup(db)}: {ok} successful, best fitness "
         f"median {runs['best_fitness'].median():.6g}, {runs['seconds'].sum():.1f} s computing "
-        f"({runs['cpu_seconds'].sum():.1f} CPU s)"
+        f"({runs['cpu_seconds'].sum():.1f} CPU s{apart})"
     )
+
+
+def errors_log(db: Path) -> Path:
+    """Where the runner writes the tracebacks of failed segments: beside the database."""
+    db = Path(db)
+    return db.with_name(f"{db.stem}-errors.log")
+
+
+def segment_failed(exc: BaseException, db: Path, config: dict, idx: int, checkpoint,
+                   tries: int, died: bool) -> UserError:
+    """A segment that raised (a user's fitness, a task's code) or whose worker kept dying: its
+    traceback appended to the errors log, and one line that names the experiment, the task, the
+    run and the generation (and the genome, when known). The run stays resumable: its last
+    checkpoint is kept and its claim is released."""
+    import traceback
+
+    from evorobo.display import shown
+
+    name, kind = config["experiment"]["name"], (config.get("task") or {}).get("kind", "?")
+    meta = (checkpoint or {}).get("meta") or {}
+    first = int(meta.get("generation", -1)) + 1 if isinstance(meta, dict) else 0
+    if isinstance(exc, EvaluationError):
+        what = str(exc)
+        tb = exc.traceback or "".join(traceback.format_exception(exc))
+    elif died:
+        what = (f"generations from {first}: its worker process died {tries + 1} times (it ended "
+                f"without a Python error: os._exit, a crash or out of memory)")
+        tb = "".join(traceback.format_exception(exc))
+    else:
+        from evorobo.evolve.evaluation import one_line
+
+        what = f"generations from {first}: {one_line(exc)}"
+        tb = "".join(traceback.format_exception(exc))
+    log = errors_log(db)
+    head = (f"== {time.strftime('%Y-%m-%d %H:%M:%S')} experiment {name!r} (task {kind!r}), "
+            f"run {idx}, {what}\n")
+    try:
+        with open(log, "a") as f:
+            f.write(head + tb.rstrip("\n") + "\n\n")
+        where = f"traceback in {log}"
+    except OSError as err:
+        where = f"no log written ({log}: {err.strerror})"
+    return UserError(f"experiment {shown(name)!r} (task {shown(kind)!r}), run {idx}, {what}; "
+                     f"{where}; the run is resumable (fix it and run the same command again)")
 
 
 def run_experiments(

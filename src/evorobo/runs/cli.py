@@ -19,6 +19,7 @@ def register(commands, bench, study) -> None:
     p.add_argument("config", metavar="CONFIG.toml", type=Path)
     p.add_argument("--runs", type=int, default=None, help="number of runs (experiment.runs)")
     options.add_workers(p)
+    options.add_eval_workers(p)
     options.add_db(p)
     options.add_set(p)
     options.add_seed(p, None, "the config's experiment.seed")
@@ -69,6 +70,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.runs is not None and args.runs < 1:
         raise UserError(f"--runs: must be at least 1, got {args.runs}")
     options.check_workers(args.workers)
+    options.check_eval_workers(args.eval_workers)
     options.check_seed(args.seed)
     if args.scheduler is not None and args.executor != "dask":
         raise UserError("--scheduler: only used with --executor dask")
@@ -77,6 +79,8 @@ def _run(args: argparse.Namespace) -> int:
         overrides.append(f"experiment.runs={args.runs}")
     if args.seed is not None:
         overrides.append(f"experiment.seed={args.seed}")
+    if args.eval_workers is not None:
+        overrides.append(f"experiment.eval_workers={args.eval_workers}")
     # The config is resolved (and any error reported) before the database is touched.
     config = load_config(args.config, overrides)
     exp_id = batch.run_experiment(

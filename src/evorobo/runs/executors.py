@@ -28,10 +28,17 @@ from evorobo.errors import UserError
 
 
 def timed_segment(fn, config, run_index, checkpoint, max_generations):
-    """Run one segment in a worker; returns (result, wall seconds, cpu seconds)."""
-    t0, c0 = time.perf_counter(), time.process_time()
-    result = fn(config, run_index, checkpoint, max_generations)
-    return result, time.perf_counter() - t0, time.process_time() - c0
+    """Run one segment in a worker; returns (result, wall seconds, cpu seconds). Numba's
+    compilation is not counted in either: `result["numba_seconds"]` has it (with that of the
+    segment's evaluation helpers, whose CPU seconds are added; `evorobo.runs.evalpool`)."""
+    from evorobo.runs.timing import timed
+
+    result, wall, cpu, numba_wall, _ = timed(fn, config, run_index, checkpoint, max_generations)
+    if isinstance(result, dict):
+        cpu += float(result.pop("helper_cpu_seconds", 0.0))
+        wall = max(0.0, wall - float(result.pop("wait_seconds", 0.0)))
+        result["numba_seconds"] = numba_wall + float(result.get("numba_seconds", 0.0))
+    return result, wall, cpu
 
 
 def _threads_per_worker(workers: int) -> int:
@@ -126,8 +133,9 @@ class LocalPool:
 
     name = "local"
 
-    def __init__(self, workers: int, start_method: str = "spawn"):
+    def __init__(self, workers: int, start_method: str = "spawn", eval_workers: int = 1):
         self.workers = self.slots = workers
+        self.eval_workers = eval_workers
         self.ctx = multiprocessing.get_context(start_method)
         self.spool = tempfile.mkdtemp(prefix="evorobo-spool-")
         self.count = 0
@@ -136,7 +144,7 @@ class LocalPool:
     def _new_pool(self) -> ProcessPoolExecutor:
         return ProcessPoolExecutor(
             max_workers=self.workers, mp_context=self.ctx, initializer=_init_worker,
-            initargs=(_threads_per_worker(self.workers), os.getpid()),
+            initargs=(_threads_per_worker(self.workers * self.eval_workers), os.getpid()),
         )
 
     def submit(self, fn, *args) -> Future:
@@ -192,7 +200,8 @@ class DaskExecutor:
 
     name = "dask"
 
-    def __init__(self, workers: int, scheduler: str | None = None, quiet: bool = False):
+    def __init__(self, workers: int, scheduler: str | None = None, quiet: bool = False,
+                 eval_workers: int = 1):
         try:
             from distributed import Client, LocalCluster
         except ImportError:
@@ -203,10 +212,11 @@ class DaskExecutor:
         self.workers = workers
         level = logging.ERROR if quiet else logging.WARNING
         if scheduler is None:
+            n = workers * eval_workers  # the runs' segments and their chunks share the cluster
             self.cluster = LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True,
+                n_workers=n, threads_per_worker=1, processes=True,
                 dashboard_address=None, silence_logs=level,
-                env={"NUMBA_NUM_THREADS": str(_threads_per_worker(workers))},
+                env={"NUMBA_NUM_THREADS": str(_threads_per_worker(n))},
             )
             self.client = Client(self.cluster)
         else:
@@ -252,13 +262,19 @@ class DaskExecutor:
             self.cluster.close()
 
 
-def make_executor(kind: str, workers: int, scheduler: str | None = None, quiet: bool = False):
+def make_executor(kind: str, workers: int, scheduler: str | None = None, quiet: bool = False,
+                  eval_workers: int = 1):
+    """`workers` runs at once; with `eval_workers` > 1 each scores its generations on that many
+    processes (`evorobo.runs.evalpool`), so a local Dask cluster gets workers x eval_workers
+    worker processes and the cores are shared between all of them."""
     if workers < 1:
         raise UserError(f"--workers: must be at least 1, got {workers}")
+    if eval_workers < 1:
+        raise UserError(f"--eval-workers: must be at least 1, got {eval_workers}")
     if kind == "local":
         if scheduler is not None:
             raise UserError("--scheduler: only used with --executor dask")
-        return InProcess() if workers == 1 else LocalPool(workers)
+        return InProcess() if workers == 1 else LocalPool(workers, eval_workers=eval_workers)
     if kind == "dask":
-        return DaskExecutor(workers, scheduler, quiet)
+        return DaskExecutor(workers, scheduler, quiet, eval_workers=eval_workers)
     raise UserError(f"--executor: unknown executor {kind!r} (choose local or dask)")

@@ -94,6 +94,11 @@ def status_rows(db: Path) -> tuple[list[dict], int]:
         prov = store.provenance()
         holders = dict(store.con.execute(
             "SELECT r.id, r.claimed_by FROM runs r WHERE r.claimed_by IS NOT NULL"))
+        # NaN or infinite scores, counted in each run's last checkpoint (the loop's meta)
+        bad = dict(store.con.execute(
+            "SELECT r.experiment, SUM(COALESCE(json_extract(c.meta, '$.non_finite'), 0)) "
+            "FROM checkpoints c JOIN runs r ON r.id = c.run "
+            "WHERE json_valid(c.meta) GROUP BY r.experiment"))
     stale = sum(holder_dead(h) for h in holders.values())
     rows = []
     for _, e in exps.iterrows():
@@ -108,6 +113,7 @@ def status_rows(db: Path) -> tuple[list[dict], int]:
             "generations": int(r["generations_run"].sum()),
             "seconds": float(r["seconds"].sum()),
             "cpu_seconds": float(r["cpu_seconds"].sum()),
+            "non_finite": int(bad.get(int(e["id"]), 0) or 0),
             "config_hash": e["config_hash"],
             **_provenance(prov[prov["experiment"] == e["name"]]),
         })
@@ -119,9 +125,13 @@ def _provenance(rows) -> dict:
     from evorobo.runs.provenance import same_software
 
     if len(rows) == 0:
-        return {"created_with": None, "resumed_with_other_software": False, "commands": 0}
+        return {"created_with": None, "resumed_with_other_software": False, "commands": 0,
+                "numba_seconds": 0.0}
     data = rows["data"].tolist()
     created = next((d for d, ev in zip(data, rows["event"]) if ev == "created"), data[0])
     return {"created_with": created,
             "resumed_with_other_software": any(not same_software(created, d) for d in data),
-            "commands": len(data)}
+            "commands": len(data),
+            # Numba compile time of the commands' workers: not in seconds or cpu_seconds
+            "numba_seconds": round(sum(float(d.get("numba_seconds", 0) or 0) for d in data
+                                       if isinstance(d, dict)), 3)}

@@ -127,9 +127,11 @@ def canonical_json(obj) -> str:
 
 def config_hash(config: dict) -> str:
     """Hash of the resolved config without ``experiment.runs``: adding runs never mixes results,
-    because a run's stream depends only on (experiment seed, run index)."""
+    because a run's stream depends only on (experiment seed, run index). Nor
+    ``experiment.eval_workers``: results do not depend on how many processes score them."""
     c = json.loads(canonical_json(config))
     c.get("experiment", {}).pop("runs", None)
+    c.get("experiment", {}).pop("eval_workers", None)  # how many processes score: not results
     return hashlib.sha256(canonical_json(c).encode()).hexdigest()
 
 
@@ -137,7 +139,7 @@ def _first_difference(old: dict, new: dict, prefix: str = "") -> str:
     """Where two configs differ, for the refusal message (experiment.runs is not compared)."""
     for key in sorted(set(old) | set(new)):
         where = f"{prefix}{key}"
-        if where == "experiment.runs":
+        if where in ("experiment.runs", "experiment.eval_workers"):
             continue
         a, b = old.get(key, "(absent)"), new.get(key, "(absent)")
         if isinstance(a, dict) and isinstance(b, dict):
@@ -270,6 +272,7 @@ class Store:
                  readonly: bool = False):
         self.path = Path(path)
         self.readonly = readonly and not create
+        self.last_provenance: int | None = None  # the provenance row ensure_experiment added
         # Only stat() here, never open(): closing any descriptor of the database file drops
         # every POSIX lock this process's SQLite connections hold on it (a documented SQLite
         # hazard), and another process then takes itself for the last user, checkpoints and
@@ -492,12 +495,20 @@ class Store:
                 con.execute("UPDATE experiments SET config = ? WHERE id = ?",
                             (canonical_json(config), exp_id))
             if provenance is not None:
-                con.execute(
+                cur = con.execute(
                     "INSERT INTO provenance (experiment, event, recorded, data) "
                     "VALUES (?, ?, ?, ?)",
                     (exp_id, "created" if row is None else "resumed", time.time(),
                      canonical_json(provenance)))
+                self.last_provenance = cur.lastrowid
         return exp_id
+
+    def note_provenance(self, row_id: int, key: str, value) -> None:
+        """Add `key: value` to the data of one provenance row (e.g. what a command learnt while
+        it ran: `numba_seconds`, its Numba compile time)."""
+        with self.transaction() as con:
+            con.execute("UPDATE provenance SET data = json_set(data, ?, json(?)) WHERE id = ?",
+                        (f"$.{key}", canonical_json(value), row_id))
 
     def provenance(self, experiment=None):
         """One row per command that created or resumed an experiment (its `data` parsed)."""

@@ -24,7 +24,9 @@ def register(commands, bench, study) -> None:
     for s in studies(broken):
         p = study.add_parser(s.slug, help=s.help, description=s.help)
         s.module.add_arguments(p)
-        p.set_defaults(func=s.module.run)
+        if _runs_experiments(p):
+            options.add_eval_workers(p)
+        p.set_defaults(func=_with_eval_workers(s.module.run))
     for slug, why in broken:  # an installed study that fails to load costs only itself
         print(f"evorobo: warning: study {slug} is not available: {why}", file=sys.stderr)
 
@@ -39,11 +41,12 @@ def register(commands, bench, study) -> None:
     p.add_argument("--out", type=Path, default=DEFAULT_OUT,
                    help=f"report folder (default {DEFAULT_OUT}/)")
     options.add_workers(p)
+    options.add_eval_workers(p)
     p.add_argument("--only", action="append", default=None, metavar="STUDY",
                    help="run only this study (repeatable); the report still shows all")
     options.add_quiet(p)
     options.add_json(p, "each study's status and seconds, and the report's pages")
-    p.set_defaults(func=_reproduce)
+    p.set_defaults(func=_with_eval_workers(_reproduce))
 
     from evorobo.studies import scaling
 
@@ -51,6 +54,27 @@ def register(commands, bench, study) -> None:
                          description=scaling.__doc__.splitlines()[0])
     scaling.add_arguments(p)
     p.set_defaults(func=scaling.run)
+
+
+def _runs_experiments(p) -> bool:
+    """A study that runs experiments (it takes --workers) also takes --eval-workers."""
+    opts = {o for a in p._actions for o in a.option_strings}
+    return "--workers" in opts and "--eval-workers" not in opts
+
+
+def _with_eval_workers(run):
+    """`run(args)` with `--eval-workers N` the default of every experiment it runs."""
+    def wrapped(args):
+        n = options.check_eval_workers(getattr(args, "eval_workers", None))
+        if n is None:
+            return run(args)
+        from evorobo.runs.batch import eval_workers
+
+        with eval_workers(n):
+            return run(args)
+
+    wrapped.__wrapped__ = run
+    return wrapped
 
 
 def _reproduce(args) -> int:

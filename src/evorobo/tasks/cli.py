@@ -8,7 +8,7 @@ import types
 from evorobo.errors import UserError
 
 SECTIONS = ("experiment", "evolution")
-BUILTIN_ORDER = ("ant", "pursuit", "modular")
+BUILTIN_ORDER = ("ant", "pursuit", "modular", "external")
 
 
 def register(commands, bench, study) -> None:

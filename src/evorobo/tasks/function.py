@@ -22,7 +22,10 @@ With `batch=True` the function gets all genomes at once (a list of programs or m
 the vector array) and returns n scores. It returns a float per genome; `success` (optional)
 maps a fitness array to a bool array (e.g. `lambda f: f < 1e-6`). If the function has a
 parameter named `rng`, it gets a `numpy.random.Generator` seeded from the run's stream for the
-generation (and scores of copies are not reused). With `config=` (a frozen dataclass of
+generation (and scores of copies are not reused; such a task scores each generation in one
+process, whatever `--eval-workers` says). Without `rng`, a generation may be scored in chunks
+on several processes (`--eval-workers N`): a batch function must then score each row on its
+own. With `config=` (a frozen dataclass of
 `param(...)` fields, the `[task]` keys) the function is called as `f(genome, task_config)`.
 Extra keywords set the genome kind's defaults (`length=5, low=-5.12` for vectors).
 """
@@ -110,15 +113,24 @@ class FunctionTask:
             if batch:
                 fit = np.asarray(f(view(pop, None), *keys, **kw), dtype=np.float64).reshape(-1)
             else:
-                fit = np.array([float(f(view(pop, i), *keys, **kw)) for i in range(n)],
-                               dtype=np.float64)
+                fit = np.empty(n, dtype=np.float64)
+                for i in range(n):
+                    try:
+                        fit[i] = float(f(view(pop, i), *keys, **kw))
+                    except Exception as exc:  # the loop names the genome that raised
+                        exc.genome_index = i
+                        raise
             if fit.shape != (n,):
                 raise ValueError(f"{self.name}: returned {fit.size} scores for {n} genomes")
             return Evaluation(fit)
 
+        # Without `rng` each genome's score is its own, so a generation may be scored in chunks
+        # (`--eval-workers`; a batch function must then score each row on its own). One
+        # Generator drawn over the whole batch cannot be split without changing the draws.
         return Problem(space=space, evaluate=evaluate, maximize=self.MAXIMIZE,
                        success=self.success, name=self.name,
-                       deterministic=self.deterministic)
+                       deterministic=self.deterministic,
+                       split=None if rng_kw else "genome")
 
     def _space(self, cfg):
         if self.genome == "vector":

@@ -94,4 +94,4 @@ def build(task: TaskConfig, genome: dict) -> Problem:
             return Evaluation(food.astype(np.float64), food >= total)
 
     return Problem(space=space, evaluate=evaluate, maximize=True, name=f"ant-{trail.name}",
-                   deterministic=True, best_fitness=float(total))
+                   deterministic=True, best_fitness=float(total), split="genome")

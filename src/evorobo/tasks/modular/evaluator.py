@@ -8,7 +8,9 @@ saves time and never changes a result, so resumed runs and any number of workers
 
 `observe(pop, fitness)`, when given, is called after each scored batch: the Messy GA's space
 updates its competitive template there (the best solution so far), in the population itself, so
-the next generation is expressed with it.
+the next generation is expressed with it. The modular task hands `observe` to the loop instead
+(`Problem.observe`), which calls it once per generation on the whole population, so that a
+generation scored in chunks on several processes learns the same template.
 """
 
 from __future__ import annotations

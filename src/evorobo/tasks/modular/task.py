@@ -174,7 +174,10 @@ def build(task: TaskConfig, genome: dict):
     from evorobo.tasks.modular.evaluator import ModularEvaluator
 
     space, decode = body_decoder(task, genome)
-    evaluate = ModularEvaluator(decode, task.spec, task.episode, task.cache_size,
-                                observe=getattr(space, "observe", None))
+    evaluate = ModularEvaluator(decode, task.spec, task.episode, task.cache_size)
+    # Each body's episode depends only on its genome (and the template it travels with), so a
+    # generation may be scored in chunks; the competitive template learns from the whole
+    # generation in the loop's process (`observe`).
     return Problem(space=space, evaluate=evaluate, maximize=True, success=None,
-                   name=f"modular-{task.arena}")
+                   name=f"modular-{task.arena}", split="genome",
+                   observe=getattr(space, "observe", None))

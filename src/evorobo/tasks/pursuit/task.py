@@ -214,14 +214,17 @@ def build(task: TaskConfig, genome: dict) -> Problem:
     space = PursuitSpace(cfg)
     arena = task.arena()
 
-    def evaluate(pop, generation, rng_seed):
+    def evaluate(pop, generation, rng_seed, index=None):
         tables = space.tables(pop)
         n = len(tables)
+        # Noise (G-P disturbance, trials) is keyed by each robot's position in the generation's
+        # batch, so a batch scored in chunks (split "index") gets the same trials.
+        keys = np.arange(n) if index is None else np.asarray(index, np.int64)
         fit, _, dist = sim.evaluate(tables, pop.morph.x, arena, int(rng_seed) % 2**64,
-                                    task.trials, keys=np.arange(n), gp_ratio=task.gp_noise,
+                                    task.trials, keys=keys, gp_ratio=task.gp_noise,
                                     gp_sd=task.gp_noise_sd, gp_clip=task.gp_noise_clip,
                                     gp_mode=task.gp_noise_mode)
         return Evaluation(fit, np.zeros(n, bool), {"mean_distance": dist.mean(axis=1)})
 
     return Problem(space=space, evaluate=evaluate, maximize=False,
-                   name=f"pursuit-{task.case}-noise{task.gp_noise:g}")
+                   name=f"pursuit-{task.case}-noise{task.gp_noise:g}", split="index")

@@ -1,0 +1,119 @@
+"""Scoring a batch: in one call, or cut into chunks scored on several processes.
+
+`score(problem, pop, generation, seed)` calls the task's evaluator and turns an exception in it
+into an `EvaluationError` that names the generation and, where it can be found, the genome that
+raised (as text), with the traceback as text (the error crosses process boundaries). A batch
+evaluator that raises is retried genome by genome (up to `ISOLATE` genomes, when the problem
+allows splitting) to find the one that fails.
+
+`evaluate(problem, pop, generation, seed, chunks)` scores a batch; with a `ChunkMap` (see
+`evorobo.runs.evalpool`) and a problem whose `split` allows it, the batch is cut into
+contiguous chunks that are scored at once on other processes. Each genome's score depends only
+on the genome, the generation, the seed and (split "index") its position in the whole batch,
+so the result is the same bit for bit for any number of chunks.
+"""
+
+from __future__ import annotations
+
+import traceback
+from typing import Protocol
+
+import numpy as np
+
+ISOLATE = 32  # genomes tried one by one to find the one a failing batch evaluator chokes on
+
+
+class EvaluationError(Exception):
+    """A task's evaluator raised (or scored a genome NaN or inf under `non_finite = "error"`).
+
+    `generation`, `genome` (its text, or None when not known), `what` (one line: the exception
+    or the bad score) and `traceback` (text). The runner adds the run and the experiment, writes
+    the traceback to a log file and reports one line.
+    """
+
+    def __init__(self, what: str, generation: int, genome: str | None = None,
+                 traceback: str = ""):
+        super().__init__(what, generation, genome, traceback)
+        self.what, self.generation, self.genome, self.traceback = (what, generation, genome,
+                                                                   traceback)
+
+    def __str__(self) -> str:
+        where = f"generation {self.generation}"
+        if self.genome is not None:
+            where += f", genome {_short(self.genome)}"
+        return f"{where}: {self.what}"
+
+
+def _short(text: str, limit: int = 160) -> str:
+    text = " ".join(str(text).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def one_line(exc: BaseException) -> str:
+    msg = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {msg[0]}" if msg and msg[0] else type(exc).__name__
+
+
+class ChunkMap(Protocol):
+    """Scores chunks of a batch at once (`evorobo.runs.evalpool` makes them)."""
+
+    pieces: int  # how many chunks to cut a batch into
+
+    def map(self, pops: list, generation: int, seed: int, indices: list[np.ndarray]) -> list:
+        """[(fitness, success, extra)] of each chunk, in order."""
+
+
+def score(problem, pop, generation: int, seed: int, index: np.ndarray | None = None):
+    """(fitness, success, extra) of a batch; an exception in the evaluator becomes an
+    `EvaluationError` naming the genome that raised where it can be found."""
+    try:
+        return problem.evaluate_full(pop, generation, seed, index)
+    except Exception as exc:
+        tb = traceback.format_exc()
+        bad = _culprit(problem, pop, generation, seed, index, exc)
+        text = None if bad is None else problem.genome_text(pop, bad)
+        raise EvaluationError(f"the fitness raised {one_line(exc)}", generation, text,
+                              tb) from None
+
+
+def _culprit(problem, pop, generation, seed, index, exc) -> int | None:
+    n = problem.space.size(pop)
+    i = getattr(exc, "genome_index", None)  # set by evaluators that score one genome at a time
+    if isinstance(i, int | np.integer) and 0 <= i < n:
+        return int(i)
+    if n == 1:
+        return 0
+    if problem.split is None:
+        return None
+    pos = np.arange(n) if index is None else np.asarray(index)
+    for k in range(min(n, ISOLATE)):
+        try:
+            problem.evaluate_full(problem.space.take(pop, np.array([k])), generation, seed,
+                                  pos[k:k + 1])
+        except Exception:
+            return k
+    return None
+
+
+def pieces(n: int, k: int) -> list[tuple[int, int]]:
+    """k contiguous, balanced (lo, hi) ranges covering 0..n-1 (none empty)."""
+    k = max(1, min(k, n))
+    return [(j * n // k, (j + 1) * n // k) for j in range(k)]
+
+
+def evaluate(problem, pop, generation: int, seed: int, chunks: ChunkMap | None = None):
+    """(fitness, success, extra) of a batch, in chunks on other processes when `chunks` is given,
+    the problem allows splitting and the batch has more than one genome."""
+    n = problem.space.size(pop)
+    if chunks is None or problem.split is None or n < 2 or chunks.pieces < 2:
+        return score(problem, pop, generation, seed)
+    ranges = pieces(n, chunks.pieces)
+    parts = [problem.space.take(pop, np.arange(lo, hi)) for lo, hi in ranges]
+    results = chunks.map(parts, generation, seed, [np.arange(lo, hi) for lo, hi in ranges])
+    fit = np.concatenate([r[0] for r in results])
+    ok = np.concatenate([r[1] for r in results])
+    keys = set(results[0][2])
+    for r in results[1:]:
+        keys &= set(r[2])
+    extra = {k: np.concatenate([np.asarray(r[2][k]) for r in results]) for k in sorted(keys)}
+    return fit, ok, extra

@@ -1,0 +1,241 @@
+"""Ask/tell: drive an experiment's runs with your own evaluator, and keep everything else.
+
+    import evorobo
+
+    config = evorobo.load_config("cartpole.toml")          # [task] kind = "external", say
+    with evorobo.AskTell(config, "results/cartpole.db") as experiment:
+        for run in experiment.runs():                       # each unfinished run, in turn
+            while not run.finished:
+                batch = run.ask()                           # the genomes that need a score
+                run.tell([my_score(g) for g in batch.genomes])
+    evorobo.build_report("results/cartpole.db", "report")
+
+`ask` returns a `Batch`: its `genomes` (a float64 vector each for vector genomes, else the
+genome's JSON form), `texts`, `generation`, `seed` (draw any noise from it, keyed by a genome's
+place in `index`, and the scores do not depend on how you split the batch) and `pop` (the genome
+space's population, for a vectorised evaluator: `batch.pop.x` is the float64[n, d] array of a
+vector batch). `tell(scores, success=None)` takes one score per genome (success flags
+optional: else the task's success test) and moves the run on by one generation.
+
+Everything `evorobo run` gives comes with it, from the same code: the generation records,
+elites and checkpoints go to the results store every `segment` generations (and when the run
+ends or the experiment is closed), each run is claimed with a lease renewed by a heartbeat (so
+an `evorobo run` of the same experiment, or another AskTell, never does it twice), `status`,
+`export`, `report` read it as any other experiment. Opening the experiment again resumes: a run
+goes on from its last checkpoint, and the first generation asked again is the same one, bit for
+bit (the random stream is in the checkpoint). Any task works (its own evaluator is just not
+called); `task.kind = "external"` is a task without one.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from evorobo.errors import UserError
+from evorobo.options import STANDARD_DB
+
+SEGMENT_GENERATIONS = 10
+
+
+class Batch:
+    """One generation's genomes that need a score (see the module docstring)."""
+
+    def __init__(self, problem, asked):
+        self._problem, self._asked = problem, asked
+        self.generation: int = asked.generation
+        self.seed: int = int(asked.seed)
+        self.pop = asked.pop
+        n = problem.space.size(asked.pop)
+        self.index = np.arange(n)  # positions in the batch (key noise by them)
+        self.genomes = [_view(problem.space.to_json(asked.pop, i)) for i in range(n)]
+
+    @property
+    def texts(self) -> list[str]:
+        return [self._problem.genome_text(self.pop, i) for i in range(len(self))]
+
+    def __len__(self) -> int:
+        return len(self.genomes)
+
+    def __iter__(self):
+        return iter(self.genomes)
+
+
+def _view(obj):
+    if isinstance(obj, list) and all(isinstance(v, float | int) for v in obj):
+        a = np.asarray(obj, np.float64)
+        a.flags.writeable = False
+        return a
+    return obj
+
+
+class AskTellRun:
+    """One run of an AskTell experiment: `ask`, `tell`, until `finished`."""
+
+    def __init__(self, owner: AskTell, index: int, checkpoint: dict | None):
+        from evorobo.evolve import loop
+        from evorobo.evolve.api import run_rng
+
+        self._owner, self.index = owner, index
+        self._loop = loop
+        problem, params = owner.problem, owner.params
+        if checkpoint is None:
+            self.state = None
+            self._asked = loop.start(problem, params, run_rng(owner.config["experiment"]["seed"],
+                                                              index))
+        else:
+            self.state = loop.from_checkpoint(problem, checkpoint)
+            self._asked = None
+        self._records: list[dict] = []
+        self._clock = (time.perf_counter(), time.process_time())
+        self._closed = False
+
+    @property
+    def finished(self) -> bool:
+        return self.state is not None and self.state.finished
+
+    @property
+    def generation(self) -> int:
+        """The last generation told (-1 before the first)."""
+        return -1 if self.state is None else self.state.generation
+
+    @property
+    def best_fitness(self) -> float | None:
+        return None if self.state is None else self.state.best_fitness
+
+    def ask(self) -> Batch:
+        """The next generation's genomes that need a score (asking again before telling gives
+        the same batch)."""
+        self._check_open()
+        if self.finished:
+            raise UserError(f"run {self.index} is finished (generation {self.generation})")
+        if self._asked is None:
+            self._asked = self._loop.ask(self._owner.problem, self._owner.params, self.state)
+        return Batch(self._owner.problem, self._asked)
+
+    def tell(self, fitness, success=None) -> dict:
+        """The scores of the last batch asked -> the generation's record (best, mean, ...)."""
+        self._check_open()
+        if self._asked is None:
+            raise UserError(f"run {self.index}: tell() before ask()")
+        fit = np.asarray(fitness, dtype=np.float64).reshape(-1)
+        ok = None if success is None else np.asarray(success, dtype=bool).reshape(-1)
+        state, record = self._loop.tell(self._owner.problem, self._owner.params, self._asked,
+                                        fit, ok)
+        self.state, self._asked = state, None
+        self._records.append(record)
+        if state.finished or len(self._records) >= self._owner.segment:
+            self.commit()
+        return record
+
+    def commit(self) -> None:
+        """Store what was told since the last commit (records, elites, the checkpoint)."""
+        if not self._records or self.state is None:
+            return
+        from evorobo.evolve.api import segment_result
+
+        o = self._owner
+        result = segment_result(o.problem, o.params, self.state, self._records)
+        t, c = self._clock
+        wall, cpu = time.perf_counter() - t, time.process_time() - c
+        if not o.store.commit_segment(o.exp_id, self.index, o.holder, result, wall,
+                                      o.lease_seconds, cpu):
+            raise UserError(f"run {self.index}: its claim was lost (its lease expired and "
+                            f"another command took it over); nothing more is stored for it")
+        self._records = []
+        self._clock = (time.perf_counter(), time.process_time())
+
+    def _check_open(self):
+        if self._closed or self._owner.store is None:
+            raise UserError(f"run {self.index}: the experiment is closed")
+
+
+class AskTell:
+    """An experiment whose genomes you score yourself (see the module docstring).
+
+    `config`: a config (raw or resolved: it is resolved and checked here); `db`: the results
+    database (created when missing); `segment`: generations between commits to the store.
+    """
+
+    def __init__(self, config: dict, db=STANDARD_DB, segment: int = SEGMENT_GENERATIONS,
+                 lease_seconds: float | None = None):
+        from evorobo.evolve.api import check_run, evolution_params, resolve_config
+        from evorobo.runs import batch, provenance
+        from evorobo.runs.store import Store, holder_id
+
+        if segment < 1:
+            raise UserError(f"segment: must be at least 1, got {segment}")
+        self.config = resolve_config(config)
+        self.problem = check_run(self.config, own_evaluator=True)
+        self.params = evolution_params(self.config)
+        self.segment = int(segment)
+        self.lease_seconds = batch.LEASE_SECONDS if lease_seconds is None else lease_seconds
+        self.db = Path(db)
+        existed = self.db.exists()
+        self.store = Store(self.db, create=True)
+        try:
+            if existed:
+                self.store.check_integrity()
+            exp = self.config["experiment"]
+            stored = {**self.config, "experiment": {k: v for k, v in exp.items()
+                                                    if k != "eval_workers"}}
+            self.exp_id = self.store.ensure_experiment(stored, provenance=provenance.collect())
+        except BaseException:
+            self.store.close()
+            self.store = None
+            raise
+        self.holder = holder_id()
+        self.n_runs = int(exp["runs"])
+        self._heartbeat = batch._Heartbeat(self.db, self.exp_id, self.holder, self.lease_seconds)
+        self._heartbeat.start()
+        self._open: list[AskTellRun] = []
+
+    def next_run(self) -> AskTellRun | None:
+        """Claim the next unfinished run (resumed from its checkpoint), or None when every run
+        is done or held by another command."""
+        if self.store is None:
+            raise UserError("the experiment is closed")
+        idx = self.store.claim(self.exp_id, self.holder, self.lease_seconds, self.n_runs)
+        if idx is None:
+            return None
+        run = AskTellRun(self, idx, self.store.load_checkpoint(self.exp_id, idx))
+        self._open.append(run)
+        return run
+
+    def runs(self):
+        """Each unfinished run in turn; a run left unfinished is committed before the next."""
+        while True:
+            run = self.next_run()
+            if run is None:
+                return
+            yield run
+            run.commit()
+
+    def close(self) -> None:
+        """Commit what every run was told, release the claims (unfinished runs stay
+        resumable) and close the store."""
+        if self.store is None:
+            return
+        try:
+            for run in self._open:
+                if not run._closed:
+                    try:
+                        run.commit()
+                    finally:
+                        run._closed = True
+        finally:
+            self._heartbeat.stop.set()
+            self._heartbeat.join()
+            try:
+                self.store.release(self.exp_id, self.holder)
+            finally:
+                self.store.close()
+                self.store = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

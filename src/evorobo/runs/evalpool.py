@@ -1,0 +1,292 @@
+"""A generation scored in parallel (`--eval-workers N`), and Numba compile time kept apart.
+
+`segment(config, run_index, checkpoint, max_generations)` is the batch runner's segment
+function. With `experiment.eval_workers` = N > 1 it scores each generation of its run in chunks
+(`evorobo.evolve.evaluation`):
+
+- on a Dask worker (`--executor dask`), as tasks of the same cluster: the segment's task
+  secedes from its worker thread while the chunks run (Dask's tasks-launching-tasks pattern);
+- elsewhere (the runner itself with `--workers 1`, or a process of the runner's pool), on a
+  local pool of N - 1 helper processes, the segment's own process scoring chunks too. The pool
+  is made once per process and kept, so each helper builds the task's Problem (compiled
+  models, Numba kernels, caches) once. Helpers die with the process that started them.
+
+Run-level parallelism composes with it: `--workers W --eval-workers N` keeps W runs going at
+once, each scoring its generations on N processes (W x N in all). Results do not depend on W,
+N or the executor: a chunk's scores depend only on its genomes, the generation, the seed and
+their positions (`Problem.split`).
+
+Compute time. `evorobo.runs.timing.numba_clock` measures the time spent compiling Numba kernels
+or loading them from the cache (under Numba's compiler lock); the runner subtracts it from a
+segment's wall and CPU seconds, so `seconds` and `cpu_seconds` compare runs (the first run in a fresh process no
+longer carries the compilation), and reports it apart (`numba_seconds`). The CPU seconds of the
+helpers are added to their segment's.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import pickle
+import shutil
+import tempfile
+from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import wait as cf_wait
+from concurrent.futures.process import BrokenProcessPool
+
+from evorobo.runs.timing import timed
+
+CHUNKS_PER_WORKER = 2  # pieces per evaluation worker: balances uneven genomes, little overhead
+HELPER_RETRIES = 2  # a chunk whose helper died is scored again this often, then it is an error
+
+
+# -- the segment function ----------------------------------------------------------------------
+def segment(config: dict, run_index: int, checkpoint, max_generations: int) -> dict:
+    """`evorobo.evolve.api.run_segment`, each generation scored on `experiment.eval_workers`
+    processes. The result carries `helper_cpu_seconds` (the helpers' CPU time, compilation
+    excluded), `numba_seconds` (compilation in the helpers) and `wait_seconds` (wall time this
+    process waited for helpers that were compiling)."""
+    from evorobo.evolve.api import run_segment
+
+    n = int(config["experiment"].get("eval_workers", 1))
+    if n <= 1:
+        return run_segment(config, run_index, checkpoint, max_generations)
+    chunks = DaskChunks(config, n) if _on_dask_worker() else LocalChunks(config, n)
+    result = run_segment(config, run_index, checkpoint, max_generations, chunks)
+    result["helper_cpu_seconds"] = chunks.cpu
+    result["numba_seconds"] = chunks.numba
+    result["wait_seconds"] = chunks.wait
+    return result
+
+
+def _on_dask_worker() -> bool:
+    try:
+        from distributed import get_worker
+    except ImportError:
+        return False
+    try:
+        get_worker()
+    except ValueError:
+        return False
+    return True
+
+
+def _chunk(config: dict, pop, generation: int, seed: int, index):
+    """A helper's part: the chunk's scores, its CPU seconds and compile seconds."""
+    from evorobo.evolve.api import evaluate_chunk
+
+    out, _, cpu, numba_wall, numba_cpu = timed(evaluate_chunk, config, pop, generation, seed,
+                                               index)
+    return out, cpu, numba_wall, numba_cpu
+
+
+class _Stats:
+    def __init__(self, config: dict, n: int):
+        self.config = config
+        self.workers = n
+        self.pieces = n * CHUNKS_PER_WORKER
+        self.cpu = self.numba = self.wait = 0.0
+
+    def _count(self, parts: list, own_numba: float) -> list:
+        """Fold the helpers' times in; the scores in order."""
+        slowest = 0.0
+        for _, cpu, numba_wall, _ in parts:
+            self.cpu += cpu
+            self.numba += numba_wall
+            slowest = max(slowest, numba_wall)
+        # the caller waited for compiling helpers beyond its own compiling (already not counted)
+        self.wait += max(0.0, slowest - own_numba)
+        return [p[0] for p in parts]
+
+
+class LocalChunks(_Stats):
+    """Chunks on this process's pool of N - 1 helpers, and on this process."""
+
+    def __init__(self, config: dict, n: int):
+        super().__init__(config, n)
+        self.pool = local_pool(n - 1)
+
+    def map(self, pops, generation, seed, indices):
+        from evorobo.evolve.api import evaluate_chunk
+
+        jobs = [(self.config, p, generation, seed, i) for p, i in zip(pops, indices)]
+        futs = {k: self.pool.submit(_chunk, *jobs[k]) for k in range(1, len(jobs))}
+        mine = {}
+        t_numba = 0.0
+        with _threads(_share(self.workers)):
+            for k in [0, *sorted(futs, reverse=True)]:  # and chunks no helper has started
+                if k and not self.pool.take_back(futs[k]):
+                    continue
+                futs.pop(k, None)
+                mine[k], _, _, nw, _ = timed(evaluate_chunk, *jobs[k])
+                t_numba += nw
+        parts = {}
+        cf_wait([f for f, _ in futs.values()])
+        for k, f in futs.items():
+            parts[k] = self.pool.result(f, _chunk, jobs[k])
+        scores = self._count(list(parts.values()), t_numba)
+        out = dict(zip(parts, scores))
+        out.update(mine)
+        return [out[k] for k in range(len(jobs))]
+
+
+class DaskChunks(_Stats):
+    """Chunks as tasks of the Dask cluster this segment runs on."""
+
+    def map(self, pops, generation, seed, indices):
+        from distributed import worker_client
+
+        with worker_client() as client:  # secede: the chunks may use this worker's thread
+            futs = [client.submit(_chunk, self.config, p, generation, seed, i, pure=False)
+                    for p, i in zip(pops, indices)]
+            try:
+                parts = client.gather(futs)
+            except Exception as exc:
+                raise _dead_helper(exc, generation) from None
+        return self._count(parts, 0.0)
+
+
+def _dead_helper(exc: BaseException, generation: int) -> BaseException:
+    try:
+        from distributed.scheduler import KilledWorker
+    except ImportError:  # pragma: no cover
+        KilledWorker = ()  # noqa: N806
+    if isinstance(exc, KilledWorker | BrokenProcessPool):
+        from evorobo.evolve.evaluation import EvaluationError
+
+        return EvaluationError("an evaluation worker died while scoring its chunk (it ended "
+                               "without a Python error: os._exit, a crash or out of memory)",
+                               generation)
+    return exc
+
+
+def _share(n: int) -> int:
+    """Numba threads for each of n processes sharing this process's threads."""
+    mine = os.environ.get("NUMBA_NUM_THREADS", "")
+    total = int(mine) if mine.isdigit() else (os.cpu_count() or 1)
+    return max(1, total // max(1, n))
+
+
+@contextlib.contextmanager
+def _threads(k: int):
+    """Numba threads of this thread while it scores its own chunks (the helpers use the rest)."""
+    import sys
+
+    numba = sys.modules.get("numba")
+    if numba is None:
+        yield
+        return
+    before = numba.get_num_threads()
+    numba.set_num_threads(min(k, before))
+    try:
+        yield
+    finally:
+        numba.set_num_threads(before)
+
+
+# -- the helpers' pool ---------------------------------------------------------------------------
+class _Pool:
+    """A spawn process pool of helpers (kept for the life of this process), rebuilt when a helper
+    dies. Chunks travel through spool files (only paths cross the pool's pipes: see
+    `evorobo.runs.executors.LocalPool`)."""
+
+    def __init__(self, helpers: int):
+        self.helpers = helpers
+        self.spool = tempfile.mkdtemp(prefix="evorobo-spool-")
+        self.count = 0
+        self.pool = self._new()
+
+    def _new(self) -> ProcessPoolExecutor:
+        import multiprocessing
+
+        from evorobo.runs.executors import _init_worker
+
+        threads = _share(self.helpers + 1)
+        return ProcessPoolExecutor(max_workers=self.helpers,
+                                   mp_context=multiprocessing.get_context("spawn"),
+                                   initializer=_init_worker, initargs=(threads, os.getpid()))
+
+    def submit(self, fn, *args):
+        """(future, args path) of fn(*args) on a helper."""
+        self.count += 1
+        path = os.path.join(self.spool, f"c{self.count}.args")
+        with open(path, "wb") as f:
+            pickle.dump((fn, args), f, protocol=pickle.HIGHEST_PROTOCOL)
+        try:
+            return self.pool.submit(_spooled, path), path
+        except BrokenProcessPool:
+            self.rebuild()
+            return self.pool.submit(_spooled, path), path
+
+    @staticmethod
+    def take_back(sub) -> bool:
+        """Cancel a chunk no helper has started (the caller scores it itself)."""
+        fut, path = sub
+        if not fut.cancel():
+            return False
+        with contextlib.suppress(OSError):
+            os.unlink(path)
+        return True
+
+    def result(self, sub, fn, args, tries: int = 0):
+        fut, _ = sub
+        try:
+            path = fut.result()
+        except BrokenProcessPool as exc:
+            self.rebuild()
+            if tries >= HELPER_RETRIES:
+                raise _dead_helper(exc, args[2]) from None
+            return self.result(self.submit(fn, *args), fn, args, tries + 1)
+        with open(path, "rb") as f:
+            out = pickle.load(f)
+        os.unlink(path)
+        return out
+
+    def rebuild(self) -> None:
+        self.pool.shutdown(wait=False, cancel_futures=True)
+        self.pool = self._new()
+
+    def close(self) -> None:
+        try:
+            self.pool.shutdown(wait=True, cancel_futures=True)
+        finally:
+            shutil.rmtree(self.spool, ignore_errors=True)
+
+
+def _spooled(path: str) -> str:
+    with open(path, "rb") as f:
+        fn, args = pickle.load(f)
+    os.unlink(path)
+    out = fn(*args)
+    res = path[: -len(".args")] + ".result"
+    with open(res + ".tmp", "wb") as f:
+        pickle.dump(out, f, protocol=pickle.HIGHEST_PROTOCOL)
+    os.replace(res + ".tmp", res)
+    return res
+
+
+_POOLS: dict[int, _Pool] = {}
+
+
+def local_pool(helpers: int) -> _Pool:
+    """This process's pool of `helpers` helper processes (made on first use, then kept)."""
+    pool = _POOLS.get(helpers)
+    if pool is None:
+        for other in list(_POOLS.values()):  # one pool per process: another size replaces it
+            other.close()
+        _POOLS.clear()
+        pool = _POOLS[helpers] = _Pool(helpers)
+        # A worker process of the runner's pool ends through multiprocessing, which joins its
+        # children (these helpers) after running such finalizers, not atexit: stop them first.
+        from multiprocessing import util
+
+        util.Finalize(pool, pool.close, exitpriority=50)
+    return pool
+
+
+def close_pools() -> None:
+    """Stop this process's helpers (the runner calls it when its command ends)."""
+    for pool in list(_POOLS.values()):
+        pool.close()
+    _POOLS.clear()
+

@@ -1,0 +1,1 @@
+"""Genomes scored outside evorobo (your simulator, a Gymnasium environment, a real robot)."""
