@@ -7,8 +7,9 @@ function. With `experiment.eval_workers` = N > 1 it scores each generation of it
 - on a Dask worker (`--executor dask`), as tasks of the same cluster: the segment's task
   secedes from its worker thread while the chunks run (Dask's tasks-launching-tasks pattern);
 - elsewhere (the runner itself with `--workers 1`, or a process of the runner's pool), on a
-  local pool of N - 1 helper processes, the segment's own process scoring chunks too. The pool
-  is made once per process and kept, so each helper builds the task's Problem (compiled
+  local pool of N helper processes (the segment's own process waits: it runs no task code, so
+  a fitness that kills its process kills a helper, which is replaced, never the runner). The
+  pool is made once per process and kept, so each helper builds the task's Problem (compiled
   models, Numba kernels, caches) once. Helpers die with the process that started them.
 
 Run-level parallelism composes with it: `--workers W --eval-workers N` keeps W runs going at
@@ -18,14 +19,13 @@ their positions (`Problem.split`).
 
 Compute time. `evorobo.runs.timing.numba_clock` measures the time spent compiling Numba kernels
 or loading them from the cache (under Numba's compiler lock); the runner subtracts it from a
-segment's wall and CPU seconds, so `seconds` and `cpu_seconds` compare runs (the first run in a fresh process no
-longer carries the compilation), and reports it apart (`numba_seconds`). The CPU seconds of the
-helpers are added to their segment's.
+segment's wall and CPU seconds, so `seconds` and `cpu_seconds` compare runs (the first run in a
+fresh process no longer carries the compilation), and reports it apart (`numba_seconds`). The
+CPU seconds of the helpers are added to their segment's.
 """
 
 from __future__ import annotations
 
-import contextlib
 import os
 import pickle
 import shutil
@@ -100,34 +100,20 @@ class _Stats:
 
 
 class LocalChunks(_Stats):
-    """Chunks on this process's pool of N - 1 helpers, and on this process."""
+    """Chunks on this process's pool of N helper processes. The process that drives the run
+    (the runner itself with --workers 1, which holds the database) runs no task code: a
+    fitness that kills its process (os._exit, a crash) kills a helper, which is replaced."""
 
     def __init__(self, config: dict, n: int):
         super().__init__(config, n)
-        self.pool = local_pool(n - 1)
+        self.pool = local_pool(n)
 
     def map(self, pops, generation, seed, indices):
-        from evorobo.evolve.api import evaluate_chunk
-
         jobs = [(self.config, p, generation, seed, i) for p, i in zip(pops, indices)]
-        futs = {k: self.pool.submit(_chunk, *jobs[k]) for k in range(1, len(jobs))}
-        mine = {}
-        t_numba = 0.0
-        with _threads(_share(self.workers)):
-            for k in [0, *sorted(futs, reverse=True)]:  # and chunks no helper has started
-                if k and not self.pool.take_back(futs[k]):
-                    continue
-                futs.pop(k, None)
-                mine[k], _, _, nw, _ = timed(evaluate_chunk, *jobs[k])
-                t_numba += nw
-        parts = {}
-        cf_wait([f for f, _ in futs.values()])
-        for k, f in futs.items():
-            parts[k] = self.pool.result(f, _chunk, jobs[k])
-        scores = self._count(list(parts.values()), t_numba)
-        out = dict(zip(parts, scores))
-        out.update(mine)
-        return [out[k] for k in range(len(jobs))]
+        futs = [self.pool.submit(_chunk, *job) for job in jobs]
+        cf_wait([f for f, _ in futs])
+        return self._count([self.pool.result(f, _chunk, job) for f, job in zip(futs, jobs)],
+                           0.0)
 
 
 class DaskChunks(_Stats):
@@ -167,23 +153,6 @@ def _share(n: int) -> int:
     return max(1, total // max(1, n))
 
 
-@contextlib.contextmanager
-def _threads(k: int):
-    """Numba threads of this thread while it scores its own chunks (the helpers use the rest)."""
-    import sys
-
-    numba = sys.modules.get("numba")
-    if numba is None:
-        yield
-        return
-    before = numba.get_num_threads()
-    numba.set_num_threads(min(k, before))
-    try:
-        yield
-    finally:
-        numba.set_num_threads(before)
-
-
 # -- the helpers' pool ---------------------------------------------------------------------------
 class _Pool:
     """A spawn process pool of helpers (kept for the life of this process), rebuilt when a helper
@@ -201,7 +170,7 @@ class _Pool:
 
         from evorobo.runs.executors import _init_worker
 
-        threads = _share(self.helpers + 1)
+        threads = _share(self.helpers)
         return ProcessPoolExecutor(max_workers=self.helpers,
                                    mp_context=multiprocessing.get_context("spawn"),
                                    initializer=_init_worker, initargs=(threads, os.getpid()))
@@ -217,16 +186,6 @@ class _Pool:
         except BrokenProcessPool:
             self.rebuild()
             return self.pool.submit(_spooled, path), path
-
-    @staticmethod
-    def take_back(sub) -> bool:
-        """Cancel a chunk no helper has started (the caller scores it itself)."""
-        fut, path = sub
-        if not fut.cancel():
-            return False
-        with contextlib.suppress(OSError):
-            os.unlink(path)
-        return True
 
     def result(self, sub, fn, args, tries: int = 0):
         fut, _ = sub
