@@ -88,6 +88,7 @@ class AskTellRun:
         else:
             self.state = loop.from_checkpoint(problem, checkpoint)
             self._asked = None
+        self._given = False  # the pending batch was handed out by ask()
         self._records: list[dict] = []
         self._clock = (time.perf_counter(), time.process_time())
         self._closed = False
@@ -113,18 +114,19 @@ class AskTellRun:
             raise UserError(f"run {self.index} is finished (generation {self.generation})")
         if self._asked is None:
             self._asked = self._loop.ask(self._owner.problem, self._owner.params, self.state)
+        self._given = True
         return Batch(self._owner.problem, self._asked)
 
     def tell(self, fitness, success=None) -> dict:
         """The scores of the last batch asked -> the generation's record (best, mean, ...)."""
         self._check_open()
-        if self._asked is None:
+        if self._asked is None or not self._given:
             raise UserError(f"run {self.index}: tell() before ask()")
         fit = np.asarray(fitness, dtype=np.float64).reshape(-1)
         ok = None if success is None else np.asarray(success, dtype=bool).reshape(-1)
         state, record = self._loop.tell(self._owner.problem, self._owner.params, self._asked,
                                         fit, ok)
-        self.state, self._asked = state, None
+        self.state, self._asked, self._given = state, None, False
         self._records.append(record)
         if state.finished or len(self._records) >= self._owner.segment:
             self.commit()
