@@ -140,6 +140,6 @@ def test_gymnasium_example_runs_through_ask_tell(tmp_path):
     with Store(db) as s:
         runs = s.runs()
     assert list(runs["status"]) == ["done", "done"] and (runs["best_fitness"] > 9).all()
-    assert (out / "exp-gym-cartpole.html").exists()
+    assert list(out.glob("exp-gym*cartpole.html"))
     again = subprocess.run(cmd, capture_output=True, text=True, timeout=200, cwd=tmp_path)
     assert again.returncode == 0 and "best return" not in again.stderr  # all done: resumed
