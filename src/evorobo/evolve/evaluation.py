@@ -115,5 +115,19 @@ def evaluate(problem, pop, generation: int, seed: int, chunks: ChunkMap | None =
     keys = set(results[0][2])
     for r in results[1:]:
         keys &= set(r[2])
-    extra = {k: np.concatenate([np.asarray(r[2][k]) for r in results]) for k in sorted(keys)}
+    extra = {k: _stack([np.asarray(r[2][k]) for r in results]) for k in sorted(keys)}
     return fit, ok, extra
+
+
+def _stack(parts: list[np.ndarray]) -> np.ndarray:
+    """Per-genome arrays of the chunks, in order; rows of different widths (per-node data of
+    padded trees) zero padded to the widest."""
+    if parts[0].ndim < 2 or len({p.shape[1:] for p in parts}) == 1:
+        return np.concatenate(parts)
+    width = tuple(max(p.shape[d] for p in parts) for d in range(1, parts[0].ndim))
+    out = np.zeros((sum(len(p) for p in parts), *width), parts[0].dtype)
+    k = 0
+    for p in parts:
+        out[(slice(k, k + len(p)), *(slice(0, d) for d in p.shape[1:]))] = p
+        k += len(p)
+    return out

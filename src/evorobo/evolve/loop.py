@@ -172,6 +172,7 @@ class Asked:
     known_ok: np.ndarray | None = None
     parent: RunState | None = None
     rng: np.random.Generator | None = field(default=None, repr=False)
+    inferred: int = 0  # children scored as their parent by inference (counted as evaluations)
 
     def __len__(self) -> int:
         return len(self.todo) if self.todo is not None else _size(self.offspring)
@@ -246,16 +247,22 @@ def ask(problem: Problem, params: EvolutionParams, state: RunState) -> Asked:
     ops = draw_ops(n, rng, params.crossover, min(params.mutation, 1.0 - params.crossover))
     kids, unchanged = _vary(problem, params, state.pop, idx, ops, rng)
     # Scores already known: copies of parents (and elites), when the task is deterministic. A
-    # space may also flag children that came out identical to their parent (`unchanged`).
+    # space may also flag children that came out identical to their parent (`unchanged`), or
+    # that differ only where their parent's evaluation did not go (`inherits`, e.g. GP code an
+    # ant never ran): they score as their parent too, and count as evaluations (new genomes).
     known = ops == OP_COPY
     if unchanged is not None:
         known = known | unchanged
+    inherits = getattr(kids, "inherits", None)
+    inferred = np.zeros(n, bool) if inherits is None else inherits & ~known
+    known = known | inferred
     known_fit, known_ok = state.fitness[idx], state.success[idx]
     if params.elitism:
         e = params.elitism
         elites = elite_indices(state.fitness, e, maximize)
         kids = space.concat([space.take(state.pop, elites), space.take(kids, np.arange(n - e))])
         known = np.concatenate([np.ones(e, bool), known[: n - e]])
+        inferred = np.concatenate([np.zeros(e, bool), inferred[: n - e]])
         known_fit = np.concatenate([state.fitness[elites], known_fit[: n - e]])
         known_ok = np.concatenate([state.success[elites], known_ok[: n - e]])
     g = state.generation + 1
@@ -263,7 +270,7 @@ def ask(problem: Problem, params: EvolutionParams, state: RunState) -> Asked:
     if problem.deterministic and known.any():
         todo = np.flatnonzero(~known)
         return Asked(g, space.take(kids, todo), seed, kids, todo, known_fit, known_ok, state,
-                     rng)
+                     rng, int(np.count_nonzero(inferred)))
     return Asked(g, kids, seed, kids, None, None, None, state, rng)
 
 
@@ -396,7 +403,7 @@ def tell(problem: Problem, params: EvolutionParams, asked: Asked, fitness, succe
     if problem.observe is not None:
         problem.observe(kids, fit)
     prev = asked.parent
-    evaluations = (prev.evaluations if prev is not None else 0) + m
+    evaluations = (prev.evaluations if prev is not None else 0) + m + asked.inferred
     pop = kids
     if prev is not None and params.replacement != "generational":
         pop, fit, ok = _replace(space, params, prev, kids, fit, ok, maximize)

@@ -276,14 +276,35 @@ def _copy(dst, a, na):
 
 
 @njit(cache=True)
+def _keep_marks(dst, marks, a, na, p, e, m):
+    """The marks of a child that is parent a with a[p:e] replaced by m nodes: a's marks
+    outside, none on the new nodes."""
+    row = marks[a]
+    for k in range(p):
+        dst[k] = row[k]
+    for k in range(p, p + m):
+        dst[k] = 0
+    for k in range(e, na):
+        dst[k - e + p + m] = row[k]
+
+
+@njit(cache=True)
 def vary_population(code, length, idx, ops, seed, max_depth, max_size, internal_prob,
                     mut_depth, point_share, tries, arity, ret, argt, pmin, tmin, by_type,
-                    n_by_type, alt, n_alt, minh, out, out_len, same):
+                    n_by_type, alt, n_alt, minh, out, out_len, same, marks, out_marks, inherit):
     """Offspring i from parent idx[i] (a row of code) by ops[i]: copy, mutation (subtree or
     point), or subtree crossover with its mate (pairs 2k, 2k+1 both marked OP_CROSS). A
     crossover child that would break a limit after `tries` draws is replaced by its parent
     (Koza; DEAP's staticLimit). same[i] is set when child i is certainly identical to its
-    parent (a copy, a refused crossover, a swap of equal subtrees)."""
+    parent (a copy, a refused crossover, a swap of equal subtrees).
+
+    `marks` (uint8[parents, W], or no rows: none known) says which nodes of each parent its
+    score depended on (an evaluator's by-product, e.g. the nodes an ant's run went through;
+    a node above a marked one is marked). A child whose change starts at an unmarked node
+    scores as its parent: inherit[i] is set for it, and out_marks[i] gets its marks (its
+    parent's, none on the new nodes; a copy's are its parent's). Other children's out_marks
+    rows are left unwritten: their evaluation gives them."""
+    have = marks.shape[0] > 0
     n = idx.shape[0]
     W = max_size + 1
     dA = np.empty(W, np.int64)
@@ -323,30 +344,52 @@ def vary_population(code, length, idx, ops, seed, max_depth, max_size, internal_
                         out_len[i] = splice(out[i], a, na, p1, e1, b, p2, e2)
                         done1 = True
                         same[i] = equal
+                        if have and equal:
+                            _copy(out_marks[i], marks[idx[i]], na)
+                        elif have and marks[idx[i], p1] == 0:
+                            inherit[i] = True
+                            _keep_marks(out_marks[i], marks, idx[i], na, p1, e1, e2 - p2)
                     if ok2:
                         out_len[i + 1] = splice(out[i + 1], b, nb, p2, e2, a, p1, e1)
                         done2 = True
                         same[i + 1] = equal
+                        if have and equal:
+                            _copy(out_marks[i + 1], marks[idx[i + 1]], nb)
+                        elif have and marks[idx[i + 1], p2] == 0:
+                            inherit[i + 1] = True
+                            _keep_marks(out_marks[i + 1], marks, idx[i + 1], nb, p2, e2,
+                                        e1 - p1)
                     break
             if not done1:
                 out_len[i] = _copy(out[i], a, na)
                 same[i] = True
+                if have:
+                    _copy(out_marks[i], marks[idx[i]], na)
             if not done2:
                 out_len[i + 1] = _copy(out[i + 1], b, nb)
                 same[i + 1] = True
+                if have:
+                    _copy(out_marks[i + 1], marks[idx[i + 1]], nb)
             i += 2
             continue
         if op == OP_COPY or (op == OP_CROSS):  # an unpaired crossover is a copy
             out_len[i] = _copy(out[i], a, na)
             same[i] = True
+            if have:
+                _copy(out_marks[i], marks[idx[i]], na)
         elif uniform(st) < point_share:
             out_len[i] = _copy(out[i], a, na)
             p = below(st, na)
             q = a[p]
             if n_alt[q] > 0:
                 out[i, p] = alt[q, below(st, n_alt[q])]
+                if have and marks[idx[i], p] == 0:
+                    inherit[i] = True
+                    _copy(out_marks[i], marks[idx[i]], na)
             else:
                 same[i] = True
+                if have:
+                    _copy(out_marks[i], marks[idx[i]], na)
         else:
             node_depths(a, na, arity, dA, scratch)
             subtree_ends(a, na, arity, eA, scratch)
@@ -364,11 +407,38 @@ def vary_population(code, length, idx, ops, seed, max_depth, max_size, internal_
                 dst[k] = a[k]
             pos = generate(dst, p, t, d, budget, False, 0, st, arity, argt, pmin, tmin, by_type,
                            n_by_type, slot_t, slot_d)
+            m = pos - p
             for k in range(e, na):
                 dst[pos] = a[k]
                 pos += 1
             out_len[i] = pos
+            if have and marks[idx[i], p] == 0:
+                inherit[i] = True
+                _keep_marks(out_marks[i], marks, idx[i], na, p, e, m)
         i += 1
+
+
+@njit(cache=True)
+def compact(out, out_len, same, out_marks):
+    """The rows of `out` cut to their lengths, zero padded to the longest (int16[n, w]), and
+    likewise `out_marks` (rows not `same` (identical or inheriting) zeroed: an evaluation gives
+    them their marks)."""
+    n = out.shape[0]
+    w = 1
+    for i in range(n):
+        w = max(w, out_len[i])
+    code = np.zeros((n, w), out.dtype)
+    for i in range(n):
+        for k in range(out_len[i]):
+            code[i, k] = out[i, k]
+    have = out_marks.shape[0] > 0
+    marks = np.zeros((n if have else 0, w), np.uint8)
+    if have:
+        for i in range(n):
+            if same[i]:
+                for k in range(out_len[i]):
+                    marks[i, k] = out_marks[i, k]
+    return code, marks
 
 
 @njit(cache=True)

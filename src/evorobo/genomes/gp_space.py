@@ -13,6 +13,8 @@ from evorobo.genomes.gp import CODE_DTYPE, PrimitiveSet
 from evorobo.genomes.rand import draw_seed
 from evorobo.genomes.space import OP_MUTATE, SpaceBase
 
+_NO_MARKS = np.zeros((0, 1), np.uint8)
+
 
 @dataclass(frozen=True)
 class GPConfig:
@@ -50,17 +52,27 @@ class GPConfig:
 class GPPop:
     code: np.ndarray  # int16[n, W], W >= the longest tree (<= max_size), zero padded
     length: np.ndarray  # int32[n]
-    # Set by variation only: child i is identical to its parent (lets the loop reuse scores).
+    # Set by variation only: child i is identical to its parent (lets the loop reuse scores of
+    # a deterministic task), or (`inherits`) differs only in nodes its parent's evaluation did
+    # not go through (`marks`), so it scores as its parent (reused too, but counted as an
+    # evaluation: it is a new genome, scored by that inference instead of a simulation).
     unchanged: np.ndarray | None = None
+    inherits: np.ndarray | None = None
+    # uint8[n, W] or None: the nodes each genome's score depends on, an evaluator's by-product
+    # (`Evaluation.extra["gp_marks"]`: the ant marks the nodes its run went through, and every
+    # node above one). Kept with the population, never in checkpoints: without it (after a
+    # resume) every changed child is evaluated, with the same results.
+    marks: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.length)
 
 
-def _trimmed(code: np.ndarray, length: np.ndarray) -> GPPop:
+def _trimmed(code: np.ndarray, length: np.ndarray, marks: np.ndarray | None = None) -> GPPop:
     """Drop padding columns beyond the longest tree (contiguous, so kernels need no copy)."""
     w = int(length.max()) if len(length) else 1
-    return GPPop(np.ascontiguousarray(code[:, :w]), length)
+    return GPPop(np.ascontiguousarray(code[:, :w]), length,
+                 marks=None if marks is None else np.ascontiguousarray(marks[:, :w]))
 
 
 class GPSpace(SpaceBase):
@@ -116,23 +128,51 @@ class GPSpace(SpaceBase):
         # widest possible child: a crossover child has < both parents' nodes; a mutant <= max_size
         width = c.max_size if (ops == OP_MUTATE).any() else min(c.max_size,
                                                                   2 * parents.code.shape[1])
-        out = np.zeros((n, width), CODE_DTYPE)
+        # scratch rows (only their first out_len[i] entries are written), then cut to size
+        out = np.empty((n, width), CODE_DTYPE)
         out_len = np.zeros(n, np.int32)
         same = np.zeros(n, np.bool_)
+        inherit = np.zeros(n, np.bool_)
+        marks = parents.marks
+        if marks is None or marks.shape != parents.code.shape:
+            marks, out_marks = _NO_MARKS, _NO_MARKS
+        else:
+            out_marks = np.empty((n, width), np.uint8)
         gp_ops.vary_population(parents.code, parents.length, idx, ops,
                                draw_seed(rng), c.max_depth, c.max_size, c.internal_prob,
                                c.mutation_depth, c.point_mutation, c.crossover_tries, self.arity,
                                self.ret, self.argt, self.pmin, self.tmin, self.by_type,
                                self.n_by_type, self.alt, self.n_alt, self.minh, out, out_len,
-                               same)
-        kids = _trimmed(out, out_len)
-        kids.unchanged = same
-        return kids
+                               same, marks, out_marks, inherit)
+        code, kid_marks = gp_ops.compact(out, out_len, same | inherit, out_marks)
+        return GPPop(code, out_len, unchanged=same,
+                     inherits=None if out_marks is _NO_MARKS else inherit,
+                     marks=None if out_marks is _NO_MARKS else kid_marks)
+
+    def absorb(self, pop: GPPop, rows, extra: dict) -> None:
+        """Keep an evaluation's `extra["gp_marks"]` (uint8[m, >= W]) with `pop`: for all of it
+        (rows None), or for `rows` when the others' marks are known (from variation)."""
+        m = extra.get("gp_marks")
+        if m is None:
+            return
+        m = np.asarray(m, np.uint8)
+        w = pop.code.shape[1]
+        if rows is None:
+            marks = np.zeros(pop.code.shape, np.uint8)
+            marks[:, :min(w, m.shape[1])] = m[:, :w]
+            pop.marks = marks
+        elif pop.marks is not None:
+            pop.marks[rows] = 0
+            pop.marks[rows, :min(w, m.shape[1])] = m[:, :w]
 
     # -- bookkeeping ----------------------------------------------------------------------
     def take(self, pop: GPPop, idx) -> GPPop:
+        """Genomes idx, the padding cut to the longest of them (one contiguous copy)."""
         idx = np.asarray(idx, np.int64)
-        return GPPop(pop.code[idx], pop.length[idx])
+        length = pop.length[idx]
+        w = max(int(length.max()), 1) if len(idx) else 1
+        return GPPop(pop.code[idx, :w], length,
+                     marks=None if pop.marks is None else pop.marks[idx, :w])
 
     def size(self, pop: GPPop) -> int:
         return len(pop.length)
@@ -196,8 +236,12 @@ class GPSpace(SpaceBase):
     def concat(self, pops: list[GPPop]) -> GPPop:
         w = max(p.code.shape[1] for p in pops)
         code = np.zeros((sum(len(p) for p in pops), w), CODE_DTYPE)
+        marked = all(p.marks is not None for p in pops)
+        marks = np.zeros(code.shape, np.uint8) if marked else None
         k = 0
         for p in pops:
             code[k:k + len(p), : p.code.shape[1]] = p.code
+            if marked:
+                marks[k:k + len(p), : p.code.shape[1]] = p.marks
             k += len(p)
-        return GPPop(code, np.concatenate([p.length for p in pops]))
+        return GPPop(code, np.concatenate([p.length for p in pops]), marks=marks)

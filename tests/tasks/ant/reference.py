@@ -93,3 +93,42 @@ def step_fsm(action, nxt, start, grid, limit):
         ant.act(action[s][bit])
         s = nxt[s][bit]
     return ant.eaten, ant.steps
+
+
+def executed(tree, grid, limit):
+    """The prefix positions of the nodes a run went through: each leaf that acted and each node
+    above one (what `run_programs(..., marks=)` marks)."""
+    ant = Ant(grid, limit)
+    nodes = []  # (node, position) in prefix order
+
+    def number(node):
+        nodes.append(node)
+        pos = len(nodes) - 1
+        kids = [number(k) for k in node[1:]]
+        return (pos, kids)
+
+    index = number(tree)
+    marked = set()
+
+    def run(node, at):
+        if ant.done():
+            return False
+        pos, kids_at = at
+        name, kids = node[0], node[1:]
+        if name == "if-food-ahead":
+            k = 0 if ant.food_ahead() else 1
+            hit = run(kids[k], kids_at[k])
+        elif name in ("progn2", "progn3"):
+            hit = False
+            for k, kid in enumerate(kids):
+                hit |= run(kid, kids_at[k])
+        else:
+            ant.act(name)
+            hit = True
+        if hit:
+            marked.add(pos)
+        return hit
+
+    while not ant.done():
+        run(tree, index)
+    return marked

@@ -9,7 +9,7 @@ from evorobo.tasks.ant.fsm_io import FSM, random_fsm, stack_fsms
 from evorobo.tasks.ant.kernel import run_programs, run_tables
 from evorobo.tasks.ant.programs import ACTIONS, KOZA_SANTAFE, compile_population, parse_program
 from evorobo.tasks.ant.trails import Trail, load_trail
-from tests.tasks.ant.reference import interpret, step_fsm, tree_of
+from tests.tasks.ant.reference import executed, interpret, step_fsm, tree_of
 from tests.tasks.ant.test_programs import programs
 
 TRAILS = {n: load_trail(n) for n in ("santafe", "johnmuir", "losaltos")}
@@ -168,3 +168,36 @@ def test_loop_detection_saves_work_and_changes_nothing():
     spin = {}
     run_programs(*_batch(["left"]), trail, 600, stats=spin)
     assert spin["simulated_steps"] <= 64
+
+
+@given(
+    st.lists(programs(max_leaves=30), min_size=1, max_size=12),
+    st.sampled_from(sorted(TRAILS)),
+    st.sampled_from(LIMITS),
+)
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+def test_marks_are_the_nodes_the_interpreter_runs(texts, trail_name, limit):
+    """The nodes a run went through (the leaves that acted and every node above one): a child
+    that differs from its parent only elsewhere runs the same (GPSpace reuses the score)."""
+    trail = TRAILS[trail_name]
+    codes, lengths = _batch(texts)
+    for stop in (True, False):  # loops stopped early mark what the whole run would
+        marks = np.zeros(codes.shape, np.uint8)
+        food, _ = run_programs(codes, lengths, trail, limit, stop_cycles=stop, marks=marks)
+        for i, t in enumerate(texts):
+            want = executed(tree_of(t), trail.grid.tolist(), limit)
+            assert set(np.flatnonzero(marks[i]).tolist()) == want, (t, limit)
+    assert np.array_equal(food, run_programs(codes, lengths, trail, limit)[0])
+
+
+def test_marks_of_a_big_batch_match_the_chunked_kernel():
+    from evorobo.tasks.ant.bench import random_programs
+
+    codes, lengths = random_programs(300, 3)
+    trail = TRAILS["santafe"]
+    marks = np.zeros(codes.shape, np.uint8)
+    run_programs(codes, lengths, trail, 400, marks=marks)  # several chunks, in parallel
+    for i in range(0, 300, 37):
+        one = np.zeros((1, codes.shape[1]), np.uint8)
+        run_programs(codes[i:i + 1], lengths[i:i + 1], trail, 400, marks=one)
+        assert np.array_equal(one[0], marks[i])

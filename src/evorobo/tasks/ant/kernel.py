@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from evorobo.tasks.ant.programs import _compile_into, check_batch
+from evorobo.tasks.ant.programs import _ARITY, _compile_into, check_batch
 from evorobo.tasks.ant.trails import Trail
 
 LANES = 4
@@ -42,13 +42,15 @@ def _ahead_table(h, w):
 
 
 @njit(cache=True, inline="always")
-def _step(pd, s, food, used, bs, bp, bf, cyc, g, ahead, flat, off, total):
+def _step(pd, s, food, used, bs, bp, bf, cyc, g, ahead, flat, off, total, seen, soff):
     # pd = cell * 4 + heading. Branch-free: the moves of a random program are unpredictable.
-    used += food < total  # counts the steps taken while food was left
+    live = food < total  # an ant that has eaten everything steps on to its block's end
+    used += live  # counts the steps taken while food was left
     cell = ahead[pd]
     bit = g[cell]
     v = flat[off + s * 2 + bit]
     s = v >> 3
+    seen[(soff + s) * live] = 1  # the state (a program's leaf) this step ran; off the chain
     mv = (v >> 2) & 1
     p = pd >> 2
     pd = (p + mv * (cell - p)) * 4 + ((pd + v) & 3)
@@ -60,10 +62,11 @@ def _step(pd, s, food, used, bs, bp, bf, cyc, g, ahead, flat, off, total):
 
 
 @njit(cache=True)
-def _load(k, j, st, g, off, cells, offsets, starts):
+def _load(k, j, st, g, off, soff, cells, offsets, starts):
     """Put local ant j into lane k: a fresh grid, its table offset, its start state."""
     g[k, :] = cells
     off[k] = offsets[j]
+    soff[k] = 1 + ((offsets[j] - offsets[0]) >> 1)  # its states in `seen` (0: a dump slot)
     st[k, :] = 0
     st[k, 1] = starts[j]  # state
     st[k, 4] = starts[j]  # Brent's saved state (cell 0, heading east, no food: all zeros)
@@ -72,9 +75,12 @@ def _load(k, j, st, g, off, cells, offsets, starts):
 
 @njit(cache=True)
 def _run_chunk(flat, offsets, starts, lo, hi, cells, ahead, total, limit, stop_cycles, out_food,
-               out_steps, out_work):
+               out_steps, out_work, seen, sink):
     """Ants lo..hi-1 through LANES lanes; ant i's table is flat[offsets[i - lo]:] (row-major
-    [state, bit]) and its start state starts[i - lo].
+    [state, bit]) and its start state starts[i - lo]. `seen[1 + (offsets[j] - offsets[0]) / 2
+    + s]` is set for every state s that ant j enters (the leaves a program runs); idle lanes
+    write from `sink` on (room for one table's states), steps after an ant ate everything to
+    `seen[0]`.
 
     The lanes step in lock-step for blocks of up to BLOCK steps, their state in scalar locals;
     between blocks a lane whose ant is done (step limit, all food, or a detected loop) takes the
@@ -89,14 +95,17 @@ def _run_chunk(flat, offsets, starts, lo, hi, cells, ahead, total, limit, stop_c
     ant = np.full(LANES, -1, np.int64)  # local index of the lane's ant, -1: idle
     t = np.zeros(LANES, np.int64)
     off = np.zeros(LANES, np.int64)
+    soff = np.zeros(LANES, np.int64)
     nxt = 0
     active = 0
     for k in range(LANES):
-        _load(k, min(nxt, n - 1), st, g, off, cells, offsets, starts)
+        _load(k, min(nxt, n - 1), st, g, off, soff, cells, offsets, starts)
         if nxt < n:
             ant[k] = nxt
             nxt += 1
             active += 1
+        else:
+            soff[k] = sink
     g0, g1, g2, g3 = g[0], g[1], g[2], g[3]
     a0, a1, a2, a3 = st[0], st[1], st[2], st[3]
     while active > 0:
@@ -109,15 +118,16 @@ def _run_chunk(flat, offsets, starts, lo, hi, cells, ahead, total, limit, stop_c
         p2, s2, f2, u2, bs2, bp2, bf2, c2 = a2[0], a2[1], a2[2], a2[3], a2[4], a2[5], a2[6], a2[9]
         p3, s3, f3, u3, bs3, bp3, bf3, c3 = a3[0], a3[1], a3[2], a3[3], a3[4], a3[5], a3[6], a3[9]
         o0, o1, o2, o3 = off[0], off[1], off[2], off[3]
+        q0, q1, q2, q3 = soff[0], soff[1], soff[2], soff[3]
         for _ in range(blk):
             p0, s0, f0, u0, c0 = _step(
-                p0, s0, f0, u0, bs0, bp0, bf0, c0, g0, ahead, flat, o0, total)
+                p0, s0, f0, u0, bs0, bp0, bf0, c0, g0, ahead, flat, o0, total, seen, q0)
             p1, s1, f1, u1, c1 = _step(
-                p1, s1, f1, u1, bs1, bp1, bf1, c1, g1, ahead, flat, o1, total)
+                p1, s1, f1, u1, bs1, bp1, bf1, c1, g1, ahead, flat, o1, total, seen, q1)
             p2, s2, f2, u2, c2 = _step(
-                p2, s2, f2, u2, bs2, bp2, bf2, c2, g2, ahead, flat, o2, total)
+                p2, s2, f2, u2, bs2, bp2, bf2, c2, g2, ahead, flat, o2, total, seen, q2)
             p3, s3, f3, u3, c3 = _step(
-                p3, s3, f3, u3, bs3, bp3, bf3, c3, g3, ahead, flat, o3, total)
+                p3, s3, f3, u3, bs3, bp3, bf3, c3, g3, ahead, flat, o3, total, seen, q3)
         a0[0], a0[1], a0[2], a0[3], a0[9] = p0, s0, f0, u0, c0
         a1[0], a1[1], a1[2], a1[3], a1[9] = p1, s1, f1, u1, c1
         a2[0], a2[1], a2[2], a2[3], a2[9] = p2, s2, f2, u2, c2
@@ -145,11 +155,12 @@ def _run_chunk(flat, offsets, starts, lo, hi, cells, ahead, total, limit, stop_c
                 out_steps[i] = st[k, 3] if f >= total else limit
                 t[k] = 0
                 if nxt < n:
-                    _load(k, nxt, st, g, off, cells, offsets, starts)
+                    _load(k, nxt, st, g, off, soff, cells, offsets, starts)
                     ant[k] = nxt
                     nxt += 1
                 else:
                     ant[k] = -1
+                    soff[k] = sink
                     active -= 1
 
 
@@ -162,13 +173,16 @@ def _batch_chunk(c, tables, starts, food_cells, ahead, total, limit, stop_cycles
     lo = c * CHUNK
     hi = min(n, lo + CHUNK)
     offsets = np.arange(hi - lo) * width + lo * width
+    # written, never read here
+    seen = np.zeros((hi - lo + 1) * tables.shape[1] + 1, np.uint8)
     _run_chunk(flat, offsets, starts[lo:hi], lo, hi, food_cells, ahead, total, limit,
-               stop_cycles, out_food, out_steps, out_work[c:c + 1])
+               stop_cycles, out_food, out_steps, out_work[c:c + 1], seen,
+               1 + (hi - lo) * tables.shape[1])
 
 
 @njit(cache=True)
 def _programs_chunk(c, codes, lengths, food_cells, ahead, total, limit, stop_cycles, out_food,
-                    out_steps, out_work, invalid):
+                    out_steps, out_work, invalid, marks):
     # Compile the chunk's programs into one small local table right before running it: the
     # tables stay in cache, and no batch-wide padded table is ever built.
     n = codes.shape[0]
@@ -181,14 +195,51 @@ def _programs_chunk(c, codes, lengths, food_cells, ahead, total, limit, stop_cyc
         size += 2 * lengths[i]
     flat = np.empty(max(size, 1), np.int32)
     scratch = np.empty((5, codes.shape[1]), np.int32)
+    n_states = np.zeros(hi - lo, np.int64)
     for i in range(lo, hi):
-        if _compile_into(codes[i], lengths[i], flat, offsets[i - lo], scratch) < 0:
+        n_states[i - lo] = _compile_into(codes[i], lengths[i], flat, offsets[i - lo], scratch)
+        if n_states[i - lo] < 0:
             # not a complete tree: run a harmless one-state table, report it
             flat[offsets[i - lo]] = flat[offsets[i - lo] + 1] = 4
             invalid[i] = True
     starts = np.zeros(hi - lo, np.int64)  # compiled programs start in state 0
+    seen = np.zeros(size // 2 + codes.shape[1] + 2, np.uint8)
     _run_chunk(flat, offsets, starts, lo, hi, food_cells, ahead, total, limit, stop_cycles,
-               out_food, out_steps, out_work[c:c + 1])
+               out_food, out_steps, out_work[c:c + 1], seen, 1 + size // 2)
+    if marks.shape[0] == 0:
+        return
+    stack = scratch[0]
+    for i in range(lo, hi):
+        if n_states[i - lo] > 0:
+            _mark_program(codes[i], lengths[i], n_states[i - lo], seen,
+                          1 + (offsets[i - lo] >> 1), marks[i], stack)
+
+
+@njit(cache=True)
+def _mark_program(code, n, n_leaves, seen, base, mark, stack):
+    """mark[i] = 1 for each leaf the ant ran and each node above one (one reverse pass).
+
+    A leaf's state is its prefix number, the last leaf being state 0 (see `_compile_into`). A
+    node no ant step went through can change without changing the run: the marks say which
+    parts of a program its score depends on (`GPSpace` reuses a child's parent's score when
+    the child differs only in unmarked nodes)."""
+    sp = 0
+    rank = 0
+    for i in range(n - 1, -1, -1):
+        a = _ARITY[code[i]]
+        if a == 0:
+            rank += 1
+            s = n_leaves - rank + 1
+            s = 0 if s == n_leaves else s
+            m = seen[base + s]
+        else:
+            m = 0
+            for _ in range(a):
+                sp -= 1
+                m |= stack[sp]
+        mark[i] = m
+        stack[sp] = m
+        sp += 1
 
 
 @njit(cache=True, parallel=True)
@@ -201,10 +252,10 @@ def _run_batch(tables, starts, food_cells, ahead, total, limit, stop_cycles, out
 
 @njit(cache=True, parallel=True)
 def _run_programs(codes, lengths, food_cells, ahead, total, limit, stop_cycles, out_food, out_steps,
-                  out_work, invalid):
+                  out_work, invalid, marks):
     for c in prange((codes.shape[0] + CHUNK - 1) // CHUNK):
         _programs_chunk(c, codes, lengths, food_cells, ahead, total, limit, stop_cycles,
-                        out_food, out_steps, out_work, invalid)
+                        out_food, out_steps, out_work, invalid, marks)
 
 
 # One chunk gains nothing from threads, and on a loaded machine the idle thread's wait costs a
@@ -230,13 +281,15 @@ def run_programs(
     steps: int,
     stop_cycles: bool = True,
     stats: dict | None = None,
+    marks: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Evaluate a padded batch of Koza programs (int16[B, L] prefix codes and lengths).
 
     Compiles and runs in one pass. Returns (food eaten int32[B], steps used int32[B]).
     With `stop_cycles` an ant caught in a loop that eats nothing is stopped early (its results are
     what it would have reached at the step limit). `stats["simulated_steps"]`, if given, gets
-    the number of steps actually simulated.
+    the number of steps actually simulated. `marks` (uint8[B, L], zeros, if given) gets 1 at each
+    node the ant's run went through: the leaves it ran and the nodes above them.
     """
     codes, lengths = check_batch(codes, lengths)
     n = codes.shape[0]
@@ -249,8 +302,12 @@ def run_programs(
     cells, ahead = _trail_arrays(trail)
     work = np.zeros((n + CHUNK - 1) // CHUNK, np.int64)
     invalid = np.zeros(n, np.bool_)
+    if marks is None:
+        marks = np.zeros((0, codes.shape[1]), np.uint8)
+    elif marks.shape != codes.shape or marks.dtype != np.uint8:
+        raise ValueError("marks must be uint8 with the shape of codes")
     args = (codes, lengths, cells, ahead, trail.food, steps, stop_cycles, out_food, out_steps,
-            work, invalid)
+            work, invalid, marks)
     if n > CHUNK:
         _run_programs(*args)
     else:

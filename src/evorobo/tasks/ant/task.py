@@ -83,8 +83,11 @@ def build(task: TaskConfig, genome: dict) -> Problem:
         space = GPSpace(ANT_PSET, cfg)
 
         def evaluate(pop, generation, rng_seed):
-            food, _ = run_programs(pop.code, pop.length, trail, steps)  # compiles, then runs
-            return Evaluation(food.astype(np.float64), food >= total)
+            # compiles, then runs; marks: the nodes each ant's run went through, so that a
+            # child changed only elsewhere keeps its parent's score (GPSpace; results unchanged)
+            marks = np.zeros(pop.code.shape, np.uint8)
+            food, _ = run_programs(pop.code, pop.length, trail, steps, marks=marks)
+            return Evaluation(food.astype(np.float64), food >= total, {"gp_marks": marks})
     else:
         space = FSMSpace(2, 3, cfg, action_names=ACTIONS)
 
