@@ -332,11 +332,13 @@ def vary_population(code, length, idx, ops, seed, max_depth, max_size, internal_
                 e1, h1 = _subtree(a, p1, arity, scratch)
                 e2, h2 = _subtree(b, p2, arity, scratch)
                 # A child's depth is max(depth outside the swapped subtree, depth at the point +
-                # height of the new subtree); the first is <= its parent's depth <= max_depth.
+                # height of the new subtree); the first is <= its parent's depth <= max_depth,
+                # and so is the second when the new subtree is no taller than the old one (the
+                # depth at the point is then not needed: a scan saved, the same answer).
                 ok1 = (na - (e1 - p1) + (e2 - p2) <= max_size and
-                       _depth_at(a, p1, arity, scratch) + h2 <= max_depth)
+                       (h2 <= h1 or _depth_at(a, p1, arity, scratch) + h2 <= max_depth))
                 ok2 = (nb - (e2 - p2) + (e1 - p1) <= max_size and
-                       _depth_at(b, p2, arity, scratch) + h1 <= max_depth)
+                       (h1 <= h2 or _depth_at(b, p2, arity, scratch) + h1 <= max_depth))
                 last = attempt == tries - 1
                 if (ok1 and ok2) or last:
                     equal = _equal(a, p1, e1, b, p2, e2)
