@@ -279,7 +279,9 @@ def test_any_number_of_chunks_gives_the_same_run(name):
         got = run_segment(cfg, 1, None, 100, chunks)
         assert got["generations"] == ref["generations"], (name, k)
         assert got["final"] == ref["final"]
-        assert all(len(c) == k for c in chunks.calls) and len(chunks.calls) >= 2
+        # (a keyed problem, the modular one, sends only genomes it has not scored yet)
+        assert all(1 <= len(c) <= k for c in chunks.calls) and len(chunks.calls) >= 2
+        assert any(len(c) == k for c in chunks.calls)
 
 
 def test_a_task_that_cannot_split_is_scored_whole():

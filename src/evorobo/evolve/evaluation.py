@@ -101,12 +101,56 @@ def pieces(n: int, k: int) -> list[tuple[int, int]]:
     return [(j * n // k, (j + 1) * n // k) for j in range(k)]
 
 
+CACHE = 100_000  # scores remembered per Problem by key, when chunks are scored elsewhere
+
+
 def evaluate(problem, pop, generation: int, seed: int, chunks: ChunkMap | None = None):
     """(fitness, success, extra) of a batch, in chunks on other processes when `chunks` is given,
     the problem allows splitting and the batch has more than one genome."""
     n = problem.space.size(pop)
     if chunks is None or problem.split is None or n < 2 or chunks.pieces < 2:
         return score(problem, pop, generation, seed)
+    if problem.key is not None and problem.split == "genome":
+        return _by_key(problem, pop, generation, seed, chunks)
+    return _chunked(problem, pop, generation, seed, chunks)
+
+
+def _by_key(problem, pop, generation, seed, chunks):
+    """Score each key not seen before once (in chunks), the rest from the cache: the cache a
+    task's evaluator keeps in its own process would otherwise be split over the workers."""
+    from collections import OrderedDict
+
+    n = problem.space.size(pop)
+    keys = [problem.key(pop, i) for i in range(n)]
+    cache = problem.__dict__.setdefault("_scores_by_key", OrderedDict())
+    todo, first = [], set()
+    for i, k in enumerate(keys):
+        if k not in cache and k not in first:
+            first.add(k)
+            todo.append(i)
+    if todo:
+        sub = problem.space.take(pop, np.asarray(todo))
+        if len(todo) > 1:
+            fit, ok, extra = _chunked(problem, sub, generation, seed, chunks)
+        else:
+            fit, ok, extra = chunks.map([sub], generation, seed, [np.arange(1)])[0]
+        for j, i in enumerate(todo):
+            cache[keys[i]] = (fit[j], ok[j], {name: v[j] for name, v in extra.items()})
+            if len(cache) > CACHE:
+                cache.popitem(last=False)
+    rows = [cache[k] for k in keys]
+    for k in keys:
+        cache.move_to_end(k)
+    names = set(rows[0][2]) if rows else set()
+    for r in rows[1:]:
+        names &= set(r[2])
+    extra = {name: np.array([r[2][name] for r in rows]) for name in sorted(names)}
+    return (np.array([r[0] for r in rows], np.float64), np.array([r[1] for r in rows], bool),
+            extra)
+
+
+def _chunked(problem, pop, generation, seed, chunks):
+    n = problem.space.size(pop)
     ranges = pieces(n, chunks.pieces)
     parts = [problem.space.take(pop, np.arange(lo, hi)) for lo, hi in ranges]
     results = chunks.map(parts, generation, seed, [np.arange(lo, hi) for lo, hi in ranges])

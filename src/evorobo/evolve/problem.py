@@ -44,7 +44,10 @@ class Problem:
     generation and the seed; "index", the same given the genome's position, which the evaluator
     then receives as `index=`. observe: optional `(pop, fitness)` called once a generation's
     scores are complete (the whole population, in the loop's process): the Messy GA's
-    competitive template learns from it.
+    competitive template learns from it. key: optional `(pop, i) -> hashable` for a split
+    "genome" problem whose genomes with equal keys score the same (fitness, success and
+    extras: the modular robot's body and controller); a generation scored in chunks then
+    scores each key once, in the loop's process's cache (`evorobo.evolve.evaluation`).
     """
 
     space: object
@@ -59,6 +62,7 @@ class Problem:
     best_fitness: float | None = None
     split: str | None = None
     observe: Callable[[object, np.ndarray], None] | None = None
+    key: Callable[[object, int], object] | None = None
 
     def __post_init__(self):
         if self.split not in SPLITS:

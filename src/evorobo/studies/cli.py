@@ -48,12 +48,51 @@ def register(commands, bench, study) -> None:
     options.add_json(p, "each study's status and seconds, and the report's pages")
     p.set_defaults(func=_with_eval_workers(_reproduce))
 
+    p = bench.add_parser("parallel", help="one run's generations on 1 and 2 evaluation "
+                         "workers: modular and pursuit (JSON)",
+                         description="One run's generations scored on 1 and on 2 evaluation "
+                                     "workers, side by side: a modular-robot run and pursuit "
+                                     "runs at several populations (the break-even).")
+    p.add_argument("--generations", type=int, default=6, help="modular run (default 6)")
+    p.add_argument("--pursuit-generations", type=int, default=5)
+    p.add_argument("--populations", default="50,100,300,1000,3000",
+                   help="pursuit populations (comma-separated)")
+    p.add_argument("--repeats", type=int, default=3, help="timings of each (median)")
+    options.add_seed(p, 2026, "2026")
+    options.add_quiet(p)
+    options.add_json(p, "the default and only form")
+    p.set_defaults(func=_bench_parallel)
+
     from evorobo.studies import scaling
 
     p = bench.add_parser("scaling", help="how a study's cost grows with its work (a table)",
                          description=scaling.__doc__.splitlines()[0])
     scaling.add_arguments(p)
     p.set_defaults(func=scaling.run)
+
+
+def _bench_parallel(args) -> int:
+    import json
+
+    from evorobo.errors import UserError
+    from evorobo.studies.benchpar import bench_parallel
+
+    for name in ("generations", "pursuit_generations", "repeats"):
+        if getattr(args, name) < 1:
+            raise UserError(f"--{name.replace('_', '-')}: must be at least 1, got "
+                            f"{getattr(args, name)}")
+    try:
+        pops = tuple(int(x) for x in args.populations.split(",") if x.strip())
+    except ValueError:
+        raise UserError(f"--populations: expected comma-separated integers, got "
+                        f"{args.populations!r}") from None
+    if not pops or min(pops) < 2:
+        raise UserError(f"--populations: each must be at least 2, got {args.populations!r}")
+    options.check_seed(args.seed)
+    out = bench_parallel(args.generations, args.repeats, args.pursuit_generations, pops,
+                         args.seed, args.quiet)
+    print(json.dumps(out, indent=2))
+    return 0
 
 
 def _runs_experiments(p) -> bool:

@@ -180,4 +180,5 @@ def build(task: TaskConfig, genome: dict):
     # generation in the loop's process (`observe`).
     return Problem(space=space, evaluate=evaluate, maximize=True, success=None,
                    name=f"modular-{task.arena}", split="genome",
-                   observe=getattr(space, "observe", None))
+                   observe=getattr(space, "observe", None),
+                   key=lambda pop, i: decode(pop, i).key())
