@@ -13,6 +13,7 @@ import pytest
 
 import evorobo
 from evorobo.evolve import api
+from tests.helpers_docs import tutorial_files
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
@@ -98,15 +99,6 @@ def test_cli_workers_and_dask_with_the_module_on_pythonpath(tmp_path):
     assert not (work / "x.db").exists()
 
 
-def tutorial_files() -> dict[str, str]:
-    """The tutorial's code blocks whose first line is `# FILENAME`."""
-    files = {}
-    for m in re.finditer(r"^```(\w*)\n(.*?)^```", TUTORIAL.read_text(), re.S | re.M):
-        first, _, rest = m.group(2).partition("\n")
-        name = re.fullmatch(r"# (\S+\.(?:py|toml))", first)
-        if name:
-            files[name.group(1)] = rest
-    return files
 
 
 def test_tutorial_from_an_empty_folder(tmp_path, monkeypatch, clean_modules):
