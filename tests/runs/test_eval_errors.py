@@ -226,3 +226,24 @@ def test_external_task_is_refused_by_run(tmp_path):
     with pytest.raises(UserError):
         run_experiment(resolve_config({"task": {"kind": "external"}}), tmp_path / "e.db",
                        quiet=True)
+
+
+def test_non_finite_scores_are_counted_in_status_and_report(tmp_path, monkeypatch, capsys):
+    from evorobo.cli import main
+
+    (tmp_path / "halfnan.py").write_text(
+        "import evorobo\n\ndef f(x):\n    return float('nan') if x[0] > 0.8 else float(x[0])\n\n"
+        "task = evorobo.function_task(f, maximize=False, length=2)\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    db = tmp_path / "h.db"
+    config = resolve_config({"experiment": {"name": "half", "runs": 2},
+                             "task": {"kind": "halfnan"},
+                             "evolution": {"population": 20, "generations": 4}})
+    run_experiment(config, db, quiet=True)
+    assert main(["status", "--db", str(db), "--json"]) == 0
+    n = json.loads(capsys.readouterr().out)["experiments"][0]["non_finite"]
+    assert n > 0
+    assert main(["status", "--db", str(db)]) == 0
+    assert f"half: {n:,} NaN or infinite scores" in capsys.readouterr().out
+    assert main(["report", "--db", str(db), "--out", str(tmp_path / "site"), "--quiet"]) == 0
+    assert f"{n:,} NaN or infinite scores" in (tmp_path / "site" / "exp-half.html").read_text()

@@ -55,6 +55,7 @@ class Exp:
     replay: dict | None = None
     provenance: object = None  # the store's provenance rows of this experiment
     cfg_hash: str | None = None
+    non_finite: int = 0  # NaN or infinite scores over its runs
 
     @property
     def page(self) -> str:
@@ -203,6 +204,7 @@ def _experiments(data: dict) -> list[Exp]:
                 gens=data["generations"][data["generations"]["experiment"] == name],
                 elites=data["elites"][data["elites"]["experiment"] == name])
         e.cfg_hash = row.get("config_hash")
+        e.non_finite = int((data.get("non_finite") or {}).get(name) or 0)
         prov = data.get("provenance")
         if prov is not None and len(prov):
             e.provenance = prov[prov["experiment"] == name]
@@ -276,7 +278,18 @@ def _experiment_body(e: Exp, w: Writer, notes: list[str]) -> str:
                          "" if _missing(r["best_text"]) else r["best_text"]])
     headers = ["run", "status", "best fitness", "first success", "generations", "evaluations",
                "seconds", "best genome"]
-    parts.append("<h2>Runs</h2>" + w.table(f"{e.slug}-runs", headers, rows, csv_rows))
+    notes_runs = []
+    if e.non_finite:
+        rule = ("stopped the run" if e.cfg.get("evolution", {}).get("non_finite") == "error"
+                else "counted as the worst fitness and stored as missing")
+        notes_runs.append(f"{e.non_finite:,} NaN or infinite scores ({rule}; "
+                          f"<code>evolution.non_finite</code>).")
+    numba = _numba_seconds(e)
+    if numba:
+        notes_runs.append(f"Seconds are compute time without Numba's compilation ({fmt(numba)} "
+                          "s in all, reported apart).")
+    parts.append("<h2>Runs</h2>" + "".join(f'<p class="note">{t}</p>' for t in notes_runs)
+                 + w.table(f"{e.slug}-runs", headers, rows, csv_rows))
     # final elites
     top = e.elites[e.elites["kind"] == "top"]
     erows = [[x["run"], x["rank"], fmt(x["fitness"]), _short(x["text"], 200)]
@@ -308,6 +321,14 @@ def _experiment_body(e: Exp, w: Writer, notes: list[str]) -> str:
     parts.append("<h2>Config</h2><pre class=\"config\">"
                  f"{esc(json.dumps(cfg, indent=2, sort_keys=True))}</pre>")
     return "".join(parts)
+
+
+def _numba_seconds(e: Exp) -> float:
+    rows = e.provenance
+    if rows is None or len(rows) == 0:
+        return 0.0
+    return float(sum(float(d.get("numba_seconds", 0) or 0) for d in rows["data"]
+                     if isinstance(d, dict)))
 
 
 PROVENANCE_ROWS = (("evorobo version", "evorobo"), ("git commit", "git_commit"),

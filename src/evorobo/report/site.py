@@ -35,7 +35,12 @@ def build(db: Path, out: Path, notes: list[str] | None = None, quiet: bool = Fal
         try:
             data = {"experiments": store.experiments(), "runs": store.runs(),
                     "generations": store.generations(), "elites": store.elites(),
-                    "provenance": store.provenance()}
+                    "provenance": store.provenance(),
+                    # NaN or infinite scores, counted in the runs' last checkpoints
+                    "non_finite": dict(store.con.execute(
+                        "SELECT e.name, SUM(COALESCE(json_extract(c.meta, '$.non_finite'), 0)) "
+                        "FROM checkpoints c JOIN runs r ON r.id = c.run JOIN experiments e "
+                        "ON e.id = r.experiment WHERE json_valid(c.meta) GROUP BY e.name"))}
         except Exception as exc:  # e.g. a schema this version does not read
             first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             raise UserError(f"{db}: cannot read the database ({first[:160]})") from None

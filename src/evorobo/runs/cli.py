@@ -142,6 +142,11 @@ def _status(args: argparse.Namespace) -> int:
     console.print(options.fit_table(table, console))
     if stale:
         console.print(f"{stale} run(s) claimed by processes that died: `evorobo run` resumes them")
+    for r in rows:
+        if r.get("non_finite"):
+            console.print(f"{markup(r['experiment'])}: {r['non_finite']:,} NaN or infinite "
+                          "scores (evolution.non_finite: counted as the worst unless 'error')",
+                          highlight=False)
     return 0
 
 
