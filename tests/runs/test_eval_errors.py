@@ -107,16 +107,15 @@ def test_a_fitness_that_raises_is_one_line_with_a_log(tmp_path, extra):
     assert out.returncode == 0, out.stderr
 
 
+DIED = (r"generation 0: an evaluation worker died while scoring its chunk \(it ended without a "
+        r"Python error: os\._exit, a crash or out of memory\)")
+
+
 @pytest.mark.timeout(300)
-@pytest.mark.parametrize("extra, message", [
-    (["--eval-workers", "2"],
-     r"generation 0: an evaluation worker died while scoring its chunk \(it ended without a "
-     r"Python error: os\._exit, a crash or out of memory\)"),
-    (["--workers", "2", "--eval-workers", "2"],
-     r"generation 0: an evaluation worker died while scoring its chunk \(it ended without a "
-     r"Python error: os\._exit, a crash or out of memory\)"),
-], ids=["helpers", "both"])
-def test_a_worker_that_exits_is_one_line(tmp_path, extra, message):
+@pytest.mark.parametrize("extra", [["--eval-workers", "2"],
+                                   ["--workers", "2", "--eval-workers", "2"]],
+                         ids=["helpers", "both"])
+def test_a_worker_that_exits_is_one_line(tmp_path, extra):
     (tmp_path / "boom.py").write_text(BOOM)
     toml = tmp_path / "boom.toml"
     toml.write_text('[experiment]\nname = "boom"\nruns = 1\n[task]\nkind = "boom:dies"\n'
@@ -124,7 +123,7 @@ def test_a_worker_that_exits_is_one_line(tmp_path, extra, message):
     out = evorobo("run", toml, "--db", tmp_path / "b.db", "--quiet", *extra, cwd=tmp_path)
     assert out.returncode == 2, out.stderr
     assert re.fullmatch(r"evorobo: error: experiment 'boom' \(task 'boom:dies'\), run 0, "
-                        + message + r"; traceback in \S+b-errors\.log; the run is resumable .*\n",
+                        + DIED + r"; traceback in \S+b-errors\.log; the run is resumable .*\n",
                         out.stderr), out.stderr
 
 

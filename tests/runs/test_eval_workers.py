@@ -63,3 +63,50 @@ def test_dask_local_cluster_chunks_are_tasks(reference, tmp_path):
     db = tmp_path / "dask.db"
     run_experiment(cfg(ANT, 2), db, executor="dask", quiet=True, segment_generations=4)
     assert_same_results(reference / "ant.db", db)
+
+
+BUILDS = '''import os
+from dataclasses import dataclass
+
+import numpy as np
+
+from evorobo import Evaluation, Problem, VectorSpace
+
+LOG = os.environ["BUILD_LOG"]
+
+
+@dataclass(frozen=True)
+class TaskConfig:
+    pass
+
+
+def build(task, genome):
+    with open(LOG, "a") as f:  # one line per process that builds the task
+        f.write(f"{os.getpid()}\\n")
+
+    def evaluate(pop, generation, seed):
+        return Evaluation(pop.x.sum(axis=1))
+
+    return Problem(VectorSpace(np.zeros(3), np.ones(3)), evaluate, split="genome")
+'''
+
+
+@pytest.mark.timeout(240)
+def test_heavy_state_is_built_once_per_worker(tmp_path, monkeypatch):
+    """The task's Problem (its models, kernels, caches) is built once per helper process, not
+    once per chunk or generation."""
+    (tmp_path / "builds.py").write_text(BUILDS)
+    log = tmp_path / "builds.log"
+    monkeypatch.setenv("BUILD_LOG", str(log))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    from evorobo.evolve import api
+
+    api._PROBLEMS.clear()
+    config = resolve_config({"experiment": {"name": "b", "runs": 2, "eval_workers": 2},
+                             "task": {"kind": "builds"},
+                             "evolution": {"population": 40, "generations": 8}})
+    run_experiment(config, tmp_path / "b.db", quiet=True, segment_generations=3)
+    pids = log.read_text().split()
+    api._PROBLEMS.clear()
+    # the runner (its checks) and each of the 2 helpers, for 2 runs x 3 segments x 16 chunks
+    assert len(pids) == len(set(pids)) == 3
