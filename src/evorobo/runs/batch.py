@@ -197,8 +197,16 @@ def run_experiment(
     db = Path(db)
     if segment is None:  # a config the task cannot build is refused before the database
         from evorobo.evolve.api import check_run
+        from evorobo.runs import evalpool
 
-        check_run(config)
+        n = int(config["experiment"].get("eval_workers", 1))
+        if n > 1 and executor == "local" and workers == 1:
+            evalpool.prestart(config, n)  # this process's helpers start meanwhile
+        try:
+            check_run(config)
+        except BaseException:
+            evalpool.close_pools()
+            raise
     fn = segment or _default_segment()
     n_runs = int(config["experiment"]["runs"])
     eval_workers = int(config["experiment"].get("eval_workers", 1))

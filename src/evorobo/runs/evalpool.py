@@ -243,6 +243,20 @@ def local_pool(helpers: int) -> _Pool:
     return pool
 
 
+def prestart(config: dict, n: int) -> None:
+    """Start this process's n helpers now, each building the task, while the runner sets
+    itself up (their start, seconds for a MuJoCo task, then overlaps the runner's)."""
+    pool = local_pool(n)
+    for _ in range(n):
+        pool.submit(_warm, config)  # its (empty) result file goes with the spool folder
+
+
+def _warm(config: dict) -> None:
+    from evorobo.evolve.api import build_problem
+
+    build_problem(config)
+
+
 def close_pools() -> None:
     """Stop this process's helpers (the runner calls it when its command ends)."""
     for pool in list(_POOLS.values()):

@@ -103,7 +103,7 @@ def _pair(raw: dict, repeats: int, variants: dict, progress=None) -> dict:
     return out
 
 
-def bench_parallel(generations: int = 6, repeats: int = 3, pursuit_generations: int = 5,
+def bench_parallel(generations: int = 20, repeats: int = 2, pursuit_generations: int = 5,
                    populations: tuple[int, ...] = (50, 100, 300, 1000, 3000), seed: int = 2026,
                    quiet: bool = False) -> dict:
     from rich.console import Console

@@ -53,11 +53,11 @@ def register(commands, bench, study) -> None:
                          description="One run's generations scored on 1 and on 2 evaluation "
                                      "workers, side by side: a modular-robot run and pursuit "
                                      "runs at several populations (the break-even).")
-    p.add_argument("--generations", type=int, default=6, help="modular run (default 6)")
+    p.add_argument("--generations", type=int, default=20, help="modular run (default 20)")
     p.add_argument("--pursuit-generations", type=int, default=5)
     p.add_argument("--populations", default="50,100,300,1000,3000",
                    help="pursuit populations (comma-separated)")
-    p.add_argument("--repeats", type=int, default=3, help="timings of each (median)")
+    p.add_argument("--repeats", type=int, default=2, help="timings of each (median)")
     options.add_seed(p, 2026, "2026")
     options.add_quiet(p)
     options.add_json(p, "the default and only form")
