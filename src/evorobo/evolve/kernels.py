@@ -21,7 +21,7 @@ def tournament(key, n, size, seed):
         best = below(st, m)
         for _ in range(size - 1):
             c = below(st, m)
-            if key[c] > key[best]:
+            if key[np.uint64(c)] > key[np.uint64(best)]:  # unsigned: no wraparound check
                 best = c
         out[i] = best
     return out

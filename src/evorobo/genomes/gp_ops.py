@@ -18,6 +18,7 @@ from numba import njit
 from evorobo.genomes.rand import below, reseed, uniform
 
 BIG = 1 << 40
+_U = np.uint64  # an index that cannot be negative: Numba then adds no wraparound to it
 
 # Operators per offspring (see `evorobo.genomes.space.draw_ops`).
 OP_COPY, OP_CROSS, OP_MUTATE = 0, 1, 2
@@ -178,7 +179,7 @@ def _pick(code, n, arity, ret, want, internal_prob, st):
     internal = uniform(st) < internal_prob
     for _ in range(16):
         i = below(st, n)
-        op = code[i]
+        op = _U(code[_U(i)])
         if (want < 0 or ret[op] == want) and (arity[op] > 0) == internal:
             return i
     n_int = 0
@@ -215,15 +216,15 @@ def _subtree(code, p, arity, rem):
     while True:
         if sp > h:
             h = sp
-        a = arity[code[i]]
+        a = arity[_U(code[_U(i)])]
         i += 1
         if a > 0:
-            rem[sp] = a
+            rem[_U(sp)] = a
             sp += 1
         else:
             while sp > 0:
-                rem[sp - 1] -= 1
-                if rem[sp - 1] > 0:
+                rem[_U(sp - 1)] -= 1
+                if rem[_U(sp - 1)] > 0:
                     break
                 sp -= 1
             if sp == 0:
@@ -235,14 +236,14 @@ def _depth_at(code, p, arity, rem):
     """Depth of node p (root 0), scanning code[:p]."""
     sp = 0
     for i in range(p):
-        a = arity[code[i]]
+        a = arity[_U(code[_U(i)])]
         if a > 0:
-            rem[sp] = a
+            rem[_U(sp)] = a
             sp += 1
         else:
             while sp > 0:
-                rem[sp - 1] -= 1
-                if rem[sp - 1] > 0:
+                rem[_U(sp - 1)] -= 1
+                if rem[_U(sp - 1)] > 0:
                     break
                 sp -= 1
     return sp
@@ -264,7 +265,7 @@ def _equal(a, lo, hi, b, blo, bhi):
     if hi - lo != bhi - blo:
         return False
     for k in range(hi - lo):
-        if a[lo + k] != b[blo + k]:
+        if a[_U(lo + k)] != b[_U(blo + k)]:
             return False
     return True
 
@@ -279,13 +280,13 @@ def _copy(dst, a, na):
 def _keep_marks(dst, marks, a, na, p, e, m):
     """The marks of a child that is parent a with a[p:e] replaced by m nodes: a's marks
     outside, none on the new nodes."""
-    row = marks[a]
+    row = marks[_U(a)]
     for k in range(p):
-        dst[k] = row[k]
+        dst[_U(k)] = row[_U(k)]
     for k in range(p, p + m):
-        dst[k] = 0
+        dst[_U(k)] = 0
     for k in range(e, na):
-        dst[k - e + p + m] = row[k]
+        dst[_U(k - e + p + m)] = row[_U(k)]
 
 
 @njit(cache=True)
@@ -431,15 +432,17 @@ def compact(out, out_len, same, out_marks):
         w = max(w, out_len[i])
     code = np.zeros((n, w), out.dtype)
     for i in range(n):
+        dst, src = code[_U(i)], out[_U(i)]
         for k in range(out_len[i]):
-            code[i, k] = out[i, k]
+            dst[_U(k)] = src[_U(k)]
     have = out_marks.shape[0] > 0
     marks = np.zeros((n if have else 0, w), np.uint8)
     if have:
         for i in range(n):
             if same[i]:
+                dst, src = marks[_U(i)], out_marks[_U(i)]
                 for k in range(out_len[i]):
-                    marks[i, k] = out_marks[i, k]
+                    dst[_U(k)] = src[_U(k)]
     return code, marks
 
 

@@ -23,6 +23,7 @@ from evorobo.tasks.ant.programs import _ARITY, _compile_into, check_batch
 from evorobo.tasks.ant.trails import Trail
 
 LANES = 4
+_U = np.uint64  # an index that cannot be negative (see `_step`)
 BLOCK = 32  # steps between lane checks
 CHUNK = 64  # ants per parallel task; small enough to balance two cores, big enough to amortise
 
@@ -42,23 +43,44 @@ def _ahead_table(h, w):
 
 
 @njit(cache=True, inline="always")
-def _step(pd, s, food, used, bs, bp, bf, cyc, g, ahead, flat, off, total, seen, soff):
+def _step(pd, s, food, used, bs, bp, cyc, g, ahead, flat, off, total, seen, soff):
     # pd = cell * 4 + heading. Branch-free: the moves of a random program are unpredictable.
+    # Indices are cast to unsigned: Numba then adds no negative-index wraparound to each
+    # access (measured: a quarter of the step's time).
     live = food < total  # an ant that has eaten everything steps on to its block's end
     used += live  # counts the steps taken while food was left
-    cell = ahead[pd]
-    bit = g[cell]
-    v = flat[off + s * 2 + bit]
+    cell = ahead[_U(pd)]
+    bit = g[_U(cell)]
+    v = flat[_U(off + s * 2 + bit)]
     s = v >> 3
-    seen[(soff + s) * live] = 1  # the state (a program's leaf) this step ran; off the chain
+    seen[_U((soff + s) * live)] = 1  # the state (a program's leaf) this step ran; off the chain
     mv = (v >> 2) & 1
     p = pd >> 2
     pd = (p + mv * (cell - p)) * 4 + ((pd + v) & 3)
-    g[cell] = bit & (1 - mv)  # moving onto the cell eats its pellet
+    g[_U(cell)] = bit & (1 - mv)  # moving onto the cell eats its pellet
     food += bit & mv
-    # the (state, cell, heading, food) saved earlier seen again: a loop that eats nothing
-    cyc |= (s == bs) & (pd == bp) & (food == bf)
+    # the (state, cell, heading) saved earlier seen again; the food is compared once, at the
+    # block's end (food only grows: equal then means equal at the match, a loop that eats
+    # nothing)
+    cyc |= (s == bs) & (pd == bp)
     return pd, s, food, used, cyc
+
+
+@njit(cache=True, inline="always")
+def _step_fast(pd, s, food, bs, bp, cyc, g, ahead, flat, off, seen, soff):
+    # `_step` for a block in which no lane can eat its last pellet: every step is live
+    cell = ahead[_U(pd)]
+    bit = g[_U(cell)]
+    v = flat[_U(off + s * 2 + bit)]
+    s = v >> 3
+    seen[_U(soff + s)] = 1
+    mv = (v >> 2) & 1
+    p = pd >> 2
+    pd = (p + mv * (cell - p)) * 4 + ((pd + v) & 3)
+    g[_U(cell)] = bit & (1 - mv)
+    food += bit & mv
+    cyc |= (s == bs) & (pd == bp)
+    return pd, s, food, cyc
 
 
 @njit(cache=True)
@@ -113,32 +135,54 @@ def _run_chunk(flat, offsets, starts, lo, hi, cells, ahead, total, limit, stop_c
         for k in range(LANES):
             if ant[k] >= 0:
                 blk = min(blk, limit - t[k])
-        p0, s0, f0, u0, bs0, bp0, bf0, c0 = a0[0], a0[1], a0[2], a0[3], a0[4], a0[5], a0[6], a0[9]
-        p1, s1, f1, u1, bs1, bp1, bf1, c1 = a1[0], a1[1], a1[2], a1[3], a1[4], a1[5], a1[6], a1[9]
-        p2, s2, f2, u2, bs2, bp2, bf2, c2 = a2[0], a2[1], a2[2], a2[3], a2[4], a2[5], a2[6], a2[9]
-        p3, s3, f3, u3, bs3, bp3, bf3, c3 = a3[0], a3[1], a3[2], a3[3], a3[4], a3[5], a3[6], a3[9]
+        p0, s0, f0, u0, bs0, bp0, bf0 = a0[0], a0[1], a0[2], a0[3], a0[4], a0[5], a0[6]
+        p1, s1, f1, u1, bs1, bp1, bf1 = a1[0], a1[1], a1[2], a1[3], a1[4], a1[5], a1[6]
+        p2, s2, f2, u2, bs2, bp2, bf2 = a2[0], a2[1], a2[2], a2[3], a2[4], a2[5], a2[6]
+        p3, s3, f3, u3, bs3, bp3, bf3 = a3[0], a3[1], a3[2], a3[3], a3[4], a3[5], a3[6]
         o0, o1, o2, o3 = off[0], off[1], off[2], off[3]
         q0, q1, q2, q3 = soff[0], soff[1], soff[2], soff[3]
-        for _ in range(blk):
-            p0, s0, f0, u0, c0 = _step(
-                p0, s0, f0, u0, bs0, bp0, bf0, c0, g0, ahead, flat, o0, total, seen, q0)
-            p1, s1, f1, u1, c1 = _step(
-                p1, s1, f1, u1, bs1, bp1, bf1, c1, g1, ahead, flat, o1, total, seen, q1)
-            p2, s2, f2, u2, c2 = _step(
-                p2, s2, f2, u2, bs2, bp2, bf2, c2, g2, ahead, flat, o2, total, seen, q2)
-            p3, s3, f3, u3, c3 = _step(
-                p3, s3, f3, u3, bs3, bp3, bf3, c3, g3, ahead, flat, o3, total, seen, q3)
-        a0[0], a0[1], a0[2], a0[3], a0[9] = p0, s0, f0, u0, c0
-        a1[0], a1[1], a1[2], a1[3], a1[9] = p1, s1, f1, u1, c1
-        a2[0], a2[1], a2[2], a2[3], a2[9] = p2, s2, f2, u2, c2
-        a3[0], a3[1], a3[2], a3[3], a3[9] = p3, s3, f3, u3, c3
+        c0 = c1 = c2 = c3 = False
+        # no lane can eat its last pellet in this block: every step counts (the usual case)
+        fast = True
+        for k in range(LANES):
+            if ant[k] >= 0 and total - st[k, 2] <= blk:
+                fast = False
+        if fast:
+            for _ in range(blk):
+                p0, s0, f0, c0 = _step_fast(
+                    p0, s0, f0, bs0, bp0, c0, g0, ahead, flat, o0, seen, q0)
+                p1, s1, f1, c1 = _step_fast(
+                    p1, s1, f1, bs1, bp1, c1, g1, ahead, flat, o1, seen, q1)
+                p2, s2, f2, c2 = _step_fast(
+                    p2, s2, f2, bs2, bp2, c2, g2, ahead, flat, o2, seen, q2)
+                p3, s3, f3, c3 = _step_fast(
+                    p3, s3, f3, bs3, bp3, c3, g3, ahead, flat, o3, seen, q3)
+            u0 += blk
+            u1 += blk
+            u2 += blk
+            u3 += blk
+        else:
+            for _ in range(blk):
+                p0, s0, f0, u0, c0 = _step(
+                    p0, s0, f0, u0, bs0, bp0, c0, g0, ahead, flat, o0, total, seen, q0)
+                p1, s1, f1, u1, c1 = _step(
+                    p1, s1, f1, u1, bs1, bp1, c1, g1, ahead, flat, o1, total, seen, q1)
+                p2, s2, f2, u2, c2 = _step(
+                    p2, s2, f2, u2, bs2, bp2, c2, g2, ahead, flat, o2, total, seen, q2)
+                p3, s3, f3, u3, c3 = _step(
+                    p3, s3, f3, u3, bs3, bp3, c3, g3, ahead, flat, o3, total, seen, q3)
+        a0[0], a0[1], a0[2], a0[3], a0[9] = p0, s0, f0, u0, c0 & (f0 == bf0)
+        a1[0], a1[1], a1[2], a1[3], a1[9] = p1, s1, f1, u1, c1 & (f1 == bf1)
+        a2[0], a2[1], a2[2], a2[3], a2[9] = p2, s2, f2, u2, c2 & (f2 == bf2)
+        a3[0], a3[1], a3[2], a3[3], a3[9] = p3, s3, f3, u3, c3 & (f3 == bf3)
         for k in range(LANES):
             if ant[k] < 0:
                 continue
             t[k] += blk
             # Brent's cycle detection, in whole blocks: save the lane's state after 1, 2, 4, ...
-            # blocks; every step compares with the saved one. A loop of period P is seen
-            # within about P steps once the window (BLOCK << k) exceeds P.
+            # blocks; every step compares with the saved one (the food at the block's end).
+            # A loop of period P is seen within about P steps once the window (BLOCK << k)
+            # exceeds P.
             st[k, 7] += 1
             if st[k, 7] >= st[k, 8]:
                 st[k, 4] = st[k, 1]
@@ -226,19 +270,19 @@ def _mark_program(code, n, n_leaves, seen, base, mark, stack):
     sp = 0
     rank = 0
     for i in range(n - 1, -1, -1):
-        a = _ARITY[code[i]]
+        a = _ARITY[_U(code[_U(i)])]
         if a == 0:
             rank += 1
             s = n_leaves - rank + 1
             s = 0 if s == n_leaves else s
-            m = seen[base + s]
+            m = seen[_U(base + s)]
         else:
             m = 0
             for _ in range(a):
                 sp -= 1
-                m |= stack[sp]
-        mark[i] = m
-        stack[sp] = m
+                m |= stack[_U(sp)]
+        mark[_U(i)] = m
+        stack[_U(sp)] = m
         sp += 1
 
 

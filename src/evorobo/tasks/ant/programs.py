@@ -35,6 +35,7 @@ ANT_PSET = PrimitiveSet(
     root_type="act",
 )
 OP_IF, OP_PROGN2, OP_PROGN3, OP_MOVE = 0, 1, 2, 3  # leaves are OP_MOVE + action
+_U = np.uint64  # an index that cannot be negative
 _ARITY = np.array([2, 2, 3, 0, 0, 0], dtype=np.int64)
 ENCODE = np.array([4, 3, 1], dtype=np.int32)  # action -> moves << 2 | turn
 DECODE = np.array([-1, 2, -1, 1, 0, -1, -1, -1], dtype=np.int8)  # code -> action
@@ -66,27 +67,31 @@ def _compile_into(code, n, table, base, scratch):
     first1 = scratch[2]  # ... food bit 1
     rank = scratch[3]  # leaves counted from the end (1 = last leaf); the reverse pass's stack
     cont = scratch[4]  # where execution goes after the subtree at i (0: back to the root)
+    # Indices are cast to unsigned (`_U`): Numba then adds no negative-index wraparound to
+    # each access.
     # Reverse pass: children of i are on the stack (in `cont`), first child on top.
     sp = 0
     n_leaves = 0
     for i in range(n - 1, -1, -1):
-        a = _ARITY[code[i]]
+        ui = _U(i)
+        op = code[ui]
+        a = _ARITY[_U(op)]
         if a == 0:
-            end[i] = i + 1
-            first0[i] = i
-            first1[i] = i
+            end[ui] = i + 1
+            first0[ui] = i
+            first1[ui] = i
             n_leaves += 1
-            rank[i] = n_leaves
+            rank[ui] = n_leaves
         else:
             if sp < a:
                 return -1  # a function without all its arguments
             sp -= a
-            end[i] = end[cont[sp]]
-            c0 = cont[sp + a - 1]
-            first1[i] = first1[c0]
+            end[ui] = end[_U(cont[_U(sp)])]
+            c0 = cont[_U(sp + a - 1)]
+            first1[ui] = first1[_U(c0)]
             # (if-food-ahead food-branch no-food-branch); a progn starts with its first child
-            first0[i] = first0[cont[sp + a - 2]] if code[i] == OP_IF else first0[c0]
-        cont[sp] = i
+            first0[ui] = first0[_U(cont[_U(sp + a - 2)])] if op == OP_IF else first0[_U(c0)]
+        cont[_U(sp)] = i
         sp += 1
     if sp != 1:
         return -1  # not one complete tree
@@ -96,25 +101,27 @@ def _compile_into(code, n, table, base, scratch):
     # the compiler's main cost).
     cont[0] = 0
     for i in range(n):
-        a = _ARITY[code[i]]
+        ui = _U(i)
+        op = code[ui]
+        a = _ARITY[_U(op)]
         if a != 0:
             c = i + 1
             for j in range(a):
-                nxt = end[c]
-                cont[c] = nxt if (code[i] != OP_IF and j < a - 1) else cont[i]
+                nxt = end[_U(c)]
+                cont[_U(c)] = nxt if (op != OP_IF and j < a - 1) else cont[ui]
                 c = nxt
             continue
-        t = cont[i]
-        s = n_leaves - rank[i] + 1
+        t = _U(cont[ui])
+        s = n_leaves - rank[ui] + 1
         s = 0 if s == n_leaves else s
-        l0 = first0[t]
-        l1 = first1[t]
+        l0 = _U(first0[t])
+        l1 = _U(first1[t])
         s0 = n_leaves - rank[l0] + 1
         s1 = n_leaves - rank[l1] + 1
         s0 = 0 if s0 == n_leaves else s0
         s1 = 0 if s1 == n_leaves else s1
-        table[base + s * 2] = (s0 << 3) | ENCODE[code[l0] - OP_MOVE]
-        table[base + s * 2 + 1] = (s1 << 3) | ENCODE[code[l1] - OP_MOVE]
+        table[_U(base + s * 2)] = (s0 << 3) | ENCODE[_U(code[l0] - OP_MOVE)]
+        table[_U(base + s * 2 + 1)] = (s1 << 3) | ENCODE[_U(code[l1] - OP_MOVE)]
     return n_leaves
 
 
