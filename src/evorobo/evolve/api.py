@@ -186,28 +186,38 @@ def run_segment(config: dict, run_index: int, checkpoint: dict | None,
     processes (the same results)."""
     if max_generations < 1:
         raise ValueError("max_generations must be >= 1")
+    from evorobo.evolve import strategy
+
     problem = build_problem(config)
     params = evolution_params(config)
+    algo = strategy.get(params.strategy)
     records = []
     if checkpoint is None:
         rng = run_rng(config["experiment"]["seed"], run_index)
-        state, rec = loop.init(problem, params, rng, chunks)
+        asked = algo.start(problem, params, rng)
+        state, rec = algo.tell(problem, params, asked,
+                               *loop.evaluate_asked(problem, asked, chunks))
         records.append(rec)
     else:
-        state = loop.from_checkpoint(problem, checkpoint)
+        state = algo.from_checkpoint(problem, checkpoint)
     while not state.finished and len(records) < max_generations:
-        state, rec = loop.step(problem, params, state, chunks)
+        asked = algo.ask(problem, params, state)
+        state, rec = algo.tell(problem, params, asked,
+                               *loop.evaluate_asked(problem, asked, chunks))
         records.append(rec)
     return segment_result(problem, params, state, records)
 
 
 def segment_result(problem: Problem, params, state, records: list) -> dict:
     """What `run_segment` returns for a state reached after `records`."""
+    from evorobo.evolve import strategy
+
+    algo = strategy.get(params.strategy)
     return {
         "generations": records,
-        "checkpoint": loop.to_checkpoint(problem, state),
+        "checkpoint": algo.to_checkpoint(problem, state),
         "finished": state.finished,
-        "final": loop.final_summary(problem, params, state) if state.finished else None,
+        "final": algo.final_summary(problem, params, state) if state.finished else None,
     }
 
 

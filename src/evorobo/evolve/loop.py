@@ -44,7 +44,7 @@ from evorobo.genomes.rand import draw_seed
 from evorobo.genomes.space import OP_COPY, OP_CROSS, OP_MUTATE, draw_ops
 
 CHECKPOINT_VERSION = 1
-STRATEGIES = ("ga",)
+STRATEGIES = ("ga",)  # evorobo.evolve.strategy: the algorithms behind ask/tell
 REPLACEMENTS = ("generational", "plus", "comma", "steady-state")
 NON_FINITE = ("worst", "error")
 

@@ -75,11 +75,11 @@ class AskTellRun:
     """One run of an AskTell experiment: `ask`, `tell`, until `finished`."""
 
     def __init__(self, owner: AskTell, index: int, checkpoint: dict | None):
-        from evorobo.evolve import loop
+        from evorobo.evolve import strategy
         from evorobo.evolve.api import run_rng
 
         self._owner, self.index = owner, index
-        self._loop = loop
+        self._loop = loop = strategy.get(owner.params.strategy)
         problem, params = owner.problem, owner.params
         if checkpoint is None:
             self.state = None
