@@ -167,11 +167,23 @@ def check_batch(codes: np.ndarray, lengths: np.ndarray) -> tuple[np.ndarray, np.
     lengths = np.ascontiguousarray(lengths, dtype=np.int64)
     if codes.ndim != 2 or lengths.shape != (codes.shape[0],):
         raise ValueError("codes must be [batch, width] with one length per program")
-    if codes.size and (codes.min() < 0 or codes.max() >= len(ANT_PSET)):
-        raise ValueError("opcode out of range for the ant's primitive set")
     if len(lengths) and (lengths.min() < 1 or lengths.max() > codes.shape[1]):
         raise ValueError("lengths must be in 1..codes.shape[1]")
+    if codes.size and _bad_opcode(codes, lengths, len(ANT_PSET)):
+        raise ValueError("opcode out of range for the ant's primitive set")
     return codes, lengths
+
+
+@njit(cache=True)
+def _bad_opcode(codes, lengths, n_prims):
+    """Whether a program holds an opcode outside 0..n_prims-1 (its padding is never read)."""
+    for i in range(codes.shape[0]):
+        row = codes[_U(i)]
+        for k in range(lengths[_U(i)]):
+            op = row[_U(k)]
+            if op < 0 or op >= n_prims:
+                return True
+    return False
 
 
 def pack_tables(actions: np.ndarray, nexts: np.ndarray) -> np.ndarray:
