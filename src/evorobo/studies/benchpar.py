@@ -3,7 +3,10 @@
 Side by side in one command, alternating, `--repeats` times each (medians reported):
 
 - a modular-robot run: the modular study's plane set-up (Messy GA, population 60, 10 s episodes
-  in MuJoCo) for `--generations` generations;
+  in MuJoCo) for `--generations` generations, with the episode cache off (every genome
+  simulated: the expensive evaluation the engine is for), and the same with the study's cache
+  on (its later generations then mostly repeat bodies already simulated, so they cost little
+  and the helpers' start weighs more);
 - a pursuit run: the symmetry study's case A (population 300, 2 trials of 20-90 s), and the
   same at smaller and larger populations (`--populations`), to find the break-even population
   where two evaluation workers start to pay (a pursuit generation takes milliseconds to tenths
@@ -30,12 +33,17 @@ from pathlib import Path
 TARGET_MODULAR = 1.8  # speed-up on 2 evaluation workers (2 cores)
 
 
-def modular_config(generations: int, seed: int) -> dict:
+def modular_config(generations: int, seed: int, cache: bool = False) -> dict:
+    """The modular study's plane set-up; `cache` False: the episode cache off, so every genome
+    is simulated (as a new task's would be; the study's runs keep it on, and their later
+    generations then mostly repeat bodies already simulated)."""
     from evorobo.studies.modular import raw_config
 
     raw = raw_config("plane", False, 1, seed)
     raw["experiment"]["name"] = "bench-parallel-modular"
     raw["evolution"]["generations"] = generations
+    if not cache:
+        raw["task"]["cache_size"] = 0
     return raw
 
 
@@ -114,15 +122,16 @@ def bench_parallel(generations: int = 20, repeats: int = 2, pursuit_generations:
     load0 = os.getloadavg()[0]
     pursuit_variants = {"1 worker": (1, None), "1 worker, 1 thread": (1, 1),
                         "2 workers": (2, None)}
-    total = repeats * (2 + len(pursuit_variants) * len(populations))
+    total = repeats * (4 + len(pursuit_variants) * len(populations))
     with Progress(disable=quiet, transient=True, console=Console(stderr=True)) as bar:
         task = bar.add_task("bench parallel", total=total)
 
         def step():
             bar.advance(task)
 
-        modular = _pair(modular_config(generations, seed), repeats,
-                        {"1 worker": (1, None), "2 workers": (2, None)}, step)
+        both = {"1 worker": (1, None), "2 workers": (2, None)}
+        modular = _pair(modular_config(generations, seed), repeats, both, step)
+        cached = _pair(modular_config(generations, seed, cache=True), repeats, both, step)
         pursuit = {p: _pair(pursuit_config(pursuit_generations, p, seed), repeats,
                             pursuit_variants, step) for p in populations}
     load1 = os.getloadavg()[0]
@@ -142,12 +151,17 @@ def bench_parallel(generations: int = 20, repeats: int = 2, pursuit_generations:
     pays = [r["population"] for r in rows if (r["speedup_generation"] or 0) > 1.0]
     out = {
         "modular": {"config": "modular study, plane: Messy GA, population 60, 10 s episodes, "
-                              f"{generations} generations, 1 run",
+                              f"{generations} generations, 1 run, episode cache off (every "
+                              "genome simulated)",
                     **modular, "speedup_wall": speedup(modular),
                     "speedup_compute": speedup(modular, key="compute_s"),
                     "speedup_generation": speedup(modular, key="generation_s"),
                     "target_speedup": TARGET_MODULAR,
                     "meets_target": bool((speedup(modular) or 0) >= TARGET_MODULAR)},
+        "modular_cached": {"config": "the same with the study's episode cache on (later "
+                                     "generations mostly repeat bodies already simulated)",
+                           **cached, "speedup_wall": speedup(cached),
+                           "speedup_generation": speedup(cached, key="generation_s")},
         "pursuit": {"config": "symmetry study, case A, no G-P noise: 2 trials of 20-90 s, "
                               f"{pursuit_generations} generations, 1 run, population varied",
                     "rows": rows,

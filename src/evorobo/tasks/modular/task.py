@@ -181,4 +181,5 @@ def build(task: TaskConfig, genome: dict):
     return Problem(space=space, evaluate=evaluate, maximize=True, success=None,
                    name=f"modular-{task.arena}", split="genome",
                    observe=getattr(space, "observe", None),
-                   key=lambda pop, i: decode(pop, i).key())
+                   # cache off (cache_size 0): every episode simulated, scored in chunks too
+                   key=(lambda pop, i: decode(pop, i).key()) if task.cache_size > 0 else None)
