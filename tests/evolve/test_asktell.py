@@ -264,6 +264,12 @@ CONFIGS = {
                          "cache_size": 0},
                 "genome": {"kind": "messy"},
                 "evolution": {"population": 8, "generations": 3, "tournament_size": 3}},
+    # with its episode cache, the loop's process scores each body key once (Problem.key)
+    "modular-keyed": {"task": {"kind": "modular", "duration": 0.6, "settle": 0.1,
+                               "max_modules": 4},
+                      "genome": {"kind": "messy"},
+                      "evolution": {"population": 8, "generations": 3, "tournament_size": 3,
+                                    "mutation": 0.05, "crossover": 0.5}},
     "function": {"task": {"kind": "tests.evolve.fitness:line"},
                  "evolution": {"population": 9, "generations": 3, "crossover": 0.4,
                                "mutation": 0.5, "tournament_size": 3}},

@@ -30,13 +30,19 @@ import os
 import pickle
 import shutil
 import tempfile
+import time
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures import wait as cf_wait
 from concurrent.futures.process import BrokenProcessPool
 
 from evorobo.runs.timing import timed
 
-CHUNKS_PER_WORKER = 2  # pieces per evaluation worker: balances uneven genomes, little overhead
+# Pieces per evaluation worker: few while a generation is quick (each piece costs a message and a
+# spool file), more once one takes long enough that balancing uneven genomes (a modular body of
+# 8 modules against one of 2) matters more.
+CHUNKS_PER_WORKER = 2
+CHUNKS_PER_WORKER_SLOW = 8
+SLOW_SECONDS = 0.5  # a generation scored in longer than this: the finer split
 HELPER_RETRIES = 2  # a chunk whose helper died is scored again this often, then it is an error
 
 
@@ -87,6 +93,13 @@ class _Stats:
         self.pieces = n * CHUNKS_PER_WORKER
         self.cpu = self.numba = self.wait = 0.0
 
+    def _timed_map(self, fn, pops, generation, seed, indices):
+        t0 = time.perf_counter()
+        out = fn(pops, generation, seed, indices)
+        slow = time.perf_counter() - t0 > SLOW_SECONDS
+        self.pieces = self.workers * (CHUNKS_PER_WORKER_SLOW if slow else CHUNKS_PER_WORKER)
+        return out
+
     def _count(self, parts: list, own_numba: float) -> list:
         """Fold the helpers' times in; the scores in order."""
         slowest = 0.0
@@ -109,6 +122,9 @@ class LocalChunks(_Stats):
         self.pool = local_pool(n)
 
     def map(self, pops, generation, seed, indices):
+        return self._timed_map(self._map, pops, generation, seed, indices)
+
+    def _map(self, pops, generation, seed, indices):
         jobs = [(self.config, p, generation, seed, i) for p, i in zip(pops, indices)]
         futs = [self.pool.submit(_chunk, *job) for job in jobs]
         cf_wait([f for f, _ in futs])
@@ -120,6 +136,9 @@ class DaskChunks(_Stats):
     """Chunks as tasks of the Dask cluster this segment runs on."""
 
     def map(self, pops, generation, seed, indices):
+        return self._timed_map(self._map, pops, generation, seed, indices)
+
+    def _map(self, pops, generation, seed, indices):
         from distributed import worker_client
 
         with worker_client() as client:  # secede: the chunks may use this worker's thread
