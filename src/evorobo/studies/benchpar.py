@@ -141,14 +141,23 @@ def bench_parallel(generations: int = 20, repeats: int = 2, pursuit_generations:
 
     rows = []
     for p, d in pursuit.items():
+        one = min(d["1 worker"]["generation_s"], d["1 worker, 1 thread"]["generation_s"])
+        two = d["2 workers"]["generation_s"]
         rows.append({"population": p,
                      **{f"{k} generation_s": v["generation_s"] for k, v in d.items()},
                      **{f"{k} wall_s": v["wall_s"] for k, v in d.items()},
                      "speedup_generation": speedup(d, key="generation_s"),
                      "speedup_wall": speedup(d),
                      "speedup_generation_vs_1_thread": speedup(d, "1 worker, 1 thread",
-                                                               key="generation_s")})
-    pays = [r["population"] for r in rows if (r["speedup_generation"] or 0) > 1.0]
+                                                               key="generation_s"),
+                     # against the faster of the two one-process variants
+                     "speedup_generation_vs_best": round(one / two, 3) if two > 0 else None})
+    # the smallest population from which two workers beat one process at every larger one
+    pays = []
+    for r in reversed(rows):
+        if (r["speedup_generation_vs_best"] or 0) <= 1.0:
+            break
+        pays.append(r["population"])
     out = {
         "modular": {"config": "modular study, plane: Messy GA, population 60, 10 s episodes, "
                               f"{generations} generations, 1 run, episode cache off (every "
@@ -165,8 +174,9 @@ def bench_parallel(generations: int = 20, repeats: int = 2, pursuit_generations:
         "pursuit": {"config": "symmetry study, case A, no G-P noise: 2 trials of 20-90 s, "
                               f"{pursuit_generations} generations, 1 run, population varied",
                     "rows": rows,
-                    # the smallest population whose generations two workers score faster
-                    # than one process (whose kernels already use every core)
+                    # the smallest population from which two workers score generations
+                    # faster than one process (the faster of its Numba threads on every core
+                    # or one thread); None: not within the populations measured
                     "break_even_population": min(pays) if pays else None,
                     "note": "1 worker: the runner's process, its Numba kernels on all cores; "
                             "1 worker, 1 thread: the same on one core; 2 workers: two helper "
