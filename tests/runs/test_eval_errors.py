@@ -188,7 +188,7 @@ def test_compile_time_is_reported_apart(tmp_path, extra):
 def test_timing_clock_counts_compilation():
     from numba import njit
 
-    from evorobo.runs.timing import timed
+    from evorobo.evolve.timing import timed
 
     @njit
     def f(x):  # not cached: compiled here

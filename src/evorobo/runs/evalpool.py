@@ -17,7 +17,7 @@ once, each scoring its generations on N processes (W x N in all). Results do not
 N or the executor: a chunk's scores depend only on its genomes, the generation, the seed and
 their positions (`Problem.split`).
 
-Compute time. `evorobo.runs.timing.numba_clock` measures the time spent compiling Numba kernels
+Compute time. `evorobo.evolve.timing.numba_clock` measures the time spent compiling Numba kernels
 or loading them from the cache (under Numba's compiler lock); the runner subtracts it from a
 segment's wall and CPU seconds, so `seconds` and `cpu_seconds` compare runs (the first run in a
 fresh process no longer carries the compilation), and reports it apart (`numba_seconds`). The
@@ -35,7 +35,7 @@ from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures import wait as cf_wait
 from concurrent.futures.process import BrokenProcessPool
 
-from evorobo.runs.timing import timed
+from evorobo.evolve.timing import timed
 
 # Pieces per evaluation worker: few while a generation is quick (each piece costs a message and a
 # spool file), more once one takes long enough that balancing uneven genomes (a modular body of

@@ -31,7 +31,7 @@ def timed_segment(fn, config, run_index, checkpoint, max_generations):
     """Run one segment in a worker; returns (result, wall seconds, cpu seconds). Numba's
     compilation is not counted in either: `result["numba_seconds"]` has it (with that of the
     segment's evaluation helpers, whose CPU seconds are added; `evorobo.runs.evalpool`)."""
-    from evorobo.runs.timing import timed
+    from evorobo.evolve.timing import timed
 
     result, wall, cpu, numba_wall, _ = timed(fn, config, run_index, checkpoint, max_generations)
     if isinstance(result, dict):

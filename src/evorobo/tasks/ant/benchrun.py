@@ -6,7 +6,8 @@ points, reproduction 0.1, depth limit 17. DEAP uses its `eaSimple` loop (which e
 changed individuals), `cxOnePointLeafBiased(termpb=0.1)` under `staticLimit(height, 17)` and the
 DEAP ant evaluator of `deap_ref`. Each side runs in a pool of worker processes (one Numba thread
 each); a run's CPU time is measured inside its worker, after a warm-up run that loads the Numba
-caches, so process start-up and compilation are reported apart.
+caches, so process start-up and compilation are reported apart (and any compilation left, under
+Numba's compiler lock, is not counted in a run's seconds).
 """
 
 from __future__ import annotations
@@ -40,8 +41,10 @@ def _evorobo_warmup(config: dict) -> float:
     t = time.perf_counter()
     from evorobo.evolve.api import run_segment
 
-    small = {**config, "evolution": {**config["evolution"], "population": 50}}
-    run_segment(small, 0, None, 3)
+    # both kernel paths: one chunk of ants (population <= 64) and several (the parallel one)
+    for population in (50, 100):
+        small = {**config, "evolution": {**config["evolution"], "population": population}}
+        run_segment(small, 0, None, 3)
     return time.perf_counter() - t
 
 
@@ -71,12 +74,15 @@ def _timed_problem(config: dict) -> None:
 
 def _evorobo_run(config: dict, index: int) -> dict:
     from evorobo.evolve.api import run_full
+    from evorobo.evolve.timing import numba_clock
 
     _timed_problem(config)
     _EVAL_CPU[0] = 0.0
     c0, w0 = time.process_time(), time.perf_counter()
-    out = run_full(config, index)
-    cpu, wall = time.process_time() - c0, time.perf_counter() - w0
+    with numba_clock() as clock:  # any compilation left is not the run's (reported apart)
+        out = run_full(config, index)
+    cpu = time.process_time() - c0 - clock.cpu
+    wall = time.perf_counter() - w0 - clock.wall
     final = out["final"]
     gens = out["generations"]
     return {"cpu": cpu, "wall": wall, "best": final["best_fitness"], "eval_cpu": _EVAL_CPU[0],
