@@ -24,7 +24,9 @@ def register(commands, bench, study) -> None:
     for s in studies(broken):
         p = study.add_parser(s.slug, help=s.help, description=s.help)
         s.module.add_arguments(p)
-        p.set_defaults(func=s.module.run)
+        if _runs_experiments(p):
+            options.add_eval_workers(p)
+        p.set_defaults(func=_with_eval_workers(s.module.run))
     for slug, why in broken:  # an installed study that fails to load costs only itself
         print(f"evorobo: warning: study {slug} is not available: {why}", file=sys.stderr)
 
@@ -39,11 +41,27 @@ def register(commands, bench, study) -> None:
     p.add_argument("--out", type=Path, default=DEFAULT_OUT,
                    help=f"report folder (default {DEFAULT_OUT}/)")
     options.add_workers(p)
+    options.add_eval_workers(p)
     p.add_argument("--only", action="append", default=None, metavar="STUDY",
                    help="run only this study (repeatable); the report still shows all")
     options.add_quiet(p)
     options.add_json(p, "each study's status and seconds, and the report's pages")
-    p.set_defaults(func=_reproduce)
+    p.set_defaults(func=_with_eval_workers(_reproduce))
+
+    p = bench.add_parser("parallel", help="one run's generations on 1 and 2 evaluation "
+                         "workers: modular and pursuit (JSON)",
+                         description="One run's generations scored on 1 and on 2 evaluation "
+                                     "workers, side by side: a modular-robot run and pursuit "
+                                     "runs at several populations (the break-even).")
+    p.add_argument("--generations", type=int, default=20, help="modular run (default 20)")
+    p.add_argument("--pursuit-generations", type=int, default=5)
+    p.add_argument("--populations", default="50,100,300,1000,3000",
+                   help="pursuit populations (comma-separated)")
+    p.add_argument("--repeats", type=int, default=2, help="timings of each (median)")
+    options.add_seed(p, 2026, "2026")
+    options.add_quiet(p)
+    options.add_json(p, "the default and only form")
+    p.set_defaults(func=_bench_parallel)
 
     from evorobo.studies import scaling
 
@@ -51,6 +69,51 @@ def register(commands, bench, study) -> None:
                          description=scaling.__doc__.splitlines()[0])
     scaling.add_arguments(p)
     p.set_defaults(func=scaling.run)
+
+
+def _bench_parallel(args) -> int:
+    import json
+
+    from evorobo.errors import UserError
+    from evorobo.studies.benchpar import bench_parallel
+
+    for name in ("generations", "pursuit_generations", "repeats"):
+        if getattr(args, name) < 1:
+            raise UserError(f"--{name.replace('_', '-')}: must be at least 1, got "
+                            f"{getattr(args, name)}")
+    try:
+        pops = tuple(int(x) for x in args.populations.split(",") if x.strip())
+    except ValueError:
+        raise UserError(f"--populations: expected comma-separated integers, got "
+                        f"{args.populations!r}") from None
+    if not pops or min(pops) < 2:
+        raise UserError(f"--populations: each must be at least 2, got {args.populations!r}")
+    options.check_seed(args.seed)
+    out = bench_parallel(args.generations, args.repeats, args.pursuit_generations, pops,
+                         args.seed, args.quiet)
+    print(json.dumps(out, indent=2))
+    return 0
+
+
+def _runs_experiments(p) -> bool:
+    """A study that runs experiments (it takes --workers) also takes --eval-workers."""
+    opts = {o for a in p._actions for o in a.option_strings}
+    return "--workers" in opts and "--eval-workers" not in opts
+
+
+def _with_eval_workers(run):
+    """`run(args)` with `--eval-workers N` the default of every experiment it runs."""
+    def wrapped(args):
+        n = options.check_eval_workers(getattr(args, "eval_workers", None))
+        if n is None:
+            return run(args)
+        from evorobo.runs.batch import eval_workers
+
+        with eval_workers(n):
+            return run(args)
+
+    wrapped.__wrapped__ = run
+    return wrapped
 
 
 def _reproduce(args) -> int:
