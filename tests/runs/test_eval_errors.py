@@ -90,7 +90,8 @@ def test_a_fitness_that_raises_is_one_line_with_a_log(tmp_path, extra):
     m = re.fullmatch(r"evorobo: error: experiment 'boom' \(task 'boom'\), run (\d), generation "
                      r"(\d+), genome \[(0\.\d+), [^\]]+\]: the fitness raised ZeroDivisionError: "
                      r"gene 0 too large; traceback in (\S+); the run is resumable \(fix it and "
-                     r"run the same command again\)\n", out.stderr)
+                     r"run the same command again, with --allow-changed-code if the fix "
+                     r"changed the task's code\)\n", out.stderr)
     assert m, out.stderr
     assert float(m.group(3)) > 0.85
     log = Path(tmp_path / m.group(4)) if not Path(m.group(4)).is_absolute() else Path(m.group(4))
@@ -100,10 +101,14 @@ def test_a_fitness_that_raises_is_one_line_with_a_log(tmp_path, extra):
     with Store(db) as s:  # resumable: nothing claimed, nothing half-written
         assert s.con.execute("SELECT COUNT(*) FROM runs WHERE claimed_by IS NOT NULL"
                              ).fetchone()[0] == 0
-    # fixed (here: the fitness no longer raises), the same command resumes and finishes
+    # fixed (here: the fitness no longer raises): the same command is refused (other code, the
+    # runs would mix two fitness functions) and resumes and finishes once the change is allowed
     (tmp_path / "boom.py").write_text(BOOM.replace('raise ZeroDivisionError("gene 0 too large")',
                                                    "return 99.0"))
     out = evorobo("run", toml, "--db", db, "--quiet", *extra, cwd=tmp_path)
+    assert out.returncode == 2 and "was run with other code" in out.stderr, out.stderr
+    out = evorobo("run", toml, "--db", db, "--quiet", "--allow-changed-code", *extra,
+                  cwd=tmp_path)
     assert out.returncode == 0, out.stderr
 
 

@@ -426,7 +426,8 @@ def segment_failed(exc: BaseException, db: Path, config: dict, idx: int, checkpo
     except OSError as err:
         where = f"no log written ({log}: {err.strerror})"
     return UserError(f"experiment {shown(name)!r} (task {shown(kind)!r}), run {idx}, {what}; "
-                     f"{where}; the run is resumable (fix it and run the same command again)")
+                     f"{where}; the run is resumable (fix it and run the same command again, with "
+                     f"--allow-changed-code if the fix changed the task's code)")
 
 
 def run_experiments(

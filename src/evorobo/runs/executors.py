@@ -77,8 +77,16 @@ def _init_worker(threads: int, parent: int | None = None) -> None:
     os.environ.setdefault("NUMBA_NUM_THREADS", str(threads))
     # Ctrl-C is the runner's to handle (it releases its claims); workers just finish.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # The runner's abort sends SIGTERM: leave through Python, so multiprocessing's finalizers
+    # stop this worker's own evaluation helpers and release their semaphores (killed outright,
+    # the resource tracker warns of "leaked semaphore objects" at the runner's exit).
+    signal.signal(signal.SIGTERM, _leave)
     if parent is not None:
         _die_with_parent(parent)
+
+
+def _leave(signum, frame):
+    raise SystemExit(128 + signum)
 
 
 def _spooled_segment(args_path: str, fn) -> str:
