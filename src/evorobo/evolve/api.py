@@ -24,7 +24,7 @@ from evorobo.errors import UserError
 from evorobo.evolve import loop
 from evorobo.evolve.problem import Problem
 
-SECTIONS = ("experiment", "task", "genome", "evolution")
+SECTIONS = ("experiment", "task", "genome", "evolution", "strategy")
 
 
 @dataclass(frozen=True)
@@ -89,6 +89,10 @@ def resolve_config(raw: dict) -> dict:
                         f"{gkind!r}")
     genome = section(kinds[gkind], genome_raw, "genome", skip=("kind",))
     evo = section(loop.EvolutionParams, raw.get("evolution"), "evolution")
+    from evorobo.evolve.strategies.registry import resolve as resolve_strategy
+
+    evo, strategy = resolve_strategy(evo, raw.get("evolution"), raw.get("strategy"), gkind,
+                                     genome)
     check = getattr(mod, "check_config", None)
     if callable(check):  # a task's cross-section checks (raises UserError)
         check(task, gkind, genome, evo)
@@ -98,6 +102,8 @@ def resolve_config(raw: dict) -> dict:
         "genome": {"kind": gkind, **to_dict(genome)},
         "evolution": to_dict(evo),
     }
+    if strategy is not None:  # only for a strategy other than "ga": GA configs stay as they were
+        resolved["strategy"] = strategy
     json.dumps(resolved)  # must be JSON-able
     return resolved
 
@@ -186,29 +192,37 @@ def run_segment(config: dict, run_index: int, checkpoint: dict | None,
     processes (the same results)."""
     if max_generations < 1:
         raise ValueError("max_generations must be >= 1")
+    from evorobo.evolve.strategies.registry import driver
+
     problem = build_problem(config)
     params = evolution_params(config)
+    drv = driver(config)  # the loop module itself for "ga"
     records = []
     if checkpoint is None:
         rng = run_rng(config["experiment"]["seed"], run_index)
-        state, rec = loop.init(problem, params, rng, chunks)
+        state, rec = drv.init(problem, params, rng, chunks)
         records.append(rec)
     else:
-        state = loop.from_checkpoint(problem, checkpoint)
+        state = drv.from_checkpoint(problem, checkpoint)
     while not state.finished and len(records) < max_generations:
-        state, rec = loop.step(problem, params, state, chunks)
+        state, rec = drv.step(problem, params, state, chunks)
         records.append(rec)
-    return segment_result(problem, params, state, records)
+    return segment_result(problem, params, state, records, drv)
 
 
-def segment_result(problem: Problem, params, state, records: list) -> dict:
-    """What `run_segment` returns for a state reached after `records`."""
-    return {
+def segment_result(problem: Problem, params, state, records: list, drv=loop) -> dict:
+    """What `run_segment` returns for a state reached after `records` (`drv`: the strategy's
+    driver; a strategy adds what the store keeps beside the generations: `archive`, `front`)."""
+    out = {
         "generations": records,
-        "checkpoint": loop.to_checkpoint(problem, state),
+        "checkpoint": drv.to_checkpoint(problem, state),
         "finished": state.finished,
-        "final": loop.final_summary(problem, params, state) if state.finished else None,
+        "final": drv.final_summary(problem, params, state) if state.finished else None,
     }
+    rows = getattr(drv, "store_rows", None)
+    if rows is not None:
+        out.update(rows(problem, params, state))
+    return out
 
 
 def evaluate_chunk(config: dict, pop, generation: int, seed: int, index):

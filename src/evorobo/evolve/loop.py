@@ -44,7 +44,7 @@ from evorobo.genomes.rand import draw_seed
 from evorobo.genomes.space import OP_COPY, OP_CROSS, OP_MUTATE, draw_ops
 
 CHECKPOINT_VERSION = 1
-STRATEGIES = ("ga",)
+STRATEGIES = ("ga", "cmaes", "map-elites", "nsga2")  # evorobo.evolve.strategies
 REPLACEMENTS = ("generational", "plus", "comma", "steady-state")
 NON_FINITE = ("worst", "error")
 
@@ -71,7 +71,8 @@ class EvolutionParams:
     stop_at_success: bool = param(True)
     top_k: int = param(10, min=0, help="final genomes reported")
     strategy: str = param("ga", choices=STRATEGIES, omit_default=True,
-                          help="the algorithm: ga, the genetic algorithm of this loop")
+                          help="the algorithm: ga (this loop), cmaes, map-elites or nsga2 "
+                               "(their keys: [strategy]; docs/strategies.md)")
     replacement: str = param("generational", choices=REPLACEMENTS, omit_default=True,
                              help="generational; plus: (mu + lambda); comma: (mu, lambda); "
                                   "steady-state: children replace the worst (mu = population)")
@@ -105,7 +106,8 @@ class EvolutionParams:
         for key in ("crossover_op", "mutation_op"):
             if getattr(self, key):
                 operators.check(key, getattr(self, key))
-        if self.selection == "tournament" and self.tournament_size > self.population:
+        if (self.selection == "tournament" and self.tournament_size > self.population
+                and self.strategy == "ga"):
             raise UserError(f"evolution.tournament_size: must be <= evolution.population "
                             f"({self.population}), found {self.tournament_size}")
         if self.elitism >= self.population:

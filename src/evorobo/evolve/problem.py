@@ -27,6 +27,20 @@ Evaluator = Callable[[object, int, int], Evaluation]
 SPLITS = (None, "genome", "index")
 
 
+@dataclass(frozen=True)
+class Measure:
+    """A number a task computes from a genome alone (no simulation), e.g. the angle of a
+    sensor's axis or the states a machine uses once minimised: `fn(pop) -> float64[n]`, with the
+    range it can take (`low`, `high`; None where unbounded) and a label for the report. A
+    strategy asks for it by name (`strategy.descriptors`, `strategy.objectives`); numbers that
+    need the simulation come from the evaluator instead, as `Evaluation.extra[name]`."""
+
+    fn: Callable[[object], np.ndarray]
+    low: float | None = None
+    high: float | None = None
+    label: str = ""
+
+
 @dataclass
 class Problem:
     """A task as the loop sees it.
@@ -63,6 +77,9 @@ class Problem:
     split: str | None = None
     observe: Callable[[object, np.ndarray], None] | None = None
     key: Callable[[object, int], object] | None = None
+    # Named per-genome numbers a strategy may ask for by name (MAP-Elites descriptors, NSGA-II
+    # objectives) beside those the evaluator returns in `Evaluation.extra`; see `Measure`.
+    measures: dict[str, Measure] = field(default_factory=dict)
 
     def __post_init__(self):
         if self.split not in SPLITS:

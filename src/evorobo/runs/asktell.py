@@ -75,11 +75,11 @@ class AskTellRun:
     """One run of an AskTell experiment: `ask`, `tell`, until `finished`."""
 
     def __init__(self, owner: AskTell, index: int, checkpoint: dict | None):
-        from evorobo.evolve import loop
         from evorobo.evolve.api import run_rng
+        from evorobo.evolve.strategies.registry import driver
 
         self._owner, self.index = owner, index
-        self._loop = loop
+        self._loop = loop = driver(owner.config)  # the loop module itself for "ga"
         problem, params = owner.problem, owner.params
         if checkpoint is None:
             self.state = None
@@ -117,15 +117,18 @@ class AskTellRun:
         self._given = True
         return Batch(self._owner.problem, self._asked)
 
-    def tell(self, fitness, success=None) -> dict:
-        """The scores of the last batch asked -> the generation's record (best, mean, ...)."""
+    def tell(self, fitness, success=None, **measures) -> dict:
+        """The scores of the last batch asked -> the generation's record (best, mean, ...).
+        `measures`: other numbers per genome a strategy asks for by name (MAP-Elites
+        descriptors, NSGA-II objectives), e.g. `tell(scores, states=counts)`."""
         self._check_open()
         if self._asked is None or not self._given:
             raise UserError(f"run {self.index}: tell() before ask()")
         fit = np.asarray(fitness, dtype=np.float64).reshape(-1)
         ok = None if success is None else np.asarray(success, dtype=bool).reshape(-1)
+        extra = {k: np.asarray(v, dtype=np.float64).reshape(-1) for k, v in measures.items()}
         state, record = self._loop.tell(self._owner.problem, self._owner.params, self._asked,
-                                        fit, ok)
+                                        fit, ok, *([extra] if extra else []))
         self.state, self._asked, self._given = state, None, False
         self._records.append(record)
         if state.finished or len(self._records) >= self._owner.segment:
@@ -139,7 +142,7 @@ class AskTellRun:
         from evorobo.evolve.api import segment_result
 
         o = self._owner
-        result = segment_result(o.problem, o.params, self.state, self._records)
+        result = segment_result(o.problem, o.params, self.state, self._records, self._loop)
         t, c = self._clock
         wall, cpu = time.perf_counter() - t, time.process_time() - c
         if not o.store.commit_segment(o.exp_id, self.index, o.holder, result, wall,

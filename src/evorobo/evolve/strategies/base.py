@@ -1,0 +1,211 @@
+"""What every strategy other than the GA shares: its state, its records, named measures.
+
+A strategy is an object with the loop's functions and signatures (`start`, `ask`, `tell`,
+`init`, `step`, `evaluate_asked`, `to_checkpoint`, `from_checkpoint`, `final_summary`) plus
+`store_rows(problem, params, state)` (what the results store keeps beside the generations: the
+MAP-Elites archive, the NSGA-II front). The run contract, `AskTell` and the parallel
+generations call nothing else, so a strategy inherits them. A record is the GA's (generation,
+best, mean, median, worst, mean_size, success, successes, evaluations, non_finite, best_genome,
+best_text) over the genomes scored in that generation, plus `metrics` ({name: number}: sigma,
+coverage, QD score, hypervolume...), stored per generation.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from evorobo.errors import UserError
+from evorobo.evolve.evaluation import EvaluationError, evaluate
+from evorobo.evolve.kernels import generation_stats
+from evorobo.evolve.loop import Asked, direction
+
+__all__ = ["StrategyAsked", "StrategyBase", "StrategyState", "direction", "library",
+           "measure_values"]
+
+
+@dataclass
+class StrategyAsked(Asked):
+    """A generation asked for (the loop's `Asked`), with what the strategy needs to tell it."""
+
+    data: dict = field(default_factory=dict)
+
+
+@dataclass
+class StrategyState:
+    """A run's state under a strategy: the loop's fields (`generation` evaluated last, best ever,
+    first success, `finished`, the run's Generator) and the strategy's own in `data`. `pop`,
+    `fitness`, `success`: the genomes scored last (CMA-ES, MAP-Elites) or the survivors
+    (NSGA-II)."""
+
+    generation: int
+    evaluations: int
+    best_fitness: float
+    best_genome: object
+    best_text: str
+    first_success: int | None
+    finished: bool
+    rng: np.random.Generator
+    non_finite: int = 0
+    pop: object = None
+    fitness: np.ndarray | None = None
+    success: np.ndarray | None = None
+    data: dict = field(default_factory=dict)
+
+
+def library(module: str, extra: str, what: str):
+    """Import an optional library, or a one-line error saying how to install it."""
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise UserError(f"evolution.strategy: {what} needs the {module!r} package: "
+                        f"pip install 'evorobo[{extra}]'") from None
+
+
+def measure_values(problem, pop, extra: dict, names, where: str, generation: int) -> np.ndarray:
+    """float64[n, len(names)]: each name from the evaluator's extras, else the task's
+    `Problem.measures`, else the score itself ("fitness" is the task's score)."""
+    n = problem.space.size(pop)
+    cols = []
+    for name in names:
+        if extra and name in extra:
+            v = np.asarray(extra[name], np.float64)
+        elif name in problem.measures:
+            v = np.asarray(problem.measures[name].fn(pop), np.float64)
+        else:
+            known = sorted(set(extra or {}) | set(problem.measures))
+            raise UserError(f"{where}: the task returns no measure {name!r} (it has: "
+                            f"{', '.join(known) or 'none'})")
+        if v.shape != (n,):
+            raise UserError(f"{where}: measure {name!r} must be one number per genome "
+                            f"({n}); found shape {v.shape} in generation {generation}")
+        cols.append(v)
+    return np.stack(cols, axis=1) if cols else np.zeros((n, 0))
+
+
+def clean_scores(problem, params, asked, fitness, success):
+    """(fit, ok, n_bad): the task's outcome, shapes checked, NaN/inf handled as the GA does
+    (`evolution.non_finite`: worst, stored as missing; or an EvaluationError)."""
+    fit, ok = problem.outcome(fitness, success)
+    m = problem.space.size(asked.pop)
+    if fit.shape != (m,) or ok.shape != (m,):
+        raise UserError(f"tell: expected {m} scores (and success flags) for generation "
+                        f"{asked.generation}, found shapes {fit.shape} and {ok.shape}")
+    bad = ~np.isfinite(fit)
+    n_bad = int(np.count_nonzero(bad))
+    if n_bad:
+        if params.non_finite == "error":
+            i = int(np.argmax(bad))
+            raise EvaluationError(f"the fitness is {fit[i]} (evolution.non_finite = \"error\")",
+                                  asked.generation, problem.genome_text(asked.pop, i))
+        fit = np.where(bad, np.nan, fit)
+    return fit, ok, n_bad
+
+
+def _better(a: float, b: float, maximize: bool) -> bool:
+    if np.isnan(b):
+        return not np.isnan(a)
+    return a > b if maximize else a < b
+
+
+def advance(problem, params, prev: StrategyState | None, pop, fit, ok, generation: int,
+            evaluations: int, rng, n_bad: int, done: bool = False, data: dict | None = None,
+            metrics: dict | None = None, record_pop=None, record_fit=None):
+    """The next state and the generation's record. Statistics are over `record_pop` /
+    `record_fit` (default: `pop`, `fit`); the best ever is tracked over them too. `done`: the
+    strategy itself has finished (CMA-ES out of restarts)."""
+    maximize = direction(problem, params)
+    space = problem.space
+    rp = pop if record_pop is None else record_pop
+    rf = fit if record_fit is None else record_fit
+    b, best, mean, median, worst, mean_size = generation_stats(rf, maximize, space.sizes(rp))
+    b = int(b)
+    best_genome = space.to_json(rp, b)
+    best_text = problem.genome_text(rp, b)
+    n_ok = int(np.count_nonzero(ok))
+    first = prev.first_success if prev is not None else None
+    if n_ok and first is None:
+        first = generation
+    if prev is None or _better(float(rf[b]), prev.best_fitness, maximize):
+        bf, bg, bt = float(rf[b]), best_genome, best_text
+    else:
+        bf, bg, bt = prev.best_fitness, prev.best_genome, prev.best_text
+    finished = (done or generation >= params.generations - 1
+                or (params.stop_at_success and n_ok > 0))
+    total_bad = (prev.non_finite if prev is not None else 0) + n_bad
+    state = StrategyState(generation, evaluations, bf, bg, bt, first, finished, rng, total_bad,
+                          pop, fit, ok, dict(data or {}))
+    record = {
+        "generation": generation, "best": float(best), "mean": float(mean),
+        "median": float(median), "worst": float(worst), "mean_size": float(mean_size),
+        "success": n_ok > 0, "successes": n_ok, "evaluations": evaluations,
+        "non_finite": n_bad, "best_genome": best_genome, "best_text": best_text,
+        "metrics": {k: float(v) for k, v in (metrics or {}).items()},
+    }
+    return state, record
+
+
+def base_meta(state: StrategyState, version: int, strategy: str) -> dict:
+    meta = {"version": version, "strategy": strategy, "generation": state.generation,
+            "evaluations": state.evaluations, "best_fitness": state.best_fitness,
+            "best_genome": state.best_genome, "best_text": state.best_text,
+            "first_success": state.first_success, "finished": state.finished,
+            "rng": state.rng.bit_generator.state}
+    if state.non_finite:
+        meta["non_finite"] = state.non_finite
+    return meta
+
+
+def base_state(meta: dict, version: int, strategy: str) -> StrategyState:
+    if meta.get("strategy") != strategy or meta.get("version") != version:
+        raise UserError(f"checkpoint of strategy {meta.get('strategy', 'ga')!r} version "
+                        f"{meta.get('version')!r}: not one of {strategy!r} version {version}")
+    rs = meta["rng"]
+    bitgen = getattr(np.random, rs["bit_generator"])()
+    bitgen.state = rs
+    return StrategyState(int(meta["generation"]), int(meta["evaluations"]),
+                         float(meta["best_fitness"]), meta["best_genome"], meta["best_text"],
+                         meta["first_success"], bool(meta["finished"]),
+                         np.random.Generator(bitgen), int(meta.get("non_finite", 0)))
+
+
+class StrategyBase:
+    """The loop's one-call helpers on top of a strategy's start/ask/tell."""
+
+    name = ""
+
+    def init(self, problem, params, rng, chunks=None):
+        asked = self.start(problem, params, rng)
+        return self.tell(problem, params, asked, *self.evaluate_asked(problem, asked, chunks))
+
+    def step(self, problem, params, state, chunks=None):
+        asked = self.ask(problem, params, state)
+        return self.tell(problem, params, asked, *self.evaluate_asked(problem, asked, chunks))
+
+    @staticmethod
+    def evaluate_asked(problem, asked, chunks=None):
+        if len(asked) == 0:
+            return np.zeros(0), np.zeros(0, bool), {}
+        return evaluate(problem, asked.pop, asked.generation, asked.seed, chunks)
+
+    def final_summary(self, problem, params, state) -> dict:
+        from evorobo.evolve.selection import elite_indices
+
+        maximize = direction(problem, params)
+        fit = state.fitness
+        order = elite_indices(fit, min(params.top_k, len(fit)), maximize)
+        top = [{"fitness": float(fit[i]), "genome": problem.space.to_json(state.pop, i),
+                "text": problem.genome_text(state.pop, i)} for i in order]
+        return {"best_fitness": state.best_fitness,
+                "first_success_generation": state.first_success,
+                "generations_run": state.generation + 1, "evaluations": state.evaluations,
+                "best_genome": state.best_genome, "best_text": state.best_text, "top": top,
+                "non_finite": state.non_finite}
+
+    def store_rows(self, problem, params, state) -> dict:
+        return {}
+
+    def check(self, problem, params) -> None:
+        """Checks against the task's Problem before anything runs (UserError)."""

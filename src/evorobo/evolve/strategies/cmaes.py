@@ -1,0 +1,407 @@
+"""CMA-ES (`evolution.strategy = "cmaes"`) for vector genomes, through pycma (`cma`).
+
+Each generation asks pycma's `CMAEvolutionStrategy` for `popsize` vectors (within the genome's
+bounds: pycma's `BoundTransform`), has them scored, and tells pycma their scores (negated when
+the task maximises: pycma minimises). When pycma's own termination criteria end a run, the run
+restarts as pycma's `fmin` does: IPOP (each restart with `incpopsize` times the population) or
+BIPOP (`bipop = true`: restarts alternate large populations and small ones with smaller steps),
+up to `restarts` times; the run ends there, or at `evolution.generations`, or at the task's
+success. Everything follows `fmin`'s code: with the same seed, options and start point, a run
+equals `cma.fmin` generation by generation (`fmin_arguments` gives them; a test checks it on
+sphere and Rosenbrock).
+
+Random numbers. pycma draws its normal samples from the `randn` option and, in `fmin`, BIPOP's
+draws from the global `numpy.random`, seeded with `seed + restart`. Here both come from one
+`numpy.random.RandomState` owned by the run and seeded the same way (the same stream as
+`np.random.seed(seed)`), so runs in one process never share state; the seed is drawn from the
+run's own stream. The start point of each restart (`x0 = "random"`: uniform in the bounds) is
+drawn from the run's stream, in `ask`.
+
+Checkpoints without pickle. pycma keeps its state in an object graph (sampler, covariance and
+its eigendecomposition, step-size paths, the histories its termination criteria read) whose
+only serialisation is pickle. So a checkpoint stores what pycma was told: the seed, each
+restart's start point and every generation's scores (float64 arrays). Resuming builds a fresh
+`CMAEvolutionStrategy` with the same options and replays ask/tell with the stored scores (no
+evaluation): the same computation, so the same state bit for bit (the tests compare resumed
+and uninterrupted runs). A process that goes on with a run it checkpointed keeps the live object
+instead of replaying (`_LIVE`: keyed by a digest of the told arrays, so it is only reused for
+exactly that history). The pycma version is in the checkpoint: a resume under another version
+is refused, since its replay could differ.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+from collections import OrderedDict
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from evorobo.config import param
+from evorobo.errors import UserError
+from evorobo.evolve.strategies.base import (
+    StrategyAsked,
+    StrategyBase,
+    advance,
+    base_meta,
+    base_state,
+    clean_scores,
+    direction,
+    library,
+)
+from evorobo.genomes.rand import draw_seed
+
+VERSION = 1
+# Options evorobo sets itself (they carry the bounds, the population, the random stream and
+# keep pycma quiet); a config may not override them.
+RESERVED = ("bounds", "popsize", "seed", "randn", "CMA_stds", "verbose", "verb_disp",
+            "verb_log", "verb_append", "verb_filenameprefix", "verb_plot", "verb_time",
+            "eval_final_mean")
+
+
+@dataclass(frozen=True)
+class CMAESConfig:
+    """`[strategy]` keys of `evolution.strategy = "cmaes"`. The population (pycma's popsize,
+    lambda) is `evolution.population`; when a config does not give it, pycma's default
+    4 + floor(3 ln n) for n genes."""
+
+    sigma: float = param(0.25, min=0.0, min_open=True, max=10.0,
+                         help="initial step size as a share of each gene's range (pycma's "
+                              "sigma0, with CMA_stds = high - low)")
+    x0: str = param("random", choices=("random", "center"),
+                    help="each restart's start: uniform in the bounds (from the run's stream) "
+                         "or the centre of the bounds")
+    restarts: int = param(0, min=0, max=100_000,
+                          help="restarts once pycma's termination criteria end a run (fmin's "
+                               "restarts)")
+    bipop: bool = param(False, help="BIPOP restarts (fmin's bipop): large and small "
+                                    "populations in turn; false: IPOP")
+    incpopsize: int = param(2, min=1, max=1000, help="population factor of each IPOP restart")
+    options: Any = param(None, help="more pycma options, a table (tolfun, tolx, maxiter, "
+                                    "CMA_diagonal, ...); see cma.CMAOptions()")
+
+    @staticmethod
+    def adjust(evo, raw_evolution: dict, genome_kind: str, genome):
+        """pycma's default population when the config gives none; a genome kind that is not
+        real vectors refused."""
+        if genome_kind in ("gp", "fsm"):
+            raise UserError(f"evolution.strategy: \"cmaes\" evolves real vectors; genome.kind "
+                            f"{genome_kind!r} is not one (use ga, map-elites or nsga2)")
+        length = getattr(genome, "length", None)
+        if "population" not in raw_evolution and isinstance(length, int):
+            evo = dataclasses.replace(evo, population=default_population(length))
+        return evo
+
+    def validate(self) -> None:
+        if self.options is None:
+            return
+        if not isinstance(self.options, dict):
+            raise UserError("strategy.options: expected a table of pycma options")
+        cma = library("cma", "cmaes", "CMA-ES")
+        known = cma.CMAOptions()
+        for key, value in self.options.items():
+            if key in RESERVED:
+                raise UserError(f"strategy.options.{key}: set by evorobo (from the genome's "
+                                f"bounds, evolution.population and the run's seed); not allowed")
+            if key not in known:
+                raise UserError(f"strategy.options.{key}: not a pycma option (see "
+                                f"cma.CMAOptions())")
+            if isinstance(value, dict):
+                raise UserError(f"strategy.options.{key}: expected a value, found a table")
+
+
+def default_population(length: int) -> int:
+    """pycma's default popsize for `length` genes."""
+    return 4 + int(3 * math.log(length))
+
+
+def pycma_options(cfg: CMAESConfig, low, high, popsize: int) -> dict:
+    """The options evorobo gives `cma.CMAEvolutionStrategy` (and `cma.fmin`, for the same run),
+    without `seed` and `randn`."""
+    low, high = np.asarray(low, float), np.asarray(high, float)
+    opts = {"bounds": [low.tolist(), high.tolist()], "CMA_stds": (high - low).tolist(),
+            "popsize": int(popsize), "verbose": -9, "verb_disp": 0, "verb_log": 0,
+            "eval_final_mean": False}
+    opts.update(cfg.options or {})
+    return opts
+
+
+class _Runner:
+    """pycma's ES and `cma.fmin`'s restart loop, line for line, with its random numbers from
+    one RandomState. `ask(x0_source)` starts a restart when one is due; `tell(X, f)` returns
+    whether the run is over (no restart left)."""
+
+    def __init__(self, cma, seed: int, sigma0: float, options: dict, restarts: int,
+                 bipop: bool, incpopsize: int):
+        from cma import options_parameters
+
+        self.cma, self.seed, self.sigma0 = cma, int(seed), float(sigma0)
+        self.rs = np.random.RandomState(self.seed)
+        opts = dict(options, seed=np.nan, randn=self.rs.randn)  # our stream, not numpy's global
+        self.opts = cma.CMAOptions(opts).complement()
+        self.restarts = options_parameters.amend_restarts_parameter(int(restarts))
+        self.bipop, self.incpopsize = bool(bipop), int(incpopsize)
+        self.irun = self.runs_with_small = 0
+        self.small_i: list = []
+        self.large_i: list = []
+        self.popsize0 = self.maxiter0 = None
+        self.base_evals = 0
+        self.poptype = "small"
+        self.es = None
+        self.due = True  # a (re)start is due at the next ask
+        self.told = 0  # generations told, over all restarts
+        self.last_x = None
+
+    def _restart(self, x0) -> None:
+        """The top of fmin's restart loop."""
+        sigma_factor = 1
+        opts = self.opts
+        if not self.bipop:
+            if self.irun > 0:
+                opts["popsize"] = self.popsize0 * self.incpopsize ** (self.irun
+                                                                       - self.runs_with_small)
+        elif self.irun == 0:
+            self.poptype = "small"
+        elif sum(self.small_i) < self.bipop * max((1, sum(self.large_i))):
+            self.poptype = "small"
+            self.runs_with_small += 1
+            sigma_factor = 0.01 ** self.rs.uniform()  # fmin: np.random.uniform()
+            mult = self.incpopsize ** (self.irun - self.runs_with_small)
+            opts["popsize"] = int(self.popsize0 * mult ** (self.rs.uniform() ** 2))
+            opts["maxiter"] = min(self.maxiter0, 0.5 * sum(self.large_i) / opts["popsize"])
+        else:
+            self.poptype = "large"
+            mult = self.incpopsize ** (self.irun - self.runs_with_small)
+            opts["popsize"] = self.popsize0 * mult
+            opts["maxiter"] = self.maxiter0
+        self.rs.seed(self.seed + self.irun)  # fmin: opts['seed'] += 1 after each run
+        self.es = self.cma.CMAEvolutionStrategy(np.asarray(x0, float), sigma_factor * self.sigma0,
+                                                opts)
+        self.opts = self.es.opts  # fmin: "processed options, unambiguous"
+        self.due = False
+
+    def ask(self, x0_source) -> list:
+        if self.due:
+            self._restart(x0_source())
+        self.last_x = self.es.ask()
+        return self.last_x
+
+    def tell(self, f) -> bool:
+        """Tell the last batch's scores (pycma minimises); True when the run is over."""
+        es = self.es
+        es.tell(self.last_x, [float(v) for v in f])
+        self.told += 1
+        if not es.stop():
+            return False
+        # the bottom of fmin's restart loop
+        this_evals = es.countevals - self.base_evals
+        self.base_evals = es.countevals
+        if self.irun == 0:
+            self.popsize0 = self.opts["popsize"]
+            self.maxiter0 = self.opts["maxiter"]
+        if self.bipop:
+            (self.small_i if self.poptype == "small" else self.large_i).append(this_evals)
+        self.irun += 1
+        stop = es.stop(check=False)
+        if (self.irun - self.runs_with_small > self.restarts["maxrestarts"]
+                or es.countevals >= self.restarts["maxfevals"]
+                or "ftarget" in stop or "maxfevals" in stop or "callback" in stop):
+            return True
+        self.opts["verb_append"] = es.countevals
+        self.opts["popsize"] = self.incpopsize * es.sp.popsize
+        self.due = True
+        return False
+
+
+class _Handle:
+    """The live runner of a run's states (taken away when another state resumes it)."""
+
+    def __init__(self, runner: _Runner | None):
+        self.runner = runner
+
+
+_LIVE: OrderedDict[str, _Handle] = OrderedDict()
+LIVE_MAX = 64
+
+
+class CMAES(StrategyBase):
+    name = "cmaes"
+
+    def __init__(self, cfg: CMAESConfig, config: dict | None = None):
+        self.cfg = cfg
+        self.digest = hashlib.sha256(json.dumps(
+            [config.get("strategy"), config.get("genome"), config.get("evolution")]
+            if config else repr(cfg), sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+    # -- checks ---------------------------------------------------------------------------------
+    def check(self, problem, params) -> None:
+        space = problem.space
+        if not (hasattr(space, "low") and hasattr(space, "high") and hasattr(space, "dim")):
+            raise UserError(f"evolution.strategy: \"cmaes\" evolves real vectors; this task's "
+                            f"genome is a {type(space).__name__} (use ga, map-elites or nsga2)")
+        if params.population < 2:
+            raise UserError("evolution.population: CMA-ES needs at least 2")
+        library("cma", "cmaes", "CMA-ES")
+
+    # -- the runner ------------------------------------------------------------------------------
+    def _new_runner(self, problem, params, seed: int) -> _Runner:
+        cma = library("cma", "cmaes", "CMA-ES")
+        space = problem.space
+        opts = pycma_options(self.cfg, space.low, space.high, params.population)
+        return _Runner(cma, seed, self.cfg.sigma, opts, self.cfg.restarts, self.cfg.bipop,
+                       self.cfg.incpopsize)
+
+    def _x0(self, space, rng) -> np.ndarray:
+        if self.cfg.x0 == "center":
+            return (space.low + space.high) / 2
+        return space.low + rng.random(space.dim) * (space.high - space.low)
+
+    def _runner(self, problem, params, state) -> _Runner:
+        d = state.data
+        handle = d["handle"]
+        if handle.runner is None or handle.runner.told != len(d["told"]):
+            runner = self._new_runner(problem, params, d["seed"])  # replay (no evaluation)
+            x0s = iter(d["x0s"])
+            for f in d["told"]:
+                runner.ask(lambda: next(x0s))
+                runner.tell(f)
+            handle = d["handle"] = _Handle(runner)
+        return handle.runner
+
+    # -- ask and tell ----------------------------------------------------------------------------
+    def start(self, problem, params, rng):
+        seed = int(rng.integers(1, 2**31))
+        runner = self._new_runner(problem, params, seed)
+        data = {"seed": seed, "x0s": [], "told": [], "handle": _Handle(runner)}
+        return self._asked(problem, 0, runner, data, rng, None)
+
+    def ask(self, problem, params, state):
+        if state.finished:
+            raise ValueError("the run is finished")
+        d = state.data
+        if d["handle"].runner is not None and d["handle"].runner.told != len(d["told"]):
+            # an older state asked again: its own history, apart from the newer states'
+            d = state.data = dict(d, handle=_Handle(None))
+        data = dict(d, x0s=list(d["x0s"]), told=list(d["told"]))
+        runner = self._runner(problem, params, state)
+        data["handle"] = state.data["handle"]
+        return self._asked(problem, state.generation + 1, runner, data, state.rng, state)
+
+    def _asked(self, problem, generation, runner, data, rng, parent):
+        from evorobo.genomes.vector_space import VecPop
+
+        def x0():
+            x = self._x0(problem.space, rng)
+            data["x0s"].append(x)
+            return x
+
+        x = np.array(runner.ask(x0), dtype=np.float64)
+        pop = VecPop(x)
+        return StrategyAsked(generation, pop, draw_seed(rng), offspring=pop, parent=parent,
+                             rng=rng, data=data)
+
+    def tell(self, problem, params, asked, fitness, success=None, extra=None):
+        fit, ok, n_bad = clean_scores(problem, params, asked, fitness, success)
+        maximize = direction(problem, params)
+        told = np.where(np.isnan(fit), np.inf, -fit if maximize else fit)
+        data = asked.data
+        runner = data["handle"].runner
+        restart = runner.irun
+        over = runner.tell(told)
+        data["told"].append(told)
+        prev = asked.parent
+        evaluations = (prev.evaluations if prev is not None else 0) + len(fit)
+        metrics = {"sigma": runner.es.sigma, "popsize": len(fit), "restart": restart}
+        data["over"] = over
+        return advance(problem, params, prev, asked.pop, fit, ok, asked.generation,
+                       evaluations, asked.rng, n_bad, done=over, data=data, metrics=metrics)
+
+    # -- checkpoints ----------------------------------------------------------------------------
+    def _key(self, d: dict) -> str:
+        h = hashlib.sha256(self.digest.encode())
+        h.update(str(d["seed"]).encode())
+        for a in d["x0s"]:
+            h.update(np.ascontiguousarray(a, np.float64).tobytes())
+        h.update(b"|")
+        for f in d["told"]:
+            h.update(len(f).to_bytes(8, "little"))
+            h.update(np.ascontiguousarray(f, np.float64).tobytes())
+        return h.hexdigest()
+
+    def to_checkpoint(self, problem, state) -> dict:
+        cma = library("cma", "cmaes", "CMA-ES")
+        d = state.data
+        meta = base_meta(state, VERSION, self.name)
+        meta["cma"] = {"seed": d["seed"], "version": cma.__version__,
+                       "over": bool(d.get("over", False))}
+        told = d["told"]
+        dim = problem.space.dim
+        arrays = {f"pop.{k}": v for k, v in problem.space.to_arrays(state.pop).items()}
+        arrays["fitness"] = state.fitness.copy()
+        arrays["success"] = state.success.copy()
+        arrays["x0s"] = np.array(d["x0s"], np.float64).reshape(-1, dim)
+        arrays["told"] = np.concatenate(told) if told else np.zeros(0)
+        arrays["told_counts"] = np.array([len(f) for f in told], np.int64)
+        handle = d["handle"]
+        if handle.runner is not None and handle.runner.told == len(told):
+            _LIVE[self._key(d)] = handle
+            _LIVE.move_to_end(self._key(d))
+            while len(_LIVE) > LIVE_MAX:
+                _LIVE.popitem(last=False)
+        return {"meta": meta, "arrays": arrays}
+
+    def from_checkpoint(self, problem, checkpoint) -> object:
+        cma = library("cma", "cmaes", "CMA-ES")
+        meta, arrays = checkpoint["meta"], checkpoint["arrays"]
+        state = base_state(meta, VERSION, self.name)
+        info = meta["cma"]
+        if info["version"] != cma.__version__:
+            raise UserError(f"this CMA-ES run was checkpointed with cma {info['version']}; "
+                            f"cma {cma.__version__} is installed (a resume replays pycma, "
+                            f"which another version may compute differently): install "
+                            f"cma=={info['version']}")
+        counts = np.asarray(arrays["told_counts"], np.int64)
+        flat = np.asarray(arrays["told"], np.float64)
+        told = np.split(flat, np.cumsum(counts)[:-1]) if len(counts) else []
+        x0s = [np.array(x, np.float64) for x in np.asarray(arrays["x0s"], np.float64)]
+        data = {"seed": int(info["seed"]), "x0s": x0s, "told": told,
+                "over": bool(info.get("over", False))}
+        handle = _LIVE.pop(self._key(data), None)
+        runner = None
+        if handle is not None and handle.runner is not None and handle.runner.told == len(told):
+            runner, handle.runner = handle.runner, None  # the old state replays if used again
+        data["handle"] = _Handle(runner)
+        state.data = data
+        state.pop = problem.space.from_arrays(
+            {k[4:]: v for k, v in arrays.items() if k.startswith("pop.")})
+        state.fitness = np.asarray(arrays["fitness"], np.float64)
+        state.success = np.asarray(arrays["success"], bool)
+        return state
+
+
+def fmin_arguments(config: dict, run_index: int) -> dict:
+    """The arguments of `cma.fmin` that give the same run as evorobo's run `run_index` of a
+    resolved `config` (with `x0 = "center"`; with "random" the first start point is given and
+    fmin restarts from it): `{"x0", "sigma0", "options", "restarts", "bipop", "incpopsize"}`.
+    The objective must return what evorobo told pycma: the score, negated when maximised."""
+    from evorobo.evolve.api import build_problem, evolution_params, run_rng
+    from evorobo.evolve.strategies.registry import strategy_config
+
+    cfg = strategy_config(config)
+    problem = build_problem(config)
+    params = evolution_params(config)
+    rng = run_rng(config["experiment"]["seed"], run_index)
+    seed = int(rng.integers(1, 2**31))
+    space = problem.space
+    if cfg.x0 == "center":
+        x0 = (space.low + space.high) / 2
+    else:
+        x0 = space.low + rng.random(space.dim) * (space.high - space.low)
+    opts = pycma_options(cfg, space.low, space.high, params.population)
+    opts["seed"] = seed
+    return {"x0": x0, "sigma0": cfg.sigma, "options": opts, "restarts": cfg.restarts,
+            "bipop": cfg.bipop, "incpopsize": cfg.incpopsize}

@@ -1,0 +1,86 @@
+"""The registry of the search strategies behind `evolution.strategy`: "ga" (the generational loop,
+`evorobo.evolve.loop`), "cmaes" (pycma), "map-elites" (pyribs) and "nsga2" (several objectives).
+
+A config's `[strategy]` table holds the chosen strategy's own keys (like `[task]` for a task
+kind); the resolved config has it only when the strategy is not "ga", so GA configs and their
+hashes stay as they were. `driver(config)` is what runs a generation: the `loop` module itself
+for "ga", else an object with the same functions and signatures (`start`, `ask`, `tell`,
+`init`, `step`, `to_checkpoint`, `from_checkpoint`, `final_summary`, and `store_rows`).
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+
+from evorobo.errors import UserError
+
+NAMES = ("ga", "cmaes", "map-elites", "nsga2")
+_CLASSES = {  # name: (module, config class, strategy class)
+    "cmaes": ("evorobo.evolve.strategies.cmaes", "CMAESConfig", "CMAES"),
+    "map-elites": ("evorobo.evolve.strategies.map_elites", "MapElitesConfig", "MapElites"),
+    "nsga2": ("evorobo.evolve.strategies.nsga2", "NSGA2Config", "NSGA2"),
+}
+_DRIVERS: dict[str, object] = {}
+
+
+def config_class(name: str):
+    """The dataclass of a strategy's `[strategy]` keys."""
+    mod, cls, _ = _CLASSES[name]
+    return getattr(importlib.import_module(mod), cls)
+
+
+def resolve(evo, raw_evolution: dict | None, raw_strategy, genome_kind: str, genome):
+    """(EvolutionParams, the resolved `[strategy]` table or None for "ga"). Checks what can be
+    checked from the config alone (the genome kind a strategy needs)."""
+    from evorobo.config import section, to_dict
+
+    name = evo.strategy
+    if name == "ga":
+        if raw_strategy:
+            raise UserError("strategy: a [strategy] table needs evolution.strategy = \"cmaes\", "
+                            "\"map-elites\" or \"nsga2\" (it is \"ga\")")
+        return evo, None
+    cls = config_class(name)
+    cfg = section(cls, raw_strategy, "strategy")
+    adjust = getattr(cls, "adjust", None)  # a strategy's own defaults and checks
+    if callable(adjust):
+        evo = adjust(evo, dict(raw_evolution or {}), genome_kind, genome)
+    return evo, to_dict(cfg)
+
+
+def strategy_config(config: dict):
+    """The `[strategy]` dataclass of a resolved config (None for "ga")."""
+    from evorobo.config import section
+
+    name = (config.get("evolution") or {}).get("strategy", "ga")
+    if name == "ga":
+        return None
+    return section(config_class(name), config.get("strategy"), "strategy")
+
+
+def driver(config: dict):
+    """What runs a resolved config's generations (see the module docstring)."""
+    name = (config.get("evolution") or {}).get("strategy", "ga")
+    if name == "ga":
+        from evorobo.evolve import loop
+
+        return loop
+    key = json.dumps([config.get(k) for k in ("evolution", "genome", "strategy")],
+                     sort_keys=True)
+    found = _DRIVERS.get(key)
+    if found is None:
+        mod, _, cls = _CLASSES[name]
+        found = getattr(importlib.import_module(mod), cls)(strategy_config(config), config)
+        if len(_DRIVERS) > 32:
+            _DRIVERS.clear()
+        _DRIVERS[key] = found
+    return found
+
+
+def check(config: dict, problem, params) -> None:
+    """A strategy's checks against the task's Problem, before anything runs."""
+    drv = driver(config)
+    fn = getattr(drv, "check", None)
+    if callable(fn) and params.strategy != "ga":
+        fn(problem, params)

@@ -1,0 +1,35 @@
+"""Tasks for the strategies' tests: sphere and Rosenbrock (10-D, minimised), a two-objective
+vector task and one whose descriptors are its first two genes."""
+
+import numpy as np
+
+import evorobo
+
+
+def sphere_f(x):
+    return float(np.sum(x ** 2))
+
+
+def rosenbrock_f(x):
+    return float(np.sum(100.0 * (x[1:] - x[:-1] ** 2) ** 2 + (1.0 - x[:-1]) ** 2))
+
+
+def two_f(x):
+    """ZDT1-like: the score is the first objective; `g` the second."""
+    f1 = float(x[0])
+    g = 1.0 + 9.0 * float(np.mean(x[1:]))
+    return {"fitness": f1, "f2": g * (1.0 - np.sqrt(f1 / g))}
+
+
+def described_f(x):
+    return {"fitness": -float(np.sum((x - 0.5) ** 2)), "d0": float(x[0]), "d1": float(x[1])}
+
+
+sphere = evorobo.function_task(sphere_f, genome="vector", maximize=False, length=10, low=-5.0,
+                               high=5.0, success=lambda f: f < 1e-10)
+rosenbrock = evorobo.function_task(rosenbrock_f, genome="vector", maximize=False, length=10,
+                                   low=-5.0, high=5.0)
+two = evorobo.function_task(two_f, genome="vector", maximize=False, length=6, low=0.0,
+                            high=1.0)
+described = evorobo.function_task(described_f, genome="vector", maximize=True, length=4,
+                                  low=0.0, high=1.0)
