@@ -19,8 +19,10 @@ and a config with `[task] kind = "mytask"` (the module must be importable, see
 - `"fsm"`: a `Machine` (`action` int[S, inputs], `next` int[S, inputs], `start`).
 
 With `batch=True` the function gets all genomes at once (a list of programs or machines, or
-the vector array) and returns n scores. It returns a float per genome; `success` (optional)
-maps a fitness array to a bool array (e.g. `lambda f: f < 1e-6`). If the function has a
+the vector array) and returns n scores. It returns a float per genome, or a table
+`{"fitness": score, "name": number, ...}` whose other entries are measures a strategy asks for
+by name (MAP-Elites descriptors, NSGA-II objectives; with `batch=True`, arrays); `success`
+(optional) maps a fitness array to a bool array (e.g. `lambda f: f < 1e-6`). If the function has a
 parameter named `rng`, it gets a `numpy.random.Generator` seeded from the run's stream for the
 generation (and scores of copies are not reused; such a task scores each generation in one
 process, whatever `--eval-workers` says). Without `rng`, a generation may be scored in chunks
@@ -110,19 +112,32 @@ class FunctionTask:
         def evaluate(pop, generation, rng_seed):
             n = space.size(pop)
             kw = {"rng": np.random.default_rng(int(rng_seed))} if rng_kw else {}
+            extra = {}
             if batch:
-                fit = np.asarray(f(view(pop, None), *keys, **kw), dtype=np.float64).reshape(-1)
+                out = f(view(pop, None), *keys, **kw)
+                if isinstance(out, dict):  # {"fitness": scores, name: numbers, ...}
+                    out, extra = _split(out, self.name), {
+                        k: np.asarray(v, np.float64).reshape(-1) for k, v in out.items()
+                        if k != "fitness"}
+                fit = np.asarray(out, dtype=np.float64).reshape(-1)
             else:
                 fit = np.empty(n, dtype=np.float64)
                 for i in range(n):
                     try:
-                        fit[i] = float(f(view(pop, i), *keys, **kw))
+                        out = f(view(pop, i), *keys, **kw)
+                        if isinstance(out, dict):
+                            fit[i] = float(_split(out, self.name))
+                            for k, v in out.items():
+                                if k != "fitness":
+                                    extra.setdefault(k, np.full(n, np.nan))[i] = float(v)
+                        else:
+                            fit[i] = float(out)
                     except Exception as exc:  # the loop names the genome that raised
                         exc.genome_index = i
                         raise
             if fit.shape != (n,):
                 raise ValueError(f"{self.name}: returned {fit.size} scores for {n} genomes")
-            return Evaluation(fit)
+            return Evaluation(fit, extra=extra)
 
         # Without `rng` each genome's score is its own, so a generation may be scored in chunks
         # (`--eval-workers`; a batch function must then score each row on its own). One
@@ -170,6 +185,13 @@ class FunctionTask:
             def view(pop, i):
                 return [one(pop, k) for k in range(space.size(pop))] if i is None else one(pop, i)
         return space, view
+
+
+def _split(out: dict, name: str):
+    if "fitness" not in out:
+        raise ValueError(f"{name}: a returned table needs a 'fitness' entry (found "
+                         f"{', '.join(map(str, out)) or 'none'})")
+    return out["fitness"]
 
 
 def _no_call(**_):

@@ -209,3 +209,51 @@ class StrategyBase:
 
     def check(self, problem, params) -> None:
         """Checks against the task's Problem before anything runs (UserError)."""
+
+
+# -- live objects of libraries whose state is rebuilt by replay (pycma, pyribs' emitters) -------
+class Handle:
+    """The live library object of a run's states (`obj`, with `told`: generations told), or
+    None once another state resumed it (the old state then replays if used again)."""
+
+    def __init__(self, obj=None):
+        self.obj = obj
+
+
+_LIVE: dict[str, Handle] = {}
+LIVE_MAX = 64
+
+
+def told_key(digest: str, parts) -> str:
+    """A digest of a run's history (arrays): the key of its live object."""
+    import hashlib
+
+    h = hashlib.sha256(digest.encode())
+    for p in parts:
+        a = np.ascontiguousarray(p)
+        h.update(str(a.shape).encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def live_put(key: str, handle: Handle, told: int) -> None:
+    """Keep a run's live object for a resume in this process (at its checkpoint)."""
+    if handle.obj is not None and handle.obj.told == told:
+        _LIVE.pop(key, None)
+        _LIVE[key] = handle
+        while len(_LIVE) > LIVE_MAX:
+            _LIVE.pop(next(iter(_LIVE)))
+
+
+def live_take(key: str, told: int):
+    """The live object of exactly this history (taken from the state that had it), or None."""
+    handle = _LIVE.pop(key, None)
+    if handle is None or handle.obj is None or handle.obj.told != told:
+        return None
+    obj, handle.obj = handle.obj, None
+    return obj
+
+
+def clear_live() -> None:
+    """Forget every live object (tests: resume by replay)."""
+    _LIVE.clear()

@@ -35,7 +35,6 @@ import dataclasses
 import hashlib
 import json
 import math
-from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any
 
@@ -44,6 +43,7 @@ import numpy as np
 from evorobo.config import param
 from evorobo.errors import UserError
 from evorobo.evolve.strategies.base import (
+    Handle,
     StrategyAsked,
     StrategyBase,
     advance,
@@ -52,6 +52,9 @@ from evorobo.evolve.strategies.base import (
     clean_scores,
     direction,
     library,
+    live_put,
+    live_take,
+    told_key,
 )
 from evorobo.genomes.rand import draw_seed
 
@@ -217,17 +220,6 @@ class _Runner:
         return False
 
 
-class _Handle:
-    """The live runner of a run's states (taken away when another state resumes it)."""
-
-    def __init__(self, runner: _Runner | None):
-        self.runner = runner
-
-
-_LIVE: OrderedDict[str, _Handle] = OrderedDict()
-LIVE_MAX = 64
-
-
 class CMAES(StrategyBase):
     name = "cmaes"
 
@@ -263,29 +255,29 @@ class CMAES(StrategyBase):
     def _runner(self, problem, params, state) -> _Runner:
         d = state.data
         handle = d["handle"]
-        if handle.runner is None or handle.runner.told != len(d["told"]):
+        if handle.obj is None or handle.obj.told != len(d["told"]):
             runner = self._new_runner(problem, params, d["seed"])  # replay (no evaluation)
             x0s = iter(d["x0s"])
             for f in d["told"]:
                 runner.ask(lambda: next(x0s))
                 runner.tell(f)
-            handle = d["handle"] = _Handle(runner)
-        return handle.runner
+            handle = d["handle"] = Handle(runner)
+        return handle.obj
 
     # -- ask and tell ----------------------------------------------------------------------------
     def start(self, problem, params, rng):
         seed = int(rng.integers(1, 2**31))
         runner = self._new_runner(problem, params, seed)
-        data = {"seed": seed, "x0s": [], "told": [], "handle": _Handle(runner)}
+        data = {"seed": seed, "x0s": [], "told": [], "handle": Handle(runner)}
         return self._asked(problem, 0, runner, data, rng, None)
 
     def ask(self, problem, params, state):
         if state.finished:
             raise ValueError("the run is finished")
         d = state.data
-        if d["handle"].runner is not None and d["handle"].runner.told != len(d["told"]):
+        if d["handle"].obj is not None and d["handle"].obj.told != len(d["told"]):
             # an older state asked again: its own history, apart from the newer states'
-            d = state.data = dict(d, handle=_Handle(None))
+            d = state.data = dict(d, handle=Handle(None))
         data = dict(d, x0s=list(d["x0s"]), told=list(d["told"]))
         runner = self._runner(problem, params, state)
         data["handle"] = state.data["handle"]
@@ -309,7 +301,7 @@ class CMAES(StrategyBase):
         maximize = direction(problem, params)
         told = np.where(np.isnan(fit), np.inf, -fit if maximize else fit)
         data = asked.data
-        runner = data["handle"].runner
+        runner = data["handle"].obj
         restart = runner.irun
         over = runner.tell(told)
         data["told"].append(told)
@@ -322,15 +314,9 @@ class CMAES(StrategyBase):
 
     # -- checkpoints ----------------------------------------------------------------------------
     def _key(self, d: dict) -> str:
-        h = hashlib.sha256(self.digest.encode())
-        h.update(str(d["seed"]).encode())
-        for a in d["x0s"]:
-            h.update(np.ascontiguousarray(a, np.float64).tobytes())
-        h.update(b"|")
-        for f in d["told"]:
-            h.update(len(f).to_bytes(8, "little"))
-            h.update(np.ascontiguousarray(f, np.float64).tobytes())
-        return h.hexdigest()
+        counts = np.array([len(f) for f in d["told"]], np.int64)
+        flat = np.concatenate(d["told"]) if d["told"] else np.zeros(0)
+        return told_key(self.digest, [np.array([d["seed"]]), np.array(d["x0s"]), counts, flat])
 
     def to_checkpoint(self, problem, state) -> dict:
         cma = library("cma", "cmaes", "CMA-ES")
@@ -346,12 +332,7 @@ class CMAES(StrategyBase):
         arrays["x0s"] = np.array(d["x0s"], np.float64).reshape(-1, dim)
         arrays["told"] = np.concatenate(told) if told else np.zeros(0)
         arrays["told_counts"] = np.array([len(f) for f in told], np.int64)
-        handle = d["handle"]
-        if handle.runner is not None and handle.runner.told == len(told):
-            _LIVE[self._key(d)] = handle
-            _LIVE.move_to_end(self._key(d))
-            while len(_LIVE) > LIVE_MAX:
-                _LIVE.popitem(last=False)
+        live_put(self._key(d), d["handle"], len(told))
         return {"meta": meta, "arrays": arrays}
 
     def from_checkpoint(self, problem, checkpoint) -> object:
@@ -370,11 +351,7 @@ class CMAES(StrategyBase):
         x0s = [np.array(x, np.float64) for x in np.asarray(arrays["x0s"], np.float64)]
         data = {"seed": int(info["seed"]), "x0s": x0s, "told": told,
                 "over": bool(info.get("over", False))}
-        handle = _LIVE.pop(self._key(data), None)
-        runner = None
-        if handle is not None and handle.runner is not None and handle.runner.told == len(told):
-            runner, handle.runner = handle.runner, None  # the old state replays if used again
-        data["handle"] = _Handle(runner)
+        data["handle"] = Handle(live_take(self._key(data), len(told)))
         state.data = data
         state.pop = problem.space.from_arrays(
             {k[4:]: v for k, v in arrays.items() if k.startswith("pop.")})

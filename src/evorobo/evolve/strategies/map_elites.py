@@ -1,0 +1,512 @@
+"""MAP-Elites and CMA-ME (`evolution.strategy = "map-elites"`, Mouret & Clune 2015; Fontaine et
+al. 2020) through pyribs (`ribs`): an archive of the best genome found in each cell of a grid
+over user-chosen descriptors.
+
+The descriptor protocol: `strategy.descriptors` names one number per genome for each axis of
+the grid, found like an NSGA-II objective: in what the task's evaluator returns beside the
+score (`Evaluation.extra[name]`, float64[n]; a `function_task` returns a table
+`{"fitness": f, "name": v}`), else in the task's `Problem.measures[name]` (computed from the
+genome alone, with its range), else "fitness" (the score). The grid has `bins` cells per axis
+over [`low`, `high`] (a measure's own range where the config gives none). A genome whose
+descriptor falls outside it is an error (`outside = "error"`, the default: the grid is wrong),
+or is put in the edge cell (`"clip"`) or left out (`"drop"`).
+
+Emitters (`strategy.emitter`):
+- "genome" (any genome kind; the default for non-vector genomes): parents drawn uniformly from
+  the archive's elites (from the run's stream), varied by the genome's own operators with
+  `evolution.crossover` / `.mutation` as the GA does; pyribs' `GridArchive` decides who enters;
+- "gaussian" (MAP-Elites, the default for vectors), "iso-line" (Vassiliades & Mouret's
+  line mutation) and "cma-me" (pyribs' `EvolutionStrategyEmitter`, two-stage improvement
+  ranking: CMA-ME): pyribs' emitters and `Scheduler` ask and tell; `strategy.emitters` of them
+  share `evolution.population` solutions a generation. Their state (CMA-ME's covariance, the
+  emitters' random streams) is rebuilt by replaying the told scores and descriptors, as for
+  CMA-ES (`evorobo.evolve.strategies.cmaes`), since pyribs too serialises only by pickle.
+
+The QD score is pyribs': the sum over elites of (objective - offset), objective = the score
+(maximised tasks) or minus the score (minimised), offset = -`qd_worst` or `qd_worst`: the score
+that counts as nothing. Each generation records coverage, the QD score, the elites, the best and
+mean elite, and how many entered.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+from evorobo.config import param
+from evorobo.errors import UserError
+from evorobo.evolve.strategies.base import (
+    Handle,
+    StrategyAsked,
+    StrategyBase,
+    advance,
+    base_meta,
+    base_state,
+    clean_scores,
+    direction,
+    library,
+    live_put,
+    live_take,
+    measure_values,
+    told_key,
+)
+from evorobo.genomes.rand import draw_seed
+from evorobo.genomes.space import draw_ops
+
+VERSION = 1
+EMITTERS = ("auto", "genome", "gaussian", "iso-line", "cma-me")
+LIBRARY = ("gaussian", "iso-line", "cma-me")
+
+
+@dataclass(frozen=True)
+class MapElitesConfig:
+    """`[strategy]` keys of `evolution.strategy = "map-elites"`."""
+
+    descriptors: tuple[str, ...] = param((), help="the measures (one per grid axis) that place "
+                                                  "a genome in the archive")
+    bins: tuple[int, ...] = param((), min=1, max=100_000, help="cells along each descriptor")
+    low: tuple[float, ...] = param((), help="each descriptor's lower bound (none: the task's "
+                                            "range for it)")
+    high: tuple[float, ...] = param((), help="each descriptor's upper bound")
+    outside: str = param("error", choices=("error", "clip", "drop"),
+                         help="a descriptor outside [low, high]: an error, the edge cell, or "
+                              "left out")
+    emitter: str = param("auto", choices=EMITTERS,
+                         help="genome: the genome's own variation; gaussian, iso-line, cma-me: "
+                              "pyribs' emitters (vector genomes); auto: gaussian for vectors, "
+                              "else genome")
+    emitters: int = param(1, min=1, max=10_000, help="pyribs emitters sharing a generation")
+    sigma: float = param(0.1, min=0.0, min_open=True,
+                         help="gaussian and iso-line: mutation sd; cma-me: sigma0; a share of "
+                              "each gene's range")
+    line_sigma: float = param(0.2, min=0.0, help="iso-line: sd along the line between elites")
+    qd_worst: float | None = param(None, help="the score counted as nothing in the QD score "
+                                              "(none: 0 for a maximised task; required when "
+                                              "minimised)")
+
+    def validate(self) -> None:
+        k = len(self.descriptors)
+        if k < 1:
+            raise UserError("strategy.descriptors: MAP-Elites needs one or more descriptor "
+                            "names")
+        if len(set(self.descriptors)) != k:
+            raise UserError("strategy.descriptors: each descriptor once")
+        if len(self.bins) != k:
+            raise UserError(f"strategy.bins: {len(self.bins)} values for {k} descriptors")
+        for key in ("low", "high"):
+            v = getattr(self, key)
+            if v and len(v) != k:
+                raise UserError(f"strategy.{key}: {len(v)} values for {k} descriptors")
+        if self.low and self.high:
+            for name, lo, hi in zip(self.descriptors, self.low, self.high):
+                if not lo < hi:
+                    raise UserError(f"strategy.high: must be > strategy.low for {name!r}; "
+                                    f"found [{lo}, {hi}]")
+
+
+class MapElites(StrategyBase):
+    name = "map-elites"
+
+    def __init__(self, cfg: MapElitesConfig, config: dict | None = None):
+        from evorobo.config import section
+        from evorobo.evolve.loop import EvolutionParams
+
+        self.cfg = cfg
+        self._params = (section(EvolutionParams, config["evolution"], "evolution") if config
+                        else EvolutionParams())
+        self.digest = hashlib.sha256(json.dumps(
+            [config.get(k) for k in ("strategy", "genome", "evolution")] if config else repr(cfg),
+            sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+    # -- checks and set-up ----------------------------------------------------------------------
+    def _vector(self, problem) -> bool:
+        s = problem.space
+        return hasattr(s, "low") and hasattr(s, "high") and hasattr(s, "dim")
+
+    def emitter(self, problem) -> str:
+        e = self.cfg.emitter
+        if e == "auto":
+            return "gaussian" if self._vector(problem) else "genome"
+        return e
+
+    def bounds(self, problem) -> tuple[np.ndarray, np.ndarray]:
+        cfg = self.cfg
+        lo, hi = [], []
+        for k, name in enumerate(cfg.descriptors):
+            m = problem.measures.get(name)
+            a = cfg.low[k] if cfg.low else (m.low if m is not None else None)
+            b = cfg.high[k] if cfg.high else (m.high if m is not None else None)
+            if a is None or b is None:
+                raise UserError(f"strategy.low: descriptor {name!r} has no range of its own: "
+                                f"give strategy.low and strategy.high")
+            lo.append(float(a))
+            hi.append(float(b))
+        return np.array(lo), np.array(hi)
+
+    def offset(self, problem, params) -> float:
+        """pyribs' qd_score_offset (in objective units: the score, negated when minimised)."""
+        maximize = direction(problem, params)
+        if self.cfg.qd_worst is None:
+            if not maximize:
+                raise UserError("strategy.qd_worst: required for a minimised task (the score "
+                                "that counts as nothing in the QD score, e.g. the worst "
+                                "possible)")
+            return 0.0
+        return float(self.cfg.qd_worst) if maximize else -float(self.cfg.qd_worst)
+
+    def check(self, problem, params) -> None:
+        library("ribs", "qd", "MAP-Elites")
+        e = self.emitter(problem)
+        if e in LIBRARY and not self._vector(problem):
+            raise UserError(f"strategy.emitter: {e!r} is pyribs' and varies real vectors; "
+                            f"this task's genome is a {type(problem.space).__name__} (use "
+                            f"\"genome\")")
+        if e in LIBRARY and self.cfg.outside == "drop":
+            raise UserError(f"strategy.outside: pyribs' emitters ({e!r}) learn from every "
+                            f"solution they asked for, so none can be left out; use \"clip\" "
+                            f"or \"error\" (or emitter = \"genome\")")
+        if e in LIBRARY and params.population % self.cfg.emitters:
+            raise UserError(f"evolution.population: {params.population} solutions a "
+                            f"generation do not split over strategy.emitters = "
+                            f"{self.cfg.emitters}")
+        self.bounds(problem)
+        self.offset(problem, params)
+
+    def _archive(self, problem, params, solution_dim: int, seed: int):
+        from ribs.archives import GridArchive
+
+        lo, hi = self.bounds(problem)
+        return GridArchive(solution_dim=solution_dim, dims=list(self.cfg.bins),
+                           ranges=list(zip(lo.tolist(), hi.tolist())), seed=seed,
+                           qd_score_offset=self.offset(problem, params),
+                           extra_fields={"generation": ((), np.int64)})
+
+    # -- descriptors and objectives ------------------------------------------------------------
+    def place(self, problem, params, pop, fit, extra, generation):
+        """(objective, descriptors, keep): pyribs' objective (maximised), the descriptors and
+        which genomes may enter (finite score, inside the grid or clipped)."""
+        cfg = self.cfg
+        d = measure_values(problem, pop, extra, cfg.descriptors, "strategy.descriptors",
+                           generation)
+        lo, hi = self.bounds(problem)
+        keep = np.isfinite(fit) & np.all(np.isfinite(d), axis=1)
+        out = keep & np.any((d < lo) | (d > hi), axis=1)
+        if out.any():
+            if cfg.outside == "error":
+                i = int(np.argmax(out))
+                k = int(np.argmax((d[i] < lo) | (d[i] > hi)))
+                raise UserError(f"strategy.descriptors: generation {generation}, genome "
+                                f"{_short(problem.genome_text(pop, i))}: {cfg.descriptors[k]} = "
+                                f"{d[i, k]:g} is outside [{lo[k]:g}, {hi[k]:g}] (set "
+                                f"strategy.low/high, or strategy.outside = \"clip\" or "
+                                f"\"drop\")")
+            if cfg.outside == "drop":
+                keep &= ~out
+            else:
+                d = np.clip(d, lo, hi)
+        if self.emitter(problem) in LIBRARY and not keep.all():
+            from evorobo.evolve.evaluation import EvaluationError
+
+            i = int(np.argmin(keep))
+            raise EvaluationError("a NaN or infinite score or descriptor: pyribs' emitters take "
+                                  "only finite ones (use emitter = \"genome\" to leave such "
+                                  "genomes out)", generation, problem.genome_text(pop, i))
+        obj = fit if direction(problem, params) else -fit
+        return np.where(keep, obj, 0.0), np.where(np.isfinite(d), d, lo), keep
+
+    # -- ask and tell ---------------------------------------------------------------------------
+    def start(self, problem, params, rng):
+        e = self.emitter(problem)
+        seed = int(rng.integers(1, 2**31))
+        if e == "genome":
+            pop = problem.space.init_population(params.population, rng)
+            data = {"kind": e, "seed": seed, "archive": self._archive(problem, params, 1, seed),
+                    "elites": None, "uids": np.zeros(0, np.int64), "next_uid": 0}
+            return StrategyAsked(0, pop, draw_seed(rng), offspring=pop, rng=rng, data=data)
+        k = self.cfg.emitters
+        space = problem.space
+        n = params.population // k
+        init = space.low + rng.random((k, n, space.dim)) * (space.high - space.low)
+        data = {"kind": e, "seed": seed, "init": init, "told": [], "handle": Handle(None)}
+        data["handle"] = Handle(self._scheduler(problem, params, data))
+        return self._ask_library(problem, 0, data, rng, None)
+
+    def ask(self, problem, params, state):
+        if state.finished:
+            raise ValueError("the run is finished")
+        if state.data["kind"] == "genome":
+            return self._ask_genome(problem, params, state)
+        d = state.data
+        sched = self._live(problem, params, d)
+        data = dict(d, told=list(d["told"]), handle=d["handle"])
+        if sched.told != len(d["told"]):
+            raise AssertionError("scheduler out of step")
+        return self._ask_library(problem, state.generation + 1, data, state.rng, state)
+
+    def _ask_genome(self, problem, params, state):
+        from evorobo.evolve.loop import _vary
+
+        d, rng, n = state.data, state.rng, params.population
+        if len(d["uids"]) == 0:  # nothing entered yet (every score NaN, or all left out)
+            pop = problem.space.init_population(n, rng)
+            return StrategyAsked(state.generation + 1, pop, draw_seed(rng), offspring=pop,
+                                 parent=state, rng=rng, data=d)
+        idx = rng.integers(0, len(d["uids"]), size=n)  # elites in cell order
+        ops = draw_ops(n, rng, params.crossover, min(params.mutation, 1.0 - params.crossover))
+        kids, _ = _vary(problem, params, d["elites"], idx, ops, rng)
+        return StrategyAsked(state.generation + 1, kids, draw_seed(rng), offspring=kids,
+                             parent=state, rng=rng, data=d)
+
+    def _ask_library(self, problem, generation, data, rng, parent):
+        from evorobo.genomes.vector_space import VecPop
+
+        x = np.asarray(data["handle"].obj.ask(), np.float64)
+        pop = VecPop(x)
+        return StrategyAsked(generation, pop, draw_seed(rng), offspring=pop, parent=parent,
+                             rng=rng, data=data)
+
+    def tell(self, problem, params, asked, fitness, success=None, extra=None):
+        fit, ok, n_bad = clean_scores(problem, params, asked, fitness, success)
+        obj, desc, keep = self.place(problem, params, asked.pop, fit, extra, asked.generation)
+        prev = asked.parent
+        g = asked.generation
+        if asked.data["kind"] == "genome":
+            data, added = self._tell_genome(problem, asked, obj, desc, keep)
+        else:
+            data = asked.data
+            archive = data["handle"].obj.archive
+            before = len(archive)
+            data["handle"].obj.tell(obj, desc, g)
+            data["told"].append(np.column_stack([obj, desc]))
+            added = len(archive) - before
+        metrics = archive_metrics(self._archive_of(data), direction(problem, params))
+        metrics["new_cells"] = added
+        evaluations = (prev.evaluations if prev is not None else 0) + len(fit)
+        return advance(problem, params, prev, asked.pop, fit, ok, g, evaluations, asked.rng,
+                       n_bad, data=data, metrics=metrics)
+
+    def _tell_genome(self, problem, asked, obj, desc, keep):
+        space = problem.space
+        d = asked.data
+        archive = d["archive"]
+        n = len(obj)
+        uids = d["next_uid"] + np.arange(n)
+        before = len(archive)
+        sel = np.flatnonzero(keep)
+        if len(sel):
+            archive.add(uids[sel, None].astype(np.float64), obj[sel], desc[sel],
+                        generation=np.full(len(sel), asked.generation, np.int64))
+        added = len(archive) - before
+        pool = asked.pop if d["elites"] is None else space.concat([d["elites"], asked.pop])
+        pool_uids = uids if d["elites"] is None else np.concatenate([d["uids"], uids])
+        elites, eu = _elites_in_cell_order(space, archive, pool, pool_uids)
+        data = dict(d, elites=elites, uids=eu, next_uid=int(d["next_uid"] + n))
+        return data, added
+
+    # -- pyribs' scheduler (vector emitters) ---------------------------------------------------
+    def _scheduler(self, problem, params, data):
+        from ribs.emitters import EvolutionStrategyEmitter, GaussianEmitter, IsoLineEmitter
+        from ribs.schedulers import Scheduler
+
+        space = problem.space
+        cfg = self.cfg
+        seeds = np.random.SeedSequence(data["seed"]).generate_state(cfg.emitters + 1)
+        archive = self._archive(problem, params, space.dim, int(seeds[0]))
+        span = space.high - space.low
+        bounds = list(zip(space.low.tolist(), space.high.tolist()))
+        n = params.population // cfg.emitters
+        emitters = []
+        for k in range(cfg.emitters):
+            s = int(seeds[k + 1])
+            if data["kind"] == "gaussian":
+                e = GaussianEmitter(archive, sigma=cfg.sigma * span,
+                                    initial_solutions=data["init"][k], bounds=bounds,
+                                    batch_size=n, seed=s)
+            elif data["kind"] == "iso-line":
+                e = IsoLineEmitter(archive, iso_sigma=cfg.sigma * float(span.mean()),
+                                   line_sigma=cfg.line_sigma, initial_solutions=data["init"][k],
+                                   bounds=bounds, batch_size=n, seed=s)
+            else:
+                e = EvolutionStrategyEmitter(archive, x0=data["init"][k][0],
+                                             sigma0=cfg.sigma * float(span.mean()),
+                                             ranker="2imp", selection_rule="filter",
+                                             restart_rule="no_improvement", bounds=bounds,
+                                             batch_size=n, seed=s)
+            emitters.append(e)
+        return _Scheduler(Scheduler(archive, emitters))
+
+    def _live(self, problem, params, d) -> _Scheduler:
+        h = d["handle"]
+        if h.obj is None or h.obj.told != len(d["told"]):
+            sched = self._scheduler(problem, params, d)  # replay (no evaluation)
+            for g, t in enumerate(d["told"]):
+                sched.ask()
+                sched.tell(t[:, 0], t[:, 1:], g)
+            h = d["handle"] = Handle(sched)
+        return h.obj
+
+    @staticmethod
+    def _archive_of(data):
+        return data["archive"] if data["kind"] == "genome" else data["handle"].obj.archive
+
+    # -- results ---------------------------------------------------------------------------------
+    def elites(self, problem, params, state):
+        """(population of the elites, fitness, descriptors, cell index, generation), cells in
+        ascending order."""
+        from evorobo.genomes.vector_space import VecPop
+
+        data = state.data
+        if data["kind"] == "genome":
+            a = self._archive_of(data)
+            el = a.data()
+            order = np.argsort(el["index"], kind="stable")
+            pop = data["elites"]
+            rows = _rows_of(el["solution"][order, 0].astype(np.int64), data["uids"])
+            pop = problem.space.take(pop, rows)
+        else:
+            self._live(problem, params, data)
+            el = data["handle"].obj.archive.data()
+            order = np.argsort(el["index"], kind="stable")
+            pop = VecPop(np.asarray(el["solution"][order], np.float64))
+        sign = 1.0 if direction(problem, params) else -1.0
+        return (pop, sign * np.asarray(el["objective"][order], np.float64),
+                np.asarray(el["measures"][order], np.float64),
+                np.asarray(el["index"][order], np.int64),
+                np.asarray(el["generation"][order], np.int64))
+
+    def store_rows(self, problem, params, state) -> dict:
+        pop, fit, desc, cells, gens = self.elites(problem, params, state)
+        archive = self._archive_of(state.data)
+        grid = archive.int_to_grid_index(cells) if len(cells) else np.zeros((0, 0), int)
+        lo, hi = self.bounds(problem)
+        rows = [{"cell": int(cells[i]), "position": [int(v) for v in grid[i]],
+                 "descriptors": [float(v) for v in desc[i]], "fitness": float(fit[i]),
+                 "generation": int(gens[i]), "genome": problem.space.to_json(pop, i),
+                 "text": problem.genome_text(pop, i)} for i in range(len(cells))]
+        return {"archive": {"descriptors": list(self.cfg.descriptors),
+                            "bins": list(self.cfg.bins), "low": lo.tolist(), "high": hi.tolist(),
+                            "rows": rows}}
+
+    def final_summary(self, problem, params, state) -> dict:
+        out = super().final_summary(problem, params, state)
+        pop, fit, *_ = self.elites(problem, params, state)
+        from evorobo.evolve.selection import elite_indices
+
+        order = elite_indices(fit, min(params.top_k, len(fit)), direction(problem, params))
+        out["top"] = [{"fitness": float(fit[i]), "genome": problem.space.to_json(pop, i),
+                       "text": problem.genome_text(pop, i)} for i in order]
+        return out
+
+    # -- checkpoints ----------------------------------------------------------------------------
+    def _key(self, d) -> str:
+        return told_key(self.digest, [np.array([d["seed"]]), d["init"], *d["told"]])
+
+    def to_checkpoint(self, problem, state) -> dict:
+        ribs = library("ribs", "qd", "MAP-Elites")
+        d = state.data
+        meta = base_meta(state, VERSION, self.name)
+        meta["qd"] = {"kind": d["kind"], "seed": d["seed"], "version": ribs.__version__}
+        arrays = {f"pop.{k}": v for k, v in problem.space.to_arrays(state.pop).items()}
+        arrays["fitness"] = state.fitness.copy()
+        arrays["success"] = state.success.copy()
+        if d["kind"] == "genome":
+            el = d["archive"].data()
+            order = np.argsort(el["index"], kind="stable")
+            for k in ("solution", "objective", "measures", "generation"):
+                arrays[f"archive.{k}"] = np.asarray(el[k][order])
+            arrays.update({f"elites.{k}": v
+                           for k, v in problem.space.to_arrays(d["elites"]).items()})
+            arrays["uids"] = d["uids"].copy()
+            meta["qd"]["next_uid"] = d["next_uid"]
+        else:
+            arrays["init"] = d["init"].copy()
+            told = d["told"]
+            arrays["told"] = (np.concatenate(told) if told
+                              else np.zeros((0, 1 + len(self.cfg.descriptors))))
+            arrays["told_counts"] = np.array([len(t) for t in told], np.int64)
+            live_put(self._key(d), d["handle"], len(told))
+        return {"meta": meta, "arrays": arrays}
+
+    def from_checkpoint(self, problem, checkpoint):
+        ribs = library("ribs", "qd", "MAP-Elites")
+        meta, arrays = checkpoint["meta"], checkpoint["arrays"]
+        state = base_state(meta, VERSION, self.name)
+        info = meta["qd"]
+        if info["version"] != ribs.__version__:
+            raise UserError(f"this MAP-Elites run was checkpointed with ribs {info['version']}; "
+                            f"ribs {ribs.__version__} is installed: install "
+                            f"ribs=={info['version']}")
+        state.pop = problem.space.from_arrays(
+            {k[4:]: v for k, v in arrays.items() if k.startswith("pop.")})
+        state.fitness = np.asarray(arrays["fitness"], np.float64)
+        state.success = np.asarray(arrays["success"], bool)
+        d = {"kind": info["kind"], "seed": int(info["seed"])}
+        if d["kind"] == "genome":
+            archive = self._archive(problem, self._params, 1, d["seed"])
+            if len(arrays["archive.objective"]):
+                archive.add(arrays["archive.solution"], arrays["archive.objective"],
+                            arrays["archive.measures"], generation=arrays["archive.generation"])
+            d.update(archive=archive, uids=np.asarray(arrays["uids"], np.int64),
+                     next_uid=int(info["next_uid"]),
+                     elites=problem.space.from_arrays(
+                         {k[7:]: v for k, v in arrays.items() if k.startswith("elites.")}))
+        else:
+            counts = np.asarray(arrays["told_counts"], np.int64)
+            flat = np.asarray(arrays["told"], np.float64)
+            d["init"] = np.asarray(arrays["init"], np.float64)
+            d["told"] = np.split(flat, np.cumsum(counts)[:-1]) if len(counts) else []
+            d["handle"] = Handle(live_take(self._key(d), len(d["told"])))
+        state.data = d
+        return state
+
+
+def archive_metrics(archive, maximize: bool) -> dict:
+    """Coverage, QD score (pyribs' definition), elites, best and mean elite score, summed in
+    cell order (pyribs' own running sums depend on the order things entered, not only on the
+    archive, so a resumed run would differ in the last bits)."""
+    el = archive.data()
+    obj = np.asarray(el["objective"], np.float64)[np.argsort(el["index"], kind="stable")]
+    n = len(obj)
+    sign = 1.0 if maximize else -1.0
+    return {"coverage": n / archive.cells, "elites": n,
+            "qd_score": float(np.sum(obj - archive.qd_score_offset)) if n else 0.0,
+            "archive_best": sign * float(obj.max()) if n else np.nan,
+            "archive_mean": sign * float(obj.mean()) if n else np.nan}
+
+
+class _Scheduler:
+    """pyribs' scheduler, counting the generations told."""
+
+    def __init__(self, scheduler):
+        self.scheduler = scheduler
+        self.archive = scheduler.archive
+        self.told = 0
+
+    def ask(self):
+        return self.scheduler.ask()
+
+    def tell(self, objective, measures, generation: int):
+        n = len(objective)
+        self.scheduler.tell(objective, measures, generation=np.full(n, generation, np.int64))
+        self.told += 1
+
+
+def _rows_of(wanted: np.ndarray, uids: np.ndarray) -> np.ndarray:
+    pos = {int(u): i for i, u in enumerate(uids)}
+    return np.array([pos[int(u)] for u in wanted], np.int64)
+
+
+def _elites_in_cell_order(space, archive, pool, pool_uids):
+    el = archive.data()
+    order = np.argsort(el["index"], kind="stable")
+    wanted = el["solution"][order, 0].astype(np.int64)
+    rows = _rows_of(wanted, pool_uids)
+    return space.take(pool, rows), wanted
+
+
+def _short(text: str, limit: int = 120) -> str:
+    text = " ".join(str(text).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."

@@ -1,0 +1,208 @@
+"""NSGA-II (`evolution.strategy = "nsga2"`, Deb et al. 2002): several objectives per genome.
+
+Each generation picks `population` parents by binary tournament on (front, crowding distance),
+varies them with the genome's own operators (`evolution.crossover`, `.mutation`, or your own
+`crossover_op` / `mutation_op`, as the GA does), scores the children, and keeps the best
+`population` of parents and children: whole non-dominated fronts first, the last one cut by
+crowding distance (largest first). Survivors keep their order (parents first). Any genome kind.
+
+Objectives are names (`strategy.objectives`): "fitness" is the task's score; any other is a
+number per genome that the task's evaluator returns beside it (`Evaluation.extra[name]`) or a
+`Problem.measures[name]`, each maximised or minimised (`strategy.senses`). The hypervolume of the
+population's first front is recorded every generation, against `strategy.reference` (each
+run's generation-0 worst values when not given: then runs are not comparable; give it).
+
+Sorting and crowding are our own (`evorobo.evolve.strategies.pareto`, 100 lines, checked
+against DEAP's `selNSGA2` and its hypervolume in the tests), not pymoo's: pymoo would bring a
+dozen dependencies, compiled ones among them, for these few lines.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from evorobo.config import param
+from evorobo.errors import UserError
+from evorobo.evolve.strategies import pareto
+from evorobo.evolve.strategies.base import (
+    StrategyAsked,
+    StrategyBase,
+    advance,
+    base_meta,
+    base_state,
+    clean_scores,
+    measure_values,
+)
+from evorobo.genomes.rand import draw_seed
+from evorobo.genomes.space import draw_ops
+
+VERSION = 1
+SENSES = ("max", "min")
+
+
+@dataclass(frozen=True)
+class NSGA2Config:
+    """`[strategy]` keys of `evolution.strategy = "nsga2"`."""
+
+    objectives: tuple[str, ...] = param((), help="two or more names: \"fitness\" (the task's "
+                                                 "score) or measures the task returns")
+    senses: tuple[str, ...] = param((), help="\"max\" or \"min\" for each objective")
+    reference: tuple[float, ...] = param((), help="the hypervolume's reference point, one "
+                                                  "value per objective (none: each run's "
+                                                  "generation-0 worst)")
+
+    def validate(self) -> None:
+        k = len(self.objectives)
+        if k < 2:
+            raise UserError(f"strategy.objectives: NSGA-II needs two or more objectives; "
+                            f"found {k}")
+        if len(set(self.objectives)) != k:
+            raise UserError("strategy.objectives: each objective once")
+        if len(self.senses) != k:
+            raise UserError(f"strategy.senses: {len(self.senses)} senses (\"max\" or \"min\") "
+                            f"for {k} objectives")
+        for s in self.senses:
+            if s not in SENSES:
+                raise UserError(f"strategy.senses: each \"max\" or \"min\"; found {s!r}")
+        if self.reference and len(self.reference) != k:
+            raise UserError(f"strategy.reference: {len(self.reference)} values for {k} "
+                            f"objectives")
+
+
+class NSGA2(StrategyBase):
+    name = "nsga2"
+
+    def __init__(self, cfg: NSGA2Config, config: dict | None = None):
+        self.cfg = cfg
+
+    @property
+    def signs(self) -> np.ndarray:
+        """-1 for a maximised objective, +1 for a minimised one (pareto minimises)."""
+        return np.array([-1.0 if s == "max" else 1.0 for s in self.cfg.senses])
+
+    def check(self, problem, params) -> None:
+        if params.population < 2:
+            raise UserError("evolution.population: NSGA-II needs at least 2")
+
+    # -- ask and tell ---------------------------------------------------------------------------
+    def start(self, problem, params, rng):
+        pop = problem.space.init_population(params.population, rng)
+        return StrategyAsked(0, pop, draw_seed(rng), offspring=pop, rng=rng)
+
+    def ask(self, problem, params, state):
+        from evorobo.evolve.loop import _vary
+
+        if state.finished:
+            raise ValueError("the run is finished")
+        rng, n = state.rng, params.population
+        rank, crowd = state.data["rank"], state.data["crowd"]
+        pairs = rng.integers(0, len(rank), size=(n, 2))
+        a, b = pairs[:, 0], pairs[:, 1]
+        a_wins = (rank[a] < rank[b]) | ((rank[a] == rank[b]) & (crowd[a] >= crowd[b]))
+        idx = np.where(a_wins, a, b)
+        ops = draw_ops(n, rng, params.crossover, min(params.mutation, 1.0 - params.crossover))
+        kids, _ = _vary(problem, params, state.pop, idx, ops, rng)
+        return StrategyAsked(state.generation + 1, kids, draw_seed(rng), offspring=kids,
+                             parent=state, rng=rng)
+
+    def objectives(self, problem, params, pop, fit, extra, generation) -> np.ndarray:
+        names = self.cfg.objectives
+        other = [o for o in names if o != "fitness"]
+        vals = measure_values(problem, pop, extra, other, "strategy.objectives", generation)
+        cols, j = [], 0
+        for o in names:
+            if o == "fitness":
+                cols.append(fit)
+            else:
+                cols.append(vals[:, j])
+                j += 1
+        return np.stack(cols, axis=1)
+
+    def tell(self, problem, params, asked, fitness, success=None, extra=None):
+        fit, ok, n_bad = clean_scores(problem, params, asked, fitness, success)
+        obj = self.objectives(problem, params, asked.pop, fit, extra, asked.generation)
+        prev = asked.parent
+        space = problem.space
+        sign = self.signs
+        if prev is None:
+            pop, pfit, pok, pobj = asked.pop, fit, ok, obj
+            ref = (np.asarray(self.cfg.reference, float) * sign if self.cfg.reference
+                   else _worst(obj * sign))
+        else:
+            union = space.concat([prev.pop, asked.pop])
+            ufit = np.concatenate([prev.fitness, fit])
+            uok = np.concatenate([prev.success, ok])
+            uobj = np.concatenate([prev.data["objectives"], obj])
+            keep = pareto.survivors(uobj * sign, params.population)
+            pop, pfit, pok, pobj = space.take(union, keep), ufit[keep], uok[keep], uobj[keep]
+            ref = prev.data["reference"]
+        data, metrics = self._front_data(pobj, sign, ref)
+        evaluations = (prev.evaluations if prev is not None else 0) + len(fit)
+        return advance(problem, params, prev, pop, pfit, pok, asked.generation, evaluations,
+                       asked.rng, n_bad, data=data, metrics=metrics)
+
+    def _front_data(self, obj, sign, ref):
+        g = obj * sign
+        rank = pareto.ranks(g)
+        crowd = np.zeros(len(g))
+        for r in np.unique(rank):
+            members = np.flatnonzero(rank == r)
+            crowd[members] = pareto.crowding_distance(g[members])
+        first = np.flatnonzero(rank == 0)
+        hv = pareto.hypervolume(g[first], ref)
+        metrics = {"hypervolume": hv, "front_size": len(first)}
+        for k, name in enumerate(self.cfg.objectives):
+            best = np.nanmin(g[first, k]) if len(first) else np.nan
+            metrics[f"best_{name}"] = best * sign[k]
+        data = {"objectives": obj, "rank": rank, "crowd": crowd, "reference": ref}
+        return data, metrics
+
+    # -- what the store keeps ------------------------------------------------------------------
+    def store_rows(self, problem, params, state) -> dict:
+        d = state.data
+        first = np.flatnonzero(d["rank"] == 0)
+        first = first[np.lexsort((first, d["objectives"][first, 0]))]
+        rows = [{"objectives": [_num(v) for v in d["objectives"][i]],
+                 "fitness": _num(state.fitness[i]),
+                 "genome": problem.space.to_json(state.pop, int(i)),
+                 "text": problem.genome_text(state.pop, int(i))} for i in first]
+        return {"front": {"objectives": list(self.cfg.objectives), "rows": rows,
+                          "reference": [_num(v) for v in d["reference"] * self.signs]}}
+
+    # -- checkpoints ----------------------------------------------------------------------------
+    def to_checkpoint(self, problem, state) -> dict:
+        meta = base_meta(state, VERSION, self.name)
+        arrays = {f"pop.{k}": v for k, v in problem.space.to_arrays(state.pop).items()}
+        arrays["fitness"] = state.fitness.copy()
+        arrays["success"] = state.success.copy()
+        arrays["objectives"] = state.data["objectives"].copy()
+        arrays["reference"] = np.asarray(state.data["reference"], np.float64)
+        return {"meta": meta, "arrays": arrays}
+
+    def from_checkpoint(self, problem, checkpoint):
+        meta, arrays = checkpoint["meta"], checkpoint["arrays"]
+        state = base_state(meta, VERSION, self.name)
+        state.pop = problem.space.from_arrays(
+            {k[4:]: v for k, v in arrays.items() if k.startswith("pop.")})
+        state.fitness = np.asarray(arrays["fitness"], np.float64)
+        state.success = np.asarray(arrays["success"], bool)
+        obj = np.asarray(arrays["objectives"], np.float64)
+        ref = np.asarray(arrays["reference"], np.float64)
+        state.data, _ = self._front_data(obj, self.signs, ref)
+        return state
+
+
+def _worst(g: np.ndarray) -> np.ndarray:
+    """The worst finite value of each (minimised) objective: a reference point."""
+    out = np.empty(g.shape[1])
+    for k in range(g.shape[1]):
+        v = g[:, k][np.isfinite(g[:, k])]
+        out[k] = v.max() if len(v) else 0.0
+    return out
+
+
+def _num(v):
+    v = float(v)
+    return None if not np.isfinite(v) else v
