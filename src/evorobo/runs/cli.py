@@ -43,8 +43,10 @@ def register(commands, bench, study) -> None:
     p.add_argument("--out", required=True, type=Path,
                    help="output file ('-': standard output)")
     p.add_argument("--table", default="runs",
-                   choices=("runs", "generations", "elites", "experiments"),
-                   help="which table (default runs: one record per run)")
+                   choices=("runs", "generations", "elites", "experiments", "metrics",
+                            "archive", "front"),
+                   help="which table (default runs: one record per run; metrics, archive, "
+                        "front: what CMA-ES, MAP-Elites and NSGA-II keep)")
     p.add_argument("--experiment", default=None, help="only this experiment")
     options.add_quiet(p)
     p.set_defaults(func=_export)
@@ -143,6 +145,10 @@ def _status(args: argparse.Namespace) -> int:
     if stale:
         console.print(f"{stale} run(s) claimed by processes that died: `evorobo run` resumes them")
     for r in rows:
+        if r.get("strategy_status"):
+            said = ", ".join(f"{k} {_fmt(v)}" for k, v in r["strategy_status"].items())
+            console.print(f"{markup(r['experiment'])}: {r['strategy']}, medians over runs of the "
+                          f"last generation: {said}", highlight=False)
         if r.get("non_finite"):
             console.print(f"{markup(r['experiment'])}: {r['non_finite']:,} NaN or infinite "
                           "scores (evolution.non_finite: counted as the worst unless 'error')",

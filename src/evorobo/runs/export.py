@@ -10,7 +10,11 @@ from evorobo.errors import UserError
 from evorobo.runs.store import Store
 
 FORMATS = ("csv", "json", "parquet")
-TABLES = ("runs", "generations", "elites", "experiments")
+TABLES = ("runs", "generations", "elites", "experiments", "metrics", "archive", "front")
+# What `status` says of a strategy's runs: the median over runs of their last generation's value.
+STRATEGY_STATUS = {"cmaes": ("sigma", "restart"), "map-elites": ("coverage", "qd_score",
+                                                                  "elites"),
+                   "nsga2": ("hypervolume", "front_size")}
 
 
 def _clean(value):
@@ -39,6 +43,9 @@ def records(df) -> list[dict]:
     cols = list(df.columns)
     for row in df.itertuples(index=False, name=None):
         rec = {c: _clean(v) for c, v in zip(cols, row)}
+        for key in ("position", "descriptors", "objectives"):  # JSON lists of the new tables
+            if isinstance(rec.get(key), list):
+                rec[key] = [_clean(v) for v in rec[key]]
         if isinstance(rec.get("best_genome"), str):
             rec["best_genome"] = json.loads(rec["best_genome"])
         out.append(rec)
@@ -65,7 +72,7 @@ def export(db: Path, fmt: str, out: Path, table: str = "runs",
         store.check_integrity()
         df = frame(store, table, experiment)
     if fmt != "json":
-        for col in ("genome", "config"):  # nested objects go out as JSON text
+        for col in ("genome", "config", "position", "descriptors", "objectives"):  # as JSON
             if col in df.columns:
                 df[col] = df[col].map(lambda v: json.dumps(v, sort_keys=True))
 
@@ -95,6 +102,7 @@ def status_rows(db: Path) -> tuple[list[dict], int]:
         holders = dict(store.con.execute(
             "SELECT r.id, r.claimed_by FROM runs r WHERE r.claimed_by IS NOT NULL"))
         # NaN or infinite scores, counted in each run's last checkpoint (the loop's meta)
+        last = _last_metrics(store)
         bad = dict(store.con.execute(
             "SELECT r.experiment, SUM(COALESCE(json_extract(c.meta, '$.non_finite'), 0)) "
             "FROM checkpoints c JOIN runs r ON r.id = c.run "
@@ -114,6 +122,7 @@ def status_rows(db: Path) -> tuple[list[dict], int]:
             "seconds": float(r["seconds"].sum()),
             "cpu_seconds": float(r["cpu_seconds"].sum()),
             "non_finite": int(bad.get(int(e["id"]), 0) or 0),
+            **_strategy_status(e["config"], last, e["name"]),
             "config_hash": e["config_hash"],
             **_provenance(prov[prov["experiment"] == e["name"]]),
         })
@@ -135,3 +144,29 @@ def _provenance(rows) -> dict:
             # Numba compile time of the commands' workers: not in seconds or cpu_seconds
             "numba_seconds": round(sum(float(d.get("numba_seconds", 0) or 0) for d in data
                                        if isinstance(d, dict)), 3)}
+
+
+def _last_metrics(store: Store):
+    """Each run's strategy numbers at its last stored generation."""
+    import pandas as pd
+
+    if not store.has_strategy_tables():
+        return pd.DataFrame(columns=["experiment", "run", "generation", "name", "value"])
+    df = store.metrics()
+    if len(df) == 0:
+        return df
+    top = df.groupby(["experiment", "run"])["generation"].transform("max")
+    return df[df["generation"] == top]
+
+
+def _strategy_status(config: dict, last, name: str) -> dict:
+    """`strategy` (the GA's "ga" too) and, for another, the medians over runs of its numbers."""
+    strategy = (config.get("evolution") or {}).get("strategy", "ga")
+    if strategy == "ga":
+        return {"strategy": "ga"}
+    mine = last[last["experiment"] == name] if len(last) else last
+    out = {}
+    for key in STRATEGY_STATUS.get(strategy, ()):
+        v = mine[mine["name"] == key]["value"] if len(mine) else []
+        out[key] = _clean(float(v.median())) if len(v) else None
+    return {"strategy": strategy, "strategy_status": out}

@@ -110,14 +110,53 @@ CREATE INDEX runs_experiment ON runs(experiment, status);
 CREATE INDEX segments_run ON segments(run);
 """
 
+# What strategies other than the GA keep beside the generations (evorobo.evolve.strategies): an
+# additive extension that needs no new schema version (older evorobo ignores these tables), made
+# by any command that opens the file for writing; a file without them reads as having none.
+_STRATEGY_SCHEMA = """
+CREATE TABLE IF NOT EXISTS metrics (  -- per generation: sigma, coverage, QD score, hypervolume...
+    run INTEGER NOT NULL REFERENCES runs(id),
+    generation INTEGER NOT NULL,
+    name TEXT NOT NULL,
+    value REAL,
+    PRIMARY KEY (run, generation, name)
+);
+CREATE TABLE IF NOT EXISTS archive (  -- MAP-Elites: each run's archive at its last commit
+    run INTEGER NOT NULL REFERENCES runs(id),
+    cell INTEGER NOT NULL,             -- pyribs' cell index
+    position TEXT NOT NULL,            -- JSON: the cell's bin along each descriptor
+    descriptors TEXT NOT NULL,         -- JSON: the elite's descriptor values
+    fitness REAL,
+    generation INTEGER,                -- when the elite entered
+    genome TEXT NOT NULL,
+    text TEXT,
+    PRIMARY KEY (run, cell)
+);
+CREATE TABLE IF NOT EXISTS front (    -- NSGA-II: each run's first front at its last commit
+    run INTEGER NOT NULL REFERENCES runs(id),
+    rank INTEGER NOT NULL,             -- position, by the first objective
+    objectives TEXT NOT NULL,          -- JSON: the objective values (null: not finite)
+    fitness REAL,
+    genome TEXT NOT NULL,
+    text TEXT,
+    PRIMARY KEY (run, rank)
+);
+CREATE TABLE IF NOT EXISTS layouts (  -- the archive's grid or the front's objectives, per run
+    run INTEGER PRIMARY KEY REFERENCES runs(id),
+    kind TEXT NOT NULL CHECK (kind IN ('archive', 'front')),
+    data TEXT NOT NULL                 -- JSON: descriptors, bins, low, high / objectives, reference
+);
+"""
+STRATEGY_TABLES = ("metrics", "archive", "front", "layouts")
+
 
 # ---------------------------------------------------------------------------------------------
 # Helpers
 
 
-def _schema_statements() -> list[str]:
+def _schema_statements(schema: str = _SCHEMA) -> list[str]:
     # executescript() would commit the open transaction, so the statements run one by one.
-    text = "\n".join(line.split("--")[0] for line in _SCHEMA.splitlines())
+    text = "\n".join(line.split("--")[0] for line in schema.splitlines())
     return [s for s in text.split(";") if s.strip()]
 
 
@@ -394,6 +433,8 @@ class Store:
             self._migrate_1_to_2()
             version = "2"
         self.schema_version = int(version)
+        if not self.readonly and not set(STRATEGY_TABLES) <= self._tables():
+            self._add_strategy_tables()
         # Every table and column of the schema must be there (a file written by a pre-release
         # build of version 1 may lack some): a clear refusal, not an SQL error later.
         want = dict(_schema_columns())
@@ -418,6 +459,16 @@ class Store:
                         self.con.execute(stmt)
             self.con.execute("UPDATE meta SET value = ? WHERE key = 'schema_version'",
                              (str(SCHEMA_VERSION),))
+            self.con.execute("COMMIT")
+        except BaseException:
+            self.con.execute("ROLLBACK")
+            raise
+
+    def _add_strategy_tables(self) -> None:
+        self.con.execute("BEGIN IMMEDIATE")
+        try:
+            for stmt in _schema_statements(_STRATEGY_SCHEMA):
+                self.con.execute(stmt)
             self.con.execute("COMMIT")
         except BaseException:
             self.con.execute("ROLLBACK")
@@ -648,6 +699,7 @@ class Store:
                 [(run_id, int(g["generation"]), _num(g["best"]),
                   canonical_json(g["best_genome"]), g.get("best_text")) for g in gens],
             )
+            _store_strategy_rows(con, run_id, gens, result)
             last_gen = int(gens[-1]["generation"]) if gens else None
             con.execute(
                 "INSERT OR REPLACE INTO checkpoints (run, generation, meta, arrays, saved) "
@@ -727,6 +779,64 @@ class Store:
         df["genome"] = df["genome"].map(json.loads)
         return df
 
+    def has_strategy_tables(self) -> bool:
+        return set(STRATEGY_TABLES) <= self._tables()
+
+    def metrics(self, experiment=None):
+        """Per-generation numbers of strategies (long form: one row per run, generation, name):
+        CMA-ES's sigma, MAP-Elites' coverage and QD score, NSGA-II's hypervolume."""
+        import pandas as pd
+
+        if not self.has_strategy_tables():
+            return pd.DataFrame(columns=["experiment", "run", "generation", "name", "value"])
+        sql = ("SELECT e.name AS experiment, r.idx AS run, m.generation, m.name, m.value "
+               "FROM metrics m JOIN runs r ON r.id = m.run "
+               "JOIN experiments e ON e.id = r.experiment")
+        return self._query(sql, experiment, "e.id, r.idx, m.generation, m.name")
+
+    def archive(self, experiment=None):
+        """MAP-Elites archives: one row per elite (position, descriptors, genome parsed)."""
+        import pandas as pd
+
+        cols = ["experiment", "run", "cell", "position", "descriptors", "fitness", "generation",
+                "text", "genome"]
+        if not self.has_strategy_tables():
+            return pd.DataFrame(columns=cols)
+        sql = ("SELECT e.name AS experiment, r.idx AS run, a.cell, a.position, a.descriptors, "
+               "a.fitness, a.generation, a.text, a.genome FROM archive a "
+               "JOIN runs r ON r.id = a.run JOIN experiments e ON e.id = r.experiment")
+        df = self._query(sql, experiment, "e.id, r.idx, a.cell")
+        for c in ("position", "descriptors", "genome"):
+            df[c] = df[c].map(json.loads)
+        return df
+
+    def front(self, experiment=None):
+        """NSGA-II fronts: one row per member of each run's first front (objectives parsed)."""
+        import pandas as pd
+
+        cols = ["experiment", "run", "rank", "objectives", "fitness", "text", "genome"]
+        if not self.has_strategy_tables():
+            return pd.DataFrame(columns=cols)
+        sql = ("SELECT e.name AS experiment, r.idx AS run, f.rank, f.objectives, f.fitness, "
+               "f.text, f.genome FROM front f JOIN runs r ON r.id = f.run "
+               "JOIN experiments e ON e.id = r.experiment")
+        df = self._query(sql, experiment, "e.id, r.idx, f.rank")
+        for c in ("objectives", "genome"):
+            df[c] = df[c].map(json.loads)
+        return df
+
+    def layouts(self, experiment=None):
+        """Each run's archive grid or front objectives (`data` parsed)."""
+        import pandas as pd
+
+        if not self.has_strategy_tables():
+            return pd.DataFrame(columns=["experiment", "run", "kind", "data"])
+        sql = ("SELECT e.name AS experiment, r.idx AS run, l.kind, l.data FROM layouts l "
+               "JOIN runs r ON r.id = l.run JOIN experiments e ON e.id = r.experiment")
+        df = self._query(sql, experiment, "e.id, r.idx")
+        df["data"] = df["data"].map(json.loads)
+        return df
+
     def segments(self, experiment=None):
         sql = ("SELECT e.name AS experiment, r.idx AS run, s.first_generation, "
                "s.last_generation, s.holder, s.seconds, s.cpu_seconds, s.committed "
@@ -746,3 +856,34 @@ class Store:
             sql += " WHERE e.id = ?"
             params = (exp_id,)
         return pd.read_sql_query(f"{sql} ORDER BY {order}", self.con, params=params)
+
+
+def _store_strategy_rows(con, run_id: int, gens: list, result: dict) -> None:
+    """A segment's strategy numbers per generation, and the run's archive or front as they are
+    now (replacing the last commit's)."""
+    rows = [(run_id, int(g["generation"]), str(k), _num(v))
+            for g in gens for k, v in (g.get("metrics") or {}).items()]
+    if rows:
+        con.executemany("INSERT INTO metrics (run, generation, name, value) VALUES (?, ?, ?, ?)",
+                        rows)
+    for kind in ("archive", "front"):
+        part = result.get(kind)
+        if part is None:
+            continue
+        con.execute(f"DELETE FROM {kind} WHERE run = ?", (run_id,))
+        layout = {k: v for k, v in part.items() if k != "rows"}
+        con.execute("INSERT OR REPLACE INTO layouts (run, kind, data) VALUES (?, ?, ?)",
+                    (run_id, kind, canonical_json(layout)))
+        if kind == "archive":
+            con.executemany(
+                "INSERT INTO archive (run, cell, position, descriptors, fitness, generation, "
+                "genome, text) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+                [(run_id, int(r["cell"]), canonical_json(r["position"]),
+                  canonical_json(r["descriptors"]), _num(r["fitness"]), int(r["generation"]),
+                  canonical_json(r["genome"]), r.get("text")) for r in part["rows"]])
+        else:
+            con.executemany(
+                "INSERT INTO front (run, rank, objectives, fitness, genome, text) "
+                "VALUES (?, ?, ?, ?, ?, ?)",
+                [(run_id, k, canonical_json(r["objectives"]), _num(r["fitness"]),
+                  canonical_json(r["genome"]), r.get("text")) for k, r in enumerate(part["rows"])])
