@@ -177,6 +177,9 @@ def check_run(config: dict, problem: Problem | None = None, own_evaluator: bool 
                         f"from each generation's scores (Problem.observe: e.g. the Messy GA's "
                         f"competitive template), which only the generational scheme supports; "
                         f"found {params.replacement!r}")
+    from evorobo.evolve.strategies.registry import check as check_strategy
+
+    check_strategy(config, problem, params)  # e.g. CMA-ES on a genome that is not a vector
     return problem
 
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from evorobo.config import param, section
 from evorobo.errors import UserError
-from evorobo.evolve.problem import Evaluation, Problem
+from evorobo.evolve.problem import Evaluation, Measure, Problem
 from evorobo.genomes.fsm_space import FSMConfig, FSMSpace
 from evorobo.genomes.gp_space import GPConfig, GPSpace
 
@@ -96,5 +96,21 @@ def build(task: TaskConfig, genome: dict) -> Problem:
             food, _ = run_tables(tables, trail, steps, pop.start)
             return Evaluation(food.astype(np.float64), food >= total)
 
+    measures = {} if kind == "gp" else {"states": Measure(
+        states_used, 1.0, float(cfg.max_states or cfg.states),
+        "states used (reachable and distinct: the machine minimised)")}
     return Problem(space=space, evaluate=evaluate, maximize=True, name=f"ant-{trail.name}",
-                   deterministic=True, best_fitness=float(total), split="genome")
+                   deterministic=True, best_fitness=float(total), split="genome",
+                   measures=measures)
+
+
+def states_used(pop) -> np.ndarray:
+    """Each machine's states once minimised (unreachable states removed, equivalent ones merged:
+    `evorobo.genomes.fsm_space.minimise`), for strategies that ask for "states"."""
+    from evorobo.genomes.fsm_space import minimise
+
+    out = np.empty(len(pop.start), np.float64)
+    for i in range(len(out)):
+        s = int(pop.n_states[i])
+        out[i] = minimise(pop.action[i, :s], pop.next[i, :s], int(pop.start[i])).states
+    return out

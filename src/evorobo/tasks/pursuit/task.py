@@ -227,4 +227,31 @@ def build(task: TaskConfig, genome: dict) -> Problem:
         return Evaluation(fit, np.zeros(n, bool), {"mean_distance": dist.mean(axis=1)})
 
     return Problem(space=space, evaluate=evaluate, maximize=False,
-                   name=f"pursuit-{task.case}-noise{task.gp_noise:g}", split="index")
+                   name=f"pursuit-{task.case}-noise{task.gp_noise:g}", split="index",
+                   measures=sensor_measures(task.sensor_axis))
+
+
+def sensor_measures(sensor_axis: str = "radial") -> dict:
+    """The sensor arrangement as numbers a strategy may ask for by name (MAP-Elites'
+    descriptors), from the morphology alone, in degrees: `axis_L`, `axis_R` (each sensor's
+    visual axis from the heading, R's mirrored: a symmetric robot has axis_L = axis_R; radial
+    axes at alpha + gamma, heading axes at gamma) and the structural indices `alpha_asym`,
+    `beta_asym`, `gamma_asym` (|aL - aR|, |bL - bR|, |gL - gR|)."""
+    from evorobo.evolve.problem import Measure
+
+    radial = sensor_axis == "radial"
+    lo, hi = (-90.0, 180.0) if radial else (-90.0, 90.0)
+
+    def axis(k):
+        return lambda pop: pop.morph.x[:, 3 * k + 2] + (pop.morph.x[:, 3 * k] if radial else 0)
+
+    def asym(j):
+        return lambda pop: np.abs(pop.morph.x[:, j] - pop.morph.x[:, j + 3])
+
+    span = MORPH_HIGH[:3] - MORPH_LOW[:3]
+    return {
+        "axis_L": Measure(axis(0), lo, hi, "sensor L's visual axis, deg left of the heading"),
+        "axis_R": Measure(axis(1), lo, hi, "sensor R's visual axis, deg right of the heading"),
+        **{f"{n}_asym": Measure(asym(j), 0.0, float(span[j]), f"|{n}_L - {n}_R|, deg")
+           for j, n in enumerate(("alpha", "beta", "gamma"))},
+    }
