@@ -56,6 +56,10 @@ class Exp:
     provenance: object = None  # the store's provenance rows of this experiment
     cfg_hash: str | None = None
     non_finite: int = 0  # NaN or infinite scores over its runs
+    metrics: object = None  # a strategy's numbers per generation (CMA-ES, MAP-Elites, NSGA-II)
+    archive: object = None
+    front: object = None
+    layouts: object = None
 
     @property
     def page(self) -> str:
@@ -81,6 +85,7 @@ class Writer:
     def __init__(self, stage: Path):
         self.stage = stage
         self.used: set[str] = set()
+        self.extra_pages: list[str] = []  # pages beside the main ones (a MAP-Elites cell's)
         (stage / "tables").mkdir(exist_ok=True)
         (stage / "figures").mkdir(exist_ok=True)
 
@@ -155,6 +160,7 @@ def write(db: Path, data: dict, stage: Path, notes: list[str]) -> list[str]:
     (stage / "index.html").write_text(page("evorobo report", _index_body(
         db, sections, exps, notes, data, w), scripts=True))
     pages.insert(0, "index.html")
+    pages += w.extra_pages
     return pages
 
 
@@ -204,6 +210,10 @@ def _experiments(data: dict) -> list[Exp]:
                 gens=data["generations"][data["generations"]["experiment"] == name],
                 elites=data["elites"][data["elites"]["experiment"] == name])
         e.cfg_hash = row.get("config_hash")
+        for key in ("metrics", "archive", "front", "layouts"):
+            t = data.get(key)
+            if t is not None:
+                setattr(e, key, t[t["experiment"] == name])
         e.non_finite = int((data.get("non_finite") or {}).get(name) or 0)
         prov = data.get("provenance")
         if prov is not None and len(prov):
@@ -263,6 +273,10 @@ def _experiment_body(e: Exp, w: Writer, notes: list[str]) -> str:
              + (f"; best run: run {esc(e.best['index'])} with {esc(fmt(e.best['best_fitness']))}"
                 if e.best is not None else "") + ".</p>"]
     parts.append("<h2>Fitness over generations</h2>" + _experiment_chart(e, w))
+    if e.metrics is not None:
+        from evorobo.report.strategy_pages import section as strategy_section
+
+        parts.append(strategy_section(e, w, notes))
     parts.append(f'<p class="note"><a href="compare.html#{_group_anchor(e)}">Compare with the '
                  f"other {esc(e.kind)} experiments</a>.</p>")
     # runs

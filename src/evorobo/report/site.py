@@ -36,6 +36,9 @@ def build(db: Path, out: Path, notes: list[str] | None = None, quiet: bool = Fal
             data = {"experiments": store.experiments(), "runs": store.runs(),
                     "generations": store.generations(), "elites": store.elites(),
                     "provenance": store.provenance(),
+                    # what strategies other than the GA keep (evorobo.evolve.strategies)
+                    "metrics": store.metrics(), "archive": store.archive(),
+                    "front": store.front(), "layouts": store.layouts(),
                     # NaN or infinite scores, counted in the runs' last checkpoints
                     "non_finite": dict(store.con.execute(
                         "SELECT e.name, SUM(COALESCE(json_extract(c.meta, '$.non_finite'), 0)) "
