@@ -25,6 +25,7 @@ AREAS = [
     "evorobo.tasks.cli",
     "evorobo.studies.cli",
     "evorobo.report.cli",
+    "evorobo.evolve.strategies.cli",
 ]
 
 

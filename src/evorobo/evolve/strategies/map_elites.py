@@ -133,6 +133,14 @@ class MapElites(StrategyBase):
         return e
 
     def bounds(self, problem) -> tuple[np.ndarray, np.ndarray]:
+        cached = getattr(self, "_bounds", None)
+        if cached is not None and cached[0] is problem:
+            return cached[1]
+        out = self._find_bounds(problem)
+        self._bounds = (problem, out)
+        return out
+
+    def _find_bounds(self, problem) -> tuple[np.ndarray, np.ndarray]:
         cfg = self.cfg
         lo, hi = [], []
         for k, name in enumerate(cfg.descriptors):
@@ -464,17 +472,16 @@ class MapElites(StrategyBase):
 
 
 def archive_metrics(archive, maximize: bool) -> dict:
-    """Coverage, QD score (pyribs' definition), elites, best and mean elite score, summed in
-    cell order (pyribs' own running sums depend on the order things entered, not only on the
-    archive, so a resumed run would differ in the last bits)."""
-    el = archive.data()
-    obj = np.asarray(el["objective"], np.float64)[np.argsort(el["index"], kind="stable")]
+    """Coverage, QD score (pyribs' definition), elites, best and mean elite score, summed over
+    the scores in sorted order (pyribs' own running sums depend on the order things entered,
+    not only on the archive, so a resumed run would differ in the last bits)."""
+    obj = np.sort(np.asarray(archive.data("objective"), np.float64))  # one order: the content's
     n = len(obj)
     sign = 1.0 if maximize else -1.0
     return {"coverage": n / archive.cells, "elites": n,
             "qd_score": float(np.sum(obj - archive.qd_score_offset)) if n else 0.0,
-            "archive_best": sign * float(obj.max()) if n else np.nan,
-            "archive_mean": sign * float(obj.mean()) if n else np.nan}
+            "archive_best": sign * float(obj[-1]) if n else np.nan,
+            "archive_mean": sign * float(np.sum(obj)) / n if n else np.nan}
 
 
 class _Scheduler:
