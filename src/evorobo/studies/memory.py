@@ -109,6 +109,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "GP at 400 and 600 steps")
     p.add_argument("--deap-runs", type=int, default=None,
                    help="with --validate: DEAP runs (default 100; 0 in quick mode)")
+    p.add_argument("--pareto", action="store_true",
+                   help="instead: NSGA-II over FSMs of up to 10 states, food eaten against "
+                        "states used (the Pareto front; evorobo.studies.memory_pareto)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -116,6 +119,10 @@ def run(args: argparse.Namespace) -> int:
 
     if getattr(args, "validate", False):
         return run_validation(args)
+    if getattr(args, "pareto", False):
+        from evorobo.studies.memory_pareto import run as run_pareto
+
+        return run_pareto(args)
     params = QUICK if args.quick else FULL
     if args.runs is not None:
         if args.runs < 2:

@@ -200,6 +200,9 @@ class MapElites(StrategyBase):
         d = measure_values(problem, pop, extra, cfg.descriptors, "strategy.descriptors",
                            generation)
         lo, hi = self.bounds(problem)
+        obj = fit if direction(problem, params) else -fit
+        if np.isfinite(fit).all() and (d >= lo).all() and (d <= hi).all():  # the usual case
+            return obj, d, np.ones(len(fit), bool)
         keep = np.isfinite(fit) & np.all(np.isfinite(d), axis=1)
         out = keep & np.any((d < lo) | (d > hi), axis=1)
         if out.any():
@@ -222,7 +225,6 @@ class MapElites(StrategyBase):
             raise EvaluationError("a NaN or infinite score or descriptor: pyribs' emitters take "
                                   "only finite ones (use emitter = \"genome\" to leave such "
                                   "genomes out)", generation, problem.genome_text(pop, i))
-        obj = fit if direction(problem, params) else -fit
         return np.where(keep, obj, 0.0), np.where(np.isfinite(d), d, lo), keep
 
     # -- ask and tell ---------------------------------------------------------------------------
