@@ -133,6 +133,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="comma-separated readings to run and compare (baseline, table-class, n5, "
                         "n10, keep80, keep80-n5, gp-sd1, gp-scale, heading-axis, walk-target, "
                         "old-model, or all; docs/symmetry-study.md); default baseline")
+    p.add_argument("--illuminate", action="store_true",
+                   help="instead: MAP-Elites over the two sensor axes, cases A and B, beside "
+                        "the GP of the same budget (evorobo.studies.symmetry_illuminate)")
     p.add_argument("--out", type=Path, default=None, help="folder for tables and figures")
     p.add_argument("--analyse-only", action="store_true", help="analyse what the db holds")
     options.add_quiet(p)
@@ -186,6 +189,10 @@ def params_from_args(args) -> tuple[SymmetryParams, int | None]:
 
 
 def run(args: argparse.Namespace) -> int:
+    if getattr(args, "illuminate", False):
+        from evorobo.studies.symmetry_illuminate import run as illuminate
+
+        return illuminate(args)
     from evorobo.options import results_console, study_overrides
     from evorobo.studies import symmetry_variants as sv
 
