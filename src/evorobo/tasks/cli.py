@@ -9,6 +9,7 @@ from evorobo.errors import UserError
 
 SECTIONS = ("experiment", "evolution")
 BUILTIN_ORDER = ("ant", "pursuit", "modular", "external")
+STRATEGIES = ("cmaes", "map-elites", "nsga2")  # their [strategy] keys (evolve/strategies)
 
 
 def register(commands, bench, study) -> None:
@@ -50,6 +51,12 @@ def section_text(name: str) -> str:
     return _block(f"[{name}]", cls)
 
 
+def strategy_text(name: str) -> str:
+    from evorobo.evolve.strategies.registry import config_class
+
+    return _block(f'[strategy] with evolution.strategy = "{name}"', config_class(name))
+
+
 def genome_text(kind: str, cls) -> str:
     return _block(f'[genome] kind = "{kind}"', cls)
 
@@ -80,6 +87,8 @@ def describe_kind(kind: str) -> str:
 
     if kind in SECTIONS:
         return section_text(kind)
+    if kind in STRATEGIES:
+        return strategy_text(kind)
     if kind in GENOME_KINDS:
         return genome_text(kind, GENOME_KINDS[kind])
     try:
@@ -108,6 +117,7 @@ def reference() -> str:
            "`evorobo config show KIND` prints one task (yours too), genome kind or section. A "
            "test checks that this page is the command's output.\n\n",
            "## Sections\n\n", section_text("experiment"), section_text("evolution"),
+           *(strategy_text(k) for k in STRATEGIES),
            "## Generic genome kinds\n\n"]
     out += [genome_text(k, cls) for k, cls in GENOME_KINDS.items()]
     out += [task_text(k) for k in BUILTIN_ORDER]

@@ -1,0 +1,55 @@
+"""The two study uses of the strategies, tiny: `study memory --pareto` (NSGA-II over FSMs) and
+`study symmetry --illuminate` (MAP-Elites over the sensor axes), from the CLI."""
+
+import json
+
+import pytest
+
+pytest.importorskip("ribs")
+
+from evorobo.cli import main  # noqa: E402
+
+
+def test_memory_pareto_tiny(tmp_path, capsys):
+    db, out = tmp_path / "p.db", tmp_path / "out"
+    args = ["study", "memory", "--pareto", "--quick", "--runs", "2", "--db", str(db), "--out",
+            str(out), "--quiet", "--set", "evolution.generations=4",
+            "--set", "evolution.population=24"]
+    assert main(args) == 0
+    res = json.loads((out / "pareto.json").read_text())
+    assert [t["trail"] for t in res["trails"]] == ["santafe", "johnmuir"]
+    for t in res["trails"]:
+        rows = t["rows"]
+        assert [r["states"] for r in rows] == list(range(1, 11))
+        food = [r["mean_food"] for r in rows]
+        assert food == sorted(food)  # more states allowed: never less food
+        assert all(len(r["best_per_run"]) == 2 for r in rows)
+        assert "fewest states" in t["answer"]
+    assert (out / "pareto-fronts.png").stat().st_size > 10_000
+    assert "states <= k" in capsys.readouterr().out
+    assert main([*args, "--analyse-only"]) == 0  # what is stored is analysed again, the same
+    assert json.loads((out / "pareto.json").read_text())["trails"] == res["trails"]
+
+
+def test_symmetry_illuminate_tiny(tmp_path, capsys):
+    db, out = tmp_path / "s.db", tmp_path / "out"
+    args = ["study", "symmetry", "--illuminate", "--quick", "--runs", "1", "--population",
+            "16", "--generations", "3", "--cases", "B", "--db", str(db), "--out", str(out),
+            "--quiet"]
+    assert main(args) == 0
+    res = json.loads((out / "illuminate.json").read_text())
+    (case,) = res["cases"]
+    assert case["case"] == "B" and case["cells"] > 0
+    assert set(case["kinds"]) == {"I", "II", "other"}
+    for e in case["elites"]:
+        assert e["kind"] in ("I", "II", "other") and e["fitness"] >= 0
+    assert len(case["gp_best_of_run"]) == 1
+    assert (out / "illuminate-map.png").stat().st_size > 10_000
+    assert "Case B" in capsys.readouterr().out
+
+
+def test_illuminate_bad_case(tmp_path, capsys):
+    assert main(["study", "symmetry", "--illuminate", "--cases", "C", "--db",
+                 str(tmp_path / "x.db")]) == 2
+    assert "--cases" in capsys.readouterr().err
+    assert not (tmp_path / "x.db").exists()
