@@ -31,4 +31,4 @@ def test_strategy_example(tmp_path, name, table, metric, capsys):
     capsys.readouterr()
     assert main(["status", "--db", str(db), "--json"]) == 0
     (exp,) = json.loads(capsys.readouterr().out)["experiments"]
-    assert exp["done"] == 2 and metric in (exp["strategy_status"] or {}) or metric == "sigma"
+    assert exp["done"] == 2 and exp["strategy_status"][metric] is not None
