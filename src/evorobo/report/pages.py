@@ -276,7 +276,7 @@ def _experiment_body(e: Exp, w: Writer, notes: list[str]) -> str:
     if e.metrics is not None:
         from evorobo.report.strategy_pages import section as strategy_section
 
-        parts.append(strategy_section(e, w, notes))
+        parts.append(strategy_section(e, w, notes, replay_html))
     parts.append(f'<p class="note"><a href="compare.html#{_group_anchor(e)}">Compare with the '
                  f"other {esc(e.kind)} experiments</a>.</p>")
     # runs

@@ -21,11 +21,15 @@ MAX_ELITE_PAGES = 400  # cells of the shown archive that get a page of their own
 COLD, HOT = (239, 243, 255), (8, 48, 107)  # the heatmap's colour ramp: worst to best
 
 
-def section(e, w, notes: list[str]) -> str:
+def section(e, w, notes: list[str], player) -> str:
+    """The strategy's part of experiment `e`'s page; `player(id, replay)` draws a replay (the
+    pages' own, handed over: this module is below them)."""
     strategy = (e.cfg.get("evolution") or {}).get("strategy", "ga")
     if strategy == "ga":
         return ""
-    fn = {"cmaes": _cmaes, "map-elites": _map_elites, "nsga2": _nsga2}.get(strategy)
+    if strategy == "map-elites":
+        return _map_elites(e, w, notes, player)
+    fn = {"cmaes": _cmaes, "nsga2": _nsga2}.get(strategy)
     return "" if fn is None else fn(e, w, notes)
 
 
@@ -72,7 +76,7 @@ def _cmaes(e, w, notes) -> str:
 
 
 # -- MAP-Elites --------------------------------------------------------------------------------
-def _map_elites(e, w, notes) -> str:
+def _map_elites(e, w, notes, player) -> str:
     arch, lay = e.archive, e.layouts
     qd, cov, elites = (_last(e.metrics, k) for k in ("qd_score", "coverage", "elites"))
     out = ["<h2>Archive</h2>"]
@@ -81,7 +85,7 @@ def _map_elites(e, w, notes) -> str:
     run = max(qd, key=lambda r: (qd[r], -r)) if qd else int(arch["run"].iloc[0])
     grid = lay[lay["run"] == run]["data"].iloc[0]
     mine = arch[arch["run"] == run]
-    pages = _elite_pages(e, w, notes, run, grid, mine)
+    pages = _elite_pages(e, w, notes, run, grid, mine, player)
     out.append(f"<p>Run {esc(run)} (the highest QD score): {len(mine)} of "
                f"{math.prod(grid['bins'])} cells filled (coverage {fmt(cov.get(run))}), QD "
                f"score {fmt(qd.get(run))}. Each cell is the best {esc(_fitness(e))} found "
@@ -166,7 +170,7 @@ def heatmap_figure(e, w, grid, rows, links) -> str:
             f"</figcaption></figure>")
 
 
-def _elite_pages(e, w, notes, run, grid, rows) -> dict:
+def _elite_pages(e, w, notes, run, grid, rows, player) -> dict:
     """A page per elite of the shown archive (its replay where the task has one)."""
     links = {}
     replays = True
@@ -191,10 +195,8 @@ def _elite_pages(e, w, notes, run, grid, rows) -> dict:
             notes.append(f"experiment {e.name}: no replays of its archive's elites "
                          f"({type(exc).__name__}: {exc})")
         if rep is not None:
-            from evorobo.report.pages import replay_html
-
             rep["title"] = f"{e.name}, run {run}, cell {r['cell']}: {fmt(r['fitness'])}"
-            body.append("<h2>Replay</h2>" + replay_html(f"c{slug(name, 40)}", rep))
+            body.append("<h2>Replay</h2>" + player(f"c{slug(name, 40)}", rep))
         (w.stage / name).write_text(page(f"Elite of cell {r['cell']}", "".join(body),
                                          [(e.page, e.name)], scripts=True))
         getattr(w, "extra_pages", []).append(name)
