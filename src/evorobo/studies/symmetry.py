@@ -190,9 +190,11 @@ def params_from_args(args) -> tuple[SymmetryParams, int | None]:
 
 def run(args: argparse.Namespace) -> int:
     if getattr(args, "illuminate", False):
+        import sys
+
         from evorobo.studies.symmetry_illuminate import run as illuminate
 
-        return illuminate(args)
+        return illuminate(args, sys.modules[__name__])  # it uses this module's runs and analysis
     from evorobo.options import results_console, study_overrides
     from evorobo.studies import symmetry_variants as sv
 

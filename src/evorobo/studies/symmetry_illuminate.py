@@ -42,10 +42,9 @@ QUICK = IlluminateParams(runs=3, population=100, generations=60, bins=(18, 18),
                          reeval_trials=8, top_cells=20)
 
 
-def specs(params: IlluminateParams, quick: bool) -> list[dict]:
-    """Per case: the MAP-Elites experiment and the study's GP experiment of the same budget."""
-    from evorobo.studies import symmetry
-
+def specs(params: IlluminateParams, quick: bool, symmetry) -> list[dict]:
+    """Per case: the MAP-Elites experiment and the study's GP experiment of the same budget
+    (`symmetry`: the study's module, which hands itself over)."""
     base = symmetry.QUICK if quick else symmetry.FULL
     gp = dataclasses.replace(base, runs=params.runs, population=params.population,
                              generations=params.generations, noise=(0,), cases=params.cases)
@@ -69,7 +68,7 @@ def specs(params: IlluminateParams, quick: bool) -> list[dict]:
     return out
 
 
-def run(args) -> int:
+def run(args, symmetry) -> int:
     from evorobo import options
     from evorobo.errors import UserError
     from evorobo.runs.batch import run_experiments
@@ -92,7 +91,7 @@ def run(args) -> int:
     db = Path(args.db)
     out = args.out or (db.parent / ("symmetry-illuminate-quick" if args.quick
                                     else "symmetry-illuminate"))
-    plan = specs(params, args.quick)
+    plan = specs(params, args.quick, symmetry)
     t0 = time.perf_counter()
     if not args.analyse_only:
         items = []
@@ -102,7 +101,7 @@ def run(args) -> int:
         run_experiments(items, db, workers=workers, quiet=args.quiet,
                         title="symmetry study, illuminated", max_segment=50)
     seconds = time.perf_counter() - t0
-    result = analyse(db, plan, params)
+    result = analyse(db, plan, params, symmetry)
     result["seconds_running"] = None if args.analyse_only else round(seconds, 1)
     out.mkdir(parents=True, exist_ok=True)
     result["figures"] = figures(result, plan, out)
@@ -121,13 +120,12 @@ def _axes(morph) -> tuple[float, float]:
     return float(morph[0] + morph[2]), float(morph[3] + morph[5])
 
 
-def analyse(db: Path, plan: list[dict], params: IlluminateParams) -> dict:
+def analyse(db: Path, plan: list[dict], params: IlluminateParams, symmetry) -> dict:
     import numpy as np
 
     from evorobo.errors import UserError
     from evorobo.runs.store import Store
     from evorobo.stats.intervals import mean_t
-    from evorobo.studies import symmetry
     from evorobo.tasks.pursuit import sim
     from evorobo.tasks.pursuit.classify import classify
     from evorobo.tasks.pursuit.genome import parse_tree, table_of
