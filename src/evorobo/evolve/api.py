@@ -195,11 +195,11 @@ def run_segment(config: dict, run_index: int, checkpoint: dict | None,
     processes (the same results)."""
     if max_generations < 1:
         raise ValueError("max_generations must be >= 1")
-    from evorobo.evolve.strategies.registry import driver
+    from evorobo.evolve import strategy
 
     problem = build_problem(config)
     params = evolution_params(config)
-    drv = driver(config)  # the loop module itself for "ga"
+    drv = strategy.get(params.strategy, config)  # the loop module itself for "ga"
     records = []
     if checkpoint is None:
         rng = run_rng(config["experiment"]["seed"], run_index)

@@ -75,11 +75,11 @@ class AskTellRun:
     """One run of an AskTell experiment: `ask`, `tell`, until `finished`."""
 
     def __init__(self, owner: AskTell, index: int, checkpoint: dict | None):
+        from evorobo.evolve import strategy
         from evorobo.evolve.api import run_rng
-        from evorobo.evolve.strategies.registry import driver
 
         self._owner, self.index = owner, index
-        self._loop = loop = driver(owner.config)  # the loop module itself for "ga"
+        self._loop = loop = strategy.get(owner.params.strategy, owner.config)
         problem, params = owner.problem, owner.params
         if checkpoint is None:
             self.state = None
