@@ -12,7 +12,7 @@ import sys
 import time
 from pathlib import Path
 
-ALL = ["ant", "run", "pursuit", "modular"]
+ALL = ["ant", "run", "pursuit", "modular", "strategies"]
 # Arguments beyond --json: the run benchmark is measured on both cores of the project's machine
 # (evorobo's shared default is --workers 1).
 EXTRA = {"run": ["--workers", "2"]}
