@@ -168,7 +168,7 @@ def _side_by_side(ours, peer, generations: int, blocks: int) -> tuple[float, flo
 
 
 def cases(quick: bool = False):
-    """(strategy, setting, make ours, make the peer, peer's name)."""
+    """(strategy, setting, make ours, make the peer, peer's name); `quick`: the small ones."""
     out = [
         ("cmaes", "10-D, lambda 10", lambda: _Ours(_config("cmaes", 10, 10, {}), False),
          lambda: _PyCMA(10, 10), "pycma es.ask/es.tell"),
@@ -185,14 +185,17 @@ def cases(quick: bool = False):
          lambda: _Ours(_config("map-elites", 10, 36, {**me, "emitter": "cma-me"}), True),
          lambda: _PyRibs(10, 36, "cma-me"), "pyribs scheduler.ask/tell"),
     ]
+    if quick:
+        out = [out[0], out[2]]
     try:
         import deap  # noqa: F401
 
         ns = {"objectives": ["fitness", "f2"], "senses": ["min", "min"],
               "reference": [10.0, 10.0]}
-        out.append(("nsga2", "10-D, population 100",
-                    lambda: _Ours(_config("nsga2", 10, 100, ns), True),
-                    lambda: _DEAP(10, 100), "DEAP selTournamentDCD + varAnd + selNSGA2"))
+        n = 20 if quick else 100
+        out.append(("nsga2", f"10-D, population {n}",
+                    lambda: _Ours(_config("nsga2", 10, n, ns), True),
+                    lambda: _DEAP(10, n), "DEAP selTournamentDCD + varAnd + selNSGA2"))
     except ImportError:
         pass
     return out

@@ -15,6 +15,7 @@ def register(commands, bench, study) -> None:
                          description=strategy_bench.__doc__.splitlines()[0])
     p.add_argument("--generations", type=int, default=50, help="generations a block (50)")
     p.add_argument("--blocks", type=int, default=7, help="alternating blocks a side (7)")
+    p.add_argument("--quick", action="store_true", help="only the small cases")
     options.add_quiet(p)
     options.add_json(p, "the default and only form")
     p.set_defaults(func=_bench)
@@ -31,7 +32,7 @@ def _bench(args: argparse.Namespace) -> int:
     library("cma", "cmaes", "CMA-ES")
     library("ribs", "qd", "MAP-Elites")
     con = None if args.quiet else status_console()
-    out = bench.run(args.generations, args.blocks,
+    out = bench.run(args.generations, args.blocks, quick=args.quick,
                     progress=None if con is None else (lambda s: con.print(s, markup=False)))
     print(json.dumps(out, indent=1))
     return 0
