@@ -137,6 +137,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "n10, keep80, keep80-n5, gp-sd1, gp-scale, heading-axis, walk-target, "
                         "old-model, mut-node, mut60, morph-uniform, mutdepth1, or all; "
                         "docs/symmetry-study.md); default baseline")
+    p.add_argument("--illuminate", action="store_true",
+                   help="instead: MAP-Elites over the two sensor axes, cases A and B, beside "
+                        "the GP of the same budget (evorobo.studies.symmetry_illuminate)")
     p.add_argument("--out", type=Path, default=None, help="folder for tables and figures")
     p.add_argument("--analyse-only", action="store_true", help="analyse what the db holds")
     options.add_quiet(p)
@@ -191,6 +194,12 @@ def params_from_args(args) -> tuple[SymmetryParams, int | None]:
 
 
 def run(args: argparse.Namespace) -> int:
+    if getattr(args, "illuminate", False):
+        import sys
+
+        from evorobo.studies.symmetry_illuminate import run as illuminate
+
+        return illuminate(args, sys.modules[__name__])  # it uses this module's runs and analysis
     from evorobo.options import results_console, study_overrides
     from evorobo.studies import symmetry_variants as sv
 
