@@ -91,6 +91,27 @@ def add_arguments(p) -> None:
                         "stored there")
     options.add_set(p)  # the experiment name gets the overrides as a suffix (see variant)
     options.add_quiet(p)
+    g = p.add_argument_group(
+        "hand-built robots (evorobo.studies.modular_handbuilt)",
+        "--hand-built runs CMA-ES on the controllers of the hand-built bodies (the body fixed) "
+        "instead of evolving bodies; --runs is then CMA-ES runs per body (default "
+        "4), --out defaults to results/modular-handbuilt/, and --analyse analyses the runs "
+        "already in --out")
+    g.add_argument("--hand-built", action="store_true",
+                   help="optimise the hand-built robots' controllers with CMA-ES")
+    g.add_argument("--budget", type=int, default=None,
+                   help="evaluations per CMA-ES run (default 3600, the study's per run; "
+                        "quick 96)")
+    g.add_argument("--bodies", default=None, metavar="NAME,...",
+                   help="only these hand-built bodies (default: all of --task)")
+    g.add_argument("--evolved", type=Path, action="append", default=[], metavar="SUMMARY",
+                   help="an evolved experiment's *-summary.json to compare with (repeatable; "
+                        "with --step-study also a handbuilt-summary.json)")
+    g.add_argument("--step-study", action="store_true",
+                   help="the integration step study instead (evorobo.studies.modular_steps): "
+                        "random genomes (--runs per task, default 50) and the robots of "
+                        "--evolved at 1, 2, 4 and 5 ms; --out defaults to "
+                        "results/modular-steps/")
 
 
 def raw_config(task: str, quick: bool, runs: int, seed: int) -> dict:
@@ -139,6 +160,24 @@ def stored_config(db: Path, name: str) -> dict:
 
 def run(args) -> int:
     from evorobo.errors import UserError
+
+    if args.hand_built and args.step_study:
+        raise UserError("--hand-built and --step-study: choose one")
+    if args.hand_built:
+        from evorobo.studies.modular_handbuilt import run_command
+
+        return run_command(args)
+    if args.step_study:
+        from evorobo.studies.modular_steps import run_command as step_command
+
+        if args.analyse:
+            raise UserError("--analyse: the step study has nothing stored to analyse")
+        return step_command(args)
+    for flag in ("budget", "bodies"):
+        if getattr(args, flag) is not None:
+            raise UserError(f"--{flag}: only with --hand-built")
+    if args.evolved:
+        raise UserError("--evolved: only with --hand-built or --step-study")
     from evorobo.evolve.api import resolve_config
     from evorobo.options import check_seed, check_workers
     from evorobo.runs.batch import run_experiment

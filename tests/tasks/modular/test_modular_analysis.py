@@ -211,3 +211,153 @@ def test_a_straight_chain_spinning_about_its_own_axis_is_seen():
         sens[k, 3 + 3 * n:] = np.tile(_quat(r), (n, 1)).ravel()
     rot = whole_body_rotation(sens, n, 0.0235, 0)
     assert np.isclose(rot.roll_turns, 1.0, atol=0.02) and abs(rot.roll_axis[0]) > 0.99
+
+
+# -- the findings read on the motion (hand-made trajectories) ---------------------------------
+def _sens_from_poses(poses):
+    """Sensor rows (COM, centres, quaternions) from a list of (centres (n, 3), rotation)."""
+    n = len(poses[0][0])
+    sens = np.zeros((len(poses), 3 + 7 * n))
+    for k, (pos, r) in enumerate(poses):
+        sens[k, :3] = pos.mean(axis=0)
+        sens[k, 3:3 + 3 * n] = pos.ravel()
+        sens[k, 3 + 3 * n:] = np.tile(_quat(r), (n, 1)).ravel()
+    return sens
+
+
+def _motion(body, sens, half=0.0235):
+    from evorobo.tasks.modular.analysis import Motion, body_frames, whole_body_rotation
+
+    rows, _, _, frames = body_frames(sens, body.n_modules, half)
+    rot = whole_body_rotation(sens, body.n_modules, half, 100)
+    return Motion(sens, rows, frames, rot, None)
+
+
+def test_a_leg_held_perpendicular_only_in_motion_is_seen():
+    from evorobo.tasks.modular.analysis import legs_in_motion, perpendicular_legs
+
+    b = BodyBuilder(8)  # a trunk of 5 along y, one leg of 1 on +x at the centre
+    b.attach(0, 2, 0)
+    b.attach(1, 2, 0)
+    b.attach(0, 3, 0)
+    b.attach(3, 3, 0)
+    b.attach(0, 0, 1)
+    body = b.build(1.0)
+    s = 0.05
+    rest = body.cells * s
+
+    def leg_at(angle):  # the leg swung about the trunk's own axis y, by `angle`
+        pos = rest.copy()
+        pos[5] = rest[0] + s * np.array([np.cos(angle), 0.0, -np.sin(angle)])
+        return pos
+
+    # rolling about y (the trunk's axis) with the leg out along x, as built: perpendicular
+    poses = [(leg_at(0.0) @ _rot([0, 1, 0], 4 * np.pi * max(k - 100, 0) / 1900).T,
+              _rot([0, 1, 0], 4 * np.pi * max(k - 100, 0) / 1900)) for k in range(2000)]
+    m = _motion(body, _sens_from_poses(poses))
+    assert np.isclose(m.rotation.roll_turns, 2.0, atol=0.05)
+    axis = np.asarray(m.rotation.roll_axis)
+    assert abs(axis[1]) > 0.99
+    assert perpendicular_legs(body, axis)[0] == 1
+    assert legs_in_motion(body, m, axis, 100)[0] == 1
+
+    # now a body whose leg A lies along the roll axis at rest (on +y of the trunk), and that
+    # holds it out perpendicular (along z) while rolling: seen only in motion. Two fixed legs
+    # B, C hang down (-z), so the body's frame does not simply follow A (a straight trunk
+    # with one leg swinging about the trunk's line would be read as the whole body turning)
+    b = BodyBuilder(8)  # a trunk of 5 along x
+    for k in range(4):
+        b.attach(k, 0, 1)
+    b.attach(2, 2, 0)  # 5: A
+    b.attach(1, 5, 1)  # 6: B
+    b.attach(3, 5, 1)  # 7: C
+    body = b.build(1.0)
+    assert [c for _, c in limbs(body)] == [[6], [5], [7]]
+    rest = body.cells * s
+    bent = rest.copy()
+    bent[5] = rest[2] + [0.0, 0.0, s]  # A swung up about x: out of the axis' line
+
+    def pose(k):
+        p = rest + min(k / 100, 1.0) * (bent - rest)
+        r = _rot([0, 1, 0], 4 * np.pi * max(k - 100, 0) / 1900)
+        return p @ r.T, r
+
+    m = _motion(body, _sens_from_poses([pose(k) for k in range(2000)]))
+    axis = np.asarray(m.rotation.roll_axis)
+    # the body's frame took a third of A's swing (A, B, C weigh alike): the rest-frame axis is
+    # y turned 30 degrees about x
+    assert np.isclose(abs(axis[1]), np.cos(np.pi / 6), atol=0.02)
+    assert m.rotation.roll_turns > 1.9
+    assert perpendicular_legs(body, axis)[0] == 2  # at rest A is 30 degrees off the axis
+    n, shares = legs_in_motion(body, m, axis, 100)
+    assert n == 3 and min(shares) > 0.95  # in motion A is out along z, like B and C
+
+
+def test_a_leg_folded_onto_the_axis_in_motion_is_not_a_leg():
+    from evorobo.tasks.modular.analysis import legs_in_motion, perpendicular_legs
+
+    b = BodyBuilder(8)  # a trunk of 5 along y, a leg of 1 on +x at its centre
+    b.attach(0, 2, 0)
+    b.attach(1, 2, 0)
+    b.attach(0, 3, 0)
+    b.attach(3, 3, 0)
+    b.attach(0, 0, 1)
+    body = b.build(1.0)
+    s = 0.05
+    rest = body.cells * s
+    folded = rest.copy()
+    folded[5] = rest[0] + s * np.array([0.0, 0.9, 0.44])  # 26 degrees off the trunk's axis
+
+    def pose(k):
+        p = rest + min(k / 100, 1.0) * (folded - rest)
+        r = _rot([0, 1, 0], 4 * np.pi * max(k - 100, 0) / 1900)
+        return p @ r.T, r
+
+    m = _motion(body, _sens_from_poses([pose(k) for k in range(2000)]))
+    axis = np.asarray(m.rotation.roll_axis)
+    assert abs(axis[1]) > 0.98
+    assert perpendicular_legs(body, axis)[0] == 1  # at rest: out along x
+    n, shares = legs_in_motion(body, m, axis, 100)
+    assert n == 0 and shares[0] < 0.1
+
+
+def _tail_body():
+    """Root at (0,0,0), a front part (1,0,0), (2,0,0), (2,0,1), and a tail up from the root:
+    (0,0,1), (0,0,2); at rest the tail is a post."""
+    b = BodyBuilder(8)
+    b.attach(0, 0, 1)
+    b.attach(1, 0, 1)
+    b.attach(2, 4, 1)
+    b.attach(0, 4, 1)
+    b.attach(4, 4, 1)
+    return b.build(1.0)
+
+
+def test_a_support_formed_only_in_motion_is_seen():
+    from evorobo.tasks.modular.analysis import support_at, support_in_motion
+
+    body = _tail_body()
+    assert rear_support(body) == ([5, 4], "post")
+    s = 0.05
+    rest = body.cells * s
+    # the rest pose read in world units agrees with the lattice reading
+    assert support_at(body, rest + [0.3, -0.1, 0.02], s) == ([5, 4], "post")
+    flat = rest.copy()
+    flat[4], flat[5] = [-s, 0, 0], [-2 * s, 0, 0]  # the tail swung back flat on the floor
+    hook = rest.copy()
+    hook[4], hook[5] = [-s, 0, 0], [-s, 0, s]  # back, then up: a hook
+    assert support_at(body, flat, s) == ([5, 4], "flat")
+    assert support_at(body, hook, s) == ([5, 4], "hook")
+    poses = [rest] * 10 + [flat + [0.01 * k, 0, 0] for k in range(30)]
+    sens = _sens_from_poses([(p, np.eye(3)) for p in poses])
+    shape, share, counts = support_in_motion(body, sens, s, 0, 1)
+    assert shape == "flat" and np.isclose(share, 30 / 40) and counts["post"] == 10
+    shape, share, _ = support_in_motion(body, sens, s, 10, 1)  # the window after the swing
+    assert shape == "flat" and share == 1.0
+    # a straight chain lying flat has no support, at rest or in motion, wherever its root is
+    b = BodyBuilder(6)
+    for k in range(4):
+        b.attach(k, 1, 1)  # root at the front, the chain going back
+    line = b.build(1.0)
+    assert rear_support(line) == ([], "none")
+    assert support_at(line, line.cells * s, s) == ([], "none")

@@ -182,6 +182,24 @@ def _dominant(v: np.ndarray) -> np.ndarray:
     return a * np.sign(a[np.argmax(np.abs(a))])
 
 
+def body_frames(sens: np.ndarray, n: int, half: float, every: int = 5):
+    """(rows, world rotation increments (k, 3, 3), their rotation vectors (k, 3), frames
+    (k + 1, 3, 3)): every `every` steps the rotation that best carries the previous sample's
+    points onto the current ones (Kabsch; see `whole_body_rotation`), and `frames[k]`, the
+    accumulated rotation from the first sample's pose (the rest pose) to sample k."""
+    rows = np.arange(0, len(sens), every)
+    centres = sens[0, 3:3 + 3 * n].reshape(n, 3)
+    c = centres - centres.mean(axis=0)
+    collinear = n < 3 or np.linalg.svd(c, compute_uv=False)[1] < 1e-6
+    pts = body_points(sens[rows], n, half, tips=collinear)
+    inc = best_rotations(pts[:-1], pts[1:])
+    frames = np.empty((len(rows), 3, 3))
+    frames[0] = np.eye(3)
+    for k in range(len(inc)):
+        frames[k + 1] = inc[k] @ frames[k]
+    return rows, inc, rotation_vectors(inc), frames
+
+
 def whole_body_rotation(sens: np.ndarray, n: int, half: float, settle_steps: int,
                         every: int = 5) -> Rotation:
     """Rotation of the whole body from sensor rows (see `body_points`).
@@ -196,20 +214,12 @@ def whole_body_rotation(sens: np.ndarray, n: int, half: float, settle_steps: int
     spot); each is also expressed in the body's rest-pose frame by undoing the accumulated
     rotation, which gives the axes the limbs are compared with.
     """
-    rows = np.arange(0, len(sens), every)
-    centres = sens[0, 3:3 + 3 * n].reshape(n, 3)
-    c = centres - centres.mean(axis=0)
-    collinear = n < 3 or np.linalg.svd(c, compute_uv=False)[1] < 1e-6
-    pts = body_points(sens[rows], n, half, tips=collinear)
-    inc = best_rotations(pts[:-1], pts[1:])
-    theta = rotation_vectors(inc)
-    acc = np.eye(3)
-    body_h, body_v = np.empty((len(inc), 3)), np.empty((len(inc), 3))
-    for k in range(len(inc)):
-        h = np.array([theta[k, 0], theta[k, 1], 0.0])
-        body_h[k] = acc.T @ h
-        body_v[k] = acc.T @ np.array([0.0, 0.0, theta[k, 2]])
-        acc = inc[k] @ acc
+    rows, _, theta, frames = body_frames(sens, n, half, every)
+    k = len(theta)
+    h = np.concatenate([theta[:, :2], np.zeros((k, 1))], axis=1)
+    v = np.concatenate([np.zeros((k, 2)), theta[:, 2:]], axis=1)
+    body_h = np.einsum("kji,kj->ki", frames[:-1], h)  # frames^T @ increment
+    body_v = np.einsum("kji,kj->ki", frames[:-1], v)
     moving = rows[1:] > settle_steps
     th, bh, bv = theta[moving], body_h[moving], body_v[moving]
     two_pi = 2 * np.pi
@@ -223,17 +233,37 @@ def whole_body_rotation(sens: np.ndarray, n: int, half: float, settle_steps: int
     )
 
 
-def rotation(body: Body, spec: ModuleSpec, episode: Episode):
-    """(Rotation, outcome) of one episode."""
+@dataclass
+class Motion:
+    """One episode's sensor rows and the body frames fitted to them (see `body_frames`)."""
+
+    sens: np.ndarray
+    rows: np.ndarray
+    frames: np.ndarray
+    rotation: Rotation
+    outcome: object
+
+
+def motion(body: Body, spec: ModuleSpec, episode: Episode) -> Motion:
+    """The episode of `body`, its whole-body rotation and frames (none if it went unstable)."""
     model, data, state, ctrl = prepare(body, spec, episode)
     _, sens = rollout.rollout(model, data, state, ctrl[None], nstep=episode.nstep)
     sens = sens[0]
     out = score(sens, episode)
     if out.unstable:
         z = np.array([0.0, 1.0, 0.0])
-        return Rotation(0.0, 0.0, z, 0.0, 0.0, z), out
-    return whole_body_rotation(sens, body.n_modules, spec.size / 2 - spec.shrink,
-                               episode.settle_steps), out
+        return Motion(sens, np.zeros(0, dtype=np.int64), np.zeros((0, 3, 3)),
+                      Rotation(0.0, 0.0, z, 0.0, 0.0, z), out)
+    half = spec.size / 2 - spec.shrink
+    rows, _, _, frames = body_frames(sens, body.n_modules, half)
+    rot = whole_body_rotation(sens, body.n_modules, half, episode.settle_steps)
+    return Motion(sens, rows, frames, rot, out)
+
+
+def rotation(body: Body, spec: ModuleSpec, episode: Episode):
+    """(Rotation, outcome) of one episode."""
+    m = motion(body, spec, episode)
+    return m.rotation, m.outcome
 
 
 def perpendicular_legs(body: Body, axis: np.ndarray) -> tuple[int, float, float]:
@@ -252,6 +282,42 @@ def perpendicular_legs(body: Body, axis: np.ndarray) -> tuple[int, float, float]
         cos = abs(tip @ axis) / np.linalg.norm(tip)
         legs += int(cos <= 0.5)
     return legs, perp_ext, ax_ext
+
+
+def limb_tips(body: Body) -> list[tuple[int, int]]:
+    """(attachment, tip) of each limb: the trunk module it hangs on and its module farthest
+    from that one in the rest pose (the line `perpendicular_legs` measures)."""
+    out = []
+    for attach, comp in limbs(body):
+        d = body.cells[comp] - body.cells[attach]
+        out.append((attach, comp[int(np.argmax(np.linalg.norm(d, axis=1)))]))
+    return out
+
+
+def legs_in_motion(body: Body, m: Motion, axis: np.ndarray, settle_steps: int,
+                   share: float = 0.5) -> tuple[int, list[float]]:
+    """(limbs perpendicular to `axis` in motion, each limb's share of samples): in every sample
+    after settling, the line from a limb's attachment to its tip (module centres) is expressed
+    in the body's frame (`body_frames`) and compared with the rest-frame `axis`; a limb is a
+    perpendicular leg in motion when that line makes at least 60 degrees with the axis in at
+    least `share` of the samples. So a limb folded along the axis at rest and held out
+    perpendicular while the body rolls counts, and one that folds back along the axis in motion
+    does not."""
+    moving = m.rows > settle_steps
+    tips = limb_tips(body)
+    if not len(m.rows) or not moving.any() or not tips:
+        return 0, []
+    n = body.n_modules
+    pos = m.sens[m.rows[moving], 3:3 + 3 * n].reshape(-1, n, 3)
+    frames = m.frames[moving]
+    axis = np.asarray(axis, dtype=np.float64)
+    shares = []
+    for attach, tip in tips:
+        d = pos[:, tip] - pos[:, attach]
+        d = np.einsum("kji,kj->ki", frames, d)  # into the body's frame
+        cos = np.abs(d @ axis) / np.maximum(np.linalg.norm(d, axis=1), 1e-12)
+        shares.append(float(np.mean(cos <= 0.5)))
+    return int(sum(s >= share for s in shares)), shares
 
 
 @dataclass
@@ -290,6 +356,17 @@ class Descriptors:
     plane_finding_yaw: bool
     plane_finding: bool
     stairs_finding: bool
+    # the same read on the motion (after settling) as well as the rest pose
+    perpendicular_legs_motion: int = 0  # about rotation_axis
+    roll_perpendicular_legs_motion: int = 0
+    yaw_perpendicular_legs_motion: int = 0
+    rear_support_motion_shape: str = "none"  # the most common over the measuring window
+    rear_support_motion_share: float = 0.0  # share of its poses with a flat or hook support
+    plane_finding_rest: bool = False
+    plane_finding_motion: bool = False
+    stairs_finding_rest: bool = False
+    stairs_finding_motion: bool = False
+    unstable: bool = False  # the episode went numerically unstable (fitness 0)
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -303,47 +380,104 @@ def lattice_degree(body: Body) -> np.ndarray:
                      for c in body.cells.tolist()], dtype=np.int64)
 
 
-def rear_support(body: Body) -> tuple[list[int], str]:
-    """(support modules from the tip inwards, shape): a chain that ends in the rearmost column
-    and touches nothing but its own neighbours in the chain (lattice degree 1 at the tip, 2
-    inside), behind the centre of mass; the shape is read over the chain and the module it
-    hangs on (see the module docstring)."""
-    adj = neighbours(body)
-    lat = lattice_degree(body)
-    cells = body.cells
-    com_x = cells[:, 0].mean()
-    rear = cells[:, 0].min()
-    tips = [i for i in range(1, body.n_modules)
-            if cells[i, 0] == rear and len(adj[i]) == 1 and lat[i] == 1 and rear < com_x]
-    if not tips:  # no free chain tip in the rearmost column
+def _straight(pos: np.ndarray, size: float) -> bool:
+    """All module centres within a quarter module of one line (a straight chain)."""
+    if len(pos) < 3:
+        return True
+    c = pos - pos.mean(axis=0)
+    _, _, vt = np.linalg.svd(c, full_matrices=False)
+    off = c - np.outer(c @ vt[0], vt[0])
+    return bool(np.linalg.norm(off, axis=1).max() < size / 4)
+
+
+def support_at(body: Body, pos: np.ndarray, size: float = 1.0,
+               adj: list[list[int]] | None = None) -> tuple[list[int], str]:
+    """The rear support read from module centres `pos` (n, 3), in the units of `size`: lattice
+    cells with size 1 (the rest pose, `rear_support`) or world positions with the module size
+    (one sample of an episode). Bodies face +x. From a free chain tip among the rearmost modules
+    (its x within half a module of the lowest; the lowest such tip; free: no module but its
+    chain neighbour within 1.2 modules) the chain is followed towards the body while it does
+    not branch, touches only its chain neighbours and stays behind the modules' centroid. Shape
+    over those modules and the one they hang on: flat (z spread under half a module), hook
+    (z and x spreads both at least half a module), else post. A straight body (every centre
+    within a quarter module of one line) and a body that is all chain have none."""
+    adj = neighbours(body) if adj is None else adj
+    n = body.n_modules
+    if n < 3 or _straight(pos, size):
         return [], "none"
-    start = min(tips, key=lambda i: (cells[i, 2], i))
+    x = pos[:, 0]
+    com_x = x.mean()
+    near = np.linalg.norm(pos[:, None, :] - pos[None, :, :], axis=-1) < 1.2 * size
+    np.fill_diagonal(near, False)
+
+    def free(i: int) -> bool:  # touches no module but its tree neighbours
+        return set(np.flatnonzero(near[i]).tolist()) <= set(adj[i])
+
+    rear = x.min()
+    tips = [i for i in range(1, n) if len(adj[i]) == 1 and free(i) and x[i] <= rear + size / 2
+            and x[i] < com_x]
+    if not tips:  # no free chain tip among the rearmost modules
+        return [], "none"
+    start = min(tips, key=lambda i: (pos[i, 2], i))
     chain = [start]
     u = adj[start][0]
-    while u != 0 and len(adj[u]) == 2 and lat[u] == 2 and cells[u, 0] < com_x:
+    while u != 0 and len(adj[u]) == 2 and free(u) and x[u] < com_x:
         chain.append(u)
         u = next(v for v in adj[u] if v != chain[-2])
-    if len(chain) >= body.n_modules - 1:  # the whole body is the chain: no support
+    if len(chain) >= n - 1:  # the whole body is the chain: no support
         return [], "none"
-    pts = cells[chain + [u]]
-    zs, xs = len(set(pts[:, 2].tolist())), len(set(pts[:, 0].tolist()))
-    if zs == 1:
+    pts = pos[chain + [u]]
+    zr, xr = np.ptp(pts[:, 2]), np.ptp(pts[:, 0])
+    if zr < size / 2:
         shape = "flat"
-    elif xs >= 2:
+    elif xr >= size / 2:
         shape = "hook"
     else:
         shape = "post"
     return chain, shape
 
 
+def rear_support(body: Body) -> tuple[list[int], str]:
+    """(support modules from the tip inwards, shape) in the rest pose: `support_at` on the
+    lattice cells (a tip touches no other occupied cell, chain modules only their two
+    neighbours; see the module docstring)."""
+    return support_at(body, body.cells.astype(np.float64), 1.0)
+
+
+SUPPORT_SAMPLE = 0.1  # s between the poses read for the support in motion
+
+
+def support_in_motion(body: Body, sens: np.ndarray, size: float, first: int,
+                      every: int) -> tuple[str, float, dict]:
+    """(most common shape, share of poses with a flat or hook support, count per shape) over
+    the poses of sensor rows first, first + every, ... (the measuring window of an episode)."""
+    n = body.n_modules
+    adj = neighbours(body)
+    counts = {"flat": 0, "hook": 0, "post": 0, "none": 0}
+    for r in range(first, len(sens), every):
+        _, shape = support_at(body, sens[r, 3:3 + 3 * n].reshape(n, 3), size, adj)
+        counts[shape] += 1
+    total = sum(counts.values())
+    if not total:
+        return "none", 0.0, counts
+    top = max(counts, key=lambda k: (counts[k], -list(counts).index(k)))
+    return top, (counts["flat"] + counts["hook"]) / total, counts
+
+
 def describe(body: Body, spec: ModuleSpec, episode: Episode) -> Descriptors:
+    """Shape, motion and the two findings of one body's episode. The findings are read on the
+    rest pose and on the motion; `plane_finding` and `stairs_finding` are either reading
+    (`*_rest`, `*_motion` each alone)."""
     tr = trunk(body)
     lb = limbs(body)
     span = body.cells.max(axis=0) - body.cells.min(axis=0) + 1
     sym, plane = symmetry_index(body)
-    rot, out = rotation(body, spec, episode)
+    m = motion(body, spec, episode)
+    rot, out = m.rotation, m.outcome
     roll_legs, _, _ = perpendicular_legs(body, rot.roll_axis)
     yaw_legs, _, _ = perpendicular_legs(body, rot.yaw_axis)
+    roll_mov, _ = legs_in_motion(body, m, rot.roll_axis, episode.settle_steps)
+    yaw_mov, _ = legs_in_motion(body, m, rot.yaw_axis, episode.settle_steps)
     rolls, yaws = rot.roll_turns >= 1.0, rot.yaw_turns >= 1.0
     reading = {(True, True): "both", (True, False): "roll", (False, True): "yaw",
                (False, False): "none"}[(rolls, yaws)]
@@ -351,6 +485,17 @@ def describe(body: Body, spec: ModuleSpec, episode: Episode) -> Descriptors:
     axis = rot.roll_axis if main_roll else rot.yaw_axis
     legs, perp_ext, ax_ext = perpendicular_legs(body, axis)
     chain, shape = rear_support(body)
+    if out.unstable:
+        m_shape, m_share = "none", 0.0
+    else:
+        every = max(int(round(SUPPORT_SAMPLE / episode.timestep)), 1)
+        m_shape, m_share, _ = support_in_motion(body, m.sens, spec.size, episode.window_start,
+                                                every)
+    climbed = out.steps >= 1.0
+    roll_rest, yaw_rest = rolls and roll_legs >= 1, yaws and yaw_legs >= 1
+    roll_motion, yaw_motion = rolls and roll_mov >= 1, yaws and yaw_mov >= 1
+    stairs_rest = shape in ("flat", "hook") and climbed
+    stairs_motion = m_share >= 0.5 and climbed
     return Descriptors(
         modules=body.n_modules, joints=int(len(body.joints)), trunk_length=len(tr),
         limbs=len(lb), bbox=tuple(int(x) for x in span), symmetry=sym, symmetry_plane=plane,
@@ -365,8 +510,15 @@ def describe(body: Body, spec: ModuleSpec, episode: Episode) -> Descriptors:
         rear_support=bool(chain), rear_support_modules=len(chain), rear_support_shape=shape,
         fitness=out.fitness, distance=out.distance, progress=out.progress, tread=out.tread,
         steps=out.steps,
-        plane_finding_roll=bool(rolls and roll_legs >= 1),
-        plane_finding_yaw=bool(yaws and yaw_legs >= 1),
-        plane_finding=bool((rolls and roll_legs >= 1) or (yaws and yaw_legs >= 1)),
-        stairs_finding=bool(shape in ("flat", "hook") and out.steps >= 1.0),
+        plane_finding_roll=bool(roll_rest or roll_motion),
+        plane_finding_yaw=bool(yaw_rest or yaw_motion),
+        plane_finding=bool(roll_rest or roll_motion or yaw_rest or yaw_motion),
+        stairs_finding=bool(stairs_rest or stairs_motion),
+        perpendicular_legs_motion=roll_mov if main_roll else yaw_mov,
+        roll_perpendicular_legs_motion=roll_mov, yaw_perpendicular_legs_motion=yaw_mov,
+        rear_support_motion_shape=m_shape, rear_support_motion_share=float(m_share),
+        plane_finding_rest=bool(roll_rest or yaw_rest),
+        plane_finding_motion=bool(roll_motion or yaw_motion),
+        stairs_finding_rest=bool(stairs_rest), stairs_finding_motion=bool(stairs_motion),
+        unstable=bool(out.unstable),
     )

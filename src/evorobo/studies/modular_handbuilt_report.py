@@ -1,0 +1,349 @@
+"""The hand-built robots' results: each body's best fitness over its CMA-ES runs (mean with a
+Student-t interval), whether each run's best robot shows the chapter's finding (rest pose,
+motion, either; Clopper-Pearson intervals over runs), beside the evolved bests of the
+experiments given (re-measured with today's detectors) and 50 random genomes of each task.
+
+Files in OUT: `handbuilt-summary.json` (everything), `handbuilt-tables.md` (the tables the
+docs show), `handbuilt-stored.json` (the compact copy kept in the package for the report:
+`evorobo/studies/data/modular_handbuilt.json`), per task `handbuilt-ARENA-fitness.png` (every
+run's best fitness: random, evolved, hand-built), `handbuilt-ARENA-curves.png` (best so far
+against evaluations) and `handbuilt-ARENA-bodies.png` (rest poses), and with media a picture
+of each body's best robot and GIFs of the `gifs` best bodies per task.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+RANDOM_GENOMES = 50
+
+# What is counted per task on one robot's descriptors (name -> test); "finding" is either
+# reading, rest pose or motion.
+FINDINGS = {
+    "plane": {
+        "finding": lambda d: d["plane_finding"],
+        "finding_rest": lambda d: d["plane_finding_rest"],
+        "finding_motion": lambda d: d["plane_finding_motion"],
+        "rolls_once": lambda d: d["roll_turns"] >= 1.0,
+        "yaws_once": lambda d: d["yaw_turns"] >= 1.0,
+    },
+    "stairs": {
+        "finding": lambda d: d["stairs_finding"],
+        "finding_rest": lambda d: d["stairs_finding_rest"],
+        "finding_motion": lambda d: d["stairs_finding_motion"],
+        "climbs_first_step": lambda d: d["steps"] >= 1.0,
+        "climbs_second_step": lambda d: d["steps"] >= 2.0,
+    },
+}
+
+
+def fitness_stats(values) -> dict:
+    from evorobo.stats.intervals import mean_t
+
+    v = [float(x) for x in values]
+    m, lo, hi = mean_t(v)
+    return {"n": len(v), "mean": m, "ci": [lo, hi], "method": "student-t",
+            "median": float(np.median(v)) if v else None,
+            "max": max(v) if v else None, "min": min(v) if v else None, "values": v}
+
+
+def rates(descs: list[dict], arena: str) -> dict:
+    from evorobo.studies.modular_report import rate
+
+    return {k: rate(sum(bool(t(d)) for d in descs), len(descs))
+            for k, t in FINDINGS[arena].items()}
+
+
+def _task(section: dict):
+    from evorobo.tasks.modular.task import TaskConfig
+
+    return TaskConfig(**section)
+
+
+def random_baseline(arena: str, section: dict, n: int = RANDOM_GENOMES, seed: int = 0) -> dict:
+    """Random genomes of the task's own genome (plane: Messy GA, stairs: GP), drawn like an
+    initial population, measured like the rest."""
+    from evorobo.evolve.api import build_problem, resolve_config
+    from evorobo.studies.modular import FULL, SEED
+    from evorobo.tasks.modular.analysis import describe
+
+    cfg = resolve_config({"experiment": {"name": f"random-{arena}", "seed": SEED},
+                          "task": {"kind": "modular", **section},
+                          "genome": dict(FULL[arena]["genome"]),
+                          "evolution": dict(FULL[arena]["evolution"])})
+    problem = build_problem(cfg)
+    task = _task(section)
+    pop = problem.space.init_population(n, np.random.default_rng(seed))
+    descs = [describe(problem.evaluate.decode(pop, i), task.spec, task.episode).to_json()
+             for i in range(n)]
+    return {"genomes": n, "seed": seed, "fitness": fitness_stats([d["fitness"] for d in descs]),
+            "rates": rates(descs, arena)}
+
+
+def evolved_block(summary: dict, section: dict) -> dict:
+    """An evolved experiment's best robots, re-measured (today's simulator and detectors) in
+    the hand-built robots' set-up."""
+    from evorobo.tasks.modular.analysis import describe
+    from evorobo.tasks.modular.body import Body
+
+    task = _task(section)
+    runs = summary["runs"]
+    descs = [describe(Body.from_json(e["best_body"]), task.spec, task.episode).to_json()
+             for e in runs]
+    evals = [e.get("evaluations") for e in runs]
+    return {"experiment": summary["experiment"], "runs": len(runs),
+            "evaluations_per_run": int(np.median(evals)) if all(evals) else None,
+            "stored_fitness": fitness_stats([e["best_fitness"] for e in runs]),
+            "fitness": fitness_stats([d["fitness"] for d in descs]),
+            "rates": rates(descs, summary["arena"]),
+            "best": [{"run": e["run"], "fitness": d["fitness"], "body": e["best_body"]}
+                     for e, d in sorted(zip(runs, descs), key=lambda p: -p[1]["fitness"])[:3]]}
+
+
+def _curve_median(results: list[dict]) -> list[list[float]]:
+    """Median over runs of the best fitness so far, at the evaluations of the shortest run."""
+    curves = [np.array(r["curve"]) for r in results]
+    k = min(len(c) for c in curves)
+    ev = curves[0][:k, 0]
+    best = np.median(np.stack([c[:k, 1] for c in curves]), axis=0)
+    return [[float(a), float(b)] for a, b in zip(ev, best)]
+
+
+def analyse(bodies, sections: dict, results: list[dict], out: Path, evolved: list[dict],
+            media: bool = True, gifs: int = 3, progress: bool = True) -> dict:
+    from evorobo.tasks.modular.analysis import describe
+    from evorobo.tasks.modular.body import Body
+
+    say = (lambda m: print(m, file=sys.stderr, flush=True)) if progress else (lambda m: None)
+    t0 = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    by_body: dict[str, list[dict]] = {}
+    for r in results:
+        by_body.setdefault(r["job"]["body"], []).append(r)
+    summary = {"bodies": {}, "arenas": {}, "budget": results[0]["job"]["budget"],
+               "runs_per_body": max(len(v) for v in by_body.values()),
+               "seed": results[0]["job"]["seed"], "sigma0": results[0]["job"]["sigma0"],
+               "cma": _cma_version(), "cpu_seconds": sum(r["cpu_seconds"] for r in results),
+               "wall_seconds_of_runs": sum(r["wall_seconds"] for r in results)}
+    for h in bodies:
+        res = sorted(by_body[h.name], key=lambda r: r["job"]["run"])
+        task = _task(sections[h.task])
+        descs = [describe(Body.from_json(r["body"]), task.spec, task.episode).to_json()
+                 for r in res]
+        for r, d in zip(res, descs):
+            if abs(d["fitness"] - r["best_fitness"]) > 1e-12:
+                raise RuntimeError(f"{h.name} run {r['job']['run']}: the stored robot scores "
+                                   f"{d['fitness']} now, {r['best_fitness']} when optimised")
+        best = int(np.argmax([r["best_fitness"] for r in res]))
+        summary["bodies"][h.name] = {
+            "task": h.task, "role": h.role, "base": h.base, "description": h.description,
+            "intended_shape": h.shape, "modules": h.body().n_modules,
+            "hinges": int(len(h.body().joints)), "runs": len(res),
+            "evaluations": [r["evaluations"] for r in res],
+            "restarts": [r["restarts"] for r in res],
+            "unstable_episodes": sum(r["unstable"] for r in res),
+            "cpu_seconds": [r["cpu_seconds"] for r in res],
+            "fitness": fitness_stats([r["best_fitness"] for r in res]),
+            "rates": rates(descs, h.task), "descriptors": descs, "best_run": best,
+            "best_genome": res[best]["genome"], "best_body": res[best]["body"],
+            "runs_bodies": [r["body"] for r in res], "curve_median": _curve_median(res)}
+        say(f"{h.name}: best {summary['bodies'][h.name]['fitness']['max']:.3f}, mean "
+            f"{summary['bodies'][h.name]['fitness']['mean']:.3f} over {len(res)} runs")
+    for arena in sorted({h.task for h in bodies}):
+        say(f"{arena}: {RANDOM_GENOMES} random genomes, and the evolved bests re-measured")
+        summary["arenas"][arena] = {
+            "task": sections[arena],
+            "random": random_baseline(arena, sections[arena]),
+            "evolved": [evolved_block(s, sections[arena]) for s in evolved
+                        if s["arena"] == arena]}
+        _figures(summary, arena, out)
+        if media:
+            _media(summary, arena, out, gifs)
+    summary["analysis_wall_seconds"] = time.perf_counter() - t0
+    (out / "handbuilt-summary.json").write_text(json.dumps(summary, indent=1))
+    (out / "handbuilt-tables.md").write_text(markdown(summary))
+    (out / "handbuilt-stored.json").write_text(json.dumps(stored(summary), indent=1))
+    return summary
+
+
+def _cma_version() -> str | None:
+    try:
+        import cma
+
+        return cma.__version__
+    except ImportError:
+        return None
+
+
+def stored(summary: dict) -> dict:
+    """What the report keeps of a summary: no per-run descriptors or curves."""
+    import datetime
+
+    keep = ("task", "role", "base", "description", "intended_shape", "modules", "hinges",
+            "runs", "fitness", "rates", "best_genome", "best_body", "best_run")
+    return {"date": datetime.date.today().isoformat(),
+            "budget": summary["budget"], "runs_per_body": summary["runs_per_body"],
+            "seed": summary["seed"], "cma": summary["cma"],
+            "bodies": {n: {k: b[k] for k in keep} for n, b in summary["bodies"].items()},
+            "arenas": {a: {"task": s["task"], "random": s["random"],
+                           "evolved": [{k: v for k, v in e.items() if k != "best"}
+                                       for e in s["evolved"]]}
+                       for a, s in summary["arenas"].items()}}
+
+
+def _figures(summary: dict, arena: str, out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from evorobo.tasks.modular.body import Body, ModuleSpec
+    from evorobo.tasks.modular.render import bodies_figure
+
+    names = [n for n, b in summary["bodies"].items() if b["task"] == arena]
+    a = summary["arenas"][arena]
+    groups = [("random genomes", a["random"]["fitness"], "#999999")]
+    groups += [(f"evolved: {e['experiment']}", e["fitness"], "#1f4e8c") for e in a["evolved"]]
+    groups += [(n, summary["bodies"][n]["fitness"],
+                "#c2571a" if summary["bodies"][n]["role"] == "finding" else "#7a7a30")
+               for n in names]
+    fig, ax = plt.subplots(figsize=(7.5, 0.45 * len(groups) + 1.4))
+    rng = np.random.default_rng(0)
+    for k, (_, st, colour) in enumerate(groups):
+        v = np.asarray(st["values"])
+        ax.scatter(v, k + rng.uniform(-0.15, 0.15, len(v)), s=14, color=colour, alpha=0.7)
+        if st["n"] > 1 and st["ci"][0] == st["ci"][0]:
+            ax.errorbar(st["mean"], k, xerr=[[st["mean"] - st["ci"][0]],
+                                             [st["ci"][1] - st["mean"]]],
+                        fmt="D", color="k", ms=5, capsize=3)
+    ax.set_yticks(range(len(groups)), [g[0] for g in groups], fontsize=8)
+    ax.set_xlabel("best fitness of each run (diamond: mean, bar: 95 % t interval)"
+                  if arena == "plane" else "best fitness of each run (climbing level + 0.5 x "
+                  "progress; diamond: mean, bar: 95 % t interval)", fontsize=8)
+    ax.set_title(f"{arena}: hand-built robots (CMA-ES, body fixed) beside evolved and random",
+                 fontsize=9)
+    ax.grid(alpha=0.3, axis="x")
+    fig.tight_layout()
+    fig.savefig(out / f"handbuilt-{arena}-fitness.png", dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6.5, 3.8))
+    for n in names:
+        c = np.array(summary["bodies"][n]["curve_median"])
+        ax.plot(c[:, 0], c[:, 1], label=n,
+                ls="-" if summary["bodies"][n]["role"] == "finding" else "--")
+    for e in a["evolved"]:
+        ax.axhline(e["fitness"]["median"], color="#1f4e8c", lw=1, ls=":")
+        ax.text(0, e["fitness"]["median"], f" evolved median ({e['experiment']})",
+                fontsize=7, va="bottom", color="#1f4e8c")
+    ax.set_xlabel("evaluations (CMA-ES)")
+    ax.set_ylabel("best fitness so far, median of runs")
+    ax.set_title(f"{arena}: hand-built robots' controllers under CMA-ES", fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / f"handbuilt-{arena}-curves.png", dpi=110)
+    plt.close(fig)
+
+    section = summary["arenas"][arena]["task"]
+    spec = ModuleSpec(size=section["module_size"], shrink=section["shrink"])
+    bodies_figure([Body.from_json(summary["bodies"][n]["best_body"]) for n in names],
+                  [f"{n}: best {summary['bodies'][n]['fitness']['max']:.2f}" for n in names],
+                  spec, out / f"handbuilt-{arena}-bodies.png")
+
+
+def _media(summary: dict, arena: str, out: Path, gifs: int) -> None:
+    from evorobo.tasks.modular.body import Body
+    from evorobo.tasks.modular.render import render
+
+    task = _task(summary["arenas"][arena]["task"])
+    names = [n for n, b in summary["bodies"].items() if b["task"] == arena]
+    ranked = sorted(names, key=lambda n: -summary["bodies"][n]["fitness"]["max"])
+    for n in names:
+        b = summary["bodies"][n]
+        gif = out / f"handbuilt-{n}-best.gif" if n in ranked[:gifs] else None
+        b["renderer"] = render(Body.from_json(b["best_body"]), task,
+                               out / f"handbuilt-{n}-best.png", gif)
+        b["picture"] = f"handbuilt-{n}-best.png"
+        if gif is not None:
+            b["gif"] = gif.name
+
+
+def _pct(r: dict) -> str:
+    if not r["n"]:
+        return "–"
+    return (f"{r['k']}/{r['n']} = {100 * r['rate']:.0f} % [{100 * r['ci'][0]:.0f}, "
+            f"{100 * r['ci'][1]:.0f}]")
+
+
+def _fit(st: dict) -> str:
+    if st["n"] > 1 and st["ci"][0] == st["ci"][0]:
+        return f"{st['mean']:.2f} [{st['ci'][0]:.2f}, {st['ci'][1]:.2f}]"
+    return f"{st['mean']:.2f}"
+
+
+def markdown(summary: dict) -> str:
+    """The tables of the hand-built robots, per task, as Markdown (what the docs show)."""
+    out = []
+    for arena, a in summary["arenas"].items():
+        extra = "rolls >= 1 turn" if arena == "plane" else "climbs step 1"
+        key = "rolls_once" if arena == "plane" else "climbs_first_step"
+        out += [f"**{arena}** (best fitness of each run: mean [95 % t interval]; rates over "
+                "runs with Clopper-Pearson intervals)", "",
+                f"| robot | modules / hinges | runs | best fitness | highest | finding, "
+                f"either reading | at rest | in motion | {extra} |", "|" + "---|" * 9]
+        for n, b in summary["bodies"].items():
+            if b["task"] != arena:
+                continue
+            r = b["rates"]
+            out.append(f"| {n} ({b['role']}) | {b['modules']} / {b['hinges']} | {b['runs']} | "
+                       f"{_fit(b['fitness'])} | {b['fitness']['max']:.2f} | "
+                       f"{_pct(r['finding'])} | {_pct(r['finding_rest'])} | "
+                       f"{_pct(r['finding_motion'])} | {_pct(r[key])} |")
+        for e in a["evolved"]:
+            r = e["rates"]
+            out.append(f"| evolved: {e['experiment']} ({e['evaluations_per_run']} evaluations "
+                       f"a run) | | {e['runs']} | {_fit(e['fitness'])} | "
+                       f"{e['fitness']['max']:.2f} | {_pct(r['finding'])} | "
+                       f"{_pct(r['finding_rest'])} | {_pct(r['finding_motion'])} | "
+                       f"{_pct(r[key])} |")
+        r = a["random"]["rates"]
+        out.append(f"| random genomes | | {a['random']['genomes']} | "
+                   f"{_fit(a['random']['fitness'])} | {a['random']['fitness']['max']:.2f} | "
+                   f"{_pct(r['finding'])} | {_pct(r['finding_rest'])} | "
+                   f"{_pct(r['finding_motion'])} | {_pct(r[key])} |")
+        out.append("")
+    return "\n".join(out)
+
+
+def print_summary(summary: dict) -> None:
+    from rich.table import Table
+
+    from evorobo.options import fit_table, results_console
+
+    table = Table(title="hand-built robots: CMA-ES on the controller, body fixed")
+    for col in ("task", "robot", "runs", "best fitness mean [95 % CI]", "highest",
+                "finding (either)"):
+        table.add_column(col)
+    for n, b in summary["bodies"].items():
+        r = b["rates"]["finding"]
+        table.add_row(b["task"], n, str(b["runs"]), _fit(b["fitness"]),
+                      f"{b['fitness']['max']:.3f}", f"{r['k']}/{r['n']}")
+    for arena, a in summary["arenas"].items():
+        for e in a["evolved"]:
+            r = e["rates"]["finding"]
+            table.add_row(arena, f"evolved {e['experiment']}", str(e["runs"]),
+                          _fit(e["fitness"]), f"{e['fitness']['max']:.3f}",
+                          f"{r['k']}/{r['n']}")
+        r = a["random"]["rates"]["finding"]
+        table.add_row(arena, "random genomes", str(a["random"]["genomes"]),
+                      _fit(a["random"]["fitness"]), f"{a['random']['fitness']['max']:.3f}",
+                      f"{r['k']}/{r['n']}")
+    console = results_console()
+    console.print(fit_table(table, console, note="handbuilt-summary.json has them all"))
