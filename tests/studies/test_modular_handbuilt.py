@@ -18,7 +18,8 @@ def _runs(folder):
     return {p.name: json.loads(p.read_text()) for p in sorted((folder / "runs").glob("*.json"))}
 
 
-def test_hand_built_runs_are_the_same_with_any_workers_and_resume(tmp_path, capsys):
+def test_hand_built_runs_are_the_same_with_any_workers_and_resume(tmp_path, capsys,
+                                                                  monkeypatch):
     a, b = tmp_path / "a", tmp_path / "b"
     assert main(TINY + ["--out", str(a)]) == 0
     assert main(TINY + ["--out", str(b), "--workers", "2"]) == 0
@@ -38,6 +39,19 @@ def test_hand_built_runs_are_the_same_with_any_workers_and_resume(tmp_path, caps
     assert "descriptors" not in stored["bodies"]["plane-leg1"]
     for f in ("fitness", "curves", "bodies"):
         assert (a / f"handbuilt-plane-{f}.png").stat().st_size > 1000
+    # the report's modular page shows the stored summary: table, bodies, a replay
+    from evorobo.studies import modular_handbuilt as mh
+    from evorobo.studies.modular_section import handbuilt_block
+
+    monkeypatch.setattr(mh, "STORED", a / "handbuilt-stored.json")
+    sec = {"tables": [], "errors": [], "figures": [], "replays": []}
+    (tmp_path / "fig").mkdir()
+    handbuilt_block(sec, tmp_path / "fig")
+    assert not sec["errors"]
+    rows = sec["tables"][0]["rows"]
+    assert rows[0][1] == "hand-built: plane-leg1 (finding)" and rows[-1][1] == "random genomes"
+    assert len(sec["figures"]) == 1 and sec["replays"][0]["kind"] == "modular"
+    assert "hand-built plane-leg1" in sec["replays"][0]["title"]
     capsys.readouterr()
     # a rerun reads the finished runs back; --analyse only reads them
     before = (a / "runs" / "plane-leg1-run0.json").stat().st_mtime_ns

@@ -33,6 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
+STORED = Path(__file__).with_name("data") / "modular_handbuilt.json"
 BUDGET = 3600  # the study's evaluations per evolutionary run (population 60 x 60 generations)
 RUNS = 4  # CMA-ES runs (seeds) per body
 SIGMA0 = 0.3
@@ -269,3 +270,17 @@ def load_evolved(path: Path) -> dict:
     if "bodies" in s:
         raise UserError(f"--evolved: {path} is a hand-built summary, not an evolved one")
     return s
+
+
+def load_stored(path: Path | None = None) -> dict | None:
+    """The hand-built robots' stored summary (what `handbuilt-stored.json` of the full run
+    holds, kept in the package for the report), or None when there is none."""
+    try:
+        return json.loads(Path(path or STORED).read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def replay_config(arena_task: dict) -> dict:
+    """A config under which a stored hand-built robot (a complete Messy GA genome) replays."""
+    return {"task": {"kind": "modular", **arena_task}, "genome": {"kind": "messy"}}

@@ -73,7 +73,88 @@ def section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
                 "each body by evorobo.tasks.modular.analysis; the source gives no numbers."})
     sec["replays"] = best_replays(names, data, ("messy", "gp"), 2,
                                     lambda cfg: cfg["task"].get("arena"))
+    handbuilt_block(sec, figdir)
     return sec
+
+
+def handbuilt_block(sec: dict, figdir: Path) -> None:
+    """The hand-built robots (stored summary, evorobo.studies.modular_handbuilt): their best
+    fitness with intervals beside the evolved bests and random genomes, their bodies, and a
+    replay of each task's best hand-built robot, beside the evolved ones above."""
+    from evorobo.report.html import fmt
+    from evorobo.report.sections import replay
+    from evorobo.studies import modular_handbuilt as mh
+
+    stored = mh.load_stored()
+    if not stored:
+        return
+    rows = []
+
+    def rate(r):
+        return f"{r['k']}/{r['n']}" if r["n"] else "–"
+
+    def fit(st):
+        lo, hi = st["ci"]
+        return interval_text(st["mean"], lo, hi)
+
+    for arena, a in stored["arenas"].items():
+        for n, b in stored["bodies"].items():
+            if b["task"] == arena:
+                rows.append([arena, f"hand-built: {n} ({b['role']})", str(b["runs"]),
+                             fit(b["fitness"]), fmt(b["fitness"]["max"]),
+                             rate(b["rates"]["finding"]), rate(b["rates"]["finding_rest"]),
+                             rate(b["rates"]["finding_motion"])])
+        for e in a["evolved"]:
+            rows.append([arena, f"evolved: {e['experiment']}", str(e["runs"]), fit(e["fitness"]),
+                         fmt(e["fitness"]["max"]), rate(e["rates"]["finding"]),
+                         rate(e["rates"]["finding_rest"]), rate(e["rates"]["finding_motion"])])
+        r = a["random"]
+        rows.append([arena, "random genomes", str(r["genomes"]), fit(r["fitness"]),
+                     fmt(r["fitness"]["max"]), rate(r["rates"]["finding"]),
+                     rate(r["rates"]["finding_rest"]), rate(r["rates"]["finding_motion"])])
+    sec["tables"].append({
+        "title": "Hand-built robots beside the evolved ones (stored summary)",
+        "headers": ["task", "robots", "runs", f"best fitness mean [{LEVEL:.0%} CI]", "highest",
+                    "finding (either reading)", "at rest", "in motion"],
+        "rows": rows,
+        "note": f"Stored summary of {stored.get('date', '?')}: each hand-built body's controller "
+                f"optimised by CMA-ES (pycma {stored.get('cma')}) with the body fixed, "
+                f"{stored['runs_per_body']} runs of {stored['budget']} evaluations per body "
+                "(`evorobo study modular --hand-built`); the evolved bests re-measured in the "
+                "same set-up; finding counts are over runs (each run's best robot)."})
+    try:
+        from evorobo.tasks.modular.body import Body, ModuleSpec
+        from evorobo.tasks.modular.render import bodies_figure
+
+        with tempfile.TemporaryDirectory() as tmp:
+            files, captions = [], {}
+            for arena in stored["arenas"]:
+                names = [n for n, b in stored["bodies"].items() if b["task"] == arena]
+                path = Path(tmp) / f"handbuilt-{arena}-bodies.png"
+                bodies_figure([Body.from_json(stored["bodies"][n]["best_body"]) for n in names],
+                              [f"{n}: best {stored['bodies'][n]['fitness']['max']:.2f}"
+                               for n in names], ModuleSpec(), path)
+                files.append(path)
+                captions[path.name] = (f"hand-built robots for the {arena} (rest pose; blue: "
+                                       "root, orange: hinged, grey: rigid)")
+            sec["figures"] += copy_figures(files, figdir, "modular-handbuilt", captions)
+    except Exception as exc:
+        sec["errors"].append(f"hand-built bodies: no pictures ({type(exc).__name__}: {exc})")
+    for arena, a in stored["arenas"].items():
+        names = [n for n, b in stored["bodies"].items() if b["task"] == arena]
+        if not names:
+            continue
+        best = max(names, key=lambda n: stored["bodies"][n]["fitness"]["max"])
+        b = stored["bodies"][best]
+        try:
+            rep = replay(mh.replay_config(a["task"]), b["best_genome"])
+        except Exception as exc:
+            sec["errors"].append(f"hand-built {best}: no replay ({type(exc).__name__}: {exc})")
+            continue
+        if rep is not None:
+            rep["title"] = (f"hand-built {best} (CMA-ES run {b['best_run']}): fitness "
+                            f"{fmt(b['fitness']['max'])} (higher is better)")
+            sec["replays"].append(rep)
 
 
 def modular_source(name: str) -> str:
