@@ -96,8 +96,12 @@ def evolved_block(summary: dict, section: dict) -> dict:
     descs = [describe(Body.from_json(e["best_body"]), task.spec, task.episode).to_json()
              for e in runs]
     evals = [e.get("evaluations") for e in runs]
+    cpu = [e.get("cpu_seconds") for e in runs]
     return {"experiment": summary["experiment"], "runs": len(runs),
             "evaluations_per_run": int(np.median(evals)) if all(evals) else None,
+            "cpu_seconds_per_run": [float(c) for c in cpu] if all(
+                c is not None for c in cpu) else None,
+            "wall_seconds_per_run": [float(e["compute_seconds"]) for e in runs],
             "stored_fitness": fitness_stats([e["best_fitness"] for e in runs]),
             "fitness": fitness_stats([d["fitness"] for d in descs]),
             "rates": rates(descs, summary["arena"]),
@@ -163,6 +167,8 @@ def analyse(bodies, sections: dict, results: list[dict], out: Path, evolved: lis
             "evolved": [evolved_block(s, sections[arena]) for s in evolved
                         if s["arena"] == arena]}
         _figures(summary, arena, out)
+        if len(summary["arenas"][arena]["evolved"]) > 1:
+            _budget_figure(summary, arena, out)
         if media:
             _media(summary, arena, out, gifs)
     summary["analysis_wall_seconds"] = time.perf_counter() - t0
@@ -258,6 +264,81 @@ def _figures(summary: dict, arena: str, out: Path) -> None:
                   spec, out / f"handbuilt-{arena}-bodies.png")
 
 
+def budget_rows(summary: dict, arena: str, cores: int = 64, runs: int = 100) -> list[dict]:
+    """The evolved experiments by budget (evaluations a run): fitness, finding rate, CPU time
+    a run and an evaluation, and the wall time of `runs` runs on `cores` cores (the CPU time
+    spread perfectly over the cores, as splitting generations across processes allows; with
+    whole runs per core alone it is ceil(runs / cores) runs one after the other)."""
+    rows = []
+    for e in summary["arenas"][arena]["evolved"]:
+        cpu = e.get("cpu_seconds_per_run")
+        ev = e["evaluations_per_run"]
+        row = {"experiment": e["experiment"], "evaluations": ev, "runs": e["runs"],
+               "fitness": e["fitness"], "rates": e["rates"]}
+        if cpu and ev:
+            per_run = float(np.median(cpu))
+            row.update(cpu_seconds_per_run=per_run, cpu_ms_per_evaluation=1e3 * per_run / ev,
+                       wall_hours_ideal=runs * per_run / cores / 3600,
+                       wall_hours_whole_runs=-(-runs // cores) * float(np.max(cpu)) / 3600)
+        rows.append(row)
+    return sorted(rows, key=lambda r: (r["evaluations"] or 0, r["experiment"]))
+
+
+def _budget_figure(summary: dict, arena: str, out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = [r for r in budget_rows(summary, arena) if r["evaluations"]]
+    if not rows:
+        return
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.8))
+    x = np.array([r["evaluations"] for r in rows], dtype=float)
+    m = np.array([r["fitness"]["mean"] for r in rows])
+    lo = np.array([r["fitness"]["ci"][0] for r in rows])
+    hi = np.array([r["fitness"]["ci"][1] for r in rows])
+    ax1.errorbar(x, m, yerr=[m - lo, hi - m], fmt="o-", color="#1f4e8c", capsize=3,
+                 label="evolved: best of each run (mean, 95 % t)")
+    for n, b in summary["bodies"].items():
+        if b["task"] != arena:
+            continue
+        ls = "-" if b["role"] == "finding" else "--"
+        ax1.axhline(b["fitness"]["mean"], ls=ls, lw=0.9, alpha=0.8)
+        ax1.text(x.max(), b["fitness"]["mean"], f" {n}", fontsize=6, va="center")
+    ax1.set_xscale("log")
+    ax1.set_xlabel("evaluations per run")
+    ax1.set_ylabel("best fitness")
+    ax1.set_title(f"{arena}: evolved bests by budget; lines: hand-built (CMA-ES) means",
+                  fontsize=8)
+    ax1.grid(alpha=0.3)
+    ax1.legend(fontsize=7, loc="lower left")
+    for key, label, colour in (("finding", "finding, either reading", "#c2571a"),
+                               ("finding_rest", "at rest", "#7a7a30"),
+                               ("finding_motion", "in motion", "#555555")):
+        r = [row["rates"][key] for row in rows]
+        p = np.array([v["rate"] for v in r])
+        ax2.errorbar(x * {"finding": 1.0, "finding_rest": 0.96, "finding_motion": 1.04}[key], p,
+                     yerr=[p - np.array([v["ci"][0] for v in r]),
+                           np.array([v["ci"][1] for v in r]) - p],
+                     fmt="o-", color=colour, capsize=3, label=label)
+    ax2.set_xscale("log")
+    for ax in (ax1, ax2):
+        ax.set_xticks(sorted(set(x.tolist())), [f"{v:,.0f}" for v in sorted(set(x.tolist()))])
+        ax.minorticks_off()
+        ax.set_xlim(x.min() / 1.5, x.max() * 1.5)
+    ax2.set_ylim(-0.02, 1.02)
+    ax2.set_xlabel("evaluations per run")
+    ax2.set_ylabel("share of runs whose best shows it")
+    ax2.set_title(f"{arena}: the chapter's finding by budget (95 % Clopper-Pearson)",
+                  fontsize=8)
+    ax2.grid(alpha=0.3)
+    ax2.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / f"handbuilt-{arena}-budgets.png", dpi=110)
+    plt.close(fig)
+
+
 def _media(summary: dict, arena: str, out: Path, gifs: int) -> None:
     from evorobo.tasks.modular.body import Body
     from evorobo.tasks.modular.render import render
@@ -313,12 +394,27 @@ def markdown(summary: dict) -> str:
                        f"{e['fitness']['max']:.2f} | {_pct(r['finding'])} | "
                        f"{_pct(r['finding_rest'])} | {_pct(r['finding_motion'])} | "
                        f"{_pct(r[key])} |")
+        budget = [r for r in budget_rows(summary, arena) if "cpu_seconds_per_run" in r]
         r = a["random"]["rates"]
         out.append(f"| random genomes | | {a['random']['genomes']} | "
                    f"{_fit(a['random']['fitness'])} | {a['random']['fitness']['max']:.2f} | "
                    f"{_pct(r['finding'])} | {_pct(r['finding_rest'])} | "
                    f"{_pct(r['finding_motion'])} | {_pct(r[key])} |")
         out.append("")
+        if budget:
+            out += [f"**{arena}, evolved by budget** (CPU time: median of the runs; 64 cores, "
+                    "100 runs: the CPU time spread over the cores / whole runs per core)", "",
+                    "| experiment | evaluations a run | runs | best fitness | finding, either "
+                    "| at rest | in motion | CPU s a run | CPU ms an evaluation | 100 runs on "
+                    "64 cores (h) |", "|" + "---|" * 10]
+            for b in budget:
+                r = b["rates"]
+                out.append(f"| {b['experiment']} | {b['evaluations']} | {b['runs']} | "
+                           f"{_fit(b['fitness'])} | {_pct(r['finding'])} | "
+                           f"{_pct(r['finding_rest'])} | {_pct(r['finding_motion'])} | "
+                           f"{b['cpu_seconds_per_run']:.0f} | {b['cpu_ms_per_evaluation']:.1f} "
+                           f"| {b['wall_hours_ideal']:.2f} / {b['wall_hours_whole_runs']:.2f} |")
+            out.append("")
     return "\n".join(out)
 
 
