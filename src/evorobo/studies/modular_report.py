@@ -64,19 +64,25 @@ def rate(k: int, n: int) -> dict:
 TESTS = {
     "plane": {
         "finding": lambda d: d["plane_finding"],
+        "finding_rest": lambda d: d.get("plane_finding_rest", d["plane_finding"]),
+        "finding_motion": lambda d: d.get("plane_finding_motion", False),
         "finding_roll": lambda d: d["plane_finding_roll"],
         "finding_yaw": lambda d: d["plane_finding_yaw"],
         "rolls_once": lambda d: d["roll_turns"] >= 1.0,
         "yaws_once": lambda d: d["yaw_turns"] >= 1.0,
         "perpendicular_leg": lambda d: d["perpendicular_legs"] >= 1,
+        "perpendicular_leg_motion": lambda d: d.get("perpendicular_legs_motion", 0) >= 1,
     },
     "stairs": {
         "finding": lambda d: d["stairs_finding"],
+        "finding_rest": lambda d: d.get("stairs_finding_rest", d["stairs_finding"]),
+        "finding_motion": lambda d: d.get("stairs_finding_motion", False),
         "climbs_first_step": lambda d: d["steps"] >= 1.0,
         "climbs_second_step": lambda d: d["steps"] >= 2.0,
         "flat_or_hook_support": lambda d: d["rear_support_shape"] in ("flat", "hook"),
         "flat_support": lambda d: d["rear_support_shape"] == "flat",
         "hook_support": lambda d: d["rear_support_shape"] == "hook",
+        "support_in_motion": lambda d: d.get("rear_support_motion_share", 0.0) >= 0.5,
     },
 }
 
@@ -235,7 +241,11 @@ def print_summary(summaries: dict) -> None:
 
 
 RATE_LABELS = {
-    "finding": "the chapter's finding",
+    "finding": "the chapter's finding (at rest or in motion)",
+    "finding_rest": "finding read on the rest pose",
+    "finding_motion": "finding read on the motion",
+    "perpendicular_leg_motion": "has a leg perpendicular to its main rotation axis in motion",
+    "support_in_motion": "flat or hook rear support in at least half of the window's poses",
     "finding_roll": "finding, roll reading (rolls once + leg perpendicular to the roll axis)",
     "finding_yaw": "finding, yaw reading (turns once on the spot + perpendicular leg)",
     "rolls_once": "rolls at least one net turn",
@@ -261,8 +271,9 @@ def markdown(summary: dict) -> str:
     arena = summary["arena"]
     key = "plane_finding" if arena == "plane" else "stairs_finding"
     out = ["| run | best fitness | modules | joints | limbs | bbox (x,y,z) | roll turns (net / "
-           "gross) | yaw turns (net / gross) | perp. legs | rear support | climbing level | "
-           "finding (best) | elites with finding | wall s | CPU s |",
+           "gross) | yaw turns (net / gross) | perp. legs (rest / motion) | rear support (rest; "
+           "motion, share) | climbing level | finding (best) | elites with finding | wall s | "
+           "CPU s |",
            "|" + "---|" * 15]
     for e in summary["runs"]:
         b = e["best"]
@@ -272,8 +283,11 @@ def markdown(summary: dict) -> str:
             f"| {e['run']} | {e['best_fitness']:.3f} | {b['modules']} | {b['joints']} | "
             f"{b['limbs']} | ({', '.join(str(x) for x in b['bbox'])}) | "
             f"{b['roll_turns']:.2f} / {b['roll_gross']:.1f} | "
-            f"{b['yaw_turns']:.2f} / {b['yaw_gross']:.1f} | {b['perpendicular_legs']} | "
-            f"{b['rear_support_shape']} ({b['rear_support_modules']}) | {b['steps']:.2f} | "
+            f"{b['yaw_turns']:.2f} / {b['yaw_gross']:.1f} | {b['perpendicular_legs']} / "
+            f"{b.get('perpendicular_legs_motion', '–')} | "
+            f"{b['rear_support_shape']} ({b['rear_support_modules']}); "
+            f"{b.get('rear_support_motion_shape', '–')}, "
+            f"{100 * b.get('rear_support_motion_share', 0.0):.0f} % | {b['steps']:.2f} | "
             f"{b[key]} | {'–' if share is None else f'{100 * share:.0f} %'} | "
             f"{e['compute_seconds']:.0f} | {'–' if cpu is None else f'{cpu:.0f}'} |")
     out += ["", "| measure | best robot of each run | final top-20 elites, pooled | "
