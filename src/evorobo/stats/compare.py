@@ -1,5 +1,6 @@
 """Comparing strategies: Fisher's exact test, P(p1 > p2) under beta posteriors,
-Mann-Whitney on best fitness, and a pairwise matrix with Holm's correction."""
+Mann-Whitney on best fitness, Spearman's rank correlation, and a pairwise matrix with Holm's
+correction."""
 
 from __future__ import annotations
 
@@ -45,6 +46,16 @@ def mann_whitney(x, y) -> float:
     if np.all(both == both[0]):
         return 1.0
     return float(stats.mannwhitneyu(x, y, alternative="two-sided").pvalue)
+
+
+def spearman(x, y) -> float | None:
+    """Spearman's rank correlation of paired values (None when either side is constant or
+    fewer than three pairs)."""
+    x = np.asarray(x, dtype=np.float64)
+    y = np.asarray(y, dtype=np.float64)
+    if x.size < 3 or np.all(x == x[0]) or np.all(y == y[0]):
+        return None
+    return float(stats.spearmanr(x, y).statistic)
 
 
 def holm(pvalues) -> np.ndarray:

@@ -69,7 +69,7 @@ def random_baseline(arena: str, section: dict, n: int = RANDOM_GENOMES, seed: in
     """Random genomes of the task's own genome (plane: Messy GA, stairs: GP), drawn like an
     initial population, measured like the rest."""
     from evorobo.evolve.api import build_problem, resolve_config
-    from evorobo.studies.modular import FULL, SEED
+    from evorobo.studies.modular_presets import FULL, SEED
     from evorobo.tasks.modular.analysis import describe
 
     cfg = resolve_config({"experiment": {"name": f"random-{arena}", "seed": SEED},

@@ -29,7 +29,7 @@ GENOMES = 50
 
 def _robots_random(arena: str, section: dict, n: int, seed: int = 0):
     from evorobo.evolve.api import build_problem, resolve_config
-    from evorobo.studies.modular import FULL, SEED
+    from evorobo.studies.modular_presets import FULL, SEED
 
     cfg = resolve_config({"experiment": {"name": f"random-{arena}", "seed": SEED},
                           "task": {"kind": "modular", **section},
@@ -77,7 +77,7 @@ def _flag(d: dict, arena: str, what: str) -> bool:
 
 def compare(rows: list[dict], arena: str, steps) -> dict:
     """Per step: fitness, changes against 2 ms and 1 ms, rank correlation, kept readings."""
-    from scipy.stats import spearmanr
+    from evorobo.stats.compare import spearman
 
     f = {dt: np.array([r["by_step"][str(dt)]["fitness"] for r in rows]) for dt in steps}
     out = {}
@@ -91,9 +91,8 @@ def compare(rows: list[dict], arena: str, steps) -> dict:
                 diff = np.abs(f[dt] - f[ref])
                 e[f"mean_abs_change_vs_{ref}"] = float(diff.mean())
                 e[f"median_abs_change_vs_{ref}"] = float(np.median(diff))
-        if DEFAULT in f and dt != DEFAULT and len(rows) > 2:
-            rho = spearmanr(f[dt], f[DEFAULT]).statistic
-            e["spearman_vs_default"] = float(rho) if rho == rho else None
+        if DEFAULT in f and dt != DEFAULT:
+            e["spearman_vs_default"] = spearman(f[dt], f[DEFAULT])
         for what in FLAGS[arena]:
             got = [_flag(r["by_step"][str(dt)], arena, what) for r in rows]
             e[f"{what}_count"] = int(sum(got))
