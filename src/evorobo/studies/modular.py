@@ -78,7 +78,7 @@ def add_arguments(p) -> None:
         "hand-built robots (evorobo.studies.modular_handbuilt)",
         "--hand-built runs CMA-ES on the controllers of the hand-built bodies (the body fixed) "
         "instead of evolving bodies; --runs is then CMA-ES runs per body (default "
-        "4), --out defaults to results/modular-handbuilt/, and --analyse analyses the runs "
+        "3), --out defaults to results/modular-handbuilt/, and --analyse analyses the runs "
         "already in --out")
     g.add_argument("--hand-built", action="store_true",
                    help="optimise the hand-built robots' controllers with CMA-ES")

@@ -35,7 +35,7 @@ import numpy as np
 
 STORED = Path(__file__).with_name("data") / "modular_handbuilt.json"
 BUDGET = 3600  # the study's evaluations per evolutionary run (population 60 x 60 generations)
-RUNS = 4  # CMA-ES runs (seeds) per body
+RUNS = 3  # CMA-ES runs (seeds) per body
 SIGMA0 = 0.3
 
 

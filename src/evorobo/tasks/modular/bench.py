@@ -157,7 +157,7 @@ def profile_body(body, spec, episode, repeats: int = 5, steps=(0.001, 0.002, 0.0
     d = mujoco.MjData(model)
     mujoco.mj_setState(model, d, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
     ncon, niter = np.empty(n), np.empty(n)
-    mujoco.set_mjcb_time(time.perf_counter)
+    mujoco.set_mjcb_time(time.process_time)  # CPU time: other jobs do not count
     try:
         for k in range(n):
             d.ctrl[:] = ctrl[k]
