@@ -4,17 +4,17 @@
 the lattice cells it is meant to occupy, written out separately so that a test can check that
 the list develops into the intended shape. Every body is also given in the genomes the study
 evolves, so that it is known to lie inside the search space:
-- a *complete Messy GA genome* (every locus named, `messy_genome`), which the plane study's
+- a *complete Messy GA genome* (every locus named, `messy_values`), which the plane study's
   decoder turns into the same body (and the stairs task too, with `genome.kind = "messy"`);
 - for the stairs bodies, a *GP tree* (`gp`), which the stairs study's turtle develops into the
   same shape and joint axes.
 
-The controller is left open: `with_controller(body, x, ...)` sets every hinge's amplitude,
-phase and offset and the shared frequency from a vector x in [0, 1]^(3 joints + 1), with the
-meaning the Messy GA's loci have (amplitude v, phase 2 pi v, offset offset_range (2 v - 1),
-frequency f_min + v (f_max - f_min)); `messy_genome(with_controller(...))` then gives a genome
-that the plane task (or the stairs task with a messy genome) scores exactly as the optimiser
-did.
+The controller is left open: `Controlled(body, ...)` sets every hinge's amplitude, phase and
+offset and the shared frequency from a vector x in [0, 1]^(3 hinges + 1), with the meaning the
+Messy GA's loci have (amplitude v, phase 2 pi v, offset offset_range (2 v - 1), frequency
+f_min + v (f_max - f_min)), by writing x into those loci of the body's Messy GA genome and
+decoding it with the task's own decoder; `Controlled.genome(x)` is that genome, which the
+plane task (or the stairs task with a messy genome) scores exactly as the optimiser did.
 """
 
 from __future__ import annotations
