@@ -20,7 +20,6 @@ def register(commands, bench, study) -> None:
 
 
 def _bench(args) -> int:
-
     from evorobo.errors import UserError
 
     if not 2 <= args.modules <= 20:
@@ -32,7 +31,7 @@ def _bench(args) -> int:
 
         res = run_profile(args.repeats)
         if args.json:
-            print(json.dumps(res, indent=1))
+            print(dumps(res, indent=1))
         else:
             print(profile_text(res))
         return 0
