@@ -13,7 +13,6 @@ of each body's best robot and GIFs of the `gifs` best bodies per task.
 
 from __future__ import annotations
 
-import json
 import sys
 import time
 from pathlib import Path
@@ -126,7 +125,9 @@ def analyse(bodies, sections: dict, results: list[dict], out: Path, evolved: lis
     say = (lambda m: print(m, file=sys.stderr, flush=True)) if progress else (lambda m: None)
     t0 = time.perf_counter()
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    from evorobo.files import ensure_dir
+
+    ensure_dir(out)
     by_body: dict[str, list[dict]] = {}
     for r in results:
         by_body.setdefault(r["job"]["body"], []).append(r)
@@ -172,9 +173,12 @@ def analyse(bodies, sections: dict, results: list[dict], out: Path, evolved: lis
         if media:
             _media(summary, arena, out, gifs)
     summary["analysis_wall_seconds"] = time.perf_counter() - t0
-    (out / "handbuilt-summary.json").write_text(json.dumps(summary, indent=1))
-    (out / "handbuilt-tables.md").write_text(markdown(summary))
-    (out / "handbuilt-stored.json").write_text(json.dumps(stored(summary), indent=1))
+    from evorobo.files import write_texts
+    from evorobo.options import dumps
+
+    write_texts({out / "handbuilt-summary.json": dumps(summary, indent=1),  # written together
+                 out / "handbuilt-tables.md": markdown(summary),
+                 out / "handbuilt-stored.json": dumps(stored(summary), indent=1)})
     return summary
 
 

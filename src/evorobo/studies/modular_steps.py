@@ -15,7 +15,6 @@ of an episode. Files: `step-study.json`, `step-study-tables.md`, `step-study.png
 from __future__ import annotations
 
 import dataclasses
-import json
 import sys
 import time
 from pathlib import Path
@@ -123,9 +122,12 @@ def run_study(sections: dict, summaries: list[dict], out: Path, genomes: int = G
         result["groups"].append({"arena": arena, "group": group, "robots": len(rows),
                                  "by_step": compare(rows, arena, steps), "rows": rows})
     result["wall_seconds"] = time.perf_counter() - t0
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "step-study.json").write_text(json.dumps(result, indent=1))
-    (out / "step-study-tables.md").write_text(markdown(result))
+    from evorobo.files import ensure_dir, write_texts
+    from evorobo.options import dumps
+
+    ensure_dir(out)
+    write_texts({out / "step-study.json": dumps(result, indent=1),  # written together
+                 out / "step-study-tables.md": markdown(result)})
     figure(result, out / "step-study.png")
     return result
 
