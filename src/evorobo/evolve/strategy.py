@@ -16,15 +16,28 @@ bit-for-bit resume, worker and Dask invariance and the report by providing them:
   `from_checkpoint(problem, checkpoint) -> state` (the Generator's state in the meta; a
   `version` key of the strategy's own);
 - `final_summary(problem, params, state) -> dict`.
+
+"ga" is the loop module; "cmaes", "map-elites" and "nsga2" (`evorobo.evolve.strategies`) are
+objects made from a resolved config (their keys are its `[strategy]` table), with `init`,
+`step` and `store_rows` (what the store keeps beside the generations) besides.
 """
 
 from __future__ import annotations
 
 import importlib
 
-STRATEGIES = {"ga": "evorobo.evolve.loop"}
+STRATEGIES = {"ga": "evorobo.evolve.loop", "cmaes": "evorobo.evolve.strategies.cmaes",
+              "map-elites": "evorobo.evolve.strategies.map_elites",
+              "nsga2": "evorobo.evolve.strategies.nsga2"}
 
 
-def get(name: str):
-    """The strategy `evolution.strategy` names."""
-    return importlib.import_module(STRATEGIES[name])
+def get(name: str, config: dict | None = None):
+    """The strategy `evolution.strategy` names (a strategy with `[strategy]` keys needs the
+    resolved `config` it runs)."""
+    if name == "ga":
+        return importlib.import_module(STRATEGIES[name])
+    if config is None:
+        raise ValueError(f"strategy {name!r} is made from its config: get({name!r}, config)")
+    from evorobo.evolve.strategies.registry import driver
+
+    return driver(config)

@@ -16,6 +16,14 @@ import time
 from pathlib import Path
 
 from evorobo.options import dumps
+from evorobo.studies.modular_presets import (  # noqa: F401  (the study's presets, re-exported)
+    FULL,
+    QUICK,
+    RUNS,
+    SEED,
+    raw_config,
+    variant,
+)
 
 HELP = "cube-module robots in MuJoCo: Messy GA on a plane, GP on stairs"
 
@@ -45,32 +53,6 @@ def scaling_base() -> dict:
                     "task.cache_size": 0},
             "vary": "evolution.population=6,12,24"}
 
-# Full set-ups: 10 s episodes, <= 8 modules on the plane, 12 on the stairs (so that a rear
-# support can exist). Population 60 and 60 generations (3 600 evaluations a run, against
-# 10 000 in the first version of this study) so that 10 runs per task fit the shared 2-core
-# machine; `--set evolution.population=100 --set evolution.generations=100` restores the old
-# size. Servo speed limit, stairs and fitness: `evorobo.tasks.modular.task.TaskConfig` defaults.
-FULL = {
-    "plane": {
-        "task": {"arena": "plane", "max_modules": 8, "duration": 10.0, "settle": 1.0},
-        "genome": {"kind": "messy"},
-        "evolution": {"population": 60, "generations": 60, "selection": "tournament",
-                      "tournament_size": 3, "crossover": 0.6, "mutation": 0.3, "elitism": 2,
-                      "top_k": 20},
-    },
-    "stairs": {
-        "task": {"arena": "stairs", "max_modules": 12, "duration": 10.0, "settle": 1.0},
-        "genome": {"kind": "gp"},
-        "evolution": {"population": 60, "generations": 60, "selection": "tournament",
-                      "tournament_size": 3, "crossover": 0.7, "mutation": 0.2, "elitism": 2,
-                      "top_k": 20},
-    },
-}
-RUNS = 10
-SEED = 2026
-QUICK = {"population": 24, "generations": 8, "duration": 4.0}
-
-
 def add_arguments(p) -> None:
     p.add_argument("--quick", action="store_true",
                    help=f"small runs (population {QUICK['population']}, {QUICK['generations']} "
@@ -93,34 +75,27 @@ def add_arguments(p) -> None:
                         "stored there")
     options.add_set(p)  # the experiment name gets the overrides as a suffix (see variant)
     options.add_quiet(p)
-
-
-def raw_config(task: str, quick: bool, runs: int, seed: int) -> dict:
-    base = FULL[task]
-    cfg = {
-        "experiment": {"name": f"modular-{task}{'-quick' if quick else ''}", "seed": seed,
-                       "runs": runs,
-                       "description": f"cube-module robots, {base['genome']['kind']} on {task}"},
-        "task": {"kind": "modular", **base["task"]},
-        "genome": dict(base["genome"]),
-        "evolution": dict(base["evolution"]),
-    }
-    if quick:
-        cfg["task"]["duration"] = QUICK["duration"]
-        cfg["evolution"]["population"] = QUICK["population"]
-        cfg["evolution"]["generations"] = QUICK["generations"]
-    return cfg
-
-
-def variant(raw: dict, overrides: list[str]) -> dict:
-    """Apply `--set` overrides; the name records them (e.g. modular-plane-task.torque=0.25)."""
-    from evorobo.config import apply_overrides
-
-    if not overrides:
-        return raw
-    out = apply_overrides(raw, overrides)
-    out["experiment"]["name"] += "-" + "-".join(o.replace(" ", "") for o in overrides)
-    return out
+    g = p.add_argument_group(
+        "hand-built robots (evorobo.studies.modular_handbuilt)",
+        "--hand-built runs CMA-ES on the controllers of the hand-built bodies (the body fixed) "
+        "instead of evolving bodies; --runs is then CMA-ES runs per body (default "
+        "3), --out defaults to results/modular-handbuilt/, and --analyse analyses the runs "
+        "already in --out")
+    g.add_argument("--hand-built", action="store_true",
+                   help="optimise the hand-built robots' controllers with CMA-ES")
+    g.add_argument("--budget", type=int, default=None,
+                   help="evaluations per CMA-ES run (default 3600, the study's per run; "
+                        "quick 96)")
+    g.add_argument("--bodies", default=None, metavar="NAME,...",
+                   help="only these hand-built bodies (default: all of --task)")
+    g.add_argument("--evolved", type=Path, action="append", default=[], metavar="SUMMARY",
+                   help="an evolved experiment's *-summary.json to compare with (repeatable; "
+                        "with --step-study also a handbuilt-summary.json)")
+    g.add_argument("--step-study", action="store_true",
+                   help="the integration step study instead (evorobo.studies.modular_steps): "
+                        "random genomes (--runs per task, default 50) and the robots of "
+                        "--evolved at 1, 2, 4 and 5 ms; --out defaults to "
+                        "results/modular-steps/")
 
 
 def stored_config(db: Path, name: str) -> dict:
@@ -141,6 +116,24 @@ def stored_config(db: Path, name: str) -> dict:
 
 def run(args) -> int:
     from evorobo.errors import UserError
+
+    if args.hand_built and args.step_study:
+        raise UserError("--hand-built and --step-study: choose one")
+    if args.hand_built:
+        from evorobo.studies.modular_handbuilt import run_command
+
+        return run_command(args)
+    if args.step_study:
+        from evorobo.studies.modular_steps import run_command as step_command
+
+        if args.analyse:
+            raise UserError("--analyse: the step study has nothing stored to analyse")
+        return step_command(args)
+    for flag in ("budget", "bodies"):
+        if getattr(args, flag) is not None:
+            raise UserError(f"--{flag}: only with --hand-built")
+    if args.evolved:
+        raise UserError("--evolved: only with --hand-built or --step-study")
     from evorobo.evolve.api import resolve_config
     from evorobo.options import check_seed, check_workers
     from evorobo.runs.batch import run_experiment
