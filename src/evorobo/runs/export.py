@@ -199,6 +199,8 @@ def _last_metrics(store: Store):
 
 def _strategy_status(config: dict, last, name: str) -> dict:
     """`strategy` (the GA's "ga" too) and, for another, the medians over runs of its numbers."""
+    if not isinstance(config, dict):  # a damaged config (reported apart): nothing to read here
+        return {"strategy": None}
     strategy = (config.get("evolution") or {}).get("strategy", "ga")
     if strategy == "ga":
         return {"strategy": "ga"}

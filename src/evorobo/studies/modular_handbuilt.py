@@ -238,6 +238,9 @@ def run_command(args) -> int:
             raise UserError(f"--analyse: no finished CMA-ES run in {out} for "
                             f"{', '.join(missing[:3])}{' ...' if len(missing) > 3 else ''}")
     else:
+        from evorobo.files import ensure_dir
+
+        ensure_dir(Path(out) / "runs")  # checked by plan(); made only once the work starts
         results = run_jobs(jobs, out, args.workers, quiet)
     from evorobo.studies.modular_handbuilt_report import analyse, print_summary
 
