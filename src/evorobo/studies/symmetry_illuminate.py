@@ -208,9 +208,41 @@ def analyse(db: Path, plan: list[dict], params: IlluminateParams, symmetry) -> d
                           "pooled": [{k: r.get(k) for k in ("cell", "position", "fitness",
                                                             "remeasured")}
                                      for r in pooled.values()]})
-    for c in cases:
+    for c, p in zip(cases, plan):
+        c["landscape"] = landscape_kinds(c["case"], symmetry.stored_task(p["me"]["config"])
+                                         .arena())
         c["answer"] = _answer(c)
     return {"params": dataclasses.asdict(params), "cases": cases}
+
+
+# The landscape's classes in the study's three kinds: its "cross4" (a four-action cross point
+# that is not symmetric) is one of the study's "other" robots.
+LANDSCAPE_KINDS = {"I": ("I",), "II": ("II",), "other": ("other", "cross4")}
+
+
+def landscape_kinds(case: str, arena) -> dict | None:
+    """The best robot of each kind in the stored landscape of the pursuit task (every decision
+    table with its morphology optimised: `evorobo.studies.symmetry_search`), for the map to be
+    read against; None when no landscape was stored for this case under this arena's model."""
+    from evorobo.studies import symmetry_search
+
+    stored = symmetry_search.load() or {}
+    for reading in (stored.get("readings") or {}).values():
+        c = (reading.get("cases") or {}).get(case)
+        if not c or any(getattr(arena, k, None) != v for k, v in c["model"].items()
+                        if k != "case"):
+            continue
+        optima = c.get("class_optima") or {}
+        out = {}
+        for kind, types in LANDSCAPE_KINDS.items():
+            found = [optima[t] for t in types if optima.get(t)]
+            best = min(found, key=lambda e: e["fitness"]) if found else None
+            out[kind] = None if best is None else {
+                "fitness": best["fitness"], "ci": best["ci"], "type": best["type"]}
+        opt = c.get("optimum") or {}
+        return {"kinds": out, "optimum": {k: opt.get(k) for k in ("fitness", "ci", "type")},
+                "validate_trials": (c.get("budget") or {}).get("validate_trials")}
+    return None
 
 
 def _answer(c: dict) -> str:
@@ -221,11 +253,31 @@ def _answer(c: dict) -> str:
     best_k, b = order[0]
     gp_kinds = {k: v["gp_runs"] for k, v in c["kinds"].items()}
     others = "; ".join(f"best {k}: {v['best']['fitness']:.3f}" for k, v in order[1:])
-    return (f"Case {c['case']}: the map's best kind is {_kind(best_k)} (re-measured "
+    text = (f"Case {c['case']}: the map's best kind is {_kind(best_k)} (re-measured "
             f"{b['best']['fitness']:.3f} at axes L {b['best']['axes'][0]:.0f}, R "
             f"{b['best']['axes'][1]:.0f} deg){'; ' + others if others else ''}. The GP's "
             f"best-of-run robots: {gp_kinds['I']} Type I, {gp_kinds['II']} Type II, "
             f"{gp_kinds['other']} other, mean re-measured {c['gp_fitness'][0]:.3f}.")
+    land = c.get("landscape")
+    if land and land["optimum"].get("fitness") is not None:
+        opt = land["optimum"]
+        text += (f" The landscape's optimum is {_LAND_TYPE[opt['type']]} at "
+                 f"{opt['fitness']:.3f}; its best " + ", ".join(
+                     f"{_kind(k)} {v['fitness']:.3f}" for k, v in land["kinds"].items() if v)
+                 + ".")
+        # the map is short of the task wherever its best of a kind lies above the interval of
+        # the landscape's best of that kind (lower is better)
+        short = [k for k, v in land["kinds"].items() if v and c["kinds"][k]["best"]
+                 and c["kinds"][k]["best"]["fitness"] > v["ci"][1]]
+        if short:
+            text += (" The map's best " + ", ".join(_kind(k) for k in short) + " lie above "
+                     "the landscape's intervals: at this budget the map is short of the task's "
+                     "optima (a search gap), not a picture of what the model rewards.")
+    return text
+
+
+_LAND_TYPE = {"I": "Type I", "II": "Type II", "cross4": "a four-action cross point (other)",
+              "other": "other"}
 
 
 def _kind(k: str) -> str:
@@ -252,17 +304,23 @@ def markdown(result: dict) -> str:
                      f"per run coverage {_ci(c['coverage'])},"
                      f" QD score {_ci(c['qd_score'])} (mean [t 95 %]); the GP's best of run, "
                      f"re-measured: {_ci(c['gp_fitness'])}.\n")
+        land = (c.get("landscape") or {}).get("kinds")
         lines.append(f"| kind | of the {p['top_cells']} best cells (re-measured) | best "
                      f"re-measured fitness "
-                     "| its axes L, R (deg) | GP best-of-run robots of this kind | their best |")
-        lines.append("| --- | --- | --- | --- | --- | --- |")
+                     "| its axes L, R (deg) | GP best-of-run robots of this kind | their best "
+                     "| landscape's best of this kind [95 %] |")
+        lines.append("| --- | --- | --- | --- | --- | --- | --- |")
         for k, v in c["kinds"].items():
             b = v["best"]
             fit = "–" if b is None else f"{b['fitness']:.3f}"
             where = "–" if b is None else f"{b['axes'][0]:.0f}, {b['axes'][1]:.0f}"
             gbest = "–" if v["gp_best"] is None else f"{v['gp_best']:.3f}"
+            lb = (land or {}).get(k)
+            lcell = ("not stored for this model" if land is None else "–" if lb is None else
+                     f"{lb['fitness']:.3f} [{lb['ci'][0]:.3f}, {lb['ci'][1]:.3f}]"
+                     + (" (4-action cross point)" if lb["type"] == "cross4" else ""))
             lines.append(f"| {_kind(k)} | {v['cells']} | {fit} | {where} | {v['gp_runs']} | "
-                         f"{gbest} |")
+                         f"{gbest} | {lcell} |")
         lines.append("")
         lines.append(c["answer"])
         lines.append("")
