@@ -49,7 +49,14 @@ class _Ours:
         self.problem, self.params = build_problem(config), evolution_params(config)
         self.drv = driver(config)
         self.measures = measures
-        asked = self.drv.start(self.problem, self.params, run_rng(1, 0))
+        self.rng, self.starts = run_rng, 0
+        self._start()
+
+    def _start(self) -> None:
+        # A run that converged (pycma's own stopping rules) starts again, outside the timing:
+        # a long bench outlasts one CMA-ES run on the sphere.
+        asked = self.drv.start(self.problem, self.params, self.rng(1, self.starts))
+        self.starts += 1
         self.state, _ = self.drv.tell(self.problem, self.params, asked,
                                       *self._score(asked.pop.x))
 
@@ -59,6 +66,8 @@ class _Ours:
         return fit, None, extra if self.measures else None
 
     def step(self) -> float:
+        if self.state.finished:
+            self._start()
         t0 = time.perf_counter()
         asked = self.drv.ask(self.problem, self.params, self.state)
         t1 = time.perf_counter()
@@ -74,12 +83,18 @@ class _PyCMA:
 
         from evorobo.evolve.strategies.cmaes import CMAESConfig, pycma_options
 
-        opts = pycma_options(CMAESConfig(), -np.ones(dim), np.ones(dim), pop)
-        rs = np.random.RandomState(1)
-        opts.update(seed=np.nan, randn=rs.randn)
-        self.es = cma.CMAEvolutionStrategy(np.zeros(dim), 0.25, opts)
+        self.cma, self.dim = cma, dim
+        self.opts = pycma_options(CMAESConfig(), -np.ones(dim), np.ones(dim), pop)
+        self.rs = np.random.RandomState(1)
+        self.opts.update(seed=np.nan, randn=self.rs.randn)
+        self._start()
+
+    def _start(self) -> None:
+        self.es = self.cma.CMAEvolutionStrategy(np.zeros(self.dim), 0.25, dict(self.opts))
 
     def step(self) -> float:
+        if self.es.stop():  # converged: a new run, outside the timing (as evorobo's side)
+            self._start()
         t0 = time.perf_counter()
         x = self.es.ask()
         t1 = time.perf_counter()
