@@ -26,3 +26,14 @@ def test_bench_strategies_runs(capsys):
 def test_bad_arguments(capsys):
     assert main(["bench", "strategies", "--blocks", "0"]) == 2
     assert "--blocks" in capsys.readouterr().err
+
+
+def test_a_converged_cmaes_run_starts_again_on_both_sides():
+    """A long bench outlasts one CMA-ES run on the sphere: both sides start a new run (outside
+    the timing) instead of stopping with "the run is finished"."""
+    from evorobo.evolve.strategies import bench
+
+    ours, peer = bench._Ours(bench._config("cmaes", 2, 6, {}), False), bench._PyCMA(2, 6)
+    for _ in range(1500):
+        assert ours.step() >= 0 and peer.step() >= 0
+    assert ours.starts > 1
