@@ -6,7 +6,7 @@ import pytest
 
 from evorobo.config import apply_overrides, parse_value
 from evorobo.errors import UserError
-from evorobo.evolve.api import load_config, resolve_config
+from evorobo.tasks.resolve import load_config, resolve_config
 
 GOOD = """
 [experiment]

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 import evorobo
-from evorobo.evolve import api
+from evorobo.tasks import resolve
 from tests.helpers_docs import tutorial_files
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -32,7 +32,7 @@ def clean():
     for name in set(sys.modules) - before:
         if name in ("my_ops", "reach", "reach_asktell", "run_reach_parallel"):
             del sys.modules[name]
-    api._PROBLEMS.clear()
+    resolve._PROBLEMS.clear()
 
 
 def test_architecture_has_the_three_snippets():

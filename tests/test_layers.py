@@ -1,5 +1,6 @@
 """The import structure of evorobo: no cycles, each floor imports only floors below it, and
-`report/` imports no task module and no MuJoCo (docs/architecture.md, "Layout and floors").
+`report/` imports no module of a task's own folder and no MuJoCo (docs/architecture.md, "Layout
+and floors"). No module is an exception: a package sits on one floor, whole.
 
 Every module's imports are read with `ast` (no import runs): `import` and `from ... import`
 anywhere in the file (inside functions too) and `importlib.import_module("constant")`; a name
@@ -20,27 +21,29 @@ FLOORS = [
     ("base", ["evorobo", "evorobo._lazy", "evorobo.errors", "evorobo.config", "evorobo.display",
               "evorobo.files", "evorobo.options", "evorobo.signals"]),
     ("genomes", ["evorobo.genomes"]),
-    # The task protocol and the lookup by `task.kind` are the contract the run contract
-    # (`evolve.api`) finds a task through; they import no task statically (the registry imports
-    # `evorobo.tasks.K.task` or the user's module by name at run time).
-    ("evolve", ["evorobo.evolve", "evorobo.tasks.protocol", "evorobo.tasks.registry"]),
+    ("evolve", ["evorobo.evolve"]),
     ("tasks", ["evorobo.tasks"]),
     ("runs", ["evorobo.runs"]),
     ("stats", ["evorobo.stats"]),
-    # The report is generic pieces; it finds the studies through their protocol and registry
-    # (which import no study statically: the registry imports `evorobo.studies.SLUG` or an
-    # entry point by name at run time), and the studies build their pages from its pieces.
-    ("report", ["evorobo.report", "evorobo.studies.protocol", "evorobo.studies.registry"]),
+    ("report", ["evorobo.report"]),
     ("studies", ["evorobo.studies"]),
     ("cli", ["evorobo.cli", "evorobo.__main__", "evorobo.start"]),
 ]
 
-# (c) `report/` imports no task module: each task owns its replay and player, each study what the
-# report shows of it. An allow-list that may only shrink (it is empty).
+# (c) `report/` imports no module of a task's own folder (`evorobo.tasks.K.*`): each task owns its
+# replay and player, each study what the report shows of it; the report finds a task through the
+# tasks floor's generic modules (`tasks/registry.py`, `tasks/resolve.py`). An allow-list that may
+# only shrink (it is empty).
 REPORT_TASK_IMPORTS: set[tuple[str, str]] = set()
-# Upward imports still to remove (may only shrink).
+# Upward imports still to remove (may only shrink; it is empty).
 KNOWN_UPWARD: set[tuple[str, str]] = set()
-TASK_CONTRACT = ("evorobo.tasks.protocol", "evorobo.tasks.registry")
+
+
+def in_a_task_folder(name: str) -> bool:
+    """Whether `name` is (in) a task's own folder: `evorobo.tasks.K` or below, K a package."""
+    parts = name.split(".")
+    return (len(parts) >= 3 and parts[:2] == ["evorobo", "tasks"]
+            and modules().get(".".join(parts[:3]), (None, False))[1])
 
 
 @cache
@@ -201,7 +204,7 @@ def test_report_imports_no_task_module_nor_mujoco():
         if not m.startswith("evorobo.report"):
             continue
         for d in imports(m):
-            if d == "mujoco" or (d.startswith("evorobo.tasks") and d not in TASK_CONTRACT):
+            if d == "mujoco" or in_a_task_folder(d):
                 seen.add((m, d))
     new = sorted(seen - REPORT_TASK_IMPORTS)
     assert new == [], f"report/ imports a task module (move it to the task or the study): {new}"
@@ -209,12 +212,36 @@ def test_report_imports_no_task_module_nor_mujoco():
     assert gone == [], f"these imports are gone: remove them from REPORT_TASK_IMPORTS: {gone}"
 
 
-def test_report_imports_no_study():
-    # the report reaches the studies only through their protocol and registry
-    bad = sorted((m, d) for m in modules() if m.startswith("evorobo.report")
-                 for d in imports(m) if d.startswith("evorobo.studies")
-                 and d not in ("evorobo.studies.protocol", "evorobo.studies.registry"))
-    assert bad == []
+def test_no_special_cases_left():
+    # each package is one floor, whole (no module of one package sits on another's floor), and
+    # the allow-lists are empty
+    packages = [(n, p) for n, p in FLOORS if modules().get(f"evorobo.{n}", (None, False))[1]]
+    assert len(packages) == 7 and all(p == [f"evorobo.{n}"] for n, p in packages)
+    assert KNOWN_UPWARD == set() and REPORT_TASK_IMPORTS == set()
+
+
+def test_a_hidden_upward_import_is_seen(tmp_path, monkeypatch):
+    # an evolve module importing the tasks floor by `importlib.import_module("constant")`, or by
+    # a package's lazy name, is an upward import
+    import sys
+
+    probe = tmp_path / "probe.py"
+    probe.write_text("import importlib\n\n\ndef f():\n"
+                     "    importlib.import_module('evorobo.tasks.resolve')\n\n\n"
+                     "def g():\n    from evorobo.tasks import build_problem\n")
+    mods = {**modules(), "evorobo.evolve.probe": (probe, False)}
+    monkeypatch.setattr(sys.modules[__name__], "modules", lambda: mods)
+    try:
+        assert raw_imports("evorobo.evolve.probe") == {"importlib", "evorobo.tasks.resolve"}
+        probe.write_text("def g():\n    from evorobo.tasks import build_problem\n")
+        assert raw_imports("evorobo.evolve.probe") == {"evorobo.tasks.resolve"}
+        deps = imports("evorobo.evolve.probe")
+        assert [d for d in deps if floor(d) > floor("evorobo.evolve.probe")] == [
+            "evorobo.tasks.resolve"]
+    finally:
+        imports.cache_clear()
+    assert in_a_task_folder("evorobo.tasks.ant.replay")
+    assert not in_a_task_folder("evorobo.tasks.registry")
 
 
 def test_statistics_live_in_stats():

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 import evorobo
-from evorobo.evolve import api
+from evorobo.tasks import resolve
 from tests.helpers_docs import tutorial_files
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -30,7 +30,7 @@ def clean_modules():
         if name in ("symreg", "reach", "reach_keys", "reach_full", "run_reach", "reach_study"):
             del sys.modules[name]
     sys.path[:] = path
-    api._PROBLEMS.clear()
+    resolve._PROBLEMS.clear()
 
 
 def evorobo_cmd() -> list[str]:
@@ -125,7 +125,7 @@ def test_tutorial_from_an_empty_folder(tmp_path, monkeypatch, clean_modules):
     for kind in ("reach_keys", "reach_full"):
         raw = {"experiment": {"name": kind}, "task": {"kind": kind, "goal": 2.0},
                "evolution": {"population": 20, "generations": 3}}
-        res = api.run_full(evorobo.resolve_config(raw), 0)
+        res = resolve.run_full(evorobo.resolve_config(raw), 0)
         assert res["final"]["best_fitness"] >= 0
         raw["task"]["goal"] = 20.0
         with pytest.raises(evorobo.UserError, match=r"^task\.goal: must be <= 10"):
@@ -173,5 +173,5 @@ def test_pursuit_example_runs(clean_modules):
                               ["evolution.population=12", "evolution.generations=2",
                                "task.trials=1", "evolution.elitism=1"])
     assert cfg["task"]["kind"] == "pursuit" and cfg["evolution"]["selection_ratio"] == 0.2
-    out = api.run_full(cfg, 0)
+    out = resolve.run_full(cfg, 0)
     assert len(out["generations"]) == 2 and out["final"]["best_fitness"] >= 0

@@ -24,8 +24,8 @@ AREAS = [
     "evorobo.tasks.modular.cli",
     "evorobo.tasks.cli",
     "evorobo.studies.cli",
-    "evorobo.report.cli",
-    "evorobo.evolve.strategies.cli",
+    "evorobo.studies.pages",
+    "evorobo.tasks.external.cli",
 ]
 
 

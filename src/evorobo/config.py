@@ -1,8 +1,8 @@
 """Experiment configs: TOML files, `--set section.key=value` overrides, and typed validation.
 
 `load_toml(path)` parses and `apply_overrides(raw, overrides)` overrides;
-`evorobo.evolve.api.load_config` does both and `evorobo.evolve.api.resolve_config` validates every
-key against frozen dataclasses and fills in defaults. Dataclass fields declare ranges and
+`evorobo.tasks.resolve.load_config` does both and `evorobo.tasks.resolve.resolve_config` validates
+every key against frozen dataclasses and fills in defaults. Dataclass fields declare ranges and
 choices through `param(...)`; `section(cls, raw, name)` turns a raw table into an instance, with
 errors that name `section.key`. This module imports no other part of evorobo but `errors`.
 """

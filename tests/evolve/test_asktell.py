@@ -7,11 +7,11 @@ import pytest
 
 from evorobo.errors import UserError
 from evorobo.evolve import loop
-from evorobo.evolve.api import resolve_config, run_full, run_segment
 from evorobo.evolve.evaluation import EvaluationError, evaluate, pieces
 from evorobo.evolve.loop import EvolutionParams
 from evorobo.evolve.problem import Evaluation, Problem
 from evorobo.genomes.vector_space import VecPop, VectorSpace
+from evorobo.tasks.resolve import resolve_config, run_full, run_segment
 
 OPS = "tests.evolve.ops"
 
@@ -242,11 +242,11 @@ class InProcessChunks:
         self.config, self.pieces, self.calls = config, k, []
 
     def map(self, pops, generation, seed, indices):
-        from evorobo.evolve import api
+        from evorobo.tasks import resolve
 
         self.calls.append([len(i) for i in indices])
-        api._PROBLEMS.clear()  # a worker builds its own
-        return [api.evaluate_chunk(self.config, p, generation, seed, i)
+        resolve._PROBLEMS.clear()  # a worker builds its own
+        return [resolve.evaluate_chunk(self.config, p, generation, seed, i)
                 for p, i in zip(pops, indices)]
 
 

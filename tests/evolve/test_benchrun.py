@@ -3,8 +3,8 @@
 import pytest
 
 from evorobo.cli import main
-from evorobo.evolve.api import resolve_config
 from evorobo.tasks.ant import benchrun
+from evorobo.tasks.resolve import resolve_config
 
 
 def small(**evo):

@@ -56,7 +56,7 @@ def test_other_selections_ignore_best():
 
 
 def test_koza_gp_run_on_the_ant_from_a_config():
-    from evorobo.evolve.api import resolve_config, run_full
+    from evorobo.tasks.resolve import resolve_config, run_full
 
     cfg = resolve_config({
         "experiment": {"name": "k", "seed": 3},

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from evorobo.evolve import loop, selection
-from evorobo.evolve.api import resolve_config, run_segment
 from evorobo.evolve.loop import EvolutionParams
 from evorobo.evolve.problem import Evaluation, Problem
 from evorobo.genomes.vector_space import VectorSpace
+from evorobo.tasks.resolve import resolve_config, run_segment
 
 
 def sphere(dim=5, target=0.7, tol=None):

@@ -40,8 +40,8 @@ def configs() -> list[dict]:
 
 
 def make(db: Path, only: int | None = None) -> list[str]:
-    from evorobo.evolve.api import resolve_config
     from evorobo.runs.batch import run_experiment
+    from evorobo.tasks.resolve import resolve_config
 
     names = []
     for raw in configs()[:only]:

@@ -35,9 +35,9 @@ PENDING = _ant("never-ran", 3, 7)
 
 @pytest.fixture(scope="module")
 def own_site(tmp_path_factory):
-    from evorobo.evolve.api import resolve_config
     from evorobo.runs.batch import run_experiment
     from evorobo.runs.store import Store
+    from evorobo.tasks.resolve import resolve_config
 
     tmp = tmp_path_factory.mktemp("own")
     db = tmp / "own.db"
@@ -246,9 +246,9 @@ def test_experiment_page_says_how_to_reproduce(own_site):
 
 
 def test_reproduce_warns_when_resumed_with_other_software(tmp_path):
-    from evorobo.evolve.api import resolve_config
     from evorobo.runs.batch import run_experiment
     from evorobo.runs.store import Store
+    from evorobo.tasks.resolve import resolve_config
 
     db = tmp_path / "r.db"
     raw = _ant("resumed", 2, 9, runs=1)

@@ -1,4 +1,4 @@
-"""A tiny stand-in for `evorobo.evolve.api.run_segment` with the same contract.
+"""A tiny stand-in for `evorobo.tasks.resolve.run_segment` with the same contract.
 
 A population of reals drifts by Gaussian steps from the run's own stream
 (SeedSequence([seed, run index])); the rng state travels in the checkpoint, so a run cut into

@@ -6,9 +6,9 @@ import subprocess
 import sys
 from pathlib import Path
 
-from evorobo.evolve.api import resolve_config
 from evorobo.runs.batch import run_experiment
 from evorobo.runs.store import Store
+from evorobo.tasks.resolve import resolve_config
 from tests.runs.helpers import assert_same_results
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -12,9 +12,9 @@ import sqlite3
 import pytest
 
 from evorobo.cli import main
-from evorobo.evolve.api import load_config
 from evorobo.runs import batch
 from evorobo.runs.store import Store
+from evorobo.tasks.resolve import load_config
 from tests.test_probes import CONFIG, one_line_error
 
 SETS = ["experiment.runs=1", "evolution.generations=6", "evolution.population=30",

@@ -17,8 +17,8 @@ from pathlib import Path
 
 import pytest
 
-from evorobo.evolve.api import load_config
 from evorobo.runs.batch import run_experiment
+from evorobo.tasks.resolve import load_config
 from tests.runs.helpers import assert_same_results
 from tests.runs.test_signals import CONFIG, ENV, ROOT, claims_held
 

@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 
 from evorobo.errors import UserError
-from evorobo.evolve.api import resolve_config
 from evorobo.runs.batch import run_experiment
 from evorobo.runs.store import Store
+from evorobo.tasks.resolve import resolve_config
 
 
 def evorobo(*args, cwd=None, env=None):

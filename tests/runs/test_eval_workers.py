@@ -7,9 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from evorobo.evolve.api import resolve_config
 from evorobo.runs.batch import run_experiment
 from evorobo.runs.store import Store
+from evorobo.tasks.resolve import resolve_config
 from tests.runs.helpers import assert_same_results
 
 HERE = Path(__file__).parent
@@ -99,14 +99,14 @@ def test_heavy_state_is_built_once_per_worker(tmp_path, monkeypatch):
     log = tmp_path / "builds.log"
     monkeypatch.setenv("BUILD_LOG", str(log))
     monkeypatch.syspath_prepend(str(tmp_path))
-    from evorobo.evolve import api
+    from evorobo.tasks import resolve
 
-    api._PROBLEMS.clear()
+    resolve._PROBLEMS.clear()
     config = resolve_config({"experiment": {"name": "b", "runs": 2, "eval_workers": 2},
                              "task": {"kind": "builds"},
                              "evolution": {"population": 40, "generations": 8}})
     run_experiment(config, tmp_path / "b.db", quiet=True, segment_generations=3)
     pids = log.read_text().split()
-    api._PROBLEMS.clear()
+    resolve._PROBLEMS.clear()
     # the runner (its checks) and each of the 2 helpers, for 2 runs x 3 segments x 16 chunks
     assert len(pids) == len(set(pids)) == 3

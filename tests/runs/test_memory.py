@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from evorobo.cli import main
-from evorobo.evolve.api import build_problem, load_config
 from evorobo.runs import memory
+from evorobo.tasks.resolve import build_problem, load_config
 from tests.test_probes import CONFIG, SMALL, one_line_error
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -199,7 +199,7 @@ ANT = Path(__file__).with_name("ant.toml")
 
 @pytest.fixture(scope="module")
 def ant_reference(tmp_path_factory):
-    from evorobo.evolve.api import load_config
+    from evorobo.tasks.resolve import load_config
 
     cfg = load_config(ANT, ["experiment.runs=4", "evolution.generations=8",
                             "evolution.population=80"])

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from evorobo.cli import main
-from evorobo.evolve.api import load_config
 from evorobo.runs.batch import run_experiment
 from evorobo.runs.store import Store
+from evorobo.tasks.resolve import load_config
 from tests.runs.helpers import assert_same_results
 
 ROOT = Path(__file__).resolve().parents[2]

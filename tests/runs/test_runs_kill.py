@@ -11,9 +11,9 @@ from pathlib import Path
 
 import pytest
 
-from evorobo.evolve.api import load_config
 from evorobo.runs.batch import run_experiment
 from evorobo.runs.store import Store
+from evorobo.tasks.resolve import load_config
 from tests.runs.helpers import assert_each_segment_once, assert_same_results
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -18,9 +18,9 @@ from pathlib import Path
 
 import pytest
 
-from evorobo.evolve.api import load_config
 from evorobo.runs.batch import run_experiment
 from evorobo.runs.store import Store
+from evorobo.tasks.resolve import load_config
 from tests.runs.helpers import RUN_COLS
 
 ROOT = Path(__file__).resolve().parents[2]

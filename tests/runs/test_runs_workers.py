@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from evorobo.evolve.api import load_config
 from evorobo.runs.batch import run_experiment
+from evorobo.tasks.resolve import load_config
 from tests.runs.helpers import assert_same_results
 from tests.runs.test_runs_kill import CONFIG, _progress, kill_group, start
 

@@ -152,7 +152,7 @@ def test_an_entry_point_task_records_its_distribution(tmp_path):
 
 
 def test_built_in_tasks_are_named_not_hashed(tmp_path):
-    from evorobo.evolve.api import load_config
+    from evorobo.tasks.resolve import load_config
 
     config = load_config(ROOT / "tests" / "runs" / "ant.toml")
     assert provenance.task_code(config) == {"task": {"module": "evorobo.tasks.ant.task",

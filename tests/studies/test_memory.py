@@ -4,9 +4,9 @@ import json
 import pytest
 
 from evorobo.cli import main
-from evorobo.evolve.api import resolve_config
 from evorobo.stats import compare
 from evorobo.studies import memory
+from evorobo.tasks.resolve import resolve_config
 
 TINY = dataclasses.replace(memory.FULL, runs=3, population=20, generations=4, states=(1, 4),
                            trails=(("santafe", 600),), bootstrap=100)

@@ -3,11 +3,11 @@
 import pytest
 
 from evorobo.errors import UserError
-from evorobo.evolve import api
+from evorobo.tasks import resolve
 
 
 def tiny_stairs():
-    return api.resolve_config({
+    return resolve.resolve_config({
         "experiment": {"name": "tiny-stairs", "seed": 7, "runs": 2},
         "task": {"kind": "modular", "arena": "stairs", "duration": 0.6, "settle": 0.2,
                  "max_modules": 5},

@@ -8,11 +8,11 @@ import math
 import numpy as np
 import pytest
 
-from evorobo.evolve.api import resolve_config
 from evorobo.runs.store import config_hash
 from evorobo.studies import symmetry
 from evorobo.studies import symmetry_search as ss
 from evorobo.studies import symmetry_variants as sv
+from evorobo.tasks.resolve import resolve_config
 
 
 def test_the_find_rule_is_15_percent_of_the_optimum():

@@ -8,12 +8,12 @@ import sys
 import numpy as np
 import pytest
 
-from evorobo.evolve.api import resolve_config
 from evorobo.runs.store import config_hash
 from evorobo.studies import symmetry
 from evorobo.studies import symmetry_variants as sv
 from evorobo.tasks.pursuit import kernel, sim
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW
+from evorobo.tasks.resolve import resolve_config
 
 
 def names(params, prefix="symmetry"):

@@ -11,10 +11,10 @@ import pytest
 import evorobo
 from evorobo.config import param
 from evorobo.errors import UserError
-from evorobo.evolve import api
-from evorobo.evolve.api import resolve_config, run_full
 from evorobo.genomes.gp import Primitive, PrimitiveSet
 from evorobo.runs.store import Store
+from evorobo.tasks import resolve
+from evorobo.tasks.resolve import resolve_config, run_full
 
 
 @pytest.fixture
@@ -60,7 +60,7 @@ def test_batch_gives_the_same_run(module):
                                  length=3, low=-2.0, high=2.0))
     batched = run_full(cfg(), 0)
     module(evorobo.function_task(sphere, maximize=False, length=3, low=-2.0, high=2.0))
-    api._PROBLEMS.clear()  # the same config: the cached problem would be the batched one
+    resolve._PROBLEMS.clear()  # the same config: the cached problem would be the batched one
     one = run_full(cfg(), 0)
     assert [r["best"] for r in batched["generations"]] == [r["best"] for r in one["generations"]]
 
@@ -166,7 +166,7 @@ def test_through_the_runner_into_the_store(module, tmp_path, kind, task):
     from evorobo.runs.batch import run_experiment
 
     module(task())
-    api._PROBLEMS.clear()
+    resolve._PROBLEMS.clear()
     c = cfg({"kind": kind})
     c["experiment"]["runs"] = 2
     run_experiment(c, tmp_path / "r.db", quiet=True, segment_generations=2)  # 3 segments

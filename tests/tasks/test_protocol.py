@@ -5,9 +5,9 @@ import dataclasses
 import pytest
 
 from evorobo.errors import UserError
-from evorobo.evolve.api import build_problem, resolve_config
 from evorobo.tasks.protocol import OPTIONAL, REQUIRED, Task, check_task
 from evorobo.tasks.registry import builtin_tasks, load_task
+from evorobo.tasks.resolve import build_problem, resolve_config
 
 BUILTIN = ["ant", "pursuit", "modular"]
 OUTSIDE = ["external"]  # scored outside evorobo (ask/tell): its direction is a key

@@ -9,8 +9,8 @@ import pytest
 
 from evorobo.cli import main
 from evorobo.errors import UserError
-from evorobo.evolve.api import resolve_config, run_full
 from evorobo.tasks.registry import load_task
+from evorobo.tasks.resolve import resolve_config, run_full
 
 TASK = textwrap.dedent('''
     from dataclasses import dataclass

@@ -1,6 +1,7 @@
 """Evolution: the problem a task hands the loop (`Problem`, `Evaluation`), the generational
 loop with explicit state, split into ask and tell (`start`, `ask`, `tell`; `init`, `step`;
-checkpoints) and the run contract (`resolve_config`, `run_segment`)."""
+checkpoints). It knows no task: a config is resolved against its task, and its `Problem` built,
+by `evorobo.tasks.resolve`."""
 from evorobo._lazy import lazy  # noqa: E402
 
 _NAMES = {
@@ -20,10 +21,6 @@ _NAMES = {
     "to_checkpoint": "evorobo.evolve.loop",
     "from_checkpoint": "evorobo.evolve.loop",
     "final_summary": "evorobo.evolve.loop",
-    "resolve_config": "evorobo.evolve.api",
-    "run_segment": "evorobo.evolve.api",
-    "run_full": "evorobo.evolve.api",
-    "build_problem": "evorobo.evolve.api",
 }
 __all__ = list(_NAMES)
 __getattr__, __dir__ = lazy(__name__, _NAMES)

@@ -1,30 +1,20 @@
-"""The run contract: resolve a raw config and run segments of one run (see docs/architecture.md).
+"""The run contract on a `Problem`: the `[experiment]` keys, a run's random stream, and segments
+of one run driven by the evolution strategy (see docs/architecture.md, "The run contract").
 
-A task (see `evorobo.tasks.protocol`) is found from `task.kind` by
-`evorobo.tasks.registry.load_task`: a built-in name is the module `evorobo.tasks.<kind>.task`;
-an entry point of the `evorobo.tasks` group or a dotted module path is a task of your own. It
-exposes `TaskConfig` (frozen dataclass of the `[task]` keys), `build(task, genome: dict) ->
-Problem`, and optionally `GENOME_KINDS` ({genome.kind: frozen dataclass of its keys}; the first
-is the default; without it the generic kinds of `evorobo.genomes.configs` apply) and
-`check_config(task, genome_kind, genome, evolution)` for checks across sections (raises
-UserError naming a key).
+Nothing here knows a task: `evorobo.tasks.resolve` resolves a config against its task, builds its
+`Problem` and calls `advance` and `check_problem`.
 """
 
 from __future__ import annotations
 
-import json
-import sys
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from evorobo.config import apply_overrides, load_toml, param, section, to_dict
+from evorobo.config import param, section
 from evorobo.errors import UserError
 from evorobo.evolve import loop
 from evorobo.evolve.problem import Problem
-
-SECTIONS = ("experiment", "task", "genome", "evolution", "strategy")
 
 
 @dataclass(frozen=True)
@@ -45,123 +35,13 @@ class ExperimentConfig:
             raise UserError(f"experiment.name: control character {bad!r} not allowed")
 
 
-def known_tasks() -> list[str]:
-    from evorobo.tasks.registry import known_tasks as known
-
-    return known()
-
-
-def task_module(kind):
-    """The task named by `task.kind` (a module or an object; `evorobo.tasks.registry`)."""
-    from evorobo.tasks.registry import load_task
-
-    return load_task(kind)
-
-
-def genome_kinds(module) -> dict:
-    kinds = getattr(module, "GENOME_KINDS", None)
-    if kinds is None:
-        from evorobo.genomes.configs import GENOME_KINDS as kinds
-    return kinds
-
-
-def resolve_config(raw: dict) -> dict:
-    """Validate every key and fill in defaults; returns the resolved config (JSON-able)."""
-    if not isinstance(raw, dict):
-        raise UserError("the config must be a table")
-    for key, value in raw.items():
-        if key not in SECTIONS:
-            raise UserError(f"{key}: unknown section (known: {', '.join(SECTIONS)})")
-        if not isinstance(value, dict):
-            raise UserError(f"{key}: expected a table, found a value")
-    exp = section(ExperimentConfig, raw.get("experiment"), "experiment")
-    task_raw = dict(raw.get("task") or {})
-    if "kind" not in task_raw:
-        raise UserError("task.kind: missing (required)")
-    kind = task_raw["kind"]
-    mod = task_module(kind)
-    task = section(mod.TaskConfig, task_raw, "task", skip=("kind",))
-    kinds = genome_kinds(mod)
-    genome_raw = dict(raw.get("genome") or {})
-    gkind = genome_raw.get("kind", next(iter(kinds)))
-    if gkind not in kinds:
-        raise UserError(f"genome.kind: task {kind!r} supports {', '.join(kinds)}; found "
-                        f"{gkind!r}")
-    genome = section(kinds[gkind], genome_raw, "genome", skip=("kind",))
-    evo = section(loop.EvolutionParams, raw.get("evolution"), "evolution")
-    from evorobo.evolve.strategies.registry import resolve as resolve_strategy
-
-    evo, strategy = resolve_strategy(evo, raw.get("evolution"), raw.get("strategy"), gkind,
-                                     genome)
-    check = getattr(mod, "check_config", None)
-    if callable(check):  # a task's cross-section checks (raises UserError)
-        check(task, gkind, genome, evo)
-    resolved = {
-        "experiment": to_dict(exp),
-        "task": {"kind": kind, **to_dict(task)},
-        "genome": {"kind": gkind, **to_dict(genome)},
-        "evolution": to_dict(evo),
-    }
-    if strategy is not None:  # only for a strategy other than "ga": GA configs stay as they were
-        resolved["strategy"] = strategy
-    json.dumps(resolved)  # must be JSON-able
-    return resolved
-
-
-def load_config(path: str | Path, overrides: list[str] | None = None) -> dict:
-    """Parse a TOML config, apply overrides and return the resolved, validated config (JSON-able).
-
-    When `[experiment] name` is missing it defaults to the file's stem. The file's folder is
-    added to the end of `sys.path`, so `[task] kind = "mytask"` finds `mytask.py` beside it.
-    """
-    raw = apply_overrides(load_toml(path), overrides)
-    # A task module next to its config is found (appended: it never shadows an installed
-    # module); local worker processes inherit this process's sys.path.
-    folder = str(Path(path).resolve().parent)
-    if folder not in sys.path:
-        sys.path.append(folder)
-    exp = raw.get("experiment")
-    if isinstance(exp, dict) and "name" not in exp:
-        exp["name"] = Path(path).stem
-    elif exp is None:
-        raw["experiment"] = {"name": Path(path).stem}
-    return resolve_config(raw)
-
-
-# -- validation ---------------------------------------------------------------------------------
-_TYPE_NAMES = {int: "an integer", float: "a number", bool: "true or false", str: "a string"}
-
-
-def task_config(config: dict):
-    mod = task_module(config["task"]["kind"])
-    return mod, section(mod.TaskConfig, config["task"], "task", skip=("kind",))
-
-
 def evolution_params(config: dict) -> loop.EvolutionParams:
     return section(loop.EvolutionParams, config["evolution"], "evolution")
 
 
-_PROBLEMS: dict[str, Problem] = {}
-
-
-def build_problem(config: dict) -> Problem:
-    """The task's Problem for a resolved config (cached per process: building can be costly)."""
-    key = json.dumps({k: config[k] for k in ("task", "genome")}, sort_keys=True)
-    prob = _PROBLEMS.get(key)
-    if prob is None:
-        mod, task = task_config(config)
-        prob = mod.build(task, dict(config["genome"]))
-        if len(_PROBLEMS) > 16:
-            _PROBLEMS.clear()
-        _PROBLEMS[key] = prob
-    return prob
-
-
-def check_run(config: dict, problem: Problem | None = None, own_evaluator: bool = False
-              ) -> Problem:
-    """Checks across the config and the task's Problem, before anything runs (UserError).
+def check_problem(config: dict, problem: Problem, own_evaluator: bool = False) -> None:
+    """Checks across a resolved config and its task's Problem, before anything runs (UserError).
     `own_evaluator`: the genomes are scored outside (ask/tell), not by the task."""
-    problem = build_problem(config) if problem is None else problem
     params = evolution_params(config)
     kind = config["task"]["kind"]
     if getattr(problem.evaluate, "external", False) and not own_evaluator:
@@ -180,24 +60,20 @@ def check_run(config: dict, problem: Problem | None = None, own_evaluator: bool 
     from evorobo.evolve.strategies.registry import check as check_strategy
 
     check_strategy(config, problem, params)  # e.g. CMA-ES on a genome that is not a vector
-    return problem
 
 
 def run_rng(experiment_seed: int, run_index: int) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence([int(experiment_seed), int(run_index)]))
 
 
-def run_segment(config: dict, run_index: int, checkpoint: dict | None,
-                max_generations: int, chunks=None) -> dict:
-    """Run up to `max_generations` more generations of run `run_index` (generation 0, the initial
-    population, counts as one). Returns generations (records), checkpoint, finished, final.
-    `chunks` (a `evorobo.evolve.evaluation.ChunkMap`): score each generation in chunks on other
-    processes (the same results)."""
-    if max_generations < 1:
-        raise ValueError("max_generations must be >= 1")
+def advance(config: dict, problem: Problem, run_index: int, checkpoint: dict | None,
+            max_generations: int, chunks=None) -> dict:
+    """Run up to `max_generations` (>= 1) more generations of run `run_index` of `problem` (the
+    resolved `config`'s; generation 0, the initial population, counts as one), from `checkpoint`
+    or from the start when it is None. Returns generations (records), checkpoint, finished,
+    final (`evorobo.tasks.resolve.run_segment` builds the Problem and calls this)."""
     from evorobo.evolve import strategy
 
-    problem = build_problem(config)
     params = evolution_params(config)
     drv = strategy.get(params.strategy, config)  # the loop module itself for "ga"
     records = []
@@ -226,18 +102,3 @@ def segment_result(problem: Problem, params, state, records: list, drv=loop) -> 
     if rows is not None:
         out.update(rows(problem, params, state))
     return out
-
-
-def evaluate_chunk(config: dict, pop, generation: int, seed: int, index):
-    """A worker's part of a generation scored in chunks: (fitness, success, extra). The task's
-    Problem is built once per process (`build_problem`), so its heavy state (compiled models,
-    Numba kernels, caches) is made once per worker, not once per chunk."""
-    from evorobo.evolve.evaluation import score
-
-    problem = build_problem(config)
-    return score(problem, pop, generation, seed, index)
-
-
-def run_full(config: dict, run_index: int) -> dict:
-    """A whole run in one segment (for benchmarks and tests)."""
-    return run_segment(config, run_index, None, int(config["evolution"]["generations"]))

@@ -1,7 +1,7 @@
 """The algorithm behind ask/tell, by `evolution.strategy` ("ga": `evorobo.evolve.loop`).
 
 A strategy is a module (or object) with these functions; the run contract
-(`evorobo.evolve.api.run_segment`), the parallel generations (`evorobo.runs.evalpool`) and
+(`evorobo.evolve.api.advance`), the parallel generations (`evorobo.runs.evalpool`) and
 `evorobo.AskTell` use nothing else, so a new algorithm gets the results store, checkpoints,
 bit-for-bit resume, worker and Dask invariance and the report by providing them:
 

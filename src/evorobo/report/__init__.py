@@ -1,4 +1,5 @@
-"""The static HTML report of a results database (`build(db, out)`), and the building blocks of
+"""The static HTML report of a results database (`build(db, out, pages=...)`: the study pages
+come from the studies floor, `evorobo.build_report` hands them over), and the building blocks of
 a study's report page (`evorobo.report.sections`)."""
 from evorobo._lazy import lazy  # noqa: E402
 

@@ -129,11 +129,12 @@ class Writer:
 # -- the whole site -------------------------------------------------------------------------------
 
 
-def write(db: Path, data: dict, stage: Path, notes: list[str]) -> list[str]:
-    """Write every page into `stage`; returns the page names (index first)."""
+def write(db: Path, data: dict, stage: Path, notes: list[str], studies=()) -> list[str]:
+    """Write every page into `stage`; returns the page names (index first). `studies`: the study
+    pages to write (`evorobo.report.site.build`'s `pages`)."""
     w = Writer(stage)
     exps = _experiments(data)
-    found = _studies(notes)
+    found = list(studies)
     groups = _group(data["experiments"], found)
     pages = []
     for e in exps:
@@ -162,18 +163,6 @@ def write(db: Path, data: dict, stage: Path, notes: list[str]) -> list[str]:
     pages.insert(0, "index.html")
     pages += w.extra_pages
     return pages
-
-
-def _studies(notes: list[str] | None = None) -> list:
-    """The studies with a report page, from the study registry (evorobo.studies.registry); one
-    that cannot be loaded is named in `notes` and left out."""
-    from evorobo.studies.registry import studies
-
-    broken: list = []
-    found = [s for s in studies(broken) if s.has_page]
-    if notes is not None:
-        notes.extend(f"study {slug} could not be loaded ({why})" for slug, why in broken)
-    return found
 
 
 def _group(exps, found: list) -> dict:

@@ -28,7 +28,7 @@ def task_maximizes(cfg: dict, stored: bool | None = None) -> bool | None:
     if m is not None:
         return bool(m)
     try:
-        from evorobo.evolve.api import build_problem
+        from evorobo.tasks.resolve import build_problem
 
         return bool(build_problem(cfg).maximize)
     except Exception:

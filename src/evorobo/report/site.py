@@ -24,8 +24,19 @@ MARKER = "pages.json"  # the page list
 OWNER = ".evorobo-report.json"
 
 
-def build(db: Path, out: Path, notes: list[str] | None = None, quiet: bool = False) -> dict:
-    """Write the report for `db` into `out`; returns {"pages": [...], "out": str, ...}."""
+def build(db: Path, out: Path, notes: list[str] | None = None, quiet: bool = False,
+          pages=(), skipped=()) -> dict:
+    """Write the report for `db` into `out`; returns {"pages": [...], "out": str, ...}.
+
+    Args:
+        notes: lines for the index page's notes.
+        pages: the study pages, in the order shown: objects with `slug`, `title`, `summary`,
+            `command`, `owns(experiment_name)` and `module.report_section(db, names, data,
+            figdir)` (what `evorobo.studies.registry.report_pages` gathers; the studies floor
+            hands them over, `evorobo.build_report` included). Without them the report has the
+            experiments' pages only.
+        skipped: notes on study pages that could not be gathered (after the database's own).
+    """
     from evorobo.runs.store import Store
 
     db, out = Path(db), Path(out)
@@ -60,7 +71,7 @@ def build(db: Path, out: Path, notes: list[str] | None = None, quiet: bool = Fal
         raise UserError(f"--out: {out}: cannot write in {out.parent} "
                         f"({os_error_text(exc)})") from None
     try:
-        result = _write(db, data, stage, list(notes or []), quiet)
+        result = _write(db, data, stage, list(notes or []), quiet, pages, skipped)
         old = out.parent / f".{out.name}.old-{time.time_ns()}"
         if out.exists():
             out.rename(old)
@@ -131,21 +142,16 @@ def _copy_static(stage: Path, kinds) -> None:
     (stage / "static" / "players.js").write_text(players_js(kinds), encoding="utf-8")
 
 
-def _write(db: Path, data: dict, stage: Path, notes: list[str], quiet: bool) -> dict:
+def _write(db: Path, data: dict, stage: Path, notes: list[str], quiet: bool, studies,
+           skipped) -> dict:
     from evorobo.report import pages as site_pages
 
     kinds = {c.get("task", {}).get("kind") for c in data["experiments"]["config"]
              if isinstance(c, dict)}
     _copy_static(stage, {k for k in kinds if isinstance(k, str)})
-    pages = site_pages.write(db, data, stage, notes)
+    notes.extend(skipped)
+    pages = site_pages.write(db, data, stage, notes, studies)
     (stage / MARKER).write_text(json.dumps({"pages": pages}))
     (stage / OWNER).write_text(json.dumps({"app": "evorobo", "db": str(Path(db).resolve()),
                                            "written": time.time()}))
     return {"pages": pages, "notes": notes}
-
-
-def replay_html(*args, **kw) -> str:
-    """A replay player (see `evorobo.report.pages.replay_html`)."""
-    from evorobo.report.pages import replay_html as player
-
-    return player(*args, **kw)

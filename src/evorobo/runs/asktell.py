@@ -166,9 +166,10 @@ class AskTell:
 
     def __init__(self, config: dict, db=STANDARD_DB, segment: int = SEGMENT_GENERATIONS,
                  lease_seconds: float | None = None):
-        from evorobo.evolve.api import check_run, evolution_params, resolve_config
+        from evorobo.evolve.api import evolution_params
         from evorobo.runs import batch, provenance
         from evorobo.runs.store import Store, holder_id
+        from evorobo.tasks.resolve import check_run, resolve_config
 
         if segment < 1:
             raise UserError(f"segment: must be at least 1, got {segment}")

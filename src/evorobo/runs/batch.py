@@ -168,7 +168,7 @@ def _direction(config: dict) -> bool | None:
     if m is not None:
         return bool(m)
     try:
-        from evorobo.evolve.api import build_problem
+        from evorobo.tasks.resolve import build_problem
 
         return bool(build_problem(config).maximize)
     except Exception:  # a stand-in config in tests: show the last best instead
@@ -190,7 +190,7 @@ def run_experiment(
     """Run (or resume) every run of the experiment described by the resolved ``config``.
 
     Returns the experiment id once all its runs are done (also those another command ran).
-    ``segment`` replaces ``evorobo.evolve.api.run_segment`` (tests); it must be importable by
+    ``segment`` replaces ``evorobo.tasks.resolve.run_segment`` (tests); it must be importable by
     the workers. The task's code is recorded with the experiment; resuming it with other code
     is refused unless ``allow_changed_code`` (`Store.ensure_experiment`).
     """
@@ -200,8 +200,8 @@ def run_experiment(
     db = Path(db)
     problem = None
     if segment is None:  # a config the task cannot build is refused before the database
-        from evorobo.evolve.api import check_run
         from evorobo.runs import evalpool
+        from evorobo.tasks.resolve import check_run
 
         n = int(config["experiment"].get("eval_workers", 1))
         if n > 1 and executor == "local" and workers == 1:
@@ -444,7 +444,7 @@ def run_experiments(
     `max_segment` generations at most (None: a whole run, one checkpoint at its end).
     """
     from evorobo.display import markup
-    from evorobo.evolve.api import resolve_config
+    from evorobo.tasks.resolve import resolve_config
 
     configs = [resolve_config(raw) for _, raw in items]
     con = status_console()

@@ -73,8 +73,8 @@ def _db_errors(fn):
 
 @_db_errors
 def _run(args: argparse.Namespace) -> int:
-    from evorobo.evolve.api import load_config
     from evorobo.runs import batch
+    from evorobo.tasks.resolve import load_config
 
     if args.runs is not None and args.runs < 1:
         raise UserError(f"--runs: must be at least 1, got {args.runs}")

@@ -48,11 +48,11 @@ HELPER_RETRIES = 2  # a chunk whose helper died is scored again this often, then
 
 # -- the segment function ----------------------------------------------------------------------
 def segment(config: dict, run_index: int, checkpoint, max_generations: int) -> dict:
-    """`evorobo.evolve.api.run_segment`, each generation scored on `experiment.eval_workers`
+    """`evorobo.tasks.resolve.run_segment`, each generation scored on `experiment.eval_workers`
     processes. The result carries `helper_cpu_seconds` (the helpers' CPU time, compilation
     excluded), `numba_seconds` (compilation in the helpers) and `wait_seconds` (wall time this
     process waited for helpers that were compiling)."""
-    from evorobo.evolve.api import run_segment
+    from evorobo.tasks.resolve import run_segment
 
     n = int(config["experiment"].get("eval_workers", 1))
     if n <= 1:
@@ -79,7 +79,7 @@ def _on_dask_worker() -> bool:
 
 def _chunk(config: dict, pop, generation: int, seed: int, index):
     """A helper's part: the chunk's scores, its CPU seconds and compile seconds."""
-    from evorobo.evolve.api import evaluate_chunk
+    from evorobo.tasks.resolve import evaluate_chunk
 
     out, _, cpu, numba_wall, numba_cpu = timed(evaluate_chunk, config, pop, generation, seed,
                                                index)
@@ -271,7 +271,7 @@ def prestart(config: dict, n: int) -> None:
 
 
 def _warm(config: dict) -> None:
-    from evorobo.evolve.api import build_problem
+    from evorobo.tasks.resolve import build_problem
 
     build_problem(config)
 

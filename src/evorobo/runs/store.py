@@ -306,7 +306,7 @@ def config_direction(config: dict) -> bool | None:
     if m is not None:
         return bool(m)
     try:
-        from evorobo.evolve.api import build_problem, task_module
+        from evorobo.tasks.resolve import build_problem, task_module
 
         task = task_module(config["task"]["kind"])
         m = getattr(task, "MAXIMIZE", None)

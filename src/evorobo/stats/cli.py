@@ -111,7 +111,7 @@ def _has_success_test(config: dict, runs) -> bool:
     if runs["first_success_generation"].notna().any():
         return True
     try:
-        from evorobo.evolve.api import build_problem
+        from evorobo.tasks.resolve import build_problem
 
         problem = build_problem(config)
     except Exception:  # a task that cannot be loaded here: assume it has one (the old rule)

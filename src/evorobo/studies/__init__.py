@@ -1,6 +1,7 @@
 """The studies: the protocol a study follows (`protocol.Study`), finding one by slug
 (`registry.load_study`: built-in or entry point `evorobo.studies`), and the built-in studies
-(memory, symmetry, modular, jefferson), one module each."""
+(memory, symmetry, modular, jefferson), one module each; the report with their pages
+(`build_report`)."""
 from evorobo._lazy import lazy  # noqa: E402
 
 _NAMES = {
@@ -9,6 +10,8 @@ _NAMES = {
     "studies": "evorobo.studies.registry",
     "load_study": "evorobo.studies.registry",
     "study_of": "evorobo.studies.registry",
+    "report_pages": "evorobo.studies.registry",
+    "build_report": "evorobo.studies.pages",
     "memory": "evorobo.studies.memory",
     "symmetry": "evorobo.studies.symmetry",
     "modular": "evorobo.studies.modular",

@@ -58,14 +58,14 @@ def pursuit_config(generations: int, population: int, seed: int) -> dict:
 
 def _timed_run(raw: dict, eval_workers: int, threads: int | None) -> dict:
     """One run into a fresh database: wall and compute seconds, and its records."""
-    from evorobo.evolve import api
-    from evorobo.evolve.api import resolve_config
     from evorobo.runs.batch import run_experiment
     from evorobo.runs.store import Store
+    from evorobo.tasks import resolve
+    from evorobo.tasks.resolve import resolve_config
 
     raw = json.loads(json.dumps(raw))
     raw["experiment"]["eval_workers"] = eval_workers
-    api._PROBLEMS.clear()  # a fresh task (its episode cache too), as a new command has
+    resolve._PROBLEMS.clear()  # a fresh task (its episode cache too), as a new command has
     config = resolve_config(raw)
     import numba
 

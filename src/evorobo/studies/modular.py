@@ -134,9 +134,9 @@ def run(args) -> int:
             raise UserError(f"--{flag}: only with --hand-built")
     if args.evolved:
         raise UserError("--evolved: only with --hand-built or --step-study")
-    from evorobo.evolve.api import resolve_config
     from evorobo.options import check_seed, check_workers
     from evorobo.runs.batch import run_experiment
+    from evorobo.tasks.resolve import resolve_config
 
     check_workers(args.workers)
     check_seed(args.seed)

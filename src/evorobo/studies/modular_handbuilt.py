@@ -53,8 +53,8 @@ def require_cma():
 def task_section(arena: str, sets: list[str]) -> dict:
     """The `[task]` section the hand-built robots are scored in: the study's full set-up with
     the `--set task.KEY=VALUE` overrides (resolved: every key)."""
-    from evorobo.evolve.api import resolve_config
     from evorobo.studies.modular_presets import SEED, raw_config, variant
+    from evorobo.tasks.resolve import resolve_config
 
     cfg = resolve_config(variant(raw_config(arena, False, 1, SEED), sets))
     return {k: v for k, v in cfg["task"].items() if k != "kind"}

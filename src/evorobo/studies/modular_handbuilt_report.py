@@ -67,9 +67,9 @@ def _task(section: dict):
 def random_baseline(arena: str, section: dict, n: int = RANDOM_GENOMES, seed: int = 0) -> dict:
     """Random genomes of the task's own genome (plane: Messy GA, stairs: GP), drawn like an
     initial population, measured like the rest."""
-    from evorobo.evolve.api import build_problem, resolve_config
     from evorobo.studies.modular_presets import FULL, SEED
     from evorobo.tasks.modular.analysis import describe
+    from evorobo.tasks.resolve import build_problem, resolve_config
 
     cfg = resolve_config({"experiment": {"name": f"random-{arena}", "seed": SEED},
                           "task": {"kind": "modular", **section},

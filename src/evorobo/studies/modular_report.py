@@ -115,9 +115,9 @@ def analyse_experiment(db: Path, config: dict, out: Path, media: bool = True,
                        progress: bool = True, gifs: int = 3) -> dict:
     """Analyse the finished runs of one experiment; pictures of every run's best body, GIFs of
     the `gifs` best runs (by best fitness), the rest poses of the 8 best runs' bodies."""
-    from evorobo.evolve.api import build_problem, task_config
     from evorobo.runs.store import Store
     from evorobo.tasks.modular.analysis import describe
+    from evorobo.tasks.resolve import build_problem, task_config
 
     name = config["experiment"]["name"]
     out.mkdir(parents=True, exist_ok=True)

@@ -27,8 +27,8 @@ GENOMES = 50
 
 
 def _robots_random(arena: str, section: dict, n: int, seed: int = 0):
-    from evorobo.evolve.api import build_problem, resolve_config
     from evorobo.studies.modular_presets import FULL, SEED
+    from evorobo.tasks.resolve import build_problem, resolve_config
 
     cfg = resolve_config({"experiment": {"name": f"random-{arena}", "seed": SEED},
                           "task": {"kind": "modular", **section},

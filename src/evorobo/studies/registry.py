@@ -104,3 +104,14 @@ def load_study(slug: str) -> StudyEntry:
 def study_of(experiment: str) -> StudyEntry | None:
     """The study an experiment name belongs to (the first whose prefix matches), or None."""
     return next((s for s in studies() if s.owns(experiment)), None)
+
+
+def report_pages(skipped: list[str] | None = None) -> list[StudyEntry]:
+    """The studies with a report page (`report_section`), in `studies()` order: the `pages` of
+    `evorobo.report.site.build`. A study that cannot be loaded is left out and named in
+    `skipped` (when given), as the report's notes say it."""
+    broken: list = []
+    found = [s for s in studies(broken) if s.has_page]
+    if skipped is not None:
+        skipped.extend(f"study {slug} could not be loaded ({why})" for slug, why in broken)
+    return found

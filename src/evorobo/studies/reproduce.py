@@ -85,8 +85,9 @@ def reproduce(db: Path, out: Path, quick: bool = False, workers: int | None = No
     from rich.rule import Rule
 
     from evorobo import options
-    from evorobo.report.site import build, check_out
+    from evorobo.report.site import check_out
     from evorobo.runs.store import Store
+    from evorobo.studies.pages import build_report
 
     workers = options.check_workers(options.WORKERS if workers is None else workers)
     order = study_order()
@@ -123,7 +124,7 @@ def reproduce(db: Path, out: Path, quick: bool = False, workers: int | None = No
     result = None
     if db.exists():
         try:
-            result = build(db, out, notes, quiet=quiet)
+            result = build_report(db, out, notes, quiet=quiet)
             report_ok = True
             con.print(f"report: {len(result['pages'])} pages in {out}/ — open "
                       f"{(out / 'index.html')}", highlight=False)

@@ -60,8 +60,8 @@ def _values(text: str):
 
 def run(args) -> int:
     from evorobo.config import parse_value
-    from evorobo.evolve.api import resolve_config
     from evorobo.runs.batch import run_experiment
+    from evorobo.tasks.resolve import resolve_config
 
     if args.workers < 1:
         raise UserError(f"--workers: must be at least 1, got {args.workers}")

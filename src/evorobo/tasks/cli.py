@@ -62,7 +62,7 @@ def genome_text(kind: str, cls) -> str:
 
 
 def task_text(kind: str) -> str:
-    from evorobo.evolve.api import genome_kinds, task_module
+    from evorobo.tasks.resolve import genome_kinds, task_module
 
     task = task_module(kind)
     kinds = genome_kinds(task)
@@ -96,8 +96,8 @@ def describe_kind(kind: str) -> str:
     except UserError as exc:
         if "unknown task" not in str(exc) or "." in kind or ":" in kind:
             raise
-    from evorobo.evolve.api import genome_kinds, task_module
     from evorobo.tasks.registry import known_tasks
+    from evorobo.tasks.resolve import genome_kinds, task_module
 
     for name in BUILTIN_ORDER:  # a genome kind that only a built-in task has (messy)
         kinds = genome_kinds(task_module(name))

@@ -7,9 +7,9 @@ import pytest
 cma = pytest.importorskip("cma")
 
 from evorobo.errors import UserError  # noqa: E402
-from evorobo.evolve.api import check_run, resolve_config, run_segment  # noqa: E402
 from evorobo.evolve.strategies import base  # noqa: E402
 from evorobo.evolve.strategies.cmaes import fmin_arguments  # noqa: E402
+from evorobo.tasks.resolve import build_problem, check_run, resolve_config, run_segment  # noqa: E402
 from tests.evolve.strategies import tasks  # noqa: E402
 
 
@@ -24,7 +24,7 @@ def config(task="sphere", generations=5000, **strategy):
 
 def fmin_trace(cfg, fn, run=0):
     """(best, worst, sigma, popsize) of every iteration of cma.fmin with evorobo's arguments."""
-    a = fmin_arguments(cfg, run)
+    a = fmin_arguments(cfg, run, build_problem(cfg))
     trace = []
 
     def record(es):

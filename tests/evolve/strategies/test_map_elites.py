@@ -8,8 +8,8 @@ import pytest
 pytest.importorskip("ribs")
 
 from evorobo.errors import UserError  # noqa: E402
-from evorobo.evolve.api import check_run, resolve_config, run_segment  # noqa: E402
 from evorobo.evolve.strategies import base  # noqa: E402
+from evorobo.tasks.resolve import check_run, resolve_config, run_segment  # noqa: E402
 
 
 def config(generations=12, task="described", **strategy):

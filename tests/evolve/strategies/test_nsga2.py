@@ -6,8 +6,8 @@ import pytest
 
 import evorobo
 from evorobo.errors import UserError
-from evorobo.evolve.api import check_run, resolve_config, run_segment
 from evorobo.runs.store import Store
+from evorobo.tasks.resolve import check_run, resolve_config, run_segment
 
 
 def config(generations=25, **strategy):

@@ -5,8 +5,8 @@ with far fewer ants simulated; a resumed run (no marks in checkpoints) agrees to
 import numpy as np
 import pytest
 
-from evorobo.evolve import api
-from evorobo.evolve.api import resolve_config, run_segment
+from evorobo.tasks import resolve
+from evorobo.tasks.resolve import resolve_config, run_segment
 
 
 def koza(seed=5, population=200, generations=12):
@@ -21,8 +21,8 @@ def koza(seed=5, population=200, generations=12):
 def counted(config, marks: bool):
     """The run's Problem with its evaluator counting the ants it simulates (and, unless
     `marks`, dropping the marks, so every changed child is scored)."""
-    api._PROBLEMS.clear()
-    prob = api.build_problem(config)
+    resolve._PROBLEMS.clear()
+    prob = resolve.build_problem(config)
     inner, calls = prob.evaluate, [0]
 
     def evaluate(pop, generation, seed):
@@ -43,7 +43,7 @@ def test_reuse_by_marks_changes_nothing(seed):
     ref = run_segment(config, 0, None, 100)
     fast = counted(config, marks=True)
     got = run_segment(config, 0, None, 100)
-    api._PROBLEMS.clear()
+    resolve._PROBLEMS.clear()
     assert got["generations"] == ref["generations"] and got["final"] == ref["final"]
     for k, v in ref["checkpoint"]["arrays"].items():
         assert np.array_equal(v, got["checkpoint"]["arrays"][k])
@@ -61,4 +61,4 @@ def test_resumed_runs_agree_without_marks_in_checkpoints():
     rest = run_segment(config, 1, part["checkpoint"], 100)
     assert part["generations"] + rest["generations"] == whole["generations"]
     assert rest["final"] == whole["final"]
-    api._PROBLEMS.clear()
+    resolve._PROBLEMS.clear()

@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from evorobo.evolve.api import build_problem, load_config, resolve_config, run_full, run_segment
 from evorobo.tasks.ant.programs import ACTIONS, KOZA_SANTAFE
 from evorobo.tasks.ant.trails import load_trail
+from evorobo.tasks.resolve import build_problem, load_config, resolve_config, run_full, run_segment
 from tests.tasks.ant.reference import interpret, step_fsm, tree_of
 
 EXAMPLES = Path(__file__).resolve().parents[3] / "examples"

@@ -69,9 +69,9 @@ def test_the_rest_pose_detectors_read_the_intended_shape(h):
 
 
 def test_a_controlled_robot_is_a_complete_messy_genome_the_task_scores_the_same():
-    from evorobo.evolve.api import build_problem, resolve_config
     from evorobo.tasks.modular.sim import run_episode
     from evorobo.tasks.modular.task import TaskConfig
+    from evorobo.tasks.resolve import build_problem, resolve_config
 
     task = {"kind": "modular", "arena": "stairs", "max_modules": 12, "duration": 1.0,
             "settle": 0.2}

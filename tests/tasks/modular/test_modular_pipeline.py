@@ -6,12 +6,12 @@ import pytest
 
 from evorobo.cli import main
 from evorobo.errors import UserError
-from evorobo.evolve import api
 from evorobo.studies.modular import raw_config
+from evorobo.tasks import resolve
 
 
 def tiny(arena, genome):
-    return api.resolve_config({
+    return resolve.resolve_config({
         "experiment": {"name": f"tiny-{arena}", "seed": 7},
         "task": {"kind": "modular", "arena": arena, "duration": 0.6, "settle": 0.2,
                  "max_modules": 5},
@@ -24,24 +24,24 @@ def tiny(arena, genome):
 @pytest.mark.parametrize("arena,genome", [("plane", "messy"), ("stairs", "gp")])
 def test_runs_are_bit_for_bit_repeatable(arena, genome):
     cfg = tiny(arena, genome)
-    a = api.run_full(cfg, 0)
-    api._PROBLEMS.clear()  # a fresh problem: no cached episodes
-    b = api.run_full(cfg, 0)
+    a = resolve.run_full(cfg, 0)
+    resolve._PROBLEMS.clear()  # a fresh problem: no cached episodes
+    b = resolve.run_full(cfg, 0)
     assert json.dumps(a["generations"]) == json.dumps(b["generations"])
     assert a["finished"] and len(a["generations"]) == 3
     # split into segments through a checkpoint: the same records
-    api._PROBLEMS.clear()
-    s1 = api.run_segment(cfg, 0, None, 2)
-    s2 = api.run_segment(cfg, 0, s1["checkpoint"], 5)
+    resolve._PROBLEMS.clear()
+    s1 = resolve.run_segment(cfg, 0, None, 2)
+    s2 = resolve.run_segment(cfg, 0, s1["checkpoint"], 5)
     assert json.dumps(s1["generations"] + s2["generations"]) == json.dumps(a["generations"])
 
 
 def test_study_configs_resolve():
     for task in ("plane", "stairs"):
         for quick in (False, True):
-            cfg = api.resolve_config(raw_config(task, quick, 2, 1))
+            cfg = resolve.resolve_config(raw_config(task, quick, 2, 1))
             assert cfg["task"]["arena"] == task and cfg["experiment"]["runs"] == 2
-    full = api.resolve_config(raw_config("plane", False, 1, 1))
+    full = resolve.resolve_config(raw_config("plane", False, 1, 1))
     assert full["evolution"]["population"] == 60 and full["evolution"]["generations"] == 60
     assert full["task"]["duration"] == 10.0 and full["task"]["max_modules"] == 8
 
@@ -50,15 +50,15 @@ def test_bad_task_keys_are_user_errors():
     raw = raw_config("plane", True, 1, 1)
     raw["task"]["max_modules"] = 40
     with pytest.raises(UserError, match="task.max_modules"):
-        api.resolve_config(raw)
+        resolve.resolve_config(raw)
     raw = raw_config("plane", True, 1, 1)
     raw["genome"] = {"kind": "vector"}
     with pytest.raises(UserError, match="genome.kind"):
-        api.resolve_config(raw)
+        resolve.resolve_config(raw)
     raw = raw_config("stairs", True, 1, 1)
     raw["task"]["settle"] = 20.0
     with pytest.raises(UserError, match="task.settle"):
-        api.resolve_config(raw)
+        resolve.resolve_config(raw)
 
 
 def test_cli_refusals_exit_2(capsys):
@@ -69,12 +69,12 @@ def test_cli_refusals_exit_2(capsys):
 
 def test_competitive_template_moves_during_a_messy_run():
     cfg = tiny("plane", "messy")
-    out = api.run_full(cfg, 0)
+    out = resolve.run_full(cfg, 0)
     with_template = [g["best_genome"] for g in out["generations"] if "template" in
                      g["best_genome"]]
     assert with_template  # after generation 0 the template is the best solution so far
     # the stored genome decodes to the body that earned its score
-    problem = api.build_problem(cfg)
+    problem = resolve.build_problem(cfg)
     last = out["generations"][-1]
     pop = problem.space.from_json(last["best_genome"])
     fit, _ = problem.evaluate_batch(pop, 0, 0)

@@ -125,7 +125,7 @@ def test_show_writes_its_three_files_and_nothing_else(tmp_path, capsys):
     ({"target_hold": 0}, "task.target_hold"),
 ])
 def test_bad_task_keys_name_the_key(task, key):
-    from evorobo.evolve.api import resolve_config
+    from evorobo.tasks.resolve import resolve_config
 
     cfg = {"experiment": {"name": "t", "seed": 1, "runs": 1},
            "task": {"kind": "pursuit", **task},

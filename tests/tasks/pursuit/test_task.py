@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from evorobo.errors import UserError
-from evorobo.evolve.api import resolve_config, run_segment
 from evorobo.tasks.pursuit.genome import table_of
 from evorobo.tasks.pursuit.task import PursuitSpace
+from evorobo.tasks.resolve import resolve_config, run_segment
 
 
 def _config(**task):

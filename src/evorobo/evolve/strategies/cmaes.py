@@ -360,16 +360,16 @@ class CMAES(StrategyBase):
         return state
 
 
-def fmin_arguments(config: dict, run_index: int) -> dict:
+def fmin_arguments(config: dict, run_index: int, problem) -> dict:
     """The arguments of `cma.fmin` that give the same run as evorobo's run `run_index` of a
     resolved `config` (with `x0 = "center"`; with "random" the first start point is given and
     fmin restarts from it): `{"x0", "sigma0", "options", "restarts", "bipop", "incpopsize"}`.
-    The objective must return what evorobo told pycma: the score, negated when maximised."""
-    from evorobo.evolve.api import build_problem, evolution_params, run_rng
+    The objective must return what evorobo told pycma: the score, negated when maximised.
+    `problem`: the config's Problem (`evorobo.tasks.resolve.build_problem(config)`)."""
+    from evorobo.evolve.api import evolution_params, run_rng
     from evorobo.evolve.strategies.registry import strategy_config
 
     cfg = strategy_config(config)
-    problem = build_problem(config)
     params = evolution_params(config)
     rng = run_rng(config["experiment"]["seed"], run_index)
     seed = int(rng.integers(1, 2**31))

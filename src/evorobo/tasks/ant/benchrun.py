@@ -39,7 +39,7 @@ def _worker_init() -> None:
 
 def _evorobo_warmup(config: dict) -> float:
     t = time.perf_counter()
-    from evorobo.evolve.api import run_segment
+    from evorobo.tasks.resolve import run_segment
 
     # both kernel paths: one chunk of ants (population <= 64) and several (the parallel one)
     for population in (50, 100):
@@ -54,7 +54,7 @@ _EVAL_CPU = [0.0]
 def _timed_problem(config: dict) -> None:
     """Wrap the cached Problem's evaluator to split a run's CPU time into evaluation and the
     rest (selection, variation, statistics)."""
-    from evorobo.evolve.api import build_problem
+    from evorobo.tasks.resolve import build_problem
 
     prob = build_problem(config)
     if getattr(prob, "_bench_timed", False):
@@ -73,8 +73,8 @@ def _timed_problem(config: dict) -> None:
 
 
 def _evorobo_run(config: dict, index: int) -> dict:
-    from evorobo.evolve.api import run_full
     from evorobo.evolve.timing import numba_clock
+    from evorobo.tasks.resolve import run_full
 
     _timed_problem(config)
     _EVAL_CPU[0] = 0.0
@@ -214,8 +214,8 @@ def bench_run(runs: int = 20, deap_runs: int | None = None, workers: int = 2,
     from rich.console import Console
     from rich.progress import Progress
 
-    from evorobo.evolve.api import resolve_config
     from evorobo.tasks.ant.trails import load_trail
+    from evorobo.tasks.resolve import resolve_config
 
     raw = {**KOZA, "experiment": {**KOZA["experiment"], "seed": seed, "runs": runs}}
     config = resolve_config(raw)

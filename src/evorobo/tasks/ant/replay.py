@@ -10,10 +10,10 @@ import numpy as np
 
 
 def replay(config: dict, genome) -> dict:
-    from evorobo.evolve.api import task_config
     from evorobo.tasks.ant.programs import ANT_PSET, parse_program
     from evorobo.tasks.ant.trace import trace_program, trace_table
     from evorobo.tasks.ant.trails import load_trail
+    from evorobo.tasks.resolve import task_config
 
     _, task = task_config(config)
     trail = load_trail(task.trail)

@@ -22,8 +22,8 @@ def replay(config: dict, genome, body_decoder) -> dict:
     `body_decoder` is the task's (evorobo.tasks.modular.task), handed over by its `replay`."""
     import mujoco
 
-    from evorobo.evolve.api import task_config
     from evorobo.tasks.modular.sim import prepare
+    from evorobo.tasks.resolve import task_config
 
     _, task = task_config(config)
     space, decode = body_decoder(task, dict(config["genome"]))

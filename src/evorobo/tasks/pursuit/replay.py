@@ -14,10 +14,10 @@ PURSUIT_MAX_SECONDS = 40.0  # the player shows at most this much of a trial
 def replay(config: dict, genome, max_seconds: float = PURSUIT_MAX_SECONDS) -> dict:
     """One fresh trial (trial 0 of the experiment seed's trial set) of a pursuit individual:
     robot, target and sensor states every sample, up to `max_seconds`."""
-    from evorobo.evolve.api import task_config
     from evorobo.tasks.pursuit import sim
     from evorobo.tasks.pursuit.genome import parse_tree, table_json, table_of
     from evorobo.tasks.pursuit.model import ACTIONS, check_morph
+    from evorobo.tasks.resolve import task_config
 
     _, task = task_config(config)
     arena = task.arena()

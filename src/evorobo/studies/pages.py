@@ -1,5 +1,7 @@
-"""`evorobo report`: the static HTML report of a results database (`evorobo reproduce`, every
-study then the report, is in `evorobo.studies.cli`)."""
+"""The report with the studies' pages: `build_report` (`evorobo.build_report`) and the command
+`evorobo report`. The report itself (`evorobo.report.site.build`) knows no study: the studies
+floor gathers their pages (`evorobo.studies.registry.report_pages`) and hands them over.
+(`evorobo reproduce`, every study then the report, is in `evorobo.studies.reproduce`.)"""
 
 from __future__ import annotations
 
@@ -10,6 +12,18 @@ from evorobo.options import dumps
 
 DEFAULT_DB = options.STANDARD_DB
 DEFAULT_OUT = Path("report")
+
+
+def build_report(db: Path, out: Path, notes: list[str] | None = None,
+                 quiet: bool = False) -> dict:
+    """Write the report of `db` into `out` with every study's page (`evorobo.report.site.build`
+    with the studies' pages); returns {"pages": [...], "notes": [...], "out": str}."""
+    from evorobo.report.site import build
+    from evorobo.studies.registry import report_pages
+
+    skipped: list[str] = []
+    pages = report_pages(skipped)
+    return build(db, out, notes, quiet, pages=pages, skipped=skipped)
 
 
 def register(commands, bench, study) -> None:
@@ -27,9 +41,7 @@ def register(commands, bench, study) -> None:
 def _report(args) -> int:
     import sys
 
-    from evorobo.report.site import build
-
-    result = build(args.db, args.out, quiet=args.quiet)
+    result = build_report(args.db, args.out, quiet=args.quiet)
     if args.json:
         print(dumps({"out": str(args.out), "index": str(args.out / "index.html"),
                           "pages": result["pages"], "notes": result["notes"]}))

@@ -28,7 +28,7 @@ def _sphere(x):
 
 
 def _config(strategy: str, dim: int, pop: int, extra: dict) -> dict:
-    from evorobo.evolve.api import resolve_config
+    from evorobo.tasks.resolve import resolve_config
 
     return resolve_config({
         "experiment": {"name": "bench", "seed": 1},
@@ -43,8 +43,9 @@ class _Ours:
     """evorobo's ask/tell for a config; `step()` returns the seconds spent in ask and tell."""
 
     def __init__(self, config: dict, measures: bool):
-        from evorobo.evolve.api import build_problem, evolution_params, run_rng
+        from evorobo.evolve.api import evolution_params, run_rng
         from evorobo.evolve.strategies.registry import driver
+        from evorobo.tasks.resolve import build_problem
 
         self.problem, self.params = build_problem(config), evolution_params(config)
         self.drv = driver(config)

@@ -1,4 +1,5 @@
-"""`evorobo bench strategies`: each strategy's ask + tell against its library (JSON)."""
+"""`evorobo bench strategies`: each strategy's ask + tell against its library (JSON), on the
+`external` task (scores computed outside the timed part)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ import json
 
 def register(commands, bench, study) -> None:
     from evorobo import options
-    from evorobo.evolve.strategies import bench as strategy_bench
+    from evorobo.tasks.external import bench as strategy_bench
 
     p = bench.add_parser("strategies", help="CMA-ES, MAP-Elites, NSGA-II: ask + tell against "
                                             "pycma, pyribs, DEAP (JSON)",
@@ -23,9 +24,9 @@ def register(commands, bench, study) -> None:
 
 def _bench(args: argparse.Namespace) -> int:
     from evorobo.errors import UserError
-    from evorobo.evolve.strategies import bench
     from evorobo.evolve.strategies.base import library
     from evorobo.options import status_console
+    from evorobo.tasks.external import bench
 
     if args.generations < 1 or args.blocks < 1:
         raise UserError("--generations and --blocks: must be at least 1")
