@@ -1,11 +1,12 @@
 """The built-in tasks follow the task protocol (evorobo.tasks.protocol) exactly."""
 
 import dataclasses
+import inspect
 
 import pytest
 
 from evorobo.errors import UserError
-from evorobo.tasks.protocol import OPTIONAL, REQUIRED, Task, check_task
+from evorobo.tasks.protocol import OPTIONAL, REQUIRED, Task, _Optional, check_task
 from evorobo.tasks.registry import builtin_tasks, load_task
 from evorobo.tasks.resolve import build_problem, resolve_config
 
@@ -42,6 +43,10 @@ def test_builtin_task_conforms(kind):
     for cls in task.GENOME_KINDS.values():
         assert dataclasses.is_dataclass(cls) and cls.__dataclass_params__.frozen
     assert set(OPTIONAL) >= {"GENOME_KINDS", "MAXIMIZE", "FITNESS_LABEL", "check_config"}
+    # replay gets what the protocol says: the typed config, the [genome] table, genome, seed
+    want = list(inspect.signature(_Optional.replay).parameters)
+    assert want == ["self", "task", "genome_config", "genome", "seed"]
+    assert list(inspect.signature(task.replay).parameters) == want[1:]
 
 
 @pytest.mark.parametrize("kind", ["ant", "pursuit"])

@@ -18,8 +18,18 @@ def _task(kind):
 
 
 def replay_for(config: dict, genome) -> dict | None:
-    fn = getattr(_task(config.get("task", {}).get("kind")), "replay", None)
-    return None if fn is None else fn(config, genome)
+    """The task's replay of `genome` under `config`: the task's `replay(task, genome_config,
+    genome, seed)` called with its typed config, the `[genome]` table and the experiment's seed
+    (0 when the config names none: a hand-built robot's)."""
+    mod = _task(config.get("task", {}).get("kind"))
+    fn = getattr(mod, "replay", None)
+    if fn is None:
+        return None
+    from evorobo.config import section
+
+    task = section(mod.TaskConfig, config["task"], "task", skip=("kind",))
+    seed = int((config.get("experiment") or {}).get("seed", 0))
+    return fn(task, dict(config["genome"]), genome, seed)
 
 
 def players_js(kinds) -> str:

@@ -79,11 +79,13 @@ class _Optional(Protocol):
         `genome` the genome kind's dataclass, `evolution` the `EvolutionParams`. Raise
         `UserError` naming the key (`"genome.max_size: ..."`)."""
 
-    def replay(self, config: dict, genome: object) -> dict | None:
+    def replay(self, task: Any, genome_config: dict, genome: object, seed: int) -> dict | None:
         """One stored genome (its JSON form) run again step by step, as a JSON-able dict
-        `{"kind": ..., ...}` for a report's player; None when the task has no replay. The
-        report shows it on the experiment's page (the best run) and on its study's page.
-        Rerunning must be exact: the same config and genome give the same trace."""
+        `{"kind": ..., ...}` for a report's player; None when the task has no replay. `task` is
+        the validated TaskConfig (as `build` gets it), `genome_config` the resolved `[genome]`
+        table (a dict with `kind`), `seed` the experiment's seed. The report shows it on the
+        experiment's page (the best run) and on its study's page. Rerunning must be exact: the
+        same config and genome give the same trace."""
 
     PLAYER: object
     """The path (`str` or `pathlib.Path`) of a JavaScript file that draws what `replay`

@@ -9,13 +9,13 @@ from __future__ import annotations
 import numpy as np
 
 
-def replay(config: dict, genome) -> dict:
+def replay(task, genome) -> dict:
+    """`genome` (an FSM table or a GP program, JSON) run again on the trail of `task` (the
+    ant's TaskConfig)."""
     from evorobo.tasks.ant.programs import ANT_PSET, parse_program
     from evorobo.tasks.ant.trace import trace_program, trace_table
     from evorobo.tasks.ant.trails import load_trail
-    from evorobo.tasks.resolve import task_config
 
-    _, task = task_config(config)
     trail = load_trail(task.trail)
     if isinstance(genome, dict) and "action" in genome:
         act = np.asarray(genome["action"], dtype=np.int64)

@@ -25,12 +25,12 @@ FITNESS_LABEL = "food eaten"
 PLAYER = Path(__file__).with_name("player.js")  # draws what `replay` returns
 
 
-def replay(config: dict, genome) -> dict:
+def replay(task: TaskConfig, genome_config: dict, genome, seed: int) -> dict:
     """A stored genome replayed for the report's player:
     an FSM table or a GP program run again on its trail."""
     from evorobo.tasks.ant.replay import replay as run
 
-    return run(config, genome)
+    return run(task, genome)
 
 
 @dataclass(frozen=True)

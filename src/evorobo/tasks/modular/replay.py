@@ -17,16 +17,15 @@ def _r(a, digits: int = 4) -> list:
     return np.round(np.asarray(a, dtype=np.float64), digits).tolist()
 
 
-def replay(config: dict, genome, body_decoder) -> dict:
-    """Module boxes (centre, rotation, half sizes) at MODULAR_FPS, and the static stairs;
+def replay(task, genome_config: dict, genome, body_decoder) -> dict:
+    """Module boxes (centre, rotation, half sizes) at MODULAR_FPS, and the static stairs, for
+    `genome` under `task` (the TaskConfig) and `genome_config` (the `[genome]` table);
     `body_decoder` is the task's (evorobo.tasks.modular.task), handed over by its `replay`."""
     import mujoco
 
     from evorobo.tasks.modular.sim import prepare
-    from evorobo.tasks.resolve import task_config
 
-    _, task = task_config(config)
-    space, decode = body_decoder(task, dict(config["genome"]))
+    space, decode = body_decoder(task, dict(genome_config))
     body = decode(space.from_json(genome), 0)
     episode = task.episode
     model, data, _, ctrl = prepare(body, task.spec, episode)

@@ -127,12 +127,12 @@ FITNESS_LABEL = "locomotion fitness (plane: distance, m; stairs: climbing level)
 PLAYER = Path(__file__).with_name("player.js")  # draws what `replay` returns
 
 
-def replay(config: dict, genome) -> dict:
+def replay(task: TaskConfig, genome_config: dict, genome, seed: int) -> dict:
     """A stored genome replayed for the report's player:
     a body simulated again in MuJoCo."""
     from evorobo.tasks.modular.replay import replay as run
 
-    return run(config, genome, body_decoder)
+    return run(task, genome_config, genome, body_decoder)
 
 
 def messy_space(task: TaskConfig, cfg: MessyConfig):

@@ -11,19 +11,18 @@ import numpy as np
 PURSUIT_MAX_SECONDS = 40.0  # the player shows at most this much of a trial
 
 
-def replay(config: dict, genome, max_seconds: float = PURSUIT_MAX_SECONDS) -> dict:
-    """One fresh trial (trial 0 of the experiment seed's trial set) of a pursuit individual:
-    robot, target and sensor states every sample, up to `max_seconds`."""
+def replay(task, genome, seed: int, max_seconds: float = PURSUIT_MAX_SECONDS) -> dict:
+    """One fresh trial (trial 0 of the trial set of the experiment seed `seed`) of a pursuit
+    individual under `task` (the TaskConfig): robot, target and sensor states every sample, up
+    to `max_seconds`."""
     from evorobo.tasks.pursuit import sim
     from evorobo.tasks.pursuit.genome import parse_tree, table_json, table_of
     from evorobo.tasks.pursuit.model import ACTIONS, check_morph
-    from evorobo.tasks.resolve import task_config
 
-    _, task = task_config(config)
     arena = task.arena()
     table = table_of(parse_tree(genome["tree"]))
     morph = check_morph(genome["morph"])
-    seed = int(config["experiment"]["seed"])
+    seed = int(seed)
     fit, dist, rows = sim.trace(table, morph, arena, seed)
     keep = rows[:, 0] <= max_seconds + 1e-9
     rows = rows[keep]

@@ -159,12 +159,12 @@ FITNESS_LABEL = "distance-keeping error (Eq. 1, mean over trials)"
 PLAYER = Path(__file__).with_name("player.js")  # draws what `replay` returns
 
 
-def replay(config: dict, genome) -> dict:
+def replay(task: TaskConfig, genome_config: dict, genome, seed: int) -> dict:
     """A stored genome replayed for the report's player:
     one fresh trial of a robot and its target."""
     from evorobo.tasks.pursuit.replay import replay as run
 
-    return run(config, genome)
+    return run(task, genome, seed)
 
 
 @dataclass
