@@ -255,7 +255,7 @@ def ask(problem: Problem, params: EvolutionParams, state: RunState) -> Asked:
     known = ops == OP_COPY
     if unchanged is not None:
         known = known | unchanged
-    inherits = getattr(kids, "inherits", None)
+    inherits = getattr(kids, "inherits", None)  # optional (genomes.space.VariedPopulation)
     inferred = np.zeros(n, bool) if inherits is None else inherits & ~known
     known = known | inferred
     known_fit, known_ok = state.fitness[idx], state.success[idx]
@@ -308,11 +308,12 @@ def _vary(problem, params, pop, idx, ops, rng):
     if params.mutation_op:
         user |= ops == OP_MUTATE
     builtin = np.where(user, OP_COPY, ops).astype(np.int8) if user.any() else ops
-    if hasattr(space, "vary_selected"):  # same result as vary_ops(take(...)), without the copy
-        kids = space.vary_selected(pop, idx, builtin, rng)
+    vary_selected = getattr(space, "vary_selected", None)  # optional (space.OptionalSpace)
+    if vary_selected is not None:  # same result as vary_ops(take(...)), without the copy
+        kids = vary_selected(pop, idx, builtin, rng)
     else:
         kids = space.vary_ops(space.take(pop, idx), builtin, rng)
-    unchanged = getattr(kids, "unchanged", None)
+    unchanged = getattr(kids, "unchanged", None)  # optional (space.VariedPopulation)
     if not user.any():
         return kids, unchanged
     return _vary_user(problem, params, pop, idx, ops, user, kids, unchanged, rng)
@@ -395,7 +396,7 @@ def tell(problem: Problem, params: EvolutionParams, asked: Asked, fitness, succe
                                   asked.generation, problem.genome_text(asked.pop, i))
         fit = np.where(bad, np.nan, fit)  # worst: missing, ranked below every score
     kids = asked.offspring
-    absorb = getattr(space, "absorb", None)
+    absorb = getattr(space, "absorb", None)  # optional (genomes.space.OptionalSpace)
     if extra and absorb is not None:  # by-products of evaluation a space keeps (GP marks)
         absorb(kids, asked.todo, extra)
     if asked.todo is not None:

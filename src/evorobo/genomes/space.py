@@ -14,18 +14,77 @@ OP_COPY, OP_CROSS, OP_MUTATE = 0, 1, 2
 
 
 class GenomeSpace(Protocol):
-    def init_population(self, n: int, rng): ...
-    def vary(self, parents, rng, crossover: float, mutation: float): ...
-    def vary_ops(self, parents, ops: np.ndarray, rng): ...
-    def take(self, pop, idx: np.ndarray): ...
-    def size(self, pop) -> int: ...
-    def sizes(self, pop) -> np.ndarray: ...
-    def to_json(self, pop, i: int) -> object: ...
-    def from_json(self, obj): ...
-    def to_text(self, pop, i: int) -> str: ...
-    def to_arrays(self, pop) -> dict[str, np.ndarray]: ...
-    def from_arrays(self, arrays): ...
-    def concat(self, pops: list): ...
+    """What the loop (`evorobo.evolve.loop`) calls on a space. Every space provides these; the
+    optional members it looks for are in `OptionalSpace` and `VariedPopulation` (a test checks
+    that the loop uses no other member)."""
+
+    def init_population(self, n: int, rng):
+        """`n` random genomes, as this space's population."""
+
+    def vary(self, parents, rng, crossover: float, mutation: float):
+        """Children of `parents` (one each, in order) by operators drawn with `draw_ops`."""
+
+    def vary_ops(self, parents, ops: np.ndarray, rng):
+        """Children of `parents`, child i made by `ops[i]` (OP_COPY, OP_CROSS with its pair
+        partner, OP_MUTATE); the population may carry `VariedPopulation`'s flags."""
+
+    def take(self, pop, idx: np.ndarray):
+        """The genomes `pop[idx]`, in that order (a new population)."""
+
+    def size(self, pop) -> int:
+        """How many genomes `pop` holds."""
+
+    def sizes(self, pop) -> np.ndarray:
+        """Each genome's size (nodes, states, genes) as int[n], for the generation records."""
+
+    def to_json(self, pop, i: int) -> object:
+        """Genome i as JSON (what the store keeps; `from_json` reads it back)."""
+
+    def from_json(self, obj):
+        """A population of the one genome `obj` (`to_json`'s form)."""
+
+    def to_text(self, pop, i: int) -> str:
+        """Genome i as text for people (an S-expression, a table)."""
+
+    def to_arrays(self, pop) -> dict[str, np.ndarray]:
+        """The population as named numpy arrays (a checkpoint; `from_arrays` reads it back)."""
+
+    def from_arrays(self, arrays):
+        """The population `to_arrays` wrote, bit for bit."""
+
+    def concat(self, pops: list):
+        """The populations one after the other, as one."""
+
+
+# The optional members the loop looks up with `getattr`: on a space, and on the population
+# that `vary_ops` or `vary_selected` returns.
+OPTIONAL_SPACE = ("vary_selected", "absorb")
+OPTIONAL_POPULATION = ("unchanged", "inherits")
+
+
+class OptionalSpace(Protocol):
+    """A space's optional members (absent: the loop does without them)."""
+
+    def vary_selected(self, pop, idx: np.ndarray, ops: np.ndarray, rng):
+        """`vary_ops(take(pop, idx), ops, rng)`, the same result, without copying the selected
+        parents first (GPSpace)."""
+
+    def absorb(self, pop, rows, extra: dict) -> None:
+        """Keep by-products of scoring `pop` (the rows `rows` were scored, None: all) that the
+        evaluator returned in `Evaluation.extra` (GPSpace: which nodes each program ran)."""
+
+
+class VariedPopulation(Protocol):
+    """Optional flags on the children `vary_ops` or `vary_selected` return (bool[n] or None).
+    Where the task is deterministic, a flagged child is scored as its parent and still counts
+    as an evaluation (it is a new genome)."""
+
+    unchanged: np.ndarray | None
+    """The child came out identical to its parent."""
+
+    inherits: np.ndarray | None
+    """The child differs from its parent only where the parent's evaluation did not go (GP
+    code an ant never ran)."""
 
 
 def draw_ops(n: int, rng: np.random.Generator, crossover: float, mutation: float) -> np.ndarray:
