@@ -15,7 +15,7 @@
 - `export`: CSV / JSON / Parquet export and the `status` summary.
 - `cli`: `evorobo run`, `evorobo status`, `evorobo export`.
 
-Design choices the issue left open (all parameters): a segment is 10 generations
+Design choices (all parameters): a segment is 10 generations
 (`--segment`); a claim's lease is 60 s, renewed every 15 s by a heartbeat thread, and a claim
 whose holder process on this host has died is free at once; a segment whose worker died is
 resubmitted up to 3 times; the same experiment name with a different config (ignoring

@@ -7,7 +7,8 @@ of evaluations per run), then reports per trail: success rate with interval, com
 E with intervals, Kim's Eq. 1 effort, Lee's cost, best fitness, this project's fitness-beta
 model of success, the pairwise significance matrix (Holm), figures, and a stated answer.
 Parameters the chapter does not give are the fields of `MemoryParams` (docs/memory-study.md).
-`--validate` runs the GP baseline's validation instead (issue 14; `ValidationParams`).
+`--validate` runs the GP baseline's validation instead (docs/memory-study.md, "Validating the GP
+baseline"; `ValidationParams`).
 """
 
 from __future__ import annotations
@@ -611,7 +612,7 @@ def report_results(db: Path, out: Path, quick: bool = False) -> dict:
                    Path(out))
 
 
-# -- validation of the GP baseline (issue 14) -----------------------------------------------------
+# -- validation of the GP baseline (docs/memory-study.md) ------------------------------------------
 
 VALIDATION_SEED = 1992
 DEAP_SEED = 1992

@@ -77,8 +77,8 @@ def _memory_captions(res: dict, label: str) -> dict:
 
 
 def memory_source(trail: str, states) -> str:
-    # Reference values we can stand behind (models.md): none of Kim's own numbers are in the
-    # source excerpt; for Koza GP on Santa Fe the literature's minimum effort is given.
+    # Reference values we can stand behind (docs/memory-study.md): none of Kim's own numbers are in
+    # the source excerpt; for Koza GP on Santa Fe the literature's minimum effort is given.
     if states is None and trail == "santafe":
         return "E ≈ 189,000 at M = 500, size limit 100 (Langdon & Poli 1998)"
     return "—"

@@ -50,7 +50,8 @@ def scaling_base() -> dict:
 # One database for every command (evorobo.options: results/evorobo.db or $EVOROBO_DB); the
 # experiment names keep the presets apart (symmetry-*, symmetry-quick-*, with the settings' tag).
 
-# What the chapter reports (models.md section 1); None where the text gives no number.
+# What the chapter reports (docs/symmetry-study.md, "Results beside the chapter"); None where the
+# text gives no number.
 CHAPTER = {
     "fitness": {"A": 0.218, "B": 0.278},
     "type_i": {"A": 0.525, "B": None},
@@ -80,13 +81,15 @@ class SymmetryParams:
     reeval_trials: int = 20
     cases: tuple[str, ...] = ("A", "B")
     noise: tuple[int, ...] = (0, 25, 50, 75, 100)
-    # Readings the source leaves open (issue 11); each is a variant's knob (symmetry_variants).
-    sensor_axis: str = "radial"  # issue 10; "heading": the reading before it
-    target: str = "two-wheeled"  # issue 10; "heading-walk": the model before it
+    # Readings the source leaves open (docs/symmetry-study.md, "Readings, variants and verdicts");
+    # each is a variant's knob (symmetry_variants).
+    sensor_axis: str = "radial"  # "heading": the first model's reading
+    target: str = "two-wheeled"  # "heading-walk": the first model's target
     gp_mode: str = "share"  # the G-P ratio as the share of disturbed developments; or "scale"
     gp_sd: float = 1.0 / 3.0  # deg, sd of the G-P disturbance (clipped to +-gp_clip)
     gp_clip: float = 1.0
-    # Search readings (issue 20): the genome space's keys, at today's values by default
+    # Search readings (docs/symmetry-study.md, "Model or search"): the genome space's keys, at
+    # today's values by default
     mutation_unit: str = "offspring"  # the mutation ratio per offspring; or "node" (per node/gene)
     morph_mutation: str = "gaussian"  # a morphology mutation: Gaussian steps; or "uniform"
     mutation_depth: int = 3  # depth of the subtrees grown by tree mutation
@@ -328,7 +331,7 @@ def run_specs(specs: list[dict], db: Path, workers: int, quiet: bool = False) ->
 # -- analysis -------------------------------------------------------------------------------------
 
 
-# Task keys that configs stored before issue 10 lack, with the model they were run under (the
+# Task keys that configs stored under the first model lack, with the model they were run under (the
 # only one there was then: `git log -p src/evorobo/tasks/pursuit/task.py`).
 OLD_TASK_DEFAULTS = {"sensor_axis": "heading", "target": "heading-walk", "integrator": "rk4"}
 
@@ -349,7 +352,7 @@ def stored_task(config: dict):
 def elite_rows(store, spec, params: SymmetryParams, config: dict | None = None) -> list[dict]:
     """The analysed elites of one experiment. The re-measurement arena and the classification
     use the experiment's own stored config (`config`, else the spec's), never today's defaults,
-    so a database made before issue 10 is analysed under the model it was run with."""
+    so a database made under the first model is analysed under the model it was run with."""
     import numpy as np
 
     from evorobo.tasks.pursuit import sim

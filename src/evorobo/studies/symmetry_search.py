@@ -1,4 +1,5 @@
-"""Model or search (issue 20): the symmetry study's runs measured against the landscape.
+"""Model or search: the symmetry study's runs measured against the landscape
+(docs/symmetry-study.md, "Model or search").
 
 The landscape (`evorobo pursuit landscape`, evorobo.tasks.pursuit.landscape) gives each case's
 optimum over every decision table and morphology. Against it:
@@ -16,7 +17,7 @@ optimum over every decision table and morphology. Against it:
   open) by the rules of `CAUSE_RULES`, from the landscape (does the model reward the chapter's
   robots?) and the search readings (do the runs find the optimum, does a search reading bring
   the claim back?).
-- **Motor readings.** `motor_evidence` applies the issue's rule for moving a motor default: the
+- **Motor readings.** `motor_evidence` applies the rule for moving a motor default: the
   chapter's constrained Table 3 robot near A's optimum *and* Table 4's near B's (within 15 %),
   and the optima near the chapter's Table 2 (within `TABLE2_MARGIN` of 0.218 and 0.278).
 
@@ -165,7 +166,7 @@ def landscape_md(stored: dict) -> str:
 
 # -- motor readings -------------------------------------------------------------------------------
 def motor_evidence(stored: dict, chapter: dict) -> list[dict]:
-    """The issue's rule for moving a motor default, per reading: the chapter's constrained
+    """The rule for moving a motor default, per reading: the chapter's constrained
     robots within FIND_MARGIN of their case's optimum in both cases, and both optima within
     TABLE2_MARGIN of the chapter's Table 2."""
     rows = []

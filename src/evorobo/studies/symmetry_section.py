@@ -154,7 +154,7 @@ def result_tables(res: dict, label: str, ch: dict) -> list[dict]:
                  f"{p['population']}, {p['generations']} generations, N = {p['trials']})",
         "headers": headers, "rows": rows,
         "note": f"Fitness re-measured on {p['reeval_trials']} fresh trials. Source: the "
-                "chapter (models.md section 1); case A's correlation is from a related "
+                "chapter (docs/symmetry-study.md); case A's correlation is from a related "
                 "report of the same experiment."})
     noise = res.get("noise", {})
     ratios = sorted({int(r) for d in noise.values() for r in d})

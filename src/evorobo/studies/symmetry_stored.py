@@ -89,7 +89,7 @@ def _commit() -> str:
 
 
 def merge_search(stored: dict, result: dict, commits: list[str], command: str) -> dict:
-    """The stored full study with the search readings of issue 20 merged in: their sensitivity
+    """The stored full study with the search readings merged in: their sensitivity
     rows and claims (from `result`, the summary.json of `evorobo study symmetry --variant
     baseline,mut-node,... --noise 0 --analyse-only` on their database), the verdicts again over
     every variant with their causes, the search table against the landscape, the landscape and

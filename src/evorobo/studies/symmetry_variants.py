@@ -32,7 +32,7 @@ VARIANTS: dict[str, tuple[str, dict]] = {
                  "radial sensor axis, two-wheeled target, G-P noise as the share of disturbed "
                  "developments (sd 1/3 deg, clipped to +-1 deg), Type I/II on the met states",
                  {}),
-    "table-class": ("Type I/II from the whole 4-entry table (the reading before issue 11); "
+    "table-class": ("Type I/II from the whole 4-entry table (the study's first reading); "
                     "analysis only, the baseline's runs", {"classify": "table"}),
     "n5": ("N = 5 trials per evaluation", {"trials": 5}),
     "n10": ("N = 10 trials per evaluation", {"trials": 10}),
@@ -43,13 +43,14 @@ VARIANTS: dict[str, tuple[str, dict]] = {
                {"gp_sd": 1.0}),
     "gp-scale": ("G-P noise: every development disturbed, sd = ratio x 1 deg, clipped to +-1 deg",
                  {"gp_mode": "scale", "gp_sd": 1.0}),
-    "heading-axis": ("sensor axis at gamma from the heading (before issue 10)",
+    "heading-axis": ("sensor axis at gamma from the heading (the first model's)",
                      {"sensor_axis": "heading"}),
-    "walk-target": ("target: full speed, random heading walk (before issue 10)",
+    "walk-target": ("target: full speed, random heading walk (the first model's)",
                     {"target": "heading-walk"}),
-    "old-model": ("both model readings before issue 10 (heading axis, heading-walk target; "
+    "old-model": ("both readings of the first model (heading axis, heading-walk target; "
                   "exact integrator)", {"sensor_axis": "heading", "target": "heading-walk"}),
-    # the search readings (issue 20): the same model, another reading of the variation
+    # the search readings (docs/symmetry-study.md, "Model or search"): the same model, another
+    # reading of the variation
     "mut-node": ("mutation ratio 0.1 read per node and gene: every offspring has each tree node "
                  "point-mutated and each morphology gene mutated with probability 0.1 (no "
                  "offspring-wise mutation)", {"mutation": 0.0, "mutation_unit": "node"}),
@@ -110,7 +111,7 @@ def name_suffix(params, ratio: int) -> str:
     if ratio > 0 and (params.gp_mode, params.gp_sd, params.gp_clip) != ("share", 1.0 / 3.0,
                                                                           1.0):
         parts.append(f"gp-{params.gp_mode}{params.gp_sd:g}c{params.gp_clip:g}")
-    # the search readings (issue 20)
+    # the search readings (docs/symmetry-study.md, "Model or search")
     if params.mutation_unit == "node":
         parts.append("mut-node")
     elif round(params.mutation, 9) != 0.1:

@@ -27,7 +27,7 @@ KOZA = {
                   "tournament_size": 7, "crossover": 0.9, "mutation": 0.0,
                   "reproduction": 0.1, "stop_at_success": False},
 }
-TARGET_CPU = 0.044  # core-seconds per run: 10x ECJ (0.44 in one warm JVM, issue 21)
+TARGET_CPU = 0.044  # core-seconds per run: 10x ECJ (0.44 s in one warm JVM, measured)
 TARGET_SPEEDUP = 50.0
 
 

@@ -1,4 +1,5 @@
-"""Koza's (1992) Santa Fe GP run in DEAP, for the memory study's validation (issue 14).
+"""Koza's (1992) Santa Fe GP run in DEAP, for the memory study's validation
+(docs/memory-study.md, "Validating the GP baseline").
 
 The same experiment as evorobo's `selection = "koza"` runs: population 500, 51 generations
 (0..50), ramped half-and-half over depths 2..6 (DEAP's `genHalfAndHalf`), fitness-proportionate

@@ -1,8 +1,8 @@
 """The ant kernel: a batch of Mealy machines on a toroidal trail, in Numba.
 
-Semantics (`shared/notes/models.md`, section 2): the ant starts at row 0, column 0 facing east;
-each action is one time step; a pellet eaten by the last allowed step counts; an ant stops as soon
-as it has eaten all the food. Controllers are packed tables ``next << 2 | action`` indexed
+Semantics (Koza's artificial ant; docs/memory-study.md): the ant starts at row 0, column 0 facing
+east; each action is one time step; a pellet eaten by the last allowed step counts; an ant stops as
+soon as it has eaten all the food. Controllers are packed tables ``next << 2 | action`` indexed
 ``[state, food_ahead]`` (see `programs.py`).
 
 Speed: one ant's step is a chain of dependent loads (cell ahead -> food bit -> table entry), so

@@ -1,11 +1,11 @@
 """Koza's artificial-ant programs and their compilation to Mealy finite-state machines.
 
-A program restarts from its root whenever it finishes. Between two action leaves no action runs,
-so the food-ahead bit cannot change: the leaf that runs next depends only on the leaf that ran
-last and the bit. The states of the machine are therefore the program's action leaves
-(`shared/notes/models.md`, section 2). State ``k`` means "leaf ``k`` has just run", leaves numbered
-in prefix order; the last leaf in prefix order always ends the program, so "it has just run" is
-the same as "nothing has run yet" and it is renumbered to be the start state 0.
+A program restarts from its root whenever it finishes. Between two action leaves no action runs, so
+the food-ahead bit cannot change: the leaf that runs next depends only on the leaf that ran last and
+the bit. The states of the machine are therefore the program's action leaves (Koza's ant: an action
+leaf is one time step). State ``k`` means "leaf ``k`` has just run", leaves numbered in prefix
+order; the last leaf in prefix order always ends the program, so "it has just run" is the same as
+"nothing has run yet" and it is renumbered to be the start state 0.
 
 Kernel tables are int32 entries indexed ``[state, food_bit]``, packed as ``next_state << 3 | code``
 where ``code`` = ``moves << 2 | turn`` (move: 4, left: 3, right: 1; turn is added to the heading

@@ -1,6 +1,6 @@
 """Ant trails: toroidal grids of food pellets.
 
-Text format (the one of `shared/reference/trails/`): one line per row, row 0 at the top, `#` food,
+Text format (the one of `evorobo/data/trails/`): one line per row, row 0 at the top, `#` food,
 `.` empty. Blank lines at the end are ignored. The ant starts at row 0, column 0, facing east.
 """
 

@@ -10,7 +10,7 @@ evaluation left out) against the library called directly, side by side in one pr
 Both sides score the same function (sphere; the descriptors are the first two genes) outside
 the timed part. Blocks of generations alternate between the two sides and the medians of the
 blocks are compared, so a change of load hits both alike. The ratio is evorobo's time over the
-library's; the issue's target is at most 1.5.
+library's; the target is at most 1.5 (docs/strategies.md).
 """
 
 from __future__ import annotations

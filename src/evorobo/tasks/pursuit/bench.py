@@ -2,7 +2,7 @@
 NumPy twin vectorised over lanes.
 
 Per case: robot-seconds per second of the exact kernel (kernel.py, at its chosen step) and of the
-RK4 kernel (rk4.py, the kernel before issue 10, at the case's chosen step: A 0.05 s, B 0.02 s),
+RK4 kernel (rk4.py, the first kernel built, at the case's chosen step: A 0.05 s, B 0.02 s),
 timed side by side (interleaved repeats, medians) on a study-sized generation (300 random genomes
 x 5 trials, T drawn in [20, 90] s), and the accuracy of each against RK4 at 1 ms (the step
 study's criterion: mean relative fitness error over 100 random genomes x 4 trials).
@@ -23,7 +23,7 @@ import numpy as np
 from evorobo.tasks.pursuit import accuracy, rk4, sim
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW, TARGET_ACTION_CDF, TORQUES, Arena
 
-RK4_DT = {"A": 0.05, "B": 0.02}  # the steps chosen for the RK4 kernel before issue 10
+RK4_DT = {"A": 0.05, "B": 0.02}  # the steps chosen for the RK4 kernel (the first kernel built)
 
 _GOLD = np.uint64(0x9E3779B97F4A7C15)
 

@@ -1,4 +1,5 @@
-"""Type I / Type II on the states a robot actually meets (issue 11).
+"""Type I / Type II on the states a robot actually meets (docs/symmetry-study.md,
+"Type I and Type II on the states the robot meets").
 
 `analysis.analyse` classifies an individual from its whole 4-entry table. The chapter classifies
 what the robot does: Type I "divides the state space into two regions and assigns two actions"

@@ -12,8 +12,8 @@ turn rate w and the heading theta of each body have closed forms,
 and only the position needs quadrature: 2-point Gauss-Legendre on each interval. A sensor period
 (0.1 s) is first flown as one interval; when the two bodies overlap at its end or at its
 (Hermite) midpoint, the period is flown again in sub-intervals of dt (0.05 s by default) with the
-impacts resolved after each by the projection of the RK4 kernel (`rk4.py`, the kernel before
-issue 10, kept as the reference).
+impacts resolved after each by the projection of the RK4 kernel (`rk4.py`, the first kernel
+built, kept as the reference).
 A body beyond a wall is projected back at the end of its interval (the tangential motion is kept
 either way, so walls need no sub-intervals). Eq. 1 is integrated by Simpson's rule on each
 interval, the midpoint positions from the cubic Hermite interpolant of the end positions and

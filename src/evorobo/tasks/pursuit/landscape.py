@@ -1,4 +1,5 @@
-"""The landscape of the pursuit task (issue 20): every decision table, its morphology optimised.
+"""The landscape of the pursuit task: every decision table, its morphology optimised
+(docs/symmetry-study.md, "Model or search").
 
 With two one-bit sensors every decision tree is one of 5^4 = 625 tables (L, R) -> action, so
 the whole task is 625 tables x a 6-angle morphology, and its optimum can be searched for

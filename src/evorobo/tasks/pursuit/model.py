@@ -1,4 +1,4 @@
-"""Physical model of the pursuit arena (Yasuda et al., models.md section 1).
+"""Physical model of the pursuit arena (Yasuda et al.; docs/pursuit-model.md).
 
 Everything the source leaves open is a field of `Arena` with the default documented here and in
 docs/symmetry-study.md. `Arena.pack()` gives the float64 parameter vector the kernels read; the
@@ -21,23 +21,23 @@ Target (`target`): "two-wheeled" (the default) is a body of the robot's size and
 same Eq. 2 and friction, driven by random motor actions: every `target_hold` sensor samples it
 draws a new action (MOVE_F 1/2, TURN_L 1/5, TURN_R 1/5, MOVE_B 1/20, STOP 1/20, from the
 counter-based generator, shared by every individual of a generation), with torques in units of
-c_v v_target R_t / 2, so its top speed is the case's target speed. "heading-walk" (the model
-before issue 10) drives at the case's target speed while its heading takes a normal step (sd
-`target_turn_sd`) at every sensor sample and is mirrored at a wall.
-Motor readings (issue 20; the chapter's Fig. 4, "robotic behaviors for each motor node", is not
-in our copy of the text, so these are readings, each a field): `turn` "spin" (the default: the
-wheels turn in opposite directions and the robot turns in place at v_max / r) or "pivot" (the
-inner wheel stands still and the robot pivots about it: centre speed v_max / 2, turn rate
-v_max / (2 r)); `backward_speed` is MOVE_B's speed as a fraction of MOVE_F's (1.0, the default);
-`stop` "coast" (the default: STOP is zero torque, the floor friction stops the robot within a
-few tau) or "brake" (STOP stops the robot at once: its speed and turn rate are set to 0 at the
-start of the sample). The readings are the robot's motor nodes: the random target keeps the
-default actions (spin, full backward speed, coast). The robot's torques reach the kernels
-through the packed parameter vector (`P_TORQUE`), not as a constant frozen at compile time.
+c_v v_target R_t / 2, so its top speed is the case's target speed. "heading-walk" (the first
+model built; docs/pursuit-model.md) drives at the case's target speed while its heading takes a
+normal step (sd `target_turn_sd`) at every sensor sample and is mirrored at a wall.
+Motor readings (docs/pursuit-model.md; the chapter's Fig. 4, "robotic behaviors for each motor
+node", is not in our copy of the text, so these are readings, each a field): `turn` "spin" (the
+default: the wheels turn in opposite directions and the robot turns in place at v_max / r) or
+"pivot" (the inner wheel stands still and the robot pivots about it: centre speed v_max / 2, turn
+rate v_max / (2 r)); `backward_speed` is MOVE_B's speed as a fraction of MOVE_F's (1.0, the
+default); `stop` "coast" (the default: STOP is zero torque, the floor friction stops the robot
+within a few tau) or "brake" (STOP stops the robot at once: its speed and turn rate are set to 0 at
+the start of the sample). The readings are the robot's motor nodes: the random target keeps the
+default actions (spin, full backward speed, coast). The robot's torques reach the kernels through
+the packed parameter vector (`P_TORQUE`), not as a constant frozen at compile time.
 Integrators (`integrator`): "exact" (the default) advances v, w and theta in closed form between
 samples (the torques are constant there) and the positions by 2-point Gauss-Legendre quadrature,
 one interval per sample, or sub-intervals of `dt` for a sample at whose end the bodies overlap;
-"rk4" is the classic RK4 step of `dt` of the kernel before issue 10 (kept as the reference for
+"rk4" is the classic RK4 step of `dt` of the first kernel built (kept as the reference for
 the step study and the benchmark).
 Impacts: plastic, by projection: after every step, overlapping bodies are pushed apart along the
 contact normal (robot-target: half each, as for two equal masses; a wall takes the whole
@@ -110,7 +110,7 @@ class Arena:
     robot_speed: float | None = None  # m/s; None: the case's value
     target_speed: float | None = None
     sensor_axis: str = "radial"  # "radial": axis at alpha + gamma; "heading": at gamma
-    target: str = "two-wheeled"  # or "heading-walk" (the model before issue 10)
+    target: str = "two-wheeled"  # or "heading-walk" (the first model built)
     target_hold: int = 5  # sensor samples each random target action is held (0.5 s)
     integrator: str = "exact"  # or "rk4"
     turn: str = "spin"  # the robot's TURN_L/TURN_R: "spin" in place or "pivot" about a wheel

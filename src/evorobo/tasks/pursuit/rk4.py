@@ -1,4 +1,4 @@
-"""The RK4 kernel of the pursuit arena (`integrator = "rk4"`): the kernel before issue 10, kept as
+"""The RK4 kernel of the pursuit arena (`integrator = "rk4"`): the first kernel built, kept as
 the reference of the step study (1 ms) and of `evorobo bench pursuit`.
 
 Classic RK4 on (x, y, theta, v, w) of each body with the torques held, impacts resolved after

@@ -1,11 +1,11 @@
 """Python entry points over the kernel: trial setups, population evaluation, one traced trial.
 
-Eq. 1 (models.md): a trial scores (1/T) * integral of alpha * (|X - P| - D)^2 dt (trapezoid on
-the integration grid), alpha = sqrt(2) H / D inside the circle and 1 outside; an individual's
-fitness is the mean over its N trials (lower is better). Each trial draws its T uniformly in
-[t_min, t_max] (rounded to the sensor period) and its start positions uniformly in the centre
-region; these and the target's random heading steps are shared by all individuals evaluated with
-the same seed (common random numbers), while sensor errors are keyed by individual.
+Eq. 1 (docs/pursuit-model.md): a trial scores (1/T) * integral of alpha * (|X - P| - D)^2 dt
+(trapezoid on the integration grid), alpha = sqrt(2) H / D inside the circle and 1 outside; an
+individual's fitness is the mean over its N trials (lower is better). Each trial draws its T
+uniformly in [t_min, t_max] (rounded to the sensor period) and its start positions uniformly in the
+centre region; these and the target's random heading steps are shared by all individuals evaluated
+with the same seed (common random numbers), while sensor errors are keyed by individual.
 """
 
 from __future__ import annotations

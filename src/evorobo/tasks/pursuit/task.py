@@ -1,4 +1,4 @@
-"""The symmetry study's task: `[task] kind = "pursuit"` (Yasuda et al.; models.md section 1).
+"""The symmetry study's task: `[task] kind = "pursuit"` (Yasuda et al.; docs/pursuit-model.md).
 
 An individual is a typed GP decision tree (the intelligence gene) plus the 6-real morphology gene
 (alpha, beta, gamma of each sensor, degrees). Both are varied together by `PursuitSpace`: a
@@ -7,14 +7,14 @@ individual has its tree mutated (subtree mutation) or, with probability `morph_s
 morphology (Gaussian, sigma relative to each gene's range). Fitness is Eq. 1 averaged over
 `trials` trials (minimised); every generation draws fresh trials from the loop's seed.
 
-Search readings (issue 20; `[genome]` keys, recorded only when they differ from the default, so
-older configs keep their hashes): `mutation_unit = "node"` reads the chapter's mutation ratio per
-node and gene instead of per offspring: every offspring (copied or crossed, as the loop's
-operators made it) then has each tree node point-mutated (replaced by a primitive of the same
-signature: L <-> R, AND <-> OR, an action by another) and each morphology gene mutated with
-probability `node_rate`; the study sets the loop's own mutation share to 0 for it.
-`morph_mutation = "uniform"`: a morphology mutation redraws one gene, chosen at random,
-uniformly over its range (instead of the Gaussian step of every gene).
+Search readings (docs/symmetry-study.md, "Model or search"; `[genome]` keys, recorded only when they
+differ from the default, so older configs keep their hashes): `mutation_unit = "node"` reads the
+chapter's mutation ratio per node and gene instead of per offspring: every offspring (copied or
+crossed, as the loop's operators made it) then has each tree node point-mutated (replaced by a
+primitive of the same signature: L <-> R, AND <-> OR, an action by another) and each morphology gene
+mutated with probability `node_rate`; the study sets the loop's own mutation share to 0 for it.
+`morph_mutation = "uniform"`: a morphology mutation redraws one gene, chosen at random, uniformly
+over its range (instead of the Gaussian step of every gene).
 """
 
 from __future__ import annotations
@@ -74,8 +74,9 @@ class TaskConfig:
     gp_noise_clip: float = param(1.0, min=0.0, max=90.0,
                                  help="G-P disturbance clipped to +- this, deg (source: 1)",
                                  omit_default=True)
-    # The motor readings (issue 20; Fig. 4 is missing from the text): the robot's actions only,
-    # the random target keeps the defaults. Omitted from resolved configs at their defaults.
+    # The motor readings (docs/pursuit-model.md; Fig. 4 is missing from the text): the robot's
+    # actions only, the random target keeps the defaults. Omitted from resolved configs at their
+    # defaults.
     turn: str = param("spin", choices=TURNS,
                       help="the robot's TURN_L/R: spin in place (wheels opposite) or pivot about "
                            "the inner wheel (outer wheel only)", omit_default=True)
@@ -131,7 +132,7 @@ class PursuitGenome:
     morph_share: float = param(0.5, min=0.0, max=1.0,
                                help="share of mutations that change the morphology")
     blend_alpha: float = param(0.5, min=0.0)
-    # the search readings (issue 20), omitted from resolved configs at their defaults
+    # the search readings (docs/symmetry-study.md), omitted from resolved configs at their defaults
     mutation_unit: str = param("offspring", choices=MUTATION_UNITS,
                                help="offspring: the loop's mutation share mutates an offspring "
                                     "once; node: every offspring's nodes and genes are each "
