@@ -120,6 +120,13 @@ def main(argv: list[str] | None = None) -> int:
             return 130
         except BrokenPipeError:
             return 0
+        except SystemError as exc:  # a signal that landed inside compiled code
+            found = signals.interrupt_in(exc)
+            if found is None:
+                raise
+            term = isinstance(found, signals.Terminated)
+            print(signals.message(15) if term else "evorobo: interrupted", file=sys.stderr)
+            return signals.exit_status(15) if term else 130
         except MemoryError:
             print("evorobo: error: out of memory (a population, genome or table larger than "
                   "this machine holds: lower evolution.population or the genome's size)",

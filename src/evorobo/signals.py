@@ -32,6 +32,20 @@ class Terminated(KeyboardInterrupt):
     """SIGTERM, raised in the main thread like KeyboardInterrupt; the command exits 143."""
 
 
+def interrupt_in(exc: BaseException | None) -> KeyboardInterrupt | None:
+    """The Ctrl-C or SIGTERM behind an exception, if any: a signal landing while compiled code
+    (a Numba kernel) calls back into Python surfaces as a `SystemError` ("returned a result
+    with an exception set") whose cause is our KeyboardInterrupt. Such an error is the signal,
+    not a failure of the run."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
+
+
 def exit_status(signum: int) -> int:
     return 128 + int(signum)
 

@@ -175,3 +175,69 @@ def test_a_second_signal_stops_a_hung_command_with_its_stacks(tmp_path):
     stacks = Path(m.group(2)).read_text()
     os.unlink(m.group(2))
     assert "Thread" in stacks and "concurrent/futures" in stacks
+
+
+def test_a_signal_inside_compiled_code_is_the_signal(tmp_path, monkeypatch):
+    """Ctrl-C landing while a Numba kernel calls back into Python surfaces as a SystemError
+    whose cause is the KeyboardInterrupt: it is the signal (130 / 143), not a failed run."""
+    from evorobo import signals
+    from evorobo.cli import main
+
+    def wrapped(cause):
+        try:
+            try:
+                raise cause
+            except KeyboardInterrupt as ki:
+                raise SystemError("CPUDispatcher(f) returned a result with an exception "
+                                  "set") from ki
+        except SystemError as exc:
+            return exc
+
+    assert isinstance(signals.interrupt_in(wrapped(KeyboardInterrupt())), KeyboardInterrupt)
+    assert isinstance(signals.interrupt_in(wrapped(signals.Terminated())), signals.Terminated)
+    assert signals.interrupt_in(SystemError("a real one")) is None
+    assert signals.interrupt_in(ValueError("x")) is None
+
+    import evorobo.runs.cli as runs_cli
+
+    def boom(args):
+        raise wrapped(KeyboardInterrupt())
+
+    monkeypatch.setattr(runs_cli, "_status", boom)
+    db = tmp_path / "s.db"
+    sqlite3.connect(db).close()
+    assert main(["status", "--db", str(db)]) == 130
+    monkeypatch.setattr(runs_cli, "_status",
+                        lambda args: (_ for _ in ()).throw(wrapped(signals.Terminated())))
+    assert main(["status", "--db", str(db)]) == 143
+    monkeypatch.setattr(runs_cli, "_status",
+                        lambda args: (_ for _ in ()).throw(SystemError("a real one")))
+    with pytest.raises(SystemError):  # not a signal: a bug, shown as one
+        main(["status", "--db", str(db)])
+
+
+def test_a_signal_inside_the_evaluator_is_not_a_fitness_error():
+    """`evolve.evaluation.score` passes the signal on at once (no genome-by-genome search for
+    a culprit, no EvaluationError)."""
+    import numpy as np
+
+    from evorobo.evolve.evaluation import score
+
+    class Space:
+        def size(self, pop):
+            return 3
+
+    class Problem:
+        space, split = Space(), "genome"
+        calls = 0
+
+        def evaluate_full(self, pop, generation, seed, index):
+            Problem.calls += 1
+            try:
+                raise KeyboardInterrupt
+            except KeyboardInterrupt as ki:
+                raise SystemError("returned a result with an exception set") from ki
+
+    with pytest.raises(KeyboardInterrupt):
+        score(Problem(), np.zeros(3), 0, 1)
+    assert Problem.calls == 1

@@ -299,6 +299,10 @@ def run_experiment(
                 try:
                     result, wall, cpu = fut.result()
                 except Exception as exc:
+                    from evorobo import signals
+
+                    if signals.interrupt_in(exc) is not None:  # Ctrl-C inside a kernel call
+                        raise signals.interrupt_in(exc) from None
                     if ex.retryable(exc) and tries < MAX_RETRIES:
                         submit(idx, checkpoint, tries + 1)
                         continue
