@@ -22,7 +22,13 @@ def test_hand_built_runs_are_the_same_with_any_workers_and_resume(tmp_path, caps
                                                                   monkeypatch):
     a, b = tmp_path / "a", tmp_path / "b"
     assert main(TINY + ["--out", str(a)]) == 0
+    import os
+
+    env = os.environ.get("NUMBA_NUM_THREADS")
     assert main(TINY + ["--out", str(b), "--workers", "2"]) == 0
+    # the workers' thread count is theirs: set here, it broke later Numba kernels in this
+    # process ("Cannot set NUMBA_NUM_THREADS ... once the threads have been launched")
+    assert os.environ.get("NUMBA_NUM_THREADS") == env
     ra, rb = _runs(a), _runs(b)
     assert sorted(ra) == ["plane-leg1-run0.json", "plane-leg1-run1.json"]
     for k in ra:

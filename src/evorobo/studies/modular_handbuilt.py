@@ -166,14 +166,21 @@ def run_jobs(jobs: list[dict], folder: Path, workers: int = 1, quiet: bool = Fal
         for i, a in todo:
             report(i, _run_one(a))
         return results
+    import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    # spawned workers with one Numba thread each; this process's own environment is left as it
+    # is (a thread count set here would clash with Numba threads already started in it)
+    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                             initializer=_one_thread) as pool:
         futs = {pool.submit(_run_one, a): i for i, a in todo}
         for f in as_completed(futs):
             report(futs[f], f.result())
     return results
+
+
+def _one_thread() -> None:
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 
 QUICK = {"budget": 96, "runs": 1, "duration": 4.0}
