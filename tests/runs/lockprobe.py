@@ -9,9 +9,9 @@ shutdown (the rare hang of `run --workers 2` on Ctrl-C); with it, the command ex
 
 import concurrent.futures._base as base
 import contextlib
-import os
 import signal
 import sys
+import threading
 
 from evorobo import signals, start
 
@@ -19,12 +19,19 @@ CALLS = {"n": 0}
 
 
 def enter(self):
+    # Only the main thread's waits count: Python runs the handler in the main thread, so a
+    # signal sent from another thread's wait would land elsewhere, with no lock held (the
+    # probe then did not hang, now and then, under load).
+    main = threading.current_thread() is threading.main_thread()
     for i, future in enumerate(self.futures):
         future._condition.acquire()
-        if i == 0 and len(self.futures) >= 2:
+        # ... and only while that future is still to finish: its result (or the error of a
+        # stopped worker) is then set later, through the lock left held: the hang
+        if (main and i == 0 and len(self.futures) >= 2
+                and future._state in (base.PENDING, base.RUNNING)):
             CALLS["n"] += 1
             if CALLS["n"] == 6:
-                os.kill(os.getpid(), signal.SIGINT)  # arrives now, one lock taken
+                signal.raise_signal(signal.SIGINT)  # handled at once, one lock taken
 
 
 if __name__ == "__main__":

@@ -377,13 +377,12 @@ def _genome_out(space, obj, key: str, path: str):
 
 
 # -- tell ----------------------------------------------------------------------------------------
-def tell(problem: Problem, params: EvolutionParams, asked: Asked, fitness, success=None,
-         extra: dict | None = None):
-    """The scores of `asked.pop` -> (the new state, the generation's record)."""
-    maximize = direction(problem, params)
-    space = problem.space
+def clean_scores(problem: Problem, params: EvolutionParams, asked, fitness, success):
+    """(fit, ok, n_bad): the task's outcome for `asked.pop`, shapes checked, NaN and +-inf
+    handled by `evolution.non_finite` ("worst": stored as missing, ranked below every score;
+    "error": an EvaluationError naming the genome). Every strategy's tell starts here."""
     fit, ok = problem.outcome(fitness, success)
-    m = space.size(asked.pop)
+    m = problem.space.size(asked.pop)
     if fit.shape != (m,) or ok.shape != (m,):
         raise UserError(f"tell: expected {m} scores (and success flags) for generation "
                         f"{asked.generation}, found shapes {fit.shape} and {ok.shape}")
@@ -394,7 +393,17 @@ def tell(problem: Problem, params: EvolutionParams, asked: Asked, fitness, succe
             i = int(np.argmax(bad))
             raise EvaluationError(f"the fitness is {fit[i]} (evolution.non_finite = \"error\")",
                                   asked.generation, problem.genome_text(asked.pop, i))
-        fit = np.where(bad, np.nan, fit)  # worst: missing, ranked below every score
+        fit = np.where(bad, np.nan, fit)
+    return fit, ok, n_bad
+
+
+def tell(problem: Problem, params: EvolutionParams, asked: Asked, fitness, success=None,
+         extra: dict | None = None):
+    """The scores of `asked.pop` -> (the new state, the generation's record)."""
+    maximize = direction(problem, params)
+    space = problem.space
+    fit, ok, n_bad = clean_scores(problem, params, asked, fitness, success)
+    m = len(fit)  # the genomes scored this generation
     kids = asked.offspring
     absorb = getattr(space, "absorb", None)  # optional (genomes.space.OptionalSpace)
     if extra and absorb is not None:  # by-products of evaluation a space keeps (GP marks)

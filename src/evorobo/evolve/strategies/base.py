@@ -18,9 +18,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from evorobo.errors import UserError
-from evorobo.evolve.evaluation import EvaluationError, evaluate
+from evorobo.evolve.evaluation import evaluate
 from evorobo.evolve.kernels import generation_stats
-from evorobo.evolve.loop import Asked, direction
+from evorobo.evolve.loop import Asked, clean_scores, direction  # noqa: F401 (re-exported)
 
 __all__ = ["StrategyAsked", "StrategyBase", "StrategyState", "direction", "library",
            "measure_values"]
@@ -83,25 +83,6 @@ def measure_values(problem, pop, extra: dict, names, where: str, generation: int
                             f"({n}); found shape {v.shape} in generation {generation}")
         cols.append(v)
     return np.stack(cols, axis=1) if cols else np.zeros((n, 0))
-
-
-def clean_scores(problem, params, asked, fitness, success):
-    """(fit, ok, n_bad): the task's outcome, shapes checked, NaN/inf handled as the GA does
-    (`evolution.non_finite`: worst, stored as missing; or an EvaluationError)."""
-    fit, ok = problem.outcome(fitness, success)
-    m = problem.space.size(asked.pop)
-    if fit.shape != (m,) or ok.shape != (m,):
-        raise UserError(f"tell: expected {m} scores (and success flags) for generation "
-                        f"{asked.generation}, found shapes {fit.shape} and {ok.shape}")
-    bad = ~np.isfinite(fit)
-    n_bad = int(np.count_nonzero(bad))
-    if n_bad:
-        if params.non_finite == "error":
-            i = int(np.argmax(bad))
-            raise EvaluationError(f"the fitness is {fit[i]} (evolution.non_finite = \"error\")",
-                                  asked.generation, problem.genome_text(asked.pop, i))
-        fit = np.where(bad, np.nan, fit)
-    return fit, ok, n_bad
 
 
 def _better(a: float, b: float, maximize: bool) -> bool:
