@@ -71,8 +71,9 @@ def score(problem, pop, generation: int, seed: int, index: np.ndarray | None = N
     except Exception as exc:
         from evorobo.signals import interrupt_in
 
-        if interrupt_in(exc) is not None:  # Ctrl-C inside a kernel: no genome to blame
-            raise interrupt_in(exc) from None
+        signal_exc = interrupt_in(exc)  # Ctrl-C inside a kernel: no genome to blame
+        if signal_exc is not None:
+            raise signal_exc from None
         tb = traceback.format_exc()
         bad = _culprit(problem, pop, generation, seed, index, exc)
         text = None if bad is None else problem.genome_text(pop, bad)

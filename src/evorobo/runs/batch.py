@@ -301,8 +301,9 @@ def run_experiment(
                 except Exception as exc:
                     from evorobo import signals
 
-                    if signals.interrupt_in(exc) is not None:  # Ctrl-C inside a kernel call
-                        raise signals.interrupt_in(exc) from None
+                    signal_exc = signals.interrupt_in(exc)  # Ctrl-C inside a kernel call
+                    if signal_exc is not None:
+                        raise signal_exc from None
                     if ex.retryable(exc) and tries < MAX_RETRIES:
                         submit(idx, checkpoint, tries + 1)
                         continue
