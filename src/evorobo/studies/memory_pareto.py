@@ -14,7 +14,6 @@ variation (crossover of state rows, mutation of entries).
 
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -86,12 +85,13 @@ def run(args) -> int:
     seconds = time.perf_counter() - t0
     result = analyse(db, specs, params, args.quick)
     result["seconds_running"] = None if args.analyse_only else round(seconds, 1)
-    out.mkdir(parents=True, exist_ok=True)
-    result["figures"] = figures(result, out)
-    from evorobo.files import write_output
+    from evorobo.files import ensure_dir, write_texts
+    from evorobo.options import dumps
 
-    write_output(out / "pareto.json", lambda f: json.dump(result, f, indent=1), "--out")
-    write_output(out / "pareto.md", lambda f: f.write(markdown(result)), "--out")
+    ensure_dir(out)
+    result["figures"] = figures(result, out)
+    write_texts({out / "pareto.json": dumps(result, indent=1),  # written together
+                 out / "pareto.md": markdown(result)})
     con = options.results_console()
     con.print(markdown(result), markup=False, highlight=False)
     con.print(f"tables, figures and pareto.json in {out}"

@@ -103,12 +103,13 @@ def run(args, symmetry) -> int:
     seconds = time.perf_counter() - t0
     result = analyse(db, plan, params, symmetry)
     result["seconds_running"] = None if args.analyse_only else round(seconds, 1)
-    out.mkdir(parents=True, exist_ok=True)
-    result["figures"] = figures(result, plan, out)
-    from evorobo.files import write_output
+    from evorobo.files import ensure_dir, write_texts
+    from evorobo.options import dumps
 
-    write_output(out / "illuminate.json", lambda f: json.dump(result, f, indent=1), "--out")
-    write_output(out / "illuminate.md", lambda f: f.write(markdown(result)), "--out")
+    ensure_dir(out)
+    result["figures"] = figures(result, plan, out)
+    write_texts({out / "illuminate.json": dumps(result, indent=1),  # written together
+                 out / "illuminate.md": markdown(result)})
     con = options.results_console()
     con.print(markdown(result), markup=False, highlight=False)
     con.print(f"tables, figures and illuminate.json in {out}"
