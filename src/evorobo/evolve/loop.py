@@ -190,9 +190,14 @@ def _better(a: float, b: float, maximize: bool) -> bool:
     return a > b if maximize else a < b
 
 
-def _after_eval(problem: Problem, params: EvolutionParams, pop, fit, ok, generation: int,
-                evaluations: int, prev: RunState | None, rng, maximize: bool,
-                non_finite: int = 0):
+def summarise(problem: Problem, params: EvolutionParams, pop, fit, ok, generation: int,
+              evaluations: int, prev, maximize: bool, non_finite: int = 0,
+              done: bool = False) -> tuple[dict, dict]:
+    """A generation's record and the run's progress after it (`prev`: the state before, None
+    at generation 0; any strategy's state with `best_fitness`, `best_genome`, `best_text`,
+    `first_success`, `non_finite`). `done`: the strategy itself has finished. Returns
+    (record, progress), progress holding best_fitness, best_genome, best_text (the best ever),
+    first_success, finished and non_finite (the run's total)."""
     space = problem.space
     b, best, mean, median, worst, mean_size = generation_stats(fit, maximize, space.sizes(pop))
     b = int(b)
@@ -206,10 +211,8 @@ def _after_eval(problem: Problem, params: EvolutionParams, pop, fit, ok, generat
         bf, bg, bt = float(fit[b]), best_genome, best_text
     else:
         bf, bg, bt = prev.best_fitness, prev.best_genome, prev.best_text
-    finished = generation >= params.generations - 1 or (params.stop_at_success and n_ok > 0)
-    total_bad = (prev.non_finite if prev is not None else 0) + non_finite
-    state = RunState(pop, fit, ok, generation, evaluations, bf, bg, bt, first, finished, rng,
-                     total_bad)
+    finished = (done or generation >= params.generations - 1
+                or (params.stop_at_success and n_ok > 0))
     record = {
         "generation": generation,
         "best": float(best),
@@ -224,6 +227,19 @@ def _after_eval(problem: Problem, params: EvolutionParams, pop, fit, ok, generat
         "best_genome": best_genome,
         "best_text": best_text,
     }
+    progress = {"best_fitness": bf, "best_genome": bg, "best_text": bt, "first_success": first,
+                "finished": finished,
+                "non_finite": (prev.non_finite if prev is not None else 0) + non_finite}
+    return record, progress
+
+
+def _after_eval(problem: Problem, params: EvolutionParams, pop, fit, ok, generation: int,
+                evaluations: int, prev: RunState | None, rng, maximize: bool,
+                non_finite: int = 0):
+    record, g = summarise(problem, params, pop, fit, ok, generation, evaluations, prev,
+                          maximize, non_finite)
+    state = RunState(pop, fit, ok, generation, evaluations, g["best_fitness"], g["best_genome"],
+                     g["best_text"], g["first_success"], g["finished"], rng, g["non_finite"])
     return state, record
 
 

@@ -19,8 +19,12 @@ import numpy as np
 
 from evorobo.errors import UserError
 from evorobo.evolve.evaluation import evaluate
-from evorobo.evolve.kernels import generation_stats
-from evorobo.evolve.loop import Asked, clean_scores, direction  # noqa: F401 (re-exported)
+from evorobo.evolve.loop import (  # noqa: F401 (clean_scores: re-exported)
+    Asked,
+    clean_scores,
+    direction,
+    summarise,
+)
 
 __all__ = ["StrategyAsked", "StrategyBase", "StrategyState", "direction", "library",
            "measure_values"]
@@ -85,46 +89,21 @@ def measure_values(problem, pop, extra: dict, names, where: str, generation: int
     return np.stack(cols, axis=1) if cols else np.zeros((n, 0))
 
 
-def _better(a: float, b: float, maximize: bool) -> bool:
-    if np.isnan(b):
-        return not np.isnan(a)
-    return a > b if maximize else a < b
-
-
 def advance(problem, params, prev: StrategyState | None, pop, fit, ok, generation: int,
             evaluations: int, rng, n_bad: int, done: bool = False, data: dict | None = None,
             metrics: dict | None = None, record_pop=None, record_fit=None):
-    """The next state and the generation's record. Statistics are over `record_pop` /
-    `record_fit` (default: `pop`, `fit`); the best ever is tracked over them too. `done`: the
-    strategy itself has finished (CMA-ES out of restarts)."""
-    maximize = direction(problem, params)
-    space = problem.space
+    """The next state and the generation's record (the loop's `summarise`). Statistics are
+    over `record_pop` / `record_fit` (default: `pop`, `fit`); the best ever is tracked over
+    them too; successes are counted over `ok`. `done`: the strategy itself has finished
+    (CMA-ES out of restarts)."""
     rp = pop if record_pop is None else record_pop
     rf = fit if record_fit is None else record_fit
-    b, best, mean, median, worst, mean_size = generation_stats(rf, maximize, space.sizes(rp))
-    b = int(b)
-    best_genome = space.to_json(rp, b)
-    best_text = problem.genome_text(rp, b)
-    n_ok = int(np.count_nonzero(ok))
-    first = prev.first_success if prev is not None else None
-    if n_ok and first is None:
-        first = generation
-    if prev is None or _better(float(rf[b]), prev.best_fitness, maximize):
-        bf, bg, bt = float(rf[b]), best_genome, best_text
-    else:
-        bf, bg, bt = prev.best_fitness, prev.best_genome, prev.best_text
-    finished = (done or generation >= params.generations - 1
-                or (params.stop_at_success and n_ok > 0))
-    total_bad = (prev.non_finite if prev is not None else 0) + n_bad
-    state = StrategyState(generation, evaluations, bf, bg, bt, first, finished, rng, total_bad,
-                          pop, fit, ok, dict(data or {}))
-    record = {
-        "generation": generation, "best": float(best), "mean": float(mean),
-        "median": float(median), "worst": float(worst), "mean_size": float(mean_size),
-        "success": n_ok > 0, "successes": n_ok, "evaluations": evaluations,
-        "non_finite": n_bad, "best_genome": best_genome, "best_text": best_text,
-        "metrics": {k: float(v) for k, v in (metrics or {}).items()},
-    }
+    record, g = summarise(problem, params, rp, rf, ok, generation, evaluations, prev,
+                          direction(problem, params), n_bad, done)
+    state = StrategyState(generation, evaluations, g["best_fitness"], g["best_genome"],
+                          g["best_text"], g["first_success"], g["finished"], rng,
+                          g["non_finite"], pop, fit, ok, dict(data or {}))
+    record["metrics"] = {k: float(v) for k, v in (metrics or {}).items()}
     return state, record
 
 
