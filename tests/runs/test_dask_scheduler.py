@@ -9,7 +9,6 @@ from __future__ import annotations
 import os
 import signal
 import socket
-import sqlite3
 import subprocess
 import sys
 import time
@@ -20,7 +19,7 @@ import pytest
 from evorobo.runs.batch import run_experiment
 from evorobo.tasks.resolve import load_config
 from tests.runs.helpers import assert_same_results
-from tests.runs.test_signals import CONFIG, ENV, ROOT, claims_held
+from tests.runs.test_signals import CONFIG, ENV, ROOT, _segments, claims_held
 
 pytest.importorskip("distributed")
 DASK = Path(sys.executable).with_name("dask")
@@ -73,17 +72,6 @@ def _run(db, port):
         cmd += ["--set", s]
     return subprocess.Popen([str(c) for c in cmd], cwd=ROOT, env=ENV, start_new_session=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-
-
-def _segments(db) -> int:
-    try:
-        con = sqlite3.connect(db, timeout=1)
-        try:
-            return con.execute("SELECT COUNT(*) FROM segments").fetchone()[0]
-        finally:
-            con.close()
-    except sqlite3.Error:
-        return 0
 
 
 @pytest.mark.timeout(240)

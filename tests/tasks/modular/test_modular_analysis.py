@@ -233,16 +233,21 @@ def _motion(body, sens, half=0.0235):
     return Motion(sens, rows, frames, rot, None)
 
 
-def test_a_leg_held_perpendicular_only_in_motion_is_seen():
-    from evorobo.tasks.modular.analysis import legs_in_motion, perpendicular_legs
-
-    b = BodyBuilder(8)  # a trunk of 5 along y, one leg of 1 on +x at the centre
+def _trunk_with_leg():
+    """A trunk of 5 modules along y with one leg of 1 on +x at its centre."""
+    b = BodyBuilder(8)
     b.attach(0, 2, 0)
     b.attach(1, 2, 0)
     b.attach(0, 3, 0)
     b.attach(3, 3, 0)
     b.attach(0, 0, 1)
-    body = b.build(1.0)
+    return b.build(1.0)
+
+
+def test_a_leg_held_perpendicular_only_in_motion_is_seen():
+    from evorobo.tasks.modular.analysis import legs_in_motion, perpendicular_legs
+
+    body = _trunk_with_leg()
     s = 0.05
     rest = body.cells * s
 
@@ -296,13 +301,7 @@ def test_a_leg_held_perpendicular_only_in_motion_is_seen():
 def test_a_leg_folded_onto_the_axis_in_motion_is_not_a_leg():
     from evorobo.tasks.modular.analysis import legs_in_motion, perpendicular_legs
 
-    b = BodyBuilder(8)  # a trunk of 5 along y, a leg of 1 on +x at its centre
-    b.attach(0, 2, 0)
-    b.attach(1, 2, 0)
-    b.attach(0, 3, 0)
-    b.attach(3, 3, 0)
-    b.attach(0, 0, 1)
-    body = b.build(1.0)
+    body = _trunk_with_leg()
     s = 0.05
     rest = body.cells * s
     folded = rest.copy()
