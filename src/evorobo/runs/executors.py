@@ -81,12 +81,45 @@ def _init_worker(threads: int, parent: int | None = None) -> None:
     # stop this worker's own evaluation helpers and release their semaphores (killed outright,
     # the resource tracker warns of "leaked semaphore objects" at the runner's exit).
     signal.signal(signal.SIGTERM, _leave)
+    sys.unraisablehook = _unraisable
     if parent is not None:
         _die_with_parent(parent)
 
 
+_leaving = 0
+_swallowed = threading.Event()
+LEAVE_GRACE_SECONDS = 5.0
+
+
 def _leave(signum, frame):
-    raise SystemExit(128 + signum)
+    global _leaving
+    if not _leaving:
+        _leaving = 128 + signum
+        threading.Thread(target=_resend, daemon=True, name="evorobo-leave").start()
+    raise SystemExit(_leaving)
+
+
+def _unraisable(unraisable) -> None:
+    """A SIGTERM that lands inside a C callback (llvmlite's, while Numba compiles) raises its
+    SystemExit where ctypes cannot pass it on: ctypes prints "Exception ignored ..." and the
+    worker goes on. Say nothing; `_resend` raises the signal again from outside."""
+    if _leaving and isinstance(unraisable.exc_value, SystemExit):
+        _swallowed.set()
+        return
+    sys.__unraisablehook__(unraisable)
+
+
+def _resend() -> None:
+    # Sends the signal again a moment after each swallowed exit (not from inside the hook,
+    # where raising would only be reported again), until the worker is out of the callback and
+    # leaves; a worker that still cannot leave ends uncleanly after a grace period.
+    end = time.monotonic() + LEAVE_GRACE_SECONDS
+    while time.monotonic() < end:
+        if _swallowed.wait(end - time.monotonic()):
+            _swallowed.clear()
+            time.sleep(0.02)
+            os.kill(os.getpid(), signal.SIGTERM)
+    os._exit(_leaving)
 
 
 def _spooled_segment(args_path: str, fn) -> str:
