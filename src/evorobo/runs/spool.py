@@ -18,7 +18,7 @@ import socket
 import tempfile
 import time
 
-from evorobo.runs.store import _proc_start, holder_dead
+from evorobo.runs.holders import holder_dead, proc_start
 
 PREFIX = "evorobo-spool-"
 LEGACY_AGE_S = 24 * 3600
@@ -32,7 +32,7 @@ def make() -> str:
     """A new private spool folder for this process (stale ones are removed first)."""
     clean_stale()
     pid = os.getpid()
-    return tempfile.mkdtemp(prefix=f"{PREFIX}{_host()}-{pid}-{_proc_start(pid)}-")
+    return tempfile.mkdtemp(prefix=f"{PREFIX}{_host()}-{pid}-{proc_start(pid)}-")
 
 
 def owner(name: str) -> str | None:

@@ -7,251 +7,39 @@ a schema version this code does not know, is refused with a one-line ``UserError
 
 from __future__ import annotations
 
-import functools
-import hashlib
-import io
 import json
-import math
-import numbers
 import os
-import socket
 import sqlite3
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-import numpy as np
-
 from evorobo import __version__
 from evorobo.errors import UserError
+from evorobo.runs.encoding import (  # noqa: F401  (the store's public names)
+    _first_difference,
+    _num,
+    arrays_from_bytes,
+    arrays_to_bytes,
+    canonical_json,
+    config_hash,
+)
+from evorobo.runs.holders import holder_dead, holder_id, proc_start  # noqa: F401
+from evorobo.runs.reading import StoreReading, damage_error  # noqa: F401
+from evorobo.runs.schema import (  # noqa: F401
+    APP,
+    READABLE_VERSIONS,
+    SCHEMA,
+    SCHEMA_VERSION,
+    STRATEGY_SCHEMA,
+    STRATEGY_TABLES,
+    schema_columns,
+    schema_statements,
+)
+from evorobo.runs.segments import StoreRuns
 
-APP = "evorobo"
-SCHEMA_VERSION = 3
-# Version 2 adds the provenance table, version 3 the fitness direction of each experiment
-# (experiments.maximize); an older file is migrated (the table and column added, the direction
-# filled in from each experiment's task where it can be imported) when a command opens it for
-# writing, and read as it is otherwise.
-READABLE_VERSIONS = ("1", "2", "3")
 BUSY_TIMEOUT_MS = 30_000
-
-_SCHEMA = """
-CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
-CREATE TABLE experiments (
-    id INTEGER PRIMARY KEY,
-    name TEXT NOT NULL UNIQUE,
-    config TEXT NOT NULL,          -- resolved config, canonical JSON
-    config_hash TEXT NOT NULL,     -- sha256 of the config without experiment.runs
-    version TEXT NOT NULL,         -- evorobo version that created the experiment
-    created REAL NOT NULL,
-    maximize INTEGER               -- 1: higher fitness is better, 0: lower, NULL: unknown
-);
-CREATE TABLE runs (
-    id INTEGER PRIMARY KEY,
-    experiment INTEGER NOT NULL REFERENCES experiments(id),
-    idx INTEGER NOT NULL,
-    seed INTEGER NOT NULL,         -- experiment seed; the stream is SeedSequence([seed, idx])
-    status TEXT NOT NULL DEFAULT 'pending' CHECK (status IN ('pending', 'running', 'done')),
-    claimed_by TEXT,               -- host:pid:start:token of the holder, NULL when free
-    lease_until REAL,              -- the claim expires after this time unless renewed
-    heartbeat REAL,
-    claims INTEGER NOT NULL DEFAULT 0,
-    started REAL,
-    finished REAL,
-    seconds REAL NOT NULL DEFAULT 0,  -- wall seconds computing, summed over segments
-    cpu_seconds REAL NOT NULL DEFAULT 0,  -- CPU seconds of the computing process (all threads)
-    generations_run INTEGER NOT NULL DEFAULT 0,
-    evaluations INTEGER NOT NULL DEFAULT 0,
-    best_fitness REAL,
-    first_success_generation INTEGER,
-    best_genome TEXT,
-    best_text TEXT,
-    UNIQUE (experiment, idx)
-);
-CREATE TABLE generations (
-    run INTEGER NOT NULL REFERENCES runs(id),
-    generation INTEGER NOT NULL,
-    best REAL, mean REAL, median REAL, worst REAL, mean_size REAL,
-    success INTEGER NOT NULL,
-    evaluations INTEGER NOT NULL,
-    PRIMARY KEY (run, generation)
-);
-CREATE TABLE elites (
-    run INTEGER NOT NULL REFERENCES runs(id),
-    kind TEXT NOT NULL CHECK (kind IN ('best', 'top')),
-    generation INTEGER,            -- for 'best' the generation, for 'top' NULL
-    rank INTEGER NOT NULL,         -- 0 for 'best', position in the final population for 'top'
-    fitness REAL,
-    genome TEXT NOT NULL,          -- JSON
-    text TEXT,
-    UNIQUE (run, kind, generation, rank)
-);
-CREATE TABLE checkpoints (
-    run INTEGER PRIMARY KEY REFERENCES runs(id),
-    generation INTEGER,            -- last generation covered by the checkpoint
-    meta TEXT NOT NULL,            -- JSON
-    arrays BLOB NOT NULL,          -- np.savez bytes
-    saved REAL NOT NULL
-);
-CREATE TABLE segments (            -- audit log: one row per committed segment
-    run INTEGER NOT NULL REFERENCES runs(id),
-    first_generation INTEGER,
-    last_generation INTEGER,
-    holder TEXT NOT NULL,
-    seconds REAL NOT NULL,
-    cpu_seconds REAL NOT NULL,
-    committed REAL NOT NULL
-);
-CREATE TABLE provenance (         -- who created or resumed an experiment, with what
-    id INTEGER PRIMARY KEY,
-    experiment INTEGER NOT NULL REFERENCES experiments(id),
-    event TEXT NOT NULL CHECK (event IN ('created', 'resumed')),
-    recorded REAL NOT NULL,
-    data TEXT NOT NULL             -- JSON: versions, git commit, platform, command line, host
-);
-CREATE INDEX runs_experiment ON runs(experiment, status);
-CREATE INDEX segments_run ON segments(run);
-"""
-
-# What strategies other than the GA keep beside the generations (evorobo.evolve.strategies): an
-# additive extension that needs no new schema version (older evorobo ignores these tables), made
-# by any command that opens the file for writing; a file without them reads as having none.
-_STRATEGY_SCHEMA = """
-CREATE TABLE IF NOT EXISTS metrics (  -- per generation: sigma, coverage, QD score, hypervolume...
-    run INTEGER NOT NULL REFERENCES runs(id),
-    generation INTEGER NOT NULL,
-    name TEXT NOT NULL,
-    value REAL,
-    PRIMARY KEY (run, generation, name)
-);
-CREATE TABLE IF NOT EXISTS archive (  -- MAP-Elites: each run's archive at its last commit
-    run INTEGER NOT NULL REFERENCES runs(id),
-    cell INTEGER NOT NULL,             -- pyribs' cell index
-    position TEXT NOT NULL,            -- JSON: the cell's bin along each descriptor
-    descriptors TEXT NOT NULL,         -- JSON: the elite's descriptor values
-    fitness REAL,
-    generation INTEGER,                -- when the elite entered
-    genome TEXT NOT NULL,
-    text TEXT,
-    PRIMARY KEY (run, cell)
-);
-CREATE TABLE IF NOT EXISTS front (    -- NSGA-II: each run's first front at its last commit
-    run INTEGER NOT NULL REFERENCES runs(id),
-    rank INTEGER NOT NULL,             -- position, by the first objective
-    objectives TEXT NOT NULL,          -- JSON: the objective values (null: not finite)
-    fitness REAL,
-    genome TEXT NOT NULL,
-    text TEXT,
-    PRIMARY KEY (run, rank)
-);
-CREATE TABLE IF NOT EXISTS layouts (  -- the archive's grid or the front's objectives, per run
-    run INTEGER PRIMARY KEY REFERENCES runs(id),
-    kind TEXT NOT NULL CHECK (kind IN ('archive', 'front')),
-    data TEXT NOT NULL                 -- JSON: descriptors, bins, low, high / objectives, reference
-);
-"""
-STRATEGY_TABLES = ("metrics", "archive", "front", "layouts")
-
-
-# ---------------------------------------------------------------------------------------------
-# Helpers
-
-
-def _schema_statements(schema: str = _SCHEMA) -> list[str]:
-    # executescript() would commit the open transaction, so the statements run one by one.
-    text = "\n".join(line.split("--")[0] for line in schema.splitlines())
-    return [s for s in text.split(";") if s.strip()]
-
-
-def canonical_json(obj) -> str:
-    return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=True)
-
-
-def config_hash(config: dict) -> str:
-    """Hash of the resolved config without ``experiment.runs``: adding runs never mixes results,
-    because a run's stream depends only on (experiment seed, run index). Nor
-    ``experiment.eval_workers``: results do not depend on how many processes score them."""
-    c = json.loads(canonical_json(config))
-    c.get("experiment", {}).pop("runs", None)
-    c.get("experiment", {}).pop("eval_workers", None)  # how many processes score: not results
-    return hashlib.sha256(canonical_json(c).encode()).hexdigest()
-
-
-def _first_difference(old: dict, new: dict, prefix: str = "") -> str:
-    """Where two configs differ, for the refusal message (experiment.runs is not compared)."""
-    for key in sorted(set(old) | set(new)):
-        where = f"{prefix}{key}"
-        if where in ("experiment.runs", "experiment.eval_workers"):
-            continue
-        a, b = old.get(key, "(absent)"), new.get(key, "(absent)")
-        if isinstance(a, dict) and isinstance(b, dict):
-            found = _first_difference(a, b, where + ".")
-            if found:
-                return found
-        elif a != b:
-            show = [json.dumps(v)[:60] for v in (a, b)]
-            return f"{where}: stored {show[0]}, now {show[1]}"
-    return ""
-
-
-def arrays_to_bytes(arrays: dict[str, np.ndarray], compress: bool = False) -> bytes:
-    buf = io.BytesIO()
-    clean = {}
-    for name, a in arrays.items():
-        a = np.asarray(a)
-        if a.dtype.hasobject:
-            raise ValueError(f"checkpoint array {name!r} has dtype object; refusing to pickle it")
-        clean[name] = a
-    (np.savez_compressed if compress else np.savez)(buf, **clean)
-    return buf.getvalue()
-
-
-def arrays_from_bytes(blob: bytes) -> dict[str, np.ndarray]:
-    with np.load(io.BytesIO(blob), allow_pickle=False) as z:
-        return {name: z[name] for name in z.files}
-
-
-def _num(x):
-    """A float for SQLite; NaN is stored as NULL."""
-    if x is None:
-        return None
-    x = float(x)
-    return None if math.isnan(x) else x
-
-
-def _proc_start(pid: int) -> str:
-    """Start time of a process (Linux /proc), so that a reused pid is not taken for the holder."""
-    try:
-        with open(f"/proc/{pid}/stat", "rb") as f:
-            fields = f.read().rsplit(b")", 1)[1].split()
-        return fields[19].decode()
-    except (OSError, IndexError):
-        return "?"
-
-
-def holder_id() -> str:
-    """Identify this process as a claim holder: host, pid, process start time, random token."""
-    pid = os.getpid()
-    return f"{socket.gethostname()}:{pid}:{_proc_start(pid)}:{os.urandom(4).hex()}"
-
-
-def holder_dead(holder: str) -> bool:
-    """True when the holder is a process on this host that no longer exists. Holders on other
-    hosts are never judged dead here: their lease has to expire."""
-    try:
-        host, pid, start, _ = holder.rsplit(":", 3)
-        pid = int(pid)
-    except ValueError:
-        return False
-    if host != socket.gethostname():
-        return False
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return True
-    except PermissionError:
-        return False
-    return start != "?" and _proc_start(pid) not in (start, "?")
 
 
 def describe_db_error(exc: BaseException) -> str:
@@ -287,15 +75,6 @@ def _make_parent(path: Path) -> None:
         raise UserError(f"{path}: cannot create the database folder ({exc.strerror})") from None
 
 
-def damage_error(path, damage: list[str]) -> UserError | None:
-    """One error naming the damaged items (`Store.damage`) of the database at `path`."""
-    items = list(dict.fromkeys(damage))
-    if not items:
-        return None
-    shown = "; ".join(items[:3]) + (f"; and {len(items) - 3} more" if len(items) > 3 else "")
-    return UserError(f"{path}: damaged content (everything else was read): {shown}")
-
-
 def config_direction(config: dict) -> bool | None:
     """Whether an experiment's fitness is maximised: `evolution.maximize` where the config
     sets it, else its task's own direction (`MAXIMIZE`, else the task's Problem); None when the
@@ -318,19 +97,7 @@ def config_direction(config: dict) -> bool | None:
 # ---------------------------------------------------------------------------------------------
 # The store
 
-
-@functools.cache
-def _schema_columns() -> dict[str, frozenset[str]]:
-    con = sqlite3.connect(":memory:")
-    try:
-        con.executescript(_SCHEMA)
-        tables = [r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type='table'")]
-        return {t: frozenset(r[1] for r in con.execute(f"PRAGMA table_info({t})")) for t in tables}
-    finally:
-        con.close()
-
-
-class Store:
+class Store(StoreReading, StoreRuns):
     """An evorobo results database.
 
     ``Store(path)`` opens an existing database (an error when the file does not exist);
@@ -443,7 +210,7 @@ class Store:
         self.con.execute("BEGIN IMMEDIATE")
         try:
             if not self._tables():
-                for stmt in _schema_statements():
+                for stmt in schema_statements():
                     self.con.execute(stmt)
                 self.con.executemany(
                     "INSERT INTO meta (key, value) VALUES (?, ?)",
@@ -475,7 +242,7 @@ class Store:
             self._add_strategy_tables()
         # Every table and column of the schema must be there (a file written by a pre-release
         # build of version 1 may lack some): a clear refusal, not an SQL error later.
-        want = dict(_schema_columns())
+        want = dict(schema_columns())
         if version == "1":
             want.pop("provenance", None)
         if int(version) < 3:
@@ -496,7 +263,7 @@ class Store:
         self.con.execute("BEGIN IMMEDIATE")
         try:
             if "provenance" not in self._tables():
-                for stmt in _schema_statements():
+                for stmt in schema_statements():
                     if stmt.strip().startswith("CREATE TABLE provenance"):
                         self.con.execute(stmt)
             cols = {r[1] for r in self.con.execute("PRAGMA table_info(experiments)")}
@@ -531,7 +298,7 @@ class Store:
     def _add_strategy_tables(self) -> None:
         self.con.execute("BEGIN IMMEDIATE")
         try:
-            for stmt in _schema_statements(_STRATEGY_SCHEMA):
+            for stmt in schema_statements(STRATEGY_SCHEMA):
                 self.con.execute(stmt)
             self.con.execute("COMMIT")
         except BaseException:
@@ -678,380 +445,3 @@ class Store:
         with self.transaction() as con:
             con.execute("UPDATE provenance SET data = json_set(data, ?, json(?)) WHERE id = ?",
                         (f"$.{key}", canonical_json(value), row_id))
-
-    def provenance(self, experiment=None):
-        """One row per command that created or resumed an experiment (its `data` parsed)."""
-        import pandas as pd
-
-        cols = ["experiment", "event", "recorded", "data"]
-        if self.schema_version < 2:
-            return pd.DataFrame(columns=cols)
-        sql = ("SELECT e.name AS experiment, p.event, p.recorded, p.data FROM provenance p "
-               "JOIN experiments e ON e.id = p.experiment")
-        df = self._query(sql, experiment, "e.id, p.id")
-        df["data"] = [self._parse(t, f"experiment {n!r}, table provenance: data", dict)
-                      for n, t in zip(df["experiment"], df["data"])]
-        df = df[df["data"].notna()].reset_index(drop=True)
-        return df
-
-    def created_with(self, exp_id: int) -> dict | None:
-        """The provenance of the command that created an experiment (None before version 2)."""
-        if self.schema_version < 2:
-            return None
-        row = self.con.execute(
-            "SELECT data FROM provenance WHERE experiment = ? AND event = 'created' "
-            "ORDER BY id LIMIT 1", (exp_id,)).fetchone()
-        return None if row is None else json.loads(row[0])
-
-    def experiment_id(self, name: str) -> int:
-        row = self.con.execute("SELECT id FROM experiments WHERE name = ?", (name,)).fetchone()
-        if row is None:
-            raise UserError(f"{self.path}: no experiment named {name!r}")
-        return row[0]
-
-    def experiment_config(self, exp_id: int) -> dict:
-        row = self.con.execute("SELECT name, config FROM experiments WHERE id = ?",
-                               (exp_id,)).fetchone()
-        cfg = self._parse(row[1], f"experiment {row[0]!r}, table experiments: config", dict)
-        if cfg is None:
-            raise self.damage_error()
-        return cfg
-
-    def _where(self, exp_id: int, idx: int | None, table: str) -> str:
-        row = self.con.execute("SELECT name FROM experiments WHERE id = ?", (exp_id,)).fetchone()
-        run = "" if idx is None else f", run {idx}"
-        return f"{self.path}: experiment {row[0] if row else exp_id!r}{run}, table {table}"
-
-    def run_counts(self, exp_id: int, below: int | None = None) -> dict[str, int]:
-        q = "SELECT status, COUNT(*) FROM runs WHERE experiment = ?"
-        args: tuple = (exp_id,)
-        if below is not None:
-            q += " AND idx < ?"
-            args += (below,)
-        counts = {"pending": 0, "running": 0, "done": 0}
-        counts.update(dict(self.con.execute(q + " GROUP BY status", args)))
-        return counts
-
-    # -- claims -----------------------------------------------------------------------------
-
-    def claim(self, exp_id: int, holder: str, lease_s: float, below: int) -> int | None:
-        """Atomically claim one unfinished run (index < ``below``) that nobody holds, or whose
-        holder's lease expired or who died on this host. Returns the run index or None."""
-        now = time.time()
-        with self.transaction() as con:
-            row = con.execute(
-                "SELECT id, idx FROM runs WHERE experiment = ? AND status != 'done' AND idx < ? "
-                "AND (claimed_by IS NULL OR lease_until < ?) ORDER BY idx LIMIT 1",
-                (exp_id, below, now),
-            ).fetchone()
-            if row is None:  # a holder on this host that died frees its runs at once
-                dead = [h for (h,) in con.execute(
-                    "SELECT DISTINCT claimed_by FROM runs WHERE experiment = ? AND "
-                    "status != 'done' AND idx < ? AND claimed_by IS NOT NULL",
-                    (exp_id, below)) if holder_dead(h)]
-                if dead:
-                    marks = ",".join("?" * len(dead))
-                    row = con.execute(
-                        f"SELECT id, idx FROM runs WHERE experiment = ? AND status != 'done' "
-                        f"AND idx < ? AND claimed_by IN ({marks}) ORDER BY idx LIMIT 1",
-                        (exp_id, below, *dead),
-                    ).fetchone()
-            if row is None:
-                return None
-            con.execute(
-                "UPDATE runs SET status = 'running', claimed_by = ?, lease_until = ?, "
-                "heartbeat = ?, claims = claims + 1, started = COALESCE(started, ?) "
-                "WHERE id = ?",
-                (holder, now + lease_s, now, now, row[0]),
-            )
-            return row[1]
-
-    def renew(self, exp_id: int, holder: str, lease_s: float) -> None:
-        now = time.time()
-        with self.transaction() as con:
-            con.execute(
-                "UPDATE runs SET lease_until = ?, heartbeat = ? WHERE experiment = ? "
-                "AND claimed_by = ? AND status = 'running'",
-                (now + lease_s, now, exp_id, holder),
-            )
-
-    def release(self, exp_id: int, holder: str) -> None:
-        """Give back every unfinished claim of ``holder`` (they stay resumable)."""
-        with self.transaction() as con:
-            con.execute(
-                "UPDATE runs SET status = 'pending', claimed_by = NULL, lease_until = NULL "
-                "WHERE experiment = ? AND claimed_by = ? AND status = 'running'",
-                (exp_id, holder),
-            )
-
-    def load_checkpoint(self, exp_id: int, idx: int) -> dict | None:
-        row = self.con.execute(
-            "SELECT c.meta, c.arrays FROM checkpoints c JOIN runs r ON r.id = c.run "
-            "WHERE r.experiment = ? AND r.idx = ?",
-            (exp_id, idx),
-        ).fetchone()
-        if row is None:
-            return None
-        try:
-            meta = json.loads(row[0])
-        except (TypeError, ValueError) as exc:
-            raise UserError(f"{self._where(exp_id, idx, 'checkpoints')}: the checkpoint's meta "
-                            f"is damaged (not JSON: {type(exc).__name__})") from None
-        if not isinstance(meta, dict):
-            raise UserError(f"{self._where(exp_id, idx, 'checkpoints')}: the checkpoint's meta "
-                            "is damaged (not a JSON object)")
-        try:
-            arrays = arrays_from_bytes(row[1])
-        except Exception as exc:  # BadZipFile, a CRC or a header error, a truncated blob
-            raise UserError(f"{self._where(exp_id, idx, 'checkpoints')}: the checkpoint's "
-                            f"arrays are damaged ({type(exc).__name__})") from None
-        return {"meta": meta, "arrays": arrays}
-
-    def commit_segment(self, exp_id: int, idx: int, holder: str, result: dict,
-                       seconds: float, lease_s: float, cpu_seconds: float = 0.0) -> bool:
-        """Store one segment's records, its checkpoint and (when finished) the final results,
-        in one transaction. Returns False, writing nothing, when ``holder`` no longer holds the
-        run (its lease expired and another command took it over)."""
-        gens = result["generations"]
-        ckpt = result["checkpoint"]
-        final = result.get("final") if result.get("finished") else None
-        # Before the transaction (it may raise). A finished run's last checkpoint is kept, as
-        # the final population, compressed (about 20x smaller for GP code arrays).
-        blob = arrays_to_bytes(ckpt["arrays"], compress=final is not None)
-        meta = canonical_json(ckpt["meta"])
-        now = time.time()
-        with self.transaction() as con:
-            row = con.execute(
-                "SELECT id, claimed_by, status FROM runs WHERE experiment = ? AND idx = ?",
-                (exp_id, idx),
-            ).fetchone()
-            if row is None or row[1] != holder or row[2] == "done":
-                return False
-            run_id = row[0]
-            con.executemany(
-                "INSERT INTO generations (run, generation, best, mean, median, worst, "
-                "mean_size, success, evaluations) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
-                [(run_id, int(g["generation"]), _num(g["best"]), _num(g["mean"]),
-                  _num(g["median"]), _num(g["worst"]), _num(g["mean_size"]),
-                  int(bool(g["success"])), int(g["evaluations"])) for g in gens],
-            )
-            con.executemany(
-                "INSERT INTO elites (run, kind, generation, rank, fitness, genome, text) "
-                "VALUES (?, 'best', ?, 0, ?, ?, ?)",
-                [(run_id, int(g["generation"]), _num(g["best"]),
-                  canonical_json(g["best_genome"]), g.get("best_text")) for g in gens],
-            )
-            _store_strategy_rows(con, run_id, gens, result)
-            last_gen = int(gens[-1]["generation"]) if gens else None
-            con.execute(
-                "INSERT OR REPLACE INTO checkpoints (run, generation, meta, arrays, saved) "
-                "VALUES (?, COALESCE(?, (SELECT generation FROM checkpoints WHERE run = ?)), "
-                "?, ?, ?)",
-                (run_id, last_gen, run_id, meta, blob, now),
-            )
-            con.execute(
-                "INSERT INTO segments (run, first_generation, last_generation, holder, seconds, "
-                "cpu_seconds, committed) VALUES (?, ?, ?, ?, ?, ?, ?)",
-                (run_id, int(gens[0]["generation"]) if gens else None, last_gen, holder,
-                 float(seconds), float(cpu_seconds), now),
-            )
-            evals = sum(int(g["evaluations"]) for g in gens)
-            con.execute(
-                "UPDATE runs SET seconds = seconds + ?, cpu_seconds = cpu_seconds + ?, "
-                "generations_run = generations_run + ?, evaluations = evaluations + ?, "
-                "lease_until = ?, heartbeat = ? WHERE id = ?",
-                (float(seconds), float(cpu_seconds), len(gens), evals, now + lease_s, now,
-                 run_id),
-            )
-            if final is not None:
-                con.executemany(
-                    "INSERT INTO elites (run, kind, generation, rank, fitness, genome, text) "
-                    "VALUES (?, 'top', NULL, ?, ?, ?, ?)",
-                    [(run_id, k, _num(t["fitness"]), canonical_json(t["genome"]), t.get("text"))
-                     for k, t in enumerate(final.get("top") or [])],
-                )
-                fsg = final.get("first_success_generation")
-                con.execute(
-                    "UPDATE runs SET status = 'done', claimed_by = NULL, lease_until = NULL, "
-                    "finished = ?, best_fitness = ?, first_success_generation = ?, "
-                    "generations_run = ?, evaluations = ?, best_genome = ?, best_text = ? "
-                    "WHERE id = ?",
-                    (now, _num(final["best_fitness"]), None if fsg is None else int(fsg),
-                     int(final["generations_run"]), int(final["evaluations"]),
-                     canonical_json(final["best_genome"]), final.get("best_text"), run_id),
-                )
-        return True
-
-    # -- pandas loaders ---------------------------------------------------------------------
-
-    def experiments(self):
-        """One row per experiment; ``maximize`` is True, False or None (not stored: a file
-        older than schema version 3 whose task could not be read when it was migrated)."""
-        import pandas as pd
-
-        direction = "maximize" if self.schema_version >= 3 else "NULL AS maximize"
-        df = pd.read_sql_query(
-            f"SELECT id, name, version, created, config_hash, config, {direction} "
-            "FROM experiments ORDER BY id", self.con)
-        df["config"] = [self._parse(t, f"experiment {n!r}, table experiments: config", dict)
-                        for n, t in zip(df["name"], df["config"])]
-        df["maximize"] = [None if v is None or v != v else bool(v) for v in df["maximize"]]
-        df["maximize"] = df["maximize"].astype(object)
-        return df
-
-    def runs(self, experiment=None):
-        """One row per run (``experiment``: a name or an id; None: all). ``best_genome`` is JSON
-        text; ``index`` is the run index."""
-        sql = ("SELECT e.name AS experiment, r.idx AS \"index\", r.seed, "
-               "'[' || r.seed || ', ' || r.idx || ']' AS seed_entropy, r.status, "
-               "r.best_fitness, r.first_success_generation, r.generations_run, r.evaluations, "
-               "r.seconds, r.cpu_seconds, r.started, r.finished, r.claims, r.best_text, "
-               "r.best_genome "
-               "FROM runs r JOIN experiments e ON e.id = r.experiment")
-        return self._query(sql, experiment, "e.id, r.idx")
-
-    def generations(self, experiment=None):
-        sql = ("SELECT e.name AS experiment, r.idx AS run, g.generation, g.best, g.mean, "
-               "g.median, g.worst, g.mean_size, g.success, g.evaluations "
-               "FROM generations g JOIN runs r ON r.id = g.run "
-               "JOIN experiments e ON e.id = r.experiment")
-        df = self._query(sql, experiment, "e.id, r.idx, g.generation")
-        df["success"] = df["success"].astype(bool)
-        return df
-
-    def elites(self, experiment=None):
-        sql = ("SELECT e.name AS experiment, r.idx AS run, l.kind, l.generation, l.rank, "
-               "l.fitness, l.text, l.genome FROM elites l JOIN runs r ON r.id = l.run "
-               "JOIN experiments e ON e.id = r.experiment")
-        df = self._query(sql, experiment, "e.id, r.idx, l.kind, l.generation, l.rank")
-        df["genome"] = [self._parse(t, f"experiment {n!r}, run {r}, table elites: genome")
-                        for n, r, t in zip(df["experiment"], df["run"], df["genome"])]
-        return df
-
-    def _parse(self, text, where: str, kind: type | None = None):
-        """JSON text, or None (and a line in `damage`) when it does not parse."""
-        try:
-            value = json.loads(text)
-        except (TypeError, ValueError) as exc:
-            self.damage.append(f"{where} is not JSON ({type(exc).__name__})")
-            return None
-        if kind is not None and not isinstance(value, kind):
-            self.damage.append(f"{where} is not a JSON {'object' if kind is dict else kind}")
-            return None
-        return value
-
-    def damage_error(self) -> UserError | None:
-        """One error naming every damaged item the loaders met (None: none met)."""
-        return damage_error(self.path, self.damage)
-
-    def has_strategy_tables(self) -> bool:
-        return set(STRATEGY_TABLES) <= self._tables()
-
-    def metrics(self, experiment=None):
-        """Per-generation numbers of strategies (long form: one row per run, generation, name):
-        CMA-ES's sigma, MAP-Elites' coverage and QD score, NSGA-II's hypervolume."""
-        import pandas as pd
-
-        if not self.has_strategy_tables():
-            return pd.DataFrame(columns=["experiment", "run", "generation", "name", "value"])
-        sql = ("SELECT e.name AS experiment, r.idx AS run, m.generation, m.name, m.value "
-               "FROM metrics m JOIN runs r ON r.id = m.run "
-               "JOIN experiments e ON e.id = r.experiment")
-        return self._query(sql, experiment, "e.id, r.idx, m.generation, m.name")
-
-    def archive(self, experiment=None):
-        """MAP-Elites archives: one row per elite (position, descriptors, genome parsed)."""
-        import pandas as pd
-
-        cols = ["experiment", "run", "cell", "position", "descriptors", "fitness", "generation",
-                "text", "genome"]
-        if not self.has_strategy_tables():
-            return pd.DataFrame(columns=cols)
-        sql = ("SELECT e.name AS experiment, r.idx AS run, a.cell, a.position, a.descriptors, "
-               "a.fitness, a.generation, a.text, a.genome FROM archive a "
-               "JOIN runs r ON r.id = a.run JOIN experiments e ON e.id = r.experiment")
-        df = self._query(sql, experiment, "e.id, r.idx, a.cell")
-        for c in ("position", "descriptors", "genome"):
-            df[c] = [self._parse(v, f"experiment {n!r}, run {r}, table archive: {c}")
-                     for n, r, v in zip(df["experiment"], df["run"], df[c])]
-        return df
-
-    def front(self, experiment=None):
-        """NSGA-II fronts: one row per member of each run's first front (objectives parsed)."""
-        import pandas as pd
-
-        cols = ["experiment", "run", "rank", "objectives", "fitness", "text", "genome"]
-        if not self.has_strategy_tables():
-            return pd.DataFrame(columns=cols)
-        sql = ("SELECT e.name AS experiment, r.idx AS run, f.rank, f.objectives, f.fitness, "
-               "f.text, f.genome FROM front f JOIN runs r ON r.id = f.run "
-               "JOIN experiments e ON e.id = r.experiment")
-        df = self._query(sql, experiment, "e.id, r.idx, f.rank")
-        for c in ("objectives", "genome"):
-            df[c] = [self._parse(v, f"experiment {n!r}, run {r}, table front: {c}")
-                     for n, r, v in zip(df["experiment"], df["run"], df[c])]
-        return df
-
-    def layouts(self, experiment=None):
-        """Each run's archive grid or front objectives (`data` parsed)."""
-        import pandas as pd
-
-        if not self.has_strategy_tables():
-            return pd.DataFrame(columns=["experiment", "run", "kind", "data"])
-        sql = ("SELECT e.name AS experiment, r.idx AS run, l.kind, l.data FROM layouts l "
-               "JOIN runs r ON r.id = l.run JOIN experiments e ON e.id = r.experiment")
-        df = self._query(sql, experiment, "e.id, r.idx")
-        df["data"] = [self._parse(v, f"experiment {n!r}, run {r}, table layouts: data")
-                      for n, r, v in zip(df["experiment"], df["run"], df["data"])]
-        return df
-
-    def segments(self, experiment=None):
-        sql = ("SELECT e.name AS experiment, r.idx AS run, s.first_generation, "
-               "s.last_generation, s.holder, s.seconds, s.cpu_seconds, s.committed "
-               "FROM segments s "
-               "JOIN runs r ON r.id = s.run JOIN experiments e ON e.id = r.experiment")
-        return self._query(sql, experiment, "e.id, r.idx, s.first_generation")
-
-    def _query(self, sql: str, experiment, order: str):
-        import pandas as pd
-
-        params: tuple = ()
-        if experiment is not None:
-            if isinstance(experiment, numbers.Integral):  # an experiment id
-                exp_id = int(experiment)
-            else:
-                exp_id = self.experiment_id(str(experiment))
-            sql += " WHERE e.id = ?"
-            params = (exp_id,)
-        return pd.read_sql_query(f"{sql} ORDER BY {order}", self.con, params=params)
-
-
-def _store_strategy_rows(con, run_id: int, gens: list, result: dict) -> None:
-    """A segment's strategy numbers per generation, and the run's archive or front as they are
-    now (replacing the last commit's)."""
-    rows = [(run_id, int(g["generation"]), str(k), _num(v))
-            for g in gens for k, v in (g.get("metrics") or {}).items()]
-    if rows:
-        con.executemany("INSERT INTO metrics (run, generation, name, value) VALUES (?, ?, ?, ?)",
-                        rows)
-    for kind in ("archive", "front"):
-        part = result.get(kind)
-        if part is None:
-            continue
-        con.execute(f"DELETE FROM {kind} WHERE run = ?", (run_id,))
-        layout = {k: v for k, v in part.items() if k != "rows"}
-        con.execute("INSERT OR REPLACE INTO layouts (run, kind, data) VALUES (?, ?, ?)",
-                    (run_id, kind, canonical_json(layout)))
-        if kind == "archive":
-            con.executemany(
-                "INSERT INTO archive (run, cell, position, descriptors, fitness, generation, "
-                "genome, text) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
-                [(run_id, int(r["cell"]), canonical_json(r["position"]),
-                  canonical_json(r["descriptors"]), _num(r["fitness"]), int(r["generation"]),
-                  canonical_json(r["genome"]), r.get("text")) for r in part["rows"]])
-        else:
-            con.executemany(
-                "INSERT INTO front (run, rank, objectives, fitness, genome, text) "
-                "VALUES (?, ?, ?, ?, ?, ?)",
-                [(run_id, k, canonical_json(r["objectives"]), _num(r["fitness"]),
-                  canonical_json(r["genome"]), r.get("text")) for k, r in enumerate(part["rows"])])

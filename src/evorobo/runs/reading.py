@@ -1,0 +1,205 @@
+"""The store's readers: experiments, runs, generations, elites, provenance and the strategy
+tables as pandas frames. Damaged JSON is not an exception: the item is left out and named in
+`damage` (see `damage_error`)."""
+
+from __future__ import annotations
+
+import json
+import numbers
+
+from evorobo.errors import UserError
+from evorobo.runs.schema import STRATEGY_TABLES
+
+
+def damage_error(path, damage: list[str]) -> UserError | None:
+    """One error naming the damaged items (`Store.damage`) of the database at `path`."""
+    items = list(dict.fromkeys(damage))
+    if not items:
+        return None
+    shown = "; ".join(items[:3]) + (f"; and {len(items) - 3} more" if len(items) > 3 else "")
+    return UserError(f"{path}: damaged content (everything else was read): {shown}")
+
+
+class StoreReading:
+    """The reading half of `evorobo.runs.store.Store` (which provides `con`, `path`, `damage`,
+    `schema_version` and `_tables`)."""
+
+    def provenance(self, experiment=None):
+        """One row per command that created or resumed an experiment (its `data` parsed)."""
+        import pandas as pd
+
+        cols = ["experiment", "event", "recorded", "data"]
+        if self.schema_version < 2:
+            return pd.DataFrame(columns=cols)
+        sql = ("SELECT e.name AS experiment, p.event, p.recorded, p.data FROM provenance p "
+               "JOIN experiments e ON e.id = p.experiment")
+        df = self._query(sql, experiment, "e.id, p.id")
+        df["data"] = [self._parse(t, f"experiment {n!r}, table provenance: data", dict)
+                      for n, t in zip(df["experiment"], df["data"])]
+        df = df[df["data"].notna()].reset_index(drop=True)
+        return df
+
+    def created_with(self, exp_id: int) -> dict | None:
+        """The provenance of the command that created an experiment (None before version 2)."""
+        if self.schema_version < 2:
+            return None
+        row = self.con.execute(
+            "SELECT data FROM provenance WHERE experiment = ? AND event = 'created' "
+            "ORDER BY id LIMIT 1", (exp_id,)).fetchone()
+        return None if row is None else json.loads(row[0])
+
+    def experiment_id(self, name: str) -> int:
+        row = self.con.execute("SELECT id FROM experiments WHERE name = ?", (name,)).fetchone()
+        if row is None:
+            raise UserError(f"{self.path}: no experiment named {name!r}")
+        return row[0]
+
+    def experiment_config(self, exp_id: int) -> dict:
+        row = self.con.execute("SELECT name, config FROM experiments WHERE id = ?",
+                               (exp_id,)).fetchone()
+        cfg = self._parse(row[1], f"experiment {row[0]!r}, table experiments: config", dict)
+        if cfg is None:
+            raise self.damage_error()
+        return cfg
+
+
+    def experiments(self):
+        """One row per experiment; ``maximize`` is True, False or None (not stored: a file
+        older than schema version 3 whose task could not be read when it was migrated)."""
+        import pandas as pd
+
+        direction = "maximize" if self.schema_version >= 3 else "NULL AS maximize"
+        df = pd.read_sql_query(
+            f"SELECT id, name, version, created, config_hash, config, {direction} "
+            "FROM experiments ORDER BY id", self.con)
+        df["config"] = [self._parse(t, f"experiment {n!r}, table experiments: config", dict)
+                        for n, t in zip(df["name"], df["config"])]
+        df["maximize"] = [None if v is None or v != v else bool(v) for v in df["maximize"]]
+        df["maximize"] = df["maximize"].astype(object)
+        return df
+
+    def runs(self, experiment=None):
+        """One row per run (``experiment``: a name or an id; None: all). ``best_genome`` is JSON
+        text; ``index`` is the run index."""
+        sql = ("SELECT e.name AS experiment, r.idx AS \"index\", r.seed, "
+               "'[' || r.seed || ', ' || r.idx || ']' AS seed_entropy, r.status, "
+               "r.best_fitness, r.first_success_generation, r.generations_run, r.evaluations, "
+               "r.seconds, r.cpu_seconds, r.started, r.finished, r.claims, r.best_text, "
+               "r.best_genome "
+               "FROM runs r JOIN experiments e ON e.id = r.experiment")
+        return self._query(sql, experiment, "e.id, r.idx")
+
+    def generations(self, experiment=None):
+        sql = ("SELECT e.name AS experiment, r.idx AS run, g.generation, g.best, g.mean, "
+               "g.median, g.worst, g.mean_size, g.success, g.evaluations "
+               "FROM generations g JOIN runs r ON r.id = g.run "
+               "JOIN experiments e ON e.id = r.experiment")
+        df = self._query(sql, experiment, "e.id, r.idx, g.generation")
+        df["success"] = df["success"].astype(bool)
+        return df
+
+    def elites(self, experiment=None):
+        sql = ("SELECT e.name AS experiment, r.idx AS run, l.kind, l.generation, l.rank, "
+               "l.fitness, l.text, l.genome FROM elites l JOIN runs r ON r.id = l.run "
+               "JOIN experiments e ON e.id = r.experiment")
+        df = self._query(sql, experiment, "e.id, r.idx, l.kind, l.generation, l.rank")
+        df["genome"] = [self._parse(t, f"experiment {n!r}, run {r}, table elites: genome")
+                        for n, r, t in zip(df["experiment"], df["run"], df["genome"])]
+        return df
+
+    def _parse(self, text, where: str, kind: type | None = None):
+        """JSON text, or None (and a line in `damage`) when it does not parse."""
+        try:
+            value = json.loads(text)
+        except (TypeError, ValueError) as exc:
+            self.damage.append(f"{where} is not JSON ({type(exc).__name__})")
+            return None
+        if kind is not None and not isinstance(value, kind):
+            self.damage.append(f"{where} is not a JSON {'object' if kind is dict else kind}")
+            return None
+        return value
+
+    def damage_error(self) -> UserError | None:
+        """One error naming every damaged item the loaders met (None: none met)."""
+        return damage_error(self.path, self.damage)
+
+    def has_strategy_tables(self) -> bool:
+        return set(STRATEGY_TABLES) <= self._tables()
+
+    def metrics(self, experiment=None):
+        """Per-generation numbers of strategies (long form: one row per run, generation, name):
+        CMA-ES's sigma, MAP-Elites' coverage and QD score, NSGA-II's hypervolume."""
+        import pandas as pd
+
+        if not self.has_strategy_tables():
+            return pd.DataFrame(columns=["experiment", "run", "generation", "name", "value"])
+        sql = ("SELECT e.name AS experiment, r.idx AS run, m.generation, m.name, m.value "
+               "FROM metrics m JOIN runs r ON r.id = m.run "
+               "JOIN experiments e ON e.id = r.experiment")
+        return self._query(sql, experiment, "e.id, r.idx, m.generation, m.name")
+
+    def archive(self, experiment=None):
+        """MAP-Elites archives: one row per elite (position, descriptors, genome parsed)."""
+        import pandas as pd
+
+        cols = ["experiment", "run", "cell", "position", "descriptors", "fitness", "generation",
+                "text", "genome"]
+        if not self.has_strategy_tables():
+            return pd.DataFrame(columns=cols)
+        sql = ("SELECT e.name AS experiment, r.idx AS run, a.cell, a.position, a.descriptors, "
+               "a.fitness, a.generation, a.text, a.genome FROM archive a "
+               "JOIN runs r ON r.id = a.run JOIN experiments e ON e.id = r.experiment")
+        df = self._query(sql, experiment, "e.id, r.idx, a.cell")
+        for c in ("position", "descriptors", "genome"):
+            df[c] = [self._parse(v, f"experiment {n!r}, run {r}, table archive: {c}")
+                     for n, r, v in zip(df["experiment"], df["run"], df[c])]
+        return df
+
+    def front(self, experiment=None):
+        """NSGA-II fronts: one row per member of each run's first front (objectives parsed)."""
+        import pandas as pd
+
+        cols = ["experiment", "run", "rank", "objectives", "fitness", "text", "genome"]
+        if not self.has_strategy_tables():
+            return pd.DataFrame(columns=cols)
+        sql = ("SELECT e.name AS experiment, r.idx AS run, f.rank, f.objectives, f.fitness, "
+               "f.text, f.genome FROM front f JOIN runs r ON r.id = f.run "
+               "JOIN experiments e ON e.id = r.experiment")
+        df = self._query(sql, experiment, "e.id, r.idx, f.rank")
+        for c in ("objectives", "genome"):
+            df[c] = [self._parse(v, f"experiment {n!r}, run {r}, table front: {c}")
+                     for n, r, v in zip(df["experiment"], df["run"], df[c])]
+        return df
+
+    def layouts(self, experiment=None):
+        """Each run's archive grid or front objectives (`data` parsed)."""
+        import pandas as pd
+
+        if not self.has_strategy_tables():
+            return pd.DataFrame(columns=["experiment", "run", "kind", "data"])
+        sql = ("SELECT e.name AS experiment, r.idx AS run, l.kind, l.data FROM layouts l "
+               "JOIN runs r ON r.id = l.run JOIN experiments e ON e.id = r.experiment")
+        df = self._query(sql, experiment, "e.id, r.idx")
+        df["data"] = [self._parse(v, f"experiment {n!r}, run {r}, table layouts: data")
+                      for n, r, v in zip(df["experiment"], df["run"], df["data"])]
+        return df
+
+    def segments(self, experiment=None):
+        sql = ("SELECT e.name AS experiment, r.idx AS run, s.first_generation, "
+               "s.last_generation, s.holder, s.seconds, s.cpu_seconds, s.committed "
+               "FROM segments s "
+               "JOIN runs r ON r.id = s.run JOIN experiments e ON e.id = r.experiment")
+        return self._query(sql, experiment, "e.id, r.idx, s.first_generation")
+
+    def _query(self, sql: str, experiment, order: str):
+        import pandas as pd
+
+        params: tuple = ()
+        if experiment is not None:
+            if isinstance(experiment, numbers.Integral):  # an experiment id
+                exp_id = int(experiment)
+            else:
+                exp_id = self.experiment_id(str(experiment))
+            sql += " WHERE e.id = ?"
+            params = (exp_id,)
+        return pd.read_sql_query(f"{sql} ORDER BY {order}", self.con, params=params)
