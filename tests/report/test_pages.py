@@ -199,7 +199,7 @@ def test_csv_cells():
 
 
 def test_comparison_charts_keep_same_settings_together():
-    from evorobo.report.pages import PER_COMPARISON, Exp, _chunks
+    from evorobo.report.compare_page import PER_COMPARISON, Exp, _chunks
 
     def e(name, trail):
         return Exp(name=name, cfg={"task": {"kind": "ant", "trail": trail}}, runs=None,
