@@ -1,4 +1,4 @@
-"""Outputs never destroy inputs, whatever the names (issue 24): the database and its companions
+"""Outputs never destroy inputs, whatever the names: the database and its companions
 are compared as files (device and inode) through symbolic and hard links; /dev/stdout and
 /dev/fd/N are streams; a missing folder, a name too long, a link loop, a format that does not
 match the file name, binary data to a terminal are one-line errors before any work."""

@@ -334,7 +334,7 @@ def test_trace_to_a_device_or_a_link_never_replaces_it(tmp_path, capsys):
     assert not list(tmp_path.glob(".*.tmp"))
 
 
-# -- configs that are not configs (issue 24) ----------------------------------------------------
+# -- configs that are not configs -------------------------------------------------------------
 @pytest.mark.parametrize("kind", ["file", "set", "set-key", "dev-zero", "folder"])
 def test_configs_nested_deep_or_endless_are_one_line(tmp_path, capsys, kind):
     cfg, extra = CONFIG, []

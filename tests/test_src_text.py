@@ -42,3 +42,13 @@ def test_src_points_nowhere_outside_the_repository():
     for path in sorted(SRC.rglob("*.py")):
         bad += offending(path.read_text(encoding="utf-8"), str(path.relative_to(SRC.parent)))
     assert bad == [], "\n".join(bad)
+
+
+def test_tests_point_nowhere_outside_the_repository():
+    tests = Path(__file__).resolve().parent
+    bad = []
+    for path in sorted(tests.rglob("*.py")):
+        if path.name == Path(__file__).name:  # its own examples of what is refused
+            continue
+        bad += offending(path.read_text(encoding="utf-8"), str(path.relative_to(tests.parent)))
+    assert bad == [], "\n".join(bad)

@@ -1,4 +1,4 @@
-"""Koza's fitness-proportionate selection (issue 14): adjusted fitness 1 / (1 + standardized),
+"""Koza's fitness-proportionate selection: adjusted fitness 1 / (1 + standardized),
 drawn in proportion to it; other selections unchanged; usable from a config on the ant."""
 
 import numpy as np

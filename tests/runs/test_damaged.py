@@ -1,4 +1,4 @@
-"""Damage that SQLite's quick_check cannot see (issue 24): a flipped checkpoint blob, checkpoint
+"""Damage that SQLite's quick_check cannot see: a flipped checkpoint blob, checkpoint
 meta that is not JSON or lacks its rng, an experiment config or an elite genome that is not
 JSON. Each is a one-line error naming the experiment, the run and the table; `status`,
 `export` and `report` still show everything else."""

@@ -1,4 +1,4 @@
-"""A real Dask scheduler and workers (issue 24): the scheduler killed mid-run ends the command
+"""A real Dask scheduler and workers: the scheduler killed mid-run ends the command
 with one line and exit 2, its claims given back, and a later `run` against a new scheduler
 resumes to the results of an undisturbed run; Dask's own log lines in the runner (reconnect
 errors, "Couldn't gather keys" when a worker dies) are one evorobo line each, none with

@@ -1,4 +1,4 @@
-"""A population too big for the machine is refused before anything is allocated (issue 24),
+"""A population too big for the machine is refused before anything is allocated,
 naming both sizes; the estimate reads the genome space as it holds genomes in memory."""
 
 from __future__ import annotations

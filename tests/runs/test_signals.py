@@ -1,4 +1,4 @@
-"""Ctrl-C and SIGTERM (issue 24): "interrupted" and status 130 (SIGTERM: "terminated", 143)
+"""Ctrl-C and SIGTERM: "interrupted" and status 130 (SIGTERM: "terminated", 143)
 from the command's first instruction, claims released, workers stopped, no traceback and no
 "leaked semaphore" warning; Ctrl-C landing inside `concurrent.futures`' locks no longer hangs
 the runner, and a second signal stops a hung command at once with every thread's stack in a

@@ -1,4 +1,4 @@
-"""Spool folders left by runners killed with SIGKILL are removed at the next start (issue 24),
+"""Spool folders left by runners killed with SIGKILL are removed at the next start,
 and only those: a live runner's folder, a recent folder of an older version and another user's
 folder stay."""
 

@@ -1,4 +1,4 @@
-"""A user's own task code is part of an experiment's provenance (issue 24): its source hash
+"""A user's own task code is part of an experiment's provenance: its source hash
 (the whole package for a task in a package) and, for an installed package (an entry point),
 its distribution and version. Resuming with other code is refused, naming what changed, unless
 `--allow-changed-code`, which is recorded (status, report). The direction of fitness is stored

@@ -1,4 +1,4 @@
-"""Hostile input to `evorobo pursuit ...` and `evorobo bench pursuit` (issues 10 and 15): every
+"""Hostile input to `evorobo pursuit ...` and `evorobo bench pursuit`: every
 probe is refused before any simulation with one line naming the option, exit status 2, no
 traceback, and no file left behind."""
 

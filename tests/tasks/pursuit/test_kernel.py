@@ -52,7 +52,7 @@ MODELS = [
     ("A", {"integrator": "rk4", "dt": 0.05}), ("B", {"integrator": "rk4", "dt": 0.02}),
     ("A", {"integrator": "rk4", "dt": 0.05, "target": "heading-walk", "init_half": 1.9}),
     ("B", {"integrator": "rk4", "dt": 0.1, "sensor_axis": "heading", "init_half": 1.9}),
-    # the motor readings (issue 20)
+    # the motor readings
     ("A", {"turn": "pivot", "init_half": 1.85}), ("B", {"backward_speed": 0.5}),
     ("A", {"stop": "brake", "turn": "pivot", "backward_speed": 0.25}),
     ("B", {"integrator": "rk4", "dt": 0.05, "turn": "pivot", "stop": "brake"}),

@@ -1,4 +1,4 @@
-"""The landscape (issue 20): table enumeration and the mirror merge, CMA-ES (pycma) on hand-made
+"""The landscape: table enumeration and the mirror merge, CMA-ES (pycma) on hand-made
 tables whose optimum is known, the chapter's constrained parametrisations, a tiny landscape end
 to end, and the command's bad input."""
 

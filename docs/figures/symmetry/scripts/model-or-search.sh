@@ -1,5 +1,5 @@
 #!/bin/sh
-# Model or search (issue 20): the landscape of the pursuit task under each motor reading, the
+# Model or search: the landscape of the pursuit task under each motor reading, the
 # search readings at the chapter's full size, and the stored summaries. Run once on 2026-12-17
 # on the shared 2-core machine (load average 10-13: several developers at work); the wall
 # times, CPU times and results are in docs/symmetry-study.md, "Model or search". Every study

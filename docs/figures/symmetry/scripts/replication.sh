@@ -1,5 +1,5 @@
 #!/bin/sh
-# The symmetry study's full replication and sensitivity study (issue 11). Run once, step by
+# The symmetry study's full replication and sensitivity study. Run once, step by
 # step, on 2026-12-15: 500 runs in about 76 min of wall time on the 2-core machine (the times
 # of each step are in docs/symmetry-study.md, "The sensitivity study at the chapter's full
 # size"). Every command resumes: runs already stored in the database are not run again, so the
