@@ -25,8 +25,8 @@ def test_baseline_names_and_configs_are_those_before_issue_11():
     assert base[("A", 0)] == "symmetry-A-noise000-p300g300n2c80e3"
     assert base[("B", 50)] == "symmetry-B-noise050-p300g300n2c80e3"
     assert names(sv.variant_params(symmetry.FULL, "baseline")) == base
-    # a config the study wrote before its readings were keys resolves to the same hash: stored experiments
-    # are resumed, not refused
+    # a config the study wrote before its readings were keys resolves to the same hash:
+    # stored experiments are resumed, not refused
     for spec in symmetry.make_specs(symmetry.FULL, "symmetry"):
         old = {**spec["config"], "task": {k: v for k, v in spec["config"]["task"].items()
                                           if not k.startswith("gp_noise_") and k not in

@@ -71,7 +71,8 @@ def test_gp_noise_ratio_disturbs_that_share_within_one_degree():
 
 
 def _old_vary_ops(space, parents, ops, rng):
-    """PursuitSpace.vary_ops as it was before the motor readings were parameters (the default readings must match it)."""
+    """PursuitSpace.vary_ops as it was before the motor readings were parameters (the default
+    readings must match it)."""
     from evorobo.genomes.space import OP_MUTATE
     from evorobo.tasks.pursuit.task import PursuitPop
 
