@@ -10,14 +10,8 @@ from tests.runs.strategy_runs import (  # noqa: E402
     CONFIGS,
     assert_same,
     cfg,
-    make_reference,
     run_experiment,
 )
-
-
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory):
-    return make_reference(tmp_path_factory)
 
 
 @pytest.mark.timeout(300)

@@ -19,15 +19,9 @@ from tests.runs.strategy_runs import (  # noqa: E402
     assert_each_segment_once,
     assert_same,
     committed,
-    make_reference,
     start,
     write_configs,
 )
-
-
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory):
-    return make_reference(tmp_path_factory)
 
 
 @pytest.mark.timeout(300)

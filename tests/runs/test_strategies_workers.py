@@ -11,14 +11,8 @@ from tests.runs.strategy_runs import (  # noqa: E402
     assert_each_segment_once,
     assert_same,
     cfg,
-    make_reference,
     run_experiment,
 )
-
-
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory):
-    return make_reference(tmp_path_factory)
 
 
 @pytest.mark.timeout(300)
