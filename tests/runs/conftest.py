@@ -2,7 +2,7 @@ import pytest
 
 
 @pytest.fixture(scope="session")
-def reference(tmp_path_factory):
+def strategy_reference(tmp_path_factory):
     """The strategies' reference database (`strategy_runs.make_reference`: one process, whole
     runs), built once for the modules that compare against it."""
     pytest.importorskip("cma")

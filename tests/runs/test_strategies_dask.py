@@ -15,18 +15,18 @@ from tests.runs.strategy_runs import (  # noqa: E402
 
 
 @pytest.mark.timeout(300)
-def test_dask_local_cluster(reference, tmp_path):
+def test_dask_local_cluster(strategy_reference, tmp_path):
     pytest.importorskip("distributed")
     db = tmp_path / "d.db"
     for name in CONFIGS:
         run_experiment(cfg(name), db, executor="dask", workers=2, quiet=True,
                        segment_generations=5)
-    assert_same(reference, db)
+    assert_same(strategy_reference, db)
 
 
 @pytest.mark.timeout(300)
-def test_eval_workers(reference, tmp_path):
+def test_eval_workers(strategy_reference, tmp_path):
     db = tmp_path / "e.db"
     for name in CONFIGS:
         run_experiment(cfg(name, 2), db, quiet=True, segment_generations=7)
-    assert_same(reference, db)
+    assert_same(strategy_reference, db)

@@ -25,7 +25,7 @@ from tests.runs.strategy_runs import (  # noqa: E402
 
 
 @pytest.mark.timeout(300)
-def test_kill_9_and_resume(reference, tmp_path):
+def test_kill_9_and_resume(strategy_reference, tmp_path):
     paths = write_configs(tmp_path)
     db = tmp_path / "k.db"
     rnd = random.Random(22)
@@ -43,7 +43,7 @@ def test_kill_9_and_resume(reference, tmp_path):
     proc = start(paths, db)
     assert proc.wait(timeout=240) == 0, proc.stderr.read().decode()
     assert killed >= 2
-    assert_same(reference, db)
+    assert_same(strategy_reference, db)
     assert_each_segment_once(db)
 
 
@@ -68,9 +68,9 @@ def test_cli_bad_input_one_line_exit_2_nothing_written(tmp_path, capsys):
         assert list(s.runs()["status"]) == ["pending"]
 
 
-def test_a_file_without_the_strategy_tables_reads(reference, tmp_path):
+def test_a_file_without_the_strategy_tables_reads(strategy_reference, tmp_path):
     db = tmp_path / "old.db"
-    db.write_bytes(reference.read_bytes())
+    db.write_bytes(strategy_reference.read_bytes())
     con = sqlite3.connect(db)
     for t in ("metrics", "archive", "front", "layouts"):
         con.execute(f"DROP TABLE {t}")
