@@ -74,6 +74,8 @@ def site(small_site):
 
 
 def _wait(pred, timeout: float = 8.0, every: float = 0.1) -> bool:
+    # Generous limits: a loaded machine slows the browser down (a replay once took over 5 s
+    # to show its next frame at load 10); a page that works returns at once.
     end = time.monotonic() + timeout
     while time.monotonic() < end:
         if pred():
@@ -139,13 +141,13 @@ def test_every_page_in_chromium(driver, site):
                     problems.append(f"index: a gallery robot shows {numbers} as its fitness")
         for el in driver.find_elements(By.CSS_SELECTOR, ".replay"):
             rid = el.get_attribute("id")
-            if not _wait(lambda el=el: el.get_attribute("data-ready") == "1", 3):
+            if not _wait(lambda el=el: el.get_attribute("data-ready") == "1", 20):
                 problems.append(f"{name}: replay {rid} never became ready")
                 continue
             before = int(el.get_attribute("data-frame"))
             if el.get_attribute("data-playing") != "1":  # the index's gallery plays by itself
                 el.find_element(By.CSS_SELECTOR, "button.play").click()
-            if _wait(lambda el=el, b=before: int(el.get_attribute("data-frame")) > b, 5):
+            if _wait(lambda el=el, b=before: int(el.get_attribute("data-frame")) > b, 20):
                 kinds_played.add(el.get_attribute("data-kind"))
             else:
                 problems.append(f"{name}: replay {rid} did not advance after play")
