@@ -12,6 +12,8 @@ import importlib
 
 
 def lazy(package: str, names: dict[str, str]):
+    """A module `__getattr__` that imports `names` (attribute -> "module[:attr]") on first use, so
+    `import evorobo` stays light."""
     def __getattr__(name: str):
         where = names.get(name)
         if where is None:

@@ -35,6 +35,8 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The `evorobo` command line: every command and its options, registered by the floors that own
+    them."""
     parser = _Parser(
         prog="evorobo",
         description="evorobo: evolve robot bodies and controllers, run batches of evolutionary "
@@ -98,6 +100,8 @@ def _error(exc: BaseException) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the `evorobo` command line (`argv`, default sys.argv); returns the exit status (2
+    for bad input, 130 or 143 after a signal)."""
     from evorobo import signals
 
     with signals.handled():

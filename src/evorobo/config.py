@@ -67,6 +67,8 @@ def _loads(text: str, where: str) -> dict:
 
 
 def load_toml(path: str | Path) -> dict:
+    """A config file as a dict; a missing, unreadable, oversized or malformed file is a one-line
+    `UserError` naming it."""
     path = Path(path)
     try:
         with open(path, "rb") as f:  # a bounded read: a device or a huge file is no config

@@ -38,6 +38,8 @@ _STD = {"/dev/stdin": 0, "/dev/stdout": 1, "/dev/stderr": 2}
 
 
 def os_error_text(exc: OSError) -> str:
+    """An OSError as a short reason for a one-line message (disk full, quota, read-only,
+    permission, ...)."""
     if exc.errno == errno.ENOSPC:
         return "no space left on the device (disk full)"
     if exc.errno == errno.EDQUOT:
@@ -112,6 +114,8 @@ def _stat(p) -> os.stat_result | None:
 
 
 def same_file(a: Path, b: Path) -> bool:
+    """True when `a` and `b` are the same file (through links), or resolve to the same path when
+    one does not exist."""
     try:
         return os.path.samefile(a, b)
     except OSError:

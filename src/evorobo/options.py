@@ -80,24 +80,29 @@ def _plain(v):
 
 
 def default_db() -> Path:
+    """The database a command uses without --db: $EVOROBO_DB, else results/evorobo.db."""
     env = os.environ.get(DB_ENV, "").strip()
     return Path(env) if env else STANDARD_DB
 
 
 def add_db(p) -> None:
+    """Add the shared --db option."""
     p.add_argument("--db", type=Path, default=default_db(), metavar="PATH", help=HELP["db"])
 
 
 def add_workers(p) -> None:
+    """Add the shared --workers option."""
     p.add_argument("--workers", type=int, default=WORKERS, metavar="N", help=HELP["workers"])
 
 
 def add_eval_workers(p) -> None:
+    """Add the shared --eval-workers option."""
     p.add_argument("--eval-workers", type=int, default=None, metavar="N",
                    help=HELP["eval_workers"])
 
 
 def check_eval_workers(n: int | None) -> int | None:
+    """`n` if it is a valid --eval-workers (None: not given), else a one-line `UserError`."""
     from evorobo.errors import UserError
 
     if n is not None and n < 1:
@@ -106,15 +111,18 @@ def check_eval_workers(n: int | None) -> int | None:
 
 
 def add_quiet(p) -> None:
+    """Add the shared --quiet option."""
     p.add_argument("--quiet", action="store_true", help=HELP["quiet"])
 
 
 def add_json(p, what: str | None = None) -> None:
+    """Add the shared --json option (`what`: what the JSON holds, for the help)."""
     p.add_argument("--json", action="store_true",
                    help=HELP["json"] + (f" ({what})" if what else ""))
 
 
 def add_set(p) -> None:
+    """Add the shared --set SECTION.KEY=VALUE option (repeatable)."""
     p.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                    help=HELP["set"])
 
@@ -126,6 +134,7 @@ def add_seed(p, default: int | None, what: str) -> None:
 
 
 def check_workers(n: int) -> int:
+    """`n` if it is a valid --workers, else a one-line `UserError`."""
     from evorobo.errors import UserError
 
     if n < 1:
@@ -134,6 +143,7 @@ def check_workers(n: int) -> int:
 
 
 def check_seed(n: int | None) -> int | None:
+    """`n` if it is a valid --seed (None: not given), else a one-line `UserError`."""
     from evorobo.errors import UserError
 
     if n is not None and not 0 <= n < 2**63:

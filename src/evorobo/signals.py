@@ -47,10 +47,12 @@ def interrupt_in(exc: BaseException | None) -> KeyboardInterrupt | None:
 
 
 def exit_status(signum: int) -> int:
+    """The exit status of a command ended by signal `signum` (128 + signum)."""
     return 128 + int(signum)
 
 
 def message(signum: int) -> str:
+    """The one line a command ended by `signum` prints."""
     return "evorobo: terminated" if signum == signal.SIGTERM else "evorobo: interrupted"
 
 

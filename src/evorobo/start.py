@@ -18,6 +18,8 @@ def _early(signum, frame):  # nothing written yet: say so and go
 
 
 def main() -> int:
+    """The `evorobo` entry point: a signal during start-up ends quietly with its status; then the
+    command line runs."""
     signal.signal(signal.SIGINT, _early)
     signal.signal(signal.SIGTERM, _early)
     from evorobo.cli import main as run

@@ -19,6 +19,8 @@ from evorobo.evolve.problem import Problem
 
 @dataclass(frozen=True)
 class ExperimentConfig:
+    """`[experiment]` keys: name, seed, runs, description, and the evaluation workers (which do not
+    change results)."""
     name: str = param("experiment")
     seed: int = param(0, min=0, max=2**63 - 1, help="experiment seed; run i uses (seed, i)")
     runs: int = param(1, min=1, max=1_000_000)
@@ -36,6 +38,7 @@ class ExperimentConfig:
 
 
 def evolution_params(config: dict) -> loop.EvolutionParams:
+    """The `[evolution]` section of a resolved config as checked `EvolutionParams`."""
     return section(loop.EvolutionParams, config["evolution"], "evolution")
 
 
@@ -63,6 +66,8 @@ def check_problem(config: dict, problem: Problem, own_evaluator: bool = False) -
 
 
 def run_rng(experiment_seed: int, run_index: int) -> np.random.Generator:
+    """Run `run_index`'s Generator: seeded by (experiment seed, run index) only, so runs are
+    independent of workers and order."""
     return np.random.default_rng(np.random.SeedSequence([int(experiment_seed), int(run_index)]))
 
 

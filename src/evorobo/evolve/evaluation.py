@@ -50,6 +50,7 @@ def _short(text: str, limit: int = 160) -> str:
 
 
 def one_line(exc: BaseException) -> str:
+    """An exception as one line: its type and the first line of its message."""
     msg = str(exc).strip().splitlines()
     return f"{type(exc).__name__}: {msg[0]}" if msg and msg[0] else type(exc).__name__
 

@@ -52,6 +52,8 @@ CHECKPOINT_VERSION = 1
 
 @dataclass
 class RunState:
+    """Everything a run carries from one generation to the next (the checkpoint holds all of
+    it)."""
     pop: object
     fitness: np.ndarray
     success: np.ndarray
@@ -151,6 +153,8 @@ def _after_eval(problem: Problem, params: EvolutionParams, pop, fit, ok, generat
 
 
 def direction(problem: Problem, params: EvolutionParams) -> bool:
+    """True when fitness is maximised: `evolution.maximize` where the config sets it, else the
+    problem's own direction."""
     return problem.maximize if params.maximize is None else params.maximize
 
 
@@ -369,11 +373,13 @@ def _replace(space, params, prev: RunState, kids, fit, ok, maximize: bool):
 
 # -- ask + evaluate + tell ------------------------------------------------------------------------
 def init(problem: Problem, params: EvolutionParams, rng: np.random.Generator, chunks=None):
+    """Generation 0 in one call: start, evaluate and tell. Returns (state, record)."""
     asked = start(problem, params, rng)
     return tell(problem, params, asked, *evaluate_asked(problem, asked, chunks))
 
 
 def step(problem: Problem, params: EvolutionParams, state: RunState, chunks=None):
+    """One generation in one call: ask, evaluate and tell. Returns (state, record)."""
     asked = ask(problem, params, state)
     return tell(problem, params, asked, *evaluate_asked(problem, asked, chunks))
 
@@ -386,6 +392,8 @@ def evaluate_asked(problem: Problem, asked: Asked, chunks=None):
 
 
 def final_summary(problem: Problem, params: EvolutionParams, state: RunState) -> dict:
+    """A finished (or stopped) run's result: best ever, first success, generations, evaluations and
+    the `top_k` best of the last population."""
     maximize = direction(problem, params)
     order = elite_indices(state.fitness, min(params.top_k, len(state.fitness)), maximize)
     top = [{"fitness": float(state.fitness[i]), "genome": problem.space.to_json(state.pop, i),
@@ -404,6 +412,8 @@ def final_summary(problem: Problem, params: EvolutionParams, state: RunState) ->
 
 # -- checkpoints ----------------------------------------------------------------------------------
 def to_checkpoint(problem: Problem, state: RunState) -> dict:
+    """A run's state as {"meta": JSON, "arrays": numpy arrays} (the population, scores and the
+    Generator's state; no pickle)."""
     arrays = {f"pop.{k}": v for k, v in problem.space.to_arrays(state.pop).items()}
     arrays["fitness"] = state.fitness.copy()
     arrays["success"] = state.success.copy()
@@ -424,6 +434,8 @@ def to_checkpoint(problem: Problem, state: RunState) -> dict:
 
 
 def from_checkpoint(problem: Problem, checkpoint: dict) -> RunState:
+    """The `RunState` of a checkpoint made by `to_checkpoint`; an unknown version is a
+    `UserError`."""
     meta, arrays = checkpoint["meta"], checkpoint["arrays"]
     if meta.get("version") != CHECKPOINT_VERSION:
         raise UserError(f"checkpoint version {meta.get('version')!r} is not supported "

@@ -42,6 +42,8 @@ class FSMConfig:
 
 @dataclass
 class FSMPop:
+    """A population of finite-state machines: action and next-state tables padded to the largest
+    machine, start state and size of each."""
     action: np.ndarray  # int8[n, M, I]
     next: np.ndarray  # int32[n, M, I]
     start: np.ndarray  # int32[n]
@@ -160,6 +162,8 @@ def _vary(ops, seed, n_actions, max_states, entry_rate, start_rate, grow, shrink
 
 
 class FSMSpace(SpaceBase):
+    """Finite-state machines of `n_inputs` inputs and `n_actions` actions: initialisation,
+    variation (Numba kernels), minimisation and text."""
     def __init__(self, n_inputs: int, n_actions: int, config: FSMConfig | None = None,
                  action_names: tuple[str, ...] | None = None):
         self.cfg = config or FSMConfig()

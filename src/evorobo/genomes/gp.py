@@ -23,6 +23,8 @@ CODE_DTYPE = np.int16
 
 @dataclass(frozen=True)
 class Primitive:
+    """One GP primitive: its name, return type and argument types (a terminal has none), and names
+    it may also be written as."""
     name: str
     ret: str
     args: tuple[str, ...] = ()

@@ -448,6 +448,7 @@ def compact(out, out_len, same, out_marks):
 
 @njit(cache=True)
 def batch_depths(code, length, arity):
+    """The depth of each tree of a padded batch (int64[n])."""
     n = code.shape[0]
     out = np.empty(n, np.int64)
     W = code.shape[1] + 1

@@ -50,6 +50,7 @@ class GPConfig:
 
 @dataclass
 class GPPop:
+    """A population of GP trees as prefix codes, with what variation learnt about each child."""
     code: np.ndarray  # int16[n, W], W >= the longest tree (<= max_size), zero padded
     length: np.ndarray  # int32[n]
     # Set by variation only: child i is identical to its parent (lets the loop reuse scores of
@@ -76,6 +77,8 @@ def _trimmed(code: np.ndarray, length: np.ndarray, marks: np.ndarray | None = No
 
 
 class GPSpace(SpaceBase):
+    """Strongly typed GP trees over a `PrimitiveSet`: ramped half-and-half, subtree crossover and
+    mutation under Koza's limits (Numba kernels), text and JSON."""
     def __init__(self, pset: PrimitiveSet, config: GPConfig | None = None,
                  root_type: str | None = None):
         self.pset = pset

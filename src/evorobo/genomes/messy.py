@@ -43,6 +43,8 @@ from evorobo.genomes.space import OP_CROSS, OP_MUTATE, SpaceBase
 
 @dataclass
 class MessyPop:
+    """A population of messy-GA genomes (variable-length lists of (locus, value) pairs) and the
+    template they are expressed over."""
     loci: np.ndarray
     values: np.ndarray
     lengths: np.ndarray

@@ -21,6 +21,7 @@ _INV53 = 1.0 / 9007199254740992.0
 
 @njit(cache=True, inline="always")
 def mix(z):
+    """SplitMix64's finaliser: a well-mixed 64-bit value of `z`."""
     z = (z ^ (z >> _S30)) * _M1
     z = (z ^ (z >> _S27)) * _M2
     return z ^ (z >> _S31)
@@ -42,6 +43,7 @@ def reseed(st, seed, lane):
 
 @njit(cache=True, inline="always")
 def next_u64(st):
+    """The next 64-bit value of the SplitMix64 stream whose counter is `st[0]`."""
     st[0] += _GOLDEN
     return mix(st[0])
 
@@ -60,4 +62,5 @@ def below(st, n):
 
 
 def draw_seed(rng: np.random.Generator) -> int:
+    """A kernel seed from the run's Generator (one draw, in 0..2**63 - 2)."""
     return int(rng.integers(0, 2**63 - 1))

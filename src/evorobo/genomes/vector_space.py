@@ -34,6 +34,7 @@ class VectorConfig:
 
 @dataclass
 class VecPop:
+    """A population of real vectors (float64[n, d])."""
     x: np.ndarray  # float64[n, d]
 
     def __len__(self) -> int:
@@ -41,6 +42,8 @@ class VecPop:
 
 
 class VectorSpace(SpaceBase):
+    """Real vectors within [low, high]: uniform initialisation, Gaussian mutation and blend or
+    uniform crossover, clipped to the bounds."""
     def __init__(self, low, high, sigma: float = 0.1, gene_rate: float = 1.0,
                  crossover: str = "blend", alpha: float = 0.5, names: tuple[str, ...] = ()):
         self.low = np.asarray(low, np.float64)

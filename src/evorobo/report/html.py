@@ -16,10 +16,13 @@ ASSET_VERSION = "3"
 
 
 def esc(x) -> str:
+    """`x` as HTML text (None as empty), quotes escaped too."""
     return html.escape("" if x is None else str(x), quote=True)
 
 
 def json_script(element_id: str, obj) -> str:
+    """`obj` as JSON in a `<script type="application/json">` element that no content can close
+    early."""
     text = json.dumps(obj, separators=(",", ":"), allow_nan=False)
     # "<", ">" and "&" as \u escapes: no "</script>" or "<!--" can appear in the element.
     text = text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
@@ -101,6 +104,8 @@ def _is_number(text: str) -> bool:
 
 
 def csv_text(headers: list[str], rows: list[list]) -> str:
+    """A CSV file's text: the header row, then the rows (cells made safe for spreadsheets by
+    `csv_cell`)."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow([csv_cell(h) for h in headers])

@@ -13,6 +13,8 @@ from evorobo.report.svg import line_chart
 
 @dataclass
 class Exp:
+    """An experiment as the pages see it: its config, runs, generations, elites and what the report
+    derived from them."""
     name: str
     cfg: dict
     runs: object

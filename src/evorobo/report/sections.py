@@ -36,6 +36,7 @@ def task_maximizes(cfg: dict, stored: bool | None = None) -> bool | None:
 
 
 def replay(cfg: dict, genome):
+    """The replay of `genome` under `cfg` for a page's player, or None when its task has none."""
     from evorobo.report.replays import replay_for
 
     return replay_for(cfg, genome)
@@ -49,6 +50,7 @@ def mean_ci(x, level: float = LEVEL) -> tuple[float, float, float]:
 
 
 def interval_text(m, lo, hi, digits: int = 3) -> str:
+    """`m [lo, hi]` to `digits` digits; a missing value as "–", a missing interval left out."""
     from evorobo.report.html import fmt
 
     if m is None or (isinstance(m, float) and math.isnan(m)):

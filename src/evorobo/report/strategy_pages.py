@@ -162,6 +162,8 @@ def heatmap_svg(grid: dict, rows, maximize: bool | None, links: dict | None = No
 
 
 def heatmap_figure(e, w, grid, rows, links) -> str:
+    """The MAP-Elites archive of experiment `e` as an SVG heatmap (kept beside the page) in a
+    figure, each cell linking to its elite."""
     svg = heatmap_svg(grid, rows, e.maximize, links)
     name = w._name("figures", f"archive-{e.slug}", "svg")
     (w.stage / name).write_text(svg)

@@ -16,6 +16,7 @@ DEFAULT_DB = options.STANDARD_DB
 
 
 def register(commands, bench, study) -> None:
+    """Register the `run`, `status` and `export` commands."""
     p = commands.add_parser("run", help="run (or resume) a batch of evolutionary runs")
     p.add_argument("config", metavar="CONFIG.toml", type=Path)
     p.add_argument("--runs", type=int, default=None, help="number of runs (experiment.runs)")

@@ -12,6 +12,8 @@ import numpy as np
 
 
 def canonical_json(obj) -> str:
+    """`obj` as JSON with sorted keys and no spaces: the same value always gives the same text
+    (hashes compare)."""
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=True)
 
 
@@ -43,6 +45,8 @@ def _first_difference(old: dict, new: dict, prefix: str = "") -> str:
 
 
 def arrays_to_bytes(arrays: dict[str, np.ndarray], compress: bool = False) -> bytes:
+    """Named numpy arrays as `np.savez` bytes (compressed if asked); an object array is refused, so
+    nothing is ever pickled."""
     buf = io.BytesIO()
     clean = {}
     for name, a in arrays.items():
@@ -55,6 +59,7 @@ def arrays_to_bytes(arrays: dict[str, np.ndarray], compress: bool = False) -> by
 
 
 def arrays_from_bytes(blob: bytes) -> dict[str, np.ndarray]:
+    """The arrays of `arrays_to_bytes` bytes, loaded with pickle disallowed."""
     with np.load(io.BytesIO(blob), allow_pickle=False) as z:
         return {name: z[name] for name in z.files}
 

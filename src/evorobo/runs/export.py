@@ -21,6 +21,8 @@ SUFFIXES = {"csv": (".csv",), "json": (".json",), "parquet": (".parquet", ".pq")
 
 
 def check_suffix(out, fmt: str, force: bool = False) -> None:
+    """Refuse an --out whose suffix names another format (a .csv for --format json); streams and
+    --force pass."""
     from evorobo.files import stream_fd
 
     if force or str(out) == "-" or stream_fd(out) is not None:
@@ -44,6 +46,8 @@ def _clean(value):
 
 
 def frame(store: Store, table: str, experiment: str | None):
+    """One table of the store as a pandas frame (`experiment`: only its rows); an unknown table is
+    a `UserError`."""
     if table not in TABLES:
         raise UserError(f"--table: unknown table {table!r} (choose {', '.join(TABLES)})")
     if table == "experiments":

@@ -39,6 +39,7 @@ def available() -> int | None:
 
 
 def size_text(b: float) -> str:
+    """A byte count as KiB, MiB or GiB for a message."""
     if b >= 2**30:
         return f"{b / 2**30:.1f} GiB"
     if b >= 2**20:

@@ -36,6 +36,7 @@ _COMMAND: list[str] | None = None  # set by the CLI: the evorobo command being r
 
 
 def set_command(argv: list[str]) -> None:
+    """Remember the command line this process runs, for the provenance it records."""
     global _COMMAND
     _COMMAND = list(argv)
 
@@ -69,6 +70,8 @@ def _version(name: str) -> str | None:
 
 
 def collect(argv: list[str] | None = None) -> dict:
+    """What reproduces a run: evorobo's version and git commit, Python, the libraries' versions,
+    the platform and the command."""
     return {
         "evorobo": __version__,
         "git_commit": git_commit(),
@@ -82,11 +85,13 @@ def collect(argv: list[str] | None = None) -> dict:
 
 
 def same_software(a: dict | None, b: dict | None) -> bool:
+    """False only when both provenances are known and name another evorobo version or commit."""
     keys = ("evorobo", "git_commit")
     return a is None or b is None or all(a.get(k) == b.get(k) for k in keys)
 
 
 def describe(p: dict) -> str:
+    """A provenance as `evorobo VERSION (COMMIT)` for a message."""
     commit = p.get("git_commit", "?")
     short = commit if commit.startswith("not") else commit[:12]
     return f"evorobo {p.get('evorobo', '?')} ({short})"

@@ -132,6 +132,7 @@ STRATEGY_TABLES = ("metrics", "archive", "front", "layouts")
 
 
 def schema_statements(schema: str = SCHEMA) -> list[str]:
+    """The statements of a schema, one by one (comments dropped)."""
     # executescript() would commit the open transaction, so the statements run one by one.
     text = "\n".join(line.split("--")[0] for line in schema.splitlines())
     return [s for s in text.split(";") if s.strip()]
@@ -139,6 +140,7 @@ def schema_statements(schema: str = SCHEMA) -> list[str]:
 
 @functools.cache
 def schema_columns() -> dict[str, frozenset[str]]:
+    """Each table of the schema with its columns (from an in-memory database made with it)."""
     con = sqlite3.connect(":memory:")
     try:
         con.executescript(SCHEMA)

@@ -15,6 +15,7 @@ DEFAULT_DB = options.STANDARD_DB
 
 
 def register(commands, bench, study) -> None:
+    """Register the `effort` command."""
     p = commands.add_parser(
         "effort", help="success rate, Koza's computational effort and Lee's cost, with intervals")
     options.add_db(p)
@@ -120,6 +121,7 @@ def _has_success_test(config: dict, runs) -> bool:
 
 
 def fmt_effort(x) -> str:
+    """A computational effort for a table ("unbounded" when no run succeeded)."""
     return "unbounded" if x is None else f"{x:,.0f}"
 
 

@@ -103,6 +103,7 @@ def beta_histogram(ax, x, fit: beta_model.BetaFit, title: str, bins: int = 45):
 
 
 def save(fig, path: Path) -> Path:
+    """Write a matplotlib figure to `path` (its folder made) and close it; returns the path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110, bbox_inches="tight")
@@ -111,5 +112,6 @@ def save(fig, path: Path) -> Path:
 
 
 def figure(*args, **kw):
+    """`plt.subplots` with the constrained layout (matplotlib imported on first use)."""
     kw.setdefault("layout", "constrained")
     return _plt().subplots(*args, **kw)

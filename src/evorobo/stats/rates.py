@@ -103,6 +103,8 @@ class TwoProportions:
 
 
 def two_proportions(k1: int, n1: int, k2: int, n2: int, level: float = 0.95) -> TwoProportions:
+    """Two success rates compared: the difference with its interval, the pooled z-test and Fisher's
+    exact test."""
     if n1 < 1 or n2 < 1 or not (0 <= k1 <= n1 and 0 <= k2 <= n2):
         raise ValueError("need 0 <= successes <= runs and runs >= 1")
     p1, p2 = k1 / n1, k2 / n2

@@ -29,6 +29,7 @@ _DOTTED = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)*(:[A-Za-z_]\w*(\.[A-Za-z_]\w
 
 @functools.cache
 def builtin_tasks() -> tuple[str, ...]:
+    """The names of the task packages that come with evorobo (those with a `task` module)."""
     import evorobo.tasks as pkg
 
     out = []

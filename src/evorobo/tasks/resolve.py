@@ -28,6 +28,7 @@ SECTIONS = ("experiment", "task", "genome", "evolution", "strategy")
 
 
 def known_tasks() -> list[str]:
+    """Every task name a config may use: built-in ones and those of installed plugins."""
     from evorobo.tasks.registry import known_tasks as known
 
     return known()
@@ -41,6 +42,7 @@ def task_module(kind):
 
 
 def genome_kinds(module) -> dict:
+    """The genome kinds a task module accepts (its `GENOME_KINDS`, else the library's)."""
     kinds = getattr(module, "GENOME_KINDS", None)
     if kinds is None:
         from evorobo.genomes.configs import GENOME_KINDS as kinds

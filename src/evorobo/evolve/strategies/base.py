@@ -108,6 +108,8 @@ def advance(problem, params, prev: StrategyState | None, pop, fit, ok, generatio
 
 
 def base_meta(state: StrategyState, version: int, strategy: str) -> dict:
+    """The checkpoint fields every strategy shares (generation, evaluations, best so far, the
+    Generator's state)."""
     meta = {"version": version, "strategy": strategy, "generation": state.generation,
             "evaluations": state.evaluations, "best_fitness": state.best_fitness,
             "best_genome": state.best_genome, "best_text": state.best_text,
@@ -119,6 +121,8 @@ def base_meta(state: StrategyState, version: int, strategy: str) -> dict:
 
 
 def base_state(meta: dict, version: int, strategy: str) -> StrategyState:
+    """A `StrategyState` from `base_meta`'s fields; a checkpoint of another strategy or version is
+    a `UserError`."""
     if meta.get("strategy") != strategy or meta.get("version") != version:
         raise UserError(f"checkpoint of strategy {meta.get('strategy', 'ga')!r} version "
                         f"{meta.get('version')!r}: not one of {strategy!r} version {version}")

@@ -221,6 +221,8 @@ class _Runner:
 
 
 class CMAES(StrategyBase):
+    """CMA-ES (pycma's `CMAEvolutionStrategy`) on a vector genome, with pycma's bounds and
+    IPOP/BIPOP restarts, behind ask/tell."""
     name = "cmaes"
 
     def __init__(self, cfg: CMAESConfig, config: dict | None = None):

@@ -115,6 +115,8 @@ class MapElitesConfig:
 
 
 class MapElites(StrategyBase):
+    """MAP-Elites or CMA-ME over the task's descriptors (pyribs' grid archive, emitters and
+    scheduler), behind ask/tell."""
     name = "map-elites"
 
     def __init__(self, cfg: MapElitesConfig, config: dict | None = None):

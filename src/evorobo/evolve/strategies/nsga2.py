@@ -72,6 +72,8 @@ class NSGA2Config:
 
 
 class NSGA2(StrategyBase):
+    """NSGA-II (non-dominated sorting and crowding distance, `pareto`) over the task's objectives,
+    behind ask/tell."""
     name = "nsga2"
 
     def __init__(self, cfg: NSGA2Config, config: dict | None = None):

@@ -24,6 +24,8 @@ from evorobo.tasks.ant.programs import ACTIONS, pack_tables
 
 @dataclass(frozen=True)
 class FSM:
+    """One finite-state machine for the ant: action and next state per (state, food ahead), and the
+    start state."""
     action: np.ndarray  # int8[S, 2]
     next: np.ndarray  # int32[S, 2]
     start: int = 0
@@ -45,6 +47,7 @@ class FSM:
 
 
 def random_fsm(states: int, rng: np.random.Generator) -> FSM:
+    """A machine of `states` states with every action and next state drawn uniformly."""
     if states < 1:
         raise ValueError("an FSM needs at least one state")
     return FSM(
@@ -74,6 +77,7 @@ def _no_duplicates(pairs):
 
 
 def fsm_from_json(obj) -> FSM:
+    """An `FSM` from its JSON (text or parsed); anything malformed is a one-line `ParseError`."""
     if isinstance(obj, str):
         try:
             obj = json.loads(obj, object_pairs_hook=_no_duplicates)

@@ -48,10 +48,13 @@ KOZA_SANTAFE = (
 
 
 def parse_program(text: str) -> np.ndarray:
+    """An ant program's S-expression as prefix code (`ANT_PSET`); a broken one is a
+    `ParseError`."""
     return ANT_PSET.parse(text)
 
 
 def program_text(code: np.ndarray) -> str:
+    """The S-expression of an ant program's prefix code."""
     return ANT_PSET.to_text(code)
 
 

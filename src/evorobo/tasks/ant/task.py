@@ -35,6 +35,8 @@ def replay(task: TaskConfig, genome_config: dict, genome, seed: int) -> dict:
 
 @dataclass(frozen=True)
 class TaskConfig:
+    """`[task]` keys of the ant: the trail (built-in or a file, whose hash is recorded) and the
+    steps per ant."""
     trail: str = param("santafe", help="built-in trail name (santafe, johnmuir, losaltos) or a "
                                        "path to a trail file")
     steps: int = param(400, min=1, max=100_000_000, help="time steps per ant (Koza: 400)")
@@ -69,6 +71,8 @@ class TaskConfig:
 
 
 def build(task: TaskConfig, genome: dict) -> Problem:
+    """The ant's `Problem` for a GP or FSM genome: food eaten (maximised), success when every piece
+    is eaten."""
     from evorobo.tasks.ant.kernel import run_programs, run_tables
     from evorobo.tasks.ant.programs import ACTIONS, ANT_PSET, pack_tables
     from evorobo.tasks.ant.trails import load_trail

@@ -45,5 +45,6 @@ def trace_table(action: np.ndarray, nxt: np.ndarray, start: int, trail: Trail, s
 
 
 def trace_program(code: np.ndarray, trail: Trail, steps: int):
+    """The step-by-step path of one ant program on `trail` (compiled to its machine first)."""
     action, nxt = compile_program(code)
     return trace_table(action, nxt, 0, trail, steps)

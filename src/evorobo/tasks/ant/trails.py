@@ -32,6 +32,7 @@ ALIASES = {
 
 @dataclass(frozen=True)
 class Trail:
+    """A trail: its name and grid (1 = food); the ant starts at the top-left corner facing east."""
     name: str
     grid: np.ndarray  # uint8[H, W], 1 = food
 
@@ -45,6 +46,8 @@ class Trail:
 
 
 def parse_trail(text: str, name: str = "trail") -> Trail:
+    """A `Trail` from the text of a trail file; a malformed file is a one-line `UserError` saying
+    what is wrong."""
     lines = text.splitlines()
     while lines and not lines[-1].strip():
         lines.pop()
@@ -75,6 +78,7 @@ def parse_trail(text: str, name: str = "trail") -> Trail:
 
 
 def is_builtin(name_or_path: str | Path) -> bool:
+    """True when `name_or_path` names a built-in trail (or one of its aliases)."""
     key = str(name_or_path).strip().lower()
     return ALIASES.get(key, key) in BUILTIN
 
