@@ -199,10 +199,10 @@ def test_csv_cells():
 
 
 def test_comparison_charts_keep_same_settings_together():
-    from evorobo.report.compare_page import PER_COMPARISON, Exp, _chunks
+    from evorobo.report.compare_page import PER_COMPARISON, ExperimentView, _chunks
 
     def e(name, trail):
-        return Exp(name=name, cfg={"task": {"kind": "ant", "trail": trail}}, runs=None,
+        return ExperimentView(name=name, cfg={"task": {"kind": "ant", "trail": trail}}, runs=None,
                    gens=None, elites=None, slug=name)
 
     a = [e(f"a{k}", "santafe") for k in range(PER_COMPARISON)]

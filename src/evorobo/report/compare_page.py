@@ -6,7 +6,7 @@ import json
 
 from evorobo.report.html import better_text, esc, fmt
 from evorobo.report.page_parts import (
-    Exp,
+    ExperimentView,
     Writer,
     _group_anchor,
     _group_key,
@@ -27,16 +27,16 @@ def _settings(cfg: dict) -> dict:
     return out
 
 
-def _chunks(exps: list[Exp]) -> list[list[Exp]]:
+def _chunks(exps: list[ExperimentView]) -> list[list[ExperimentView]]:
     """At most PER_COMPARISON experiments a chart; experiments with the same task settings
     (adjacent in `exps`) stay in one chart where they fit."""
-    runs: list[list[Exp]] = []
+    runs: list[list[ExperimentView]] = []
     for e in exps:
         if runs and runs[-1][0].cfg.get("task") == e.cfg.get("task"):
             runs[-1].append(e)
         else:
             runs.append([e])
-    out: list[list[Exp]] = []
+    out: list[list[ExperimentView]] = []
     for same in runs:  # greedy: a block joins the current chart when it fits whole
         for k in range(0, len(same), PER_COMPARISON):
             part = same[k:k + PER_COMPARISON]
@@ -47,14 +47,14 @@ def _chunks(exps: list[Exp]) -> list[list[Exp]]:
     return out
 
 
-def _compare_body(exps: list[Exp], w: Writer) -> str:
+def _compare_body(exps: list[ExperimentView], w: Writer) -> str:
     if not exps:
         return '<p class="nofig">The database holds no experiments: nothing to compare.</p>'
     parts = ['<p class="lead">Experiments of the same task overlaid: for each, the median over '
              "its runs of the best fitness by generation (line) and the interquartile range "
              "(band). Fitness values compare only where the task's settings agree: the table "
              "lists the settings in which the experiments of a task differ.</p>"]
-    groups: dict[tuple, list[Exp]] = {}
+    groups: dict[tuple, list[ExperimentView]] = {}
     for e in exps:
         groups.setdefault(_group_key(e), []).append(e)
     for key, members in sorted(groups.items(), key=lambda kv: (kv[0][0], kv[0][1] is not True,

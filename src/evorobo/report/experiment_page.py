@@ -8,7 +8,7 @@ import math
 from evorobo.report import sections as blocks
 from evorobo.report.html import better_text, esc, fmt, robot_title
 from evorobo.report.page_parts import (
-    Exp,
+    ExperimentView,
     Writer,
     _group_anchor,
     _iqr_text,
@@ -30,7 +30,7 @@ def _best_run(runs, maximize):
     return done.loc[col.idxmin() if maximize is False else col.idxmax()]
 
 
-def _direction_note(e: Exp) -> str:
+def _direction_note(e: ExperimentView) -> str:
     if e.maximize is None:
         return ("Fitness direction unknown: the database does not record it (written before "
                 "evorobo stored it) and the task could not be loaded here, so no run is called "
@@ -41,11 +41,11 @@ def _direction_note(e: Exp) -> str:
     return f"Fitness: <b>{better_text(e.maximize)}</b> ({where})."
 
 
-def _fitness_label(e: Exp) -> str:
+def _fitness_label(e: ExperimentView) -> str:
     return f"fitness ({better_text(e.maximize)})"
 
 
-def _experiment_body(e: Exp, w: Writer, notes: list[str]) -> str:
+def _experiment_body(e: ExperimentView, w: Writer, notes: list[str]) -> str:
     cfg = e.cfg
     parts = [f'<p class="lead">Task <b>{esc(e.kind)}</b>, genome '
              f'<b>{esc(cfg["genome"].get("kind"))}</b>, {len(e.runs)} '
@@ -122,7 +122,7 @@ def _experiment_body(e: Exp, w: Writer, notes: list[str]) -> str:
     return "".join(parts)
 
 
-def _numba_seconds(e: Exp) -> float:
+def _numba_seconds(e: ExperimentView) -> float:
     rows = e.provenance
     if rows is None or len(rows) == 0:
         return 0.0
@@ -136,7 +136,7 @@ PROVENANCE_ROWS = (("evorobo version", "evorobo"), ("git commit", "git_commit"),
                    ("platform", "platform"), ("command line", "command"))
 
 
-def _reproduce_section(e: Exp, w: Writer) -> str:
+def _reproduce_section(e: ExperimentView, w: Writer) -> str:
     """The software and command that created the experiment, its config hash, and a warning
     when a later command resumed it with other software (from `Store.provenance()`)."""
     from evorobo.runs.provenance import describe, describe_code, same_software
@@ -175,7 +175,7 @@ def _reproduce_section(e: Exp, w: Writer) -> str:
     return "".join(parts)
 
 
-def _experiment_chart(e: Exp, w: Writer) -> str:
+def _experiment_chart(e: ExperimentView, w: Writer) -> str:
     c = e.curve
     if c is None:
         why = ("No generation has been stored yet: no run has finished a segment."

@@ -1,5 +1,5 @@
-"""What the report's pages share: an experiment as the pages see it (`Exp`), the writer of
-the files beside them (`Writer`), the replay player, small formatting helpers."""
+"""What the report's pages share: an experiment as the pages see it (`ExperimentView`), the
+writer of the files beside them (`Writer`), the replay player, small formatting helpers."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from evorobo.report.svg import line_chart
 
 
 @dataclass
-class Exp:
+class ExperimentView:
     """An experiment as the pages see it: its config, runs, generations, elites and what the report
     derived from them."""
     name: str
@@ -147,11 +147,11 @@ def _iqr_text(d: dict) -> str:
     return f"{fmt(d['median'])} [{fmt(d['q25'])}, {fmt(d['q75'])}]"
 
 
-def _group_key(e: Exp) -> tuple[str, bool | None]:
+def _group_key(e: ExperimentView) -> tuple[str, bool | None]:
     return (e.kind, e.maximize)
 
 
-def _group_anchor(e: Exp) -> str:
+def _group_anchor(e: ExperimentView) -> str:
     d = {True: "max", False: "min"}.get(e.maximize, "unknown")
     return f"task-{slug(e.kind) or 'task'}-{d}"
 

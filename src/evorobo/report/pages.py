@@ -17,8 +17,8 @@ from evorobo.report.compare_page import _compare_body
 from evorobo.report.curves import final_best, summarise
 from evorobo.report.experiment_page import _best_run, _experiment_body
 from evorobo.report.html import better_text, esc, fmt, page, plain, unique_slugs
-from evorobo.report.page_parts import (  # noqa: F401  (Exp: the pages' public names)
-    Exp,
+from evorobo.report.page_parts import (  # noqa: F401  (ExperimentView: the pages' public names)
+    ExperimentView,
     Writer,
     _iqr_text,
     _num,
@@ -91,7 +91,7 @@ def _section(study, db: Path, names: list[str], data: dict, figdir: Path) -> dic
                            "showing per-experiment statistics instead"]}
 
 
-def _experiments(data: dict) -> list[Exp]:
+def _experiments(data: dict) -> list[ExperimentView]:
     frame = data["experiments"]
     slugs = unique_slugs(list(frame["name"]))
     out = []
@@ -99,7 +99,7 @@ def _experiments(data: dict) -> list[Exp]:
         name, cfg = row["name"], row["config"]
         if not isinstance(cfg, dict):  # a config that is not JSON: named in the notes
             continue
-        e = Exp(name=name, cfg=cfg, slug=slugs[name],
+        e = ExperimentView(name=name, cfg=cfg, slug=slugs[name],
                 runs=data["runs"][data["runs"]["experiment"] == name],
                 gens=data["generations"][data["generations"]["experiment"] == name],
                 elites=data["elites"][data["elites"]["experiment"] == name])
@@ -137,7 +137,7 @@ def _headline(sec: dict, w: Writer, base: str) -> str:
     return "".join(out)
 
 
-def _study_body(study, sec, exps: list[Exp], w: Writer) -> str:
+def _study_body(study, sec, exps: list[ExperimentView], w: Writer) -> str:
     parts = [f'<p class="lead">{esc(study.summary)}</p>']
     if sec.get("errors"):
         parts.append('<div class="problems"><b>Problems:</b><ul>' + "".join(
@@ -163,7 +163,8 @@ def _study_body(study, sec, exps: list[Exp], w: Writer) -> str:
     return "".join(parts)
 
 
-def _experiments_table(exps: list[Exp], w: Writer, base: str, study_col: bool = False) -> str:
+def _experiments_table(exps: list[ExperimentView], w: Writer, base: str,
+                       study_col: bool = False) -> str:
     headers = ["experiment"] + (["study"] if study_col else []) + [
         "task", "genome", "runs done", "fitness direction", "best run's fitness",
         "final best, median [IQR]", "runs that succeeded"]
@@ -192,7 +193,7 @@ def _experiments_table(exps: list[Exp], w: Writer, base: str, study_col: bool = 
 # -- index ----------------------------------------------------------------------------------------
 
 
-def _index_body(db, sections, exps: list[Exp], notes, data, w: Writer) -> str:
+def _index_body(db, sections, exps: list[ExperimentView], notes, data, w: Writer) -> str:
     runs = data["runs"]
     own = [e for e in exps if e.study is None]
     studied = [e for e in exps if e.study is not None]

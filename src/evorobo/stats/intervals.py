@@ -66,8 +66,8 @@ def run_bootstrap_share(flags, runs, reps: int = 2000, seed: int = 0) -> tuple[f
     rng = np.random.default_rng(seed)
     sums = np.array([flags[runs == r].sum() for r in ids])
     counts = np.array([(runs == r).sum() for r in ids])
-    pick = rng.integers(0, len(ids), (reps, len(ids)))
-    shares = sums[pick].sum(1) / counts[pick].sum(1)
+    resampled = rng.integers(0, len(ids), (reps, len(ids)))
+    shares = sums[resampled].sum(1) / counts[resampled].sum(1)
     return (float(np.quantile(shares, 0.025)), float(np.quantile(shares, 0.975)))
 
 
