@@ -13,6 +13,7 @@ import tempfile
 from pathlib import Path
 
 from evorobo.report.sections import best_replays, copy_figures, generic_table
+from evorobo.studies.symmetry.presets import CHAPTER, FULL, QUICK
 
 CAPTIONS = {
     "fig9_theta_cpa.png": "Fig. 9: the actual cross-point angle of the functionally symmetric "
@@ -41,7 +42,7 @@ def captions(files, label: str) -> dict:
     return out
 
 
-def groups(sym, names: list[str], data: dict) -> list[tuple[str, object, list[dict]]]:
+def groups(names: list[str], data: dict) -> list[tuple[str, object, list[dict]]]:
     """(label, SymmetryParams, specs) per preset found, rebuilt from the stored configs (so runs
     made with --runs/--population/... overrides are analysed as what they are)."""
     exps = data["experiments"].set_index("name")
@@ -54,7 +55,7 @@ def groups(sym, names: list[str], data: dict) -> list[tuple[str, object, list[di
                                                                     int(m.group(3))))
     out = []
     for (prefix, tag), members in sorted(groups.items()):
-        base = sym.QUICK if prefix.endswith("quick") else sym.FULL
+        base = QUICK if prefix.endswith("quick") else FULL
         zero = [x for x in members if x[2] == 0] or members
         cfg = exps.loc[zero[0][0], "config"]
         evo, task = cfg["evolution"], cfg["task"]
@@ -90,16 +91,19 @@ def _msd(v) -> str:
     return "–" if n == 0 or m != m else f"{m:.3f} ± {sd:.3f} (n={n})"
 
 
-def section(sym, db: Path, names: list[str], data: dict, figdir: Path) -> dict:
-    """`sym`: the study module (evorobo.studies.symmetry), handed over by its `report_section`."""
-    ch = sym.CHAPTER
+def section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
+    """The study's report page for the experiments `names` of `db` (the study protocol's
+    `report_section`): each preset found analysed, the stored full study beside it, replays."""
+    from evorobo.studies.symmetry.analysis import analyse
+
+    ch = CHAPTER
     sec = {"tables": [], "errors": [], "findings": [], "figures": [], "replays": []}
-    found = groups(sym, names, data)
+    found = groups(names, data)
     rest = sorted(set(names) - {s["name"] for _, _, specs in found for s in specs})
     for label, params, specs in found:
         with tempfile.TemporaryDirectory() as tmp:
             try:
-                res = sym.analyse(db, specs, params, Path(tmp))
+                res = analyse(db, specs, params, Path(tmp))
             except Exception as exc:
                 sec["errors"].append(f"{label}: {exc}")
                 sec["tables"].append(generic_table([s["name"] for s in specs], data,
@@ -110,7 +114,7 @@ def section(sym, db: Path, names: list[str], data: dict, figdir: Path) -> dict:
                                             captions(files, label))
             sec["figures"] += [{"file": None, "caption": f"{label}: {why}"} for why in instead]
         sec["tables"] += result_tables(res, label, ch)
-    stored_block(sym, sec, figdir)
+    stored_block(sec, figdir)
     if rest:
         sec["tables"].append(generic_table(rest, data, "Other pursuit experiments",
                                            symmetry_source))
@@ -172,11 +176,12 @@ def result_tables(res: dict, label: str, ch: dict) -> list[dict]:
     return out
 
 
-def stored_block(sym, sec: dict, figdir: Path) -> None:
-    """The full study's stored summary (evorobo.studies.symmetry_stored), beside the runs of
+def stored_block(sec: dict, figdir: Path) -> None:
+    """The full study's stored summary (evorobo.studies.symmetry.stored), beside the runs of
     this database: its tables, sensitivity and verdicts, and Figs. 9, 10 and Table 8 drawn
     again from it. Clearly labelled: these are not this database's runs."""
-    from evorobo.studies import symmetry_stored
+    from evorobo.studies.symmetry import stored as symmetry_stored
+    from evorobo.studies.symmetry.figures import result_figures
 
     stored = symmetry_stored.load()
     if stored is None:
@@ -187,31 +192,31 @@ def stored_block(sym, sec: dict, figdir: Path) -> None:
         "Its numbers come from the summary kept in evorobo "
         "(evorobo/studies/data/symmetry_full.json), not from this database; "
         "docs/symmetry-study.md explains them.")
-    sec["tables"] += result_tables(res, label, sym.CHAPTER)
+    sec["tables"] += result_tables(res, label, CHAPTER)
     for key in ("sensitivity_md", "verdicts_md"):
         table = md_table(res.get(key) or "")
         if table is not None:
             table["title"] += f" ({label})"
             sec["tables"].append(table)
-    landscape_block(sym, sec, figdir, res)
+    landscape_block(sec, figdir, res)
     with tempfile.TemporaryDirectory() as tmp:
         files, instead = figures_with_data(
-            {**res, "figures": sym.result_figures(res, Path(tmp))})
+            {**res, "figures": result_figures(res, Path(tmp))})
         sec["figures"] += copy_figures(files, figdir, "symmetry-full-stored",
                                        captions(files, label))
         sec["figures"] += [{"file": None, "caption": f"{label}: {why}"} for why in instead]
 
 
-def landscape_block(sym, sec: dict, figdir: Path, res: dict) -> None:
-    """The stored landscape (evorobo.studies.symmetry_search): its table under each motor
+def landscape_block(sec: dict, figdir: Path, res: dict) -> None:
+    """The stored landscape (evorobo.studies.symmetry.search): its table under each motor
     reading, the search readings against it, the motor evidence, and the figure of every
     table's optimum beside the GP elites."""
-    from evorobo.studies import symmetry_search as ss
+    from evorobo.studies.symmetry import search as ss
 
     land = ss.load()
     if not land or "default" not in land.get("readings", {}):
         return
-    from evorobo.studies import symmetry_stored
+    from evorobo.studies.symmetry import stored as symmetry_stored
 
     what = f"landscape, stored summary of {land.get('date', '?')}"
     full = symmetry_stored.label(symmetry_stored.load() or {})
@@ -220,7 +225,7 @@ def landscape_block(sym, sec: dict, figdir: Path, res: dict) -> None:
                       (f"Search readings against the landscape ({full})",
                        res.get("search_md") or ""),
                       (f"Motor readings: evidence to move a default ({what})",
-                       ss.motor_md(ss.motor_evidence(land, sym.CHAPTER)))):
+                       ss.motor_md(ss.motor_evidence(land, CHAPTER)))):
         table = md_table(f"{title}\n\n{md}") if md else None
         if table is not None:
             sec["tables"].append(table)
@@ -230,7 +235,7 @@ def landscape_block(sym, sec: dict, figdir: Path, res: dict) -> None:
               for c, v in (res.get("cases") or {}).items()}
     with tempfile.TemporaryDirectory() as tmp:
         f = ls.figure(land["readings"]["default"]["cases"], Path(tmp) / "landscape.png",
-                      elites, sym.CHAPTER["fitness"])
+                      elites, CHAPTER["fitness"])
         sec["figures"] += copy_figures([f], figdir, "symmetry-landscape-stored", {
             "landscape.png": f"{what}: every decision table's optimum (its morphology "
                              "optimised by CMA-ES), by rank and coloured by class, with 95 % "

@@ -42,15 +42,17 @@ QUICK = IlluminateParams(runs=3, population=100, generations=60, bins=(18, 18),
                          reeval_trials=8, top_cells=20)
 
 
-def specs(params: IlluminateParams, quick: bool, symmetry) -> list[dict]:
-    """Per case: the MAP-Elites experiment and the study's GP experiment of the same budget
-    (`symmetry`: the study's module, which hands itself over)."""
-    base = symmetry.QUICK if quick else symmetry.FULL
+def specs(params: IlluminateParams, quick: bool) -> list[dict]:
+    """Per case: the MAP-Elites experiment and the study's GP experiment of the same budget."""
+    from evorobo.studies.symmetry import presets
+    from evorobo.studies.symmetry.plan import make_specs
+
+    base = presets.QUICK if quick else presets.FULL
     gp = dataclasses.replace(base, runs=params.runs, population=params.population,
                              generations=params.generations, noise=(0,), cases=params.cases)
     prefix = "symmetry-quick" if quick else "symmetry"
     out = []
-    for s in symmetry.make_specs(gp, prefix):
+    for s in make_specs(gp, prefix):
         case = s["case"]
         me = json.loads(json.dumps(s["config"]))
         name = f"{prefix}-illuminate-{case}-p{params.population}g{params.generations}"
@@ -68,7 +70,7 @@ def specs(params: IlluminateParams, quick: bool, symmetry) -> list[dict]:
     return out
 
 
-def run(args, symmetry) -> int:
+def run(args) -> int:
     from evorobo import options
     from evorobo.errors import UserError
     from evorobo.runs.batch import run_experiments
@@ -91,7 +93,7 @@ def run(args, symmetry) -> int:
     db = Path(args.db)
     out = args.out or (db.parent / ("symmetry-illuminate-quick" if args.quick
                                     else "symmetry-illuminate"))
-    plan = specs(params, args.quick, symmetry)
+    plan = specs(params, args.quick)
     t0 = time.perf_counter()
     if not args.analyse_only:
         items = []
@@ -101,7 +103,7 @@ def run(args, symmetry) -> int:
         run_experiments(items, db, workers=workers, quiet=args.quiet,
                         title="symmetry study, illuminated", max_segment=50)
     seconds = time.perf_counter() - t0
-    result = analyse(db, plan, params, symmetry)
+    result = analyse(db, plan, params)
     result["seconds_running"] = None if args.analyse_only else round(seconds, 1)
     from evorobo.files import ensure_dir, write_texts
     from evorobo.options import dumps
@@ -121,12 +123,15 @@ def _axes(morph) -> tuple[float, float]:
     return float(morph[0] + morph[2]), float(morph[3] + morph[5])
 
 
-def analyse(db: Path, plan: list[dict], params: IlluminateParams, symmetry) -> dict:
+def analyse(db: Path, plan: list[dict], params: IlluminateParams) -> dict:
+    """The MAP-Elites archives and the GP runs of `plan` from the store: coverage, QD score,
+    the best cells re-measured and classified, beside the GP's best-of-run robots."""
     import numpy as np
 
     from evorobo.errors import UserError
     from evorobo.runs.store import Store
     from evorobo.stats.intervals import mean_t
+    from evorobo.studies.symmetry.analysis import elite_rows, stored_task
     from evorobo.tasks.pursuit import sim
     from evorobo.tasks.pursuit.classify import classify
     from evorobo.tasks.pursuit.genome import parse_tree, table_of
@@ -139,7 +144,7 @@ def analyse(db: Path, plan: list[dict], params: IlluminateParams, symmetry) -> d
                 if p[part]["name"] not in have:
                     raise UserError(f"{db}: no experiment {p[part]['name']!r} yet (run "
                                     f"without --analyse-only)")
-            arena = symmetry.stored_task(p["me"]["config"]).arena()
+            arena = stored_task(p["me"]["config"]).arena()
             arch = store.archive(p["me"]["name"])
             pooled: dict[int, dict] = {}
             for _, r in arch.iterrows():
@@ -181,7 +186,7 @@ def analyse(db: Path, plan: list[dict], params: IlluminateParams, symmetry) -> d
                                "kind": cl.kind, "symmetric": bool(cl.symmetric),
                                "theta_cpa": cl.theta_cpa, "table": tables[k].tolist(),
                                "morph": morphs[k].tolist(), "tree": r["genome"]["tree"]})
-            gp_rows = [r for r in symmetry.elite_rows(store, p["gp"], p["gp_params"])
+            gp_rows = [r for r in elite_rows(store, p["gp"], p["gp_params"])
                        if r["rank"] == 0]
             gp = [{"run": r["run"], "fitness": r["fitness"], "kind": r["kind_met"],
                    "symmetric": r["symmetric_met"], "axes": list(_axes(r["morph"])),
@@ -210,7 +215,7 @@ def analyse(db: Path, plan: list[dict], params: IlluminateParams, symmetry) -> d
                                                             "remeasured")}
                                      for r in pooled.values()]})
     for c, p in zip(cases, plan):
-        c["landscape"] = landscape_kinds(c["case"], symmetry.stored_task(p["me"]["config"])
+        c["landscape"] = landscape_kinds(c["case"], stored_task(p["me"]["config"])
                                          .arena())
         c["answer"] = _answer(c)
     return {"params": dataclasses.asdict(params), "cases": cases}
@@ -223,9 +228,9 @@ LANDSCAPE_KINDS = {"I": ("I",), "II": ("II",), "other": ("other", "cross4")}
 
 def landscape_kinds(case: str, arena) -> dict | None:
     """The best robot of each kind in the stored landscape of the pursuit task (every decision
-    table with its morphology optimised: `evorobo.studies.symmetry_search`), for the map to be
+    table with its morphology optimised: `evorobo.studies.symmetry.search`), for the map to be
     read against; None when no landscape was stored for this case under this arena's model."""
-    from evorobo.studies import symmetry_search
+    from evorobo.studies.symmetry import search as symmetry_search
 
     stored = symmetry_search.load() or {}
     for reading in (stored.get("readings") or {}).values():

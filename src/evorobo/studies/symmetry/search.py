@@ -23,7 +23,7 @@ optimum over every decision table and morphology. Against it:
 
 The stored landscape summary (`data/symmetry_landscape.json`) keeps, per motor reading and
 case, what the report, the quick run and these rules need; `python -m
-evorobo.studies.symmetry_search store DIR...` writes it from the landscape command's outputs.
+evorobo.studies.symmetry.search store DIR...` writes it from the landscape command's outputs.
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ FIND_MARGIN = 0.15
 TABLE2_MARGIN = 0.25  # the optimum within 25 % of the chapter's Table 2 value
 SCREEN_TRIALS = 20
 SCREEN_SEED = 10**9 + 17
-PATH = Path(__file__).with_name("data") / "symmetry_landscape.json"
+PATH = Path(__file__).parents[1] / "data" / "symmetry_landscape.json"
 READINGS = {  # name -> (arena's motor reading, what it reads)
     "default": ({"turn": "spin", "backward_speed": 1.0, "stop": "coast"},
                 "spin turns, MOVE_B at full speed, STOP coasts (the model's default)"),
@@ -106,7 +106,7 @@ def store(dirs: list[str], commands: dict | None = None) -> dict:
     from evorobo.errors import UserError
 
     out = {"what": "the pursuit task's landscape under each motor reading "
-                   "(evorobo.studies.symmetry_search)",
+                   "(evorobo.studies.symmetry.search)",
            "date": time.strftime("%Y-%m-%d", time.gmtime()), "readings": {}}
     for d in dirs:
         d = Path(d)
@@ -405,7 +405,7 @@ def elite_means(cases: dict) -> dict:
 
 def verdicts_md(rows: list[dict], title: str) -> str:
     """The verdict table with its cause column (rules in CAUSE_RULES and symmetry_variants)."""
-    from evorobo.studies.symmetry_variants import CLAIMS
+    from evorobo.studies.symmetry.variants import CLAIMS
 
     L = [title, "", "| claim of the chapter | our value [95 %] (baseline) | verdict | cause |",
          "|---|---|---|---|"]
@@ -429,11 +429,11 @@ def redraw(d: Path, elites: dict, chapter: dict) -> str:
 
 def main(argv: list[str]) -> int:
     """`store DIR...`: write data/symmetry_landscape.json from landscape folders (their
-    figures are drawn again by `python -m evorobo.studies.symmetry_stored --figures DIR...`)."""
+    figures are drawn again by `python -m evorobo.studies.symmetry.stored --figures DIR...`)."""
     from evorobo.errors import UserError
 
     if len(argv) < 2 or argv[0] != "store":
-        print("usage: python -m evorobo.studies.symmetry_search store DIR [DIR ...]",
+        print("usage: python -m evorobo.studies.symmetry.search store DIR [DIR ...]",
               file=sys.stderr)
         return 2
     try:

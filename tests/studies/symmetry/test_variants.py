@@ -10,7 +10,7 @@ import pytest
 
 from evorobo.runs.store import config_hash
 from evorobo.studies import symmetry
-from evorobo.studies import symmetry_variants as sv
+from evorobo.studies.symmetry import variants as sv
 from evorobo.tasks.pursuit import kernel, sim
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW
 from evorobo.tasks.resolve import resolve_config
@@ -222,7 +222,7 @@ def test_a_variant_run_alone_is_labelled_as_itself(tmp_path):
 
 
 def test_the_stored_full_study_summary_is_complete():
-    from evorobo.studies import symmetry_stored
+    from evorobo.studies.symmetry import stored as symmetry_stored
 
     stored = symmetry_stored.load()
     assert stored is not None, "src/evorobo/studies/data/symmetry_full.json is missing"
@@ -236,10 +236,12 @@ def test_the_stored_full_study_summary_is_complete():
 
 
 def test_the_report_shows_the_stored_full_study_beside_a_quick_run(tmp_path):
-    from evorobo.studies import symmetry_search, symmetry_section, symmetry_stored
+    from evorobo.studies.symmetry import page as symmetry_section
+    from evorobo.studies.symmetry import search as symmetry_search
+    from evorobo.studies.symmetry import stored as symmetry_stored
 
     sec = {"tables": [], "findings": [], "figures": [], "errors": []}
-    symmetry_section.stored_block(symmetry, sec, tmp_path)
+    symmetry_section.stored_block(sec, tmp_path)
     label = symmetry_stored.label(symmetry_stored.load())
     titles = [t["title"] for t in sec["tables"]]
     # every table is labelled stored: the full study's, or the landscape's (issue 20)

@@ -6,7 +6,7 @@ The summary is the analysis result of the full study (`symmetry.analyse`'s dict:
 measures per case, the noise sweep, the sensitivity and verdict tables) with the date, the git
 commit and the command that produced it. It is written by
 
-    python -m evorobo.studies.symmetry_stored results/symmetry-replication/all/summary.json \
+    python -m evorobo.studies.symmetry.stored results/symmetry-replication/all/summary.json \
         results/symmetry-replication.db
 
 from the `summary.json` of `evorobo study symmetry --variant all --analyse-only` (the last
@@ -20,7 +20,7 @@ import sys
 import time
 from pathlib import Path
 
-PATH = Path(__file__).with_name("data") / "symmetry_full.json"
+PATH = Path(__file__).parents[1] / "data" / "symmetry_full.json"
 # What the report and the quick run use; the rest of summary.json (figure paths, example
 # genomes, the arenas) stays out.
 KEEP = ("params", "cases", "noise", "chapter", "sensitivity", "verdicts", "sensitivity_md",
@@ -60,7 +60,7 @@ def _short(commit: str) -> str:
 
 def compact(result: dict, command: str, commits: list[str], date: str,
             seconds: float | None) -> dict:
-    return {"what": "the symmetry study's full replication (evorobo.studies.symmetry_stored)",
+    return {"what": "the symmetry study's full replication (evorobo.studies.symmetry.stored)",
             "date": date, "run_by_commits": commits, "summarised_at_commit": _commit(),
             "command": command, "compute_seconds": seconds,
             "result": {k: result[k] for k in KEEP if k in result}}
@@ -95,8 +95,8 @@ def merge_search(stored: dict, result: dict, commits: list[str], command: str) -
     every variant with their causes, the search table against the landscape, the landscape and
     the motor readings. The baseline's own tables stay those of the full study; whether the
     search database's baseline runs reproduce them exactly is recorded."""
-    from evorobo.studies import symmetry_search as ss
-    from evorobo.studies import symmetry_variants as sv
+    from evorobo.studies.symmetry import search as ss
+    from evorobo.studies.symmetry import variants as sv
 
     res = dict(stored["result"])
     CHAPTER = res["chapter"]  # noqa: N806 (the study's, as stored)
@@ -145,7 +145,7 @@ def main(argv: list[str]) -> int:
     if argv[:1] == ["--merge-search"]:
         return _merge_main(argv[1:])
     if argv[:1] == ["--figures"]:  # landscape folders' figures, with the stored GP elites
-        from evorobo.studies import symmetry_search as ss
+        from evorobo.studies.symmetry import search as ss
 
         res = (load() or {"result": {}})["result"]
         elites = {c: {"elites": v["fitness_elites"], "best": v["fitness_best_per_run"]}
@@ -154,8 +154,8 @@ def main(argv: list[str]) -> int:
             print(ss.redraw(Path(d), elites, (res.get("chapter") or {}).get("fitness")))
         return 0
     if len(argv) not in (1, 2):
-        print("usage: python -m evorobo.studies.symmetry_stored SUMMARY.json [DB]\n"
-              "       python -m evorobo.studies.symmetry_stored --merge-search SUMMARY.json DB",
+        print("usage: python -m evorobo.studies.symmetry.stored SUMMARY.json [DB]\n"
+              "       python -m evorobo.studies.symmetry.stored --merge-search SUMMARY.json DB",
               file=sys.stderr)
         return 2
     src = Path(argv[0])
@@ -185,7 +185,7 @@ def main(argv: list[str]) -> int:
 
 def _merge_main(argv: list[str]) -> int:
     if len(argv) != 2:
-        print("usage: python -m evorobo.studies.symmetry_stored --merge-search SUMMARY.json DB",
+        print("usage: python -m evorobo.studies.symmetry.stored --merge-search SUMMARY.json DB",
               file=sys.stderr)
         return 2
     stored = load()

@@ -10,8 +10,8 @@ import pytest
 
 from evorobo.runs.store import config_hash
 from evorobo.studies import symmetry
-from evorobo.studies import symmetry_search as ss
-from evorobo.studies import symmetry_variants as sv
+from evorobo.studies.symmetry import search as ss
+from evorobo.studies.symmetry import variants as sv
 from evorobo.tasks.resolve import resolve_config
 
 

@@ -65,7 +65,7 @@ VARIANTS: dict[str, tuple[str, dict]] = {
 READING_FIELDS = ("trials", "cull", "sensor_axis", "target", "gp_mode", "gp_sd", "gp_clip",
                   "classify", "mutation", "mutation_unit", "morph_mutation", "mutation_depth")
 # The variants that read the search differently (the model is the baseline's): their runs are
-# measured against the landscape optimum (evorobo.studies.symmetry_search).
+# measured against the landscape optimum (evorobo.studies.symmetry.search).
 SEARCH_VARIANTS = ("baseline", "mut-node", "mut60", "morph-uniform", "mutdepth1")
 
 

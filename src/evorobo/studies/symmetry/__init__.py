@@ -1,0 +1,80 @@
+"""The symmetry study (Yasuda et al.): co-evolved sensor morphology and GP decision trees.
+
+Runs Case A (robot 0.2, target 0.1 m/s) and Case B (the reverse) at each genotype-phenotype noise
+ratio, then analyses the final generation's elites beside the chapter's values.
+
+The package, in the order a reader follows a run: `presets` (parameters, sizes, the chapter's
+values), `plan` (the experiments and their configs), `analysis` (the store -> a JSON-ready
+result), `tables` and `figures` (what the result shows), `page` (the result -> its report
+section), `cli` (the command's options and entry point). The readings the chapter leaves open
+are `variants`; the stored full study `stored`; the task's landscape against the GP runs
+`search`; MAP-Elites over the sensor axes (`--illuminate`) `illuminate`.
+
+This module is the study protocol's face (`evorobo.studies.protocol`): it keeps its top level
+light, and names the package's public definitions lazily.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from evorobo._lazy import lazy
+from evorobo.studies.symmetry.cli import add_arguments, run
+
+HELP = "sensor morphology and GP trees co-evolved: Cases A/B, G-P noise, symmetry analysis"
+TITLE = 'Symmetry: pursuit robots with evolved sensors'
+SUMMARY = ("Yasuda et al.: a two-wheeled robot keeps distance D from a moving target; sensor "
+           "placement (morphology) and a decision tree (control) evolve together. Cases A "
+           "(robot faster) and B (target faster).")
+COMMAND = "evorobo study symmetry --quick"
+PREFIXES = ('symmetry-', 'pursuit-')
+REPRODUCE = True
+
+
+def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
+    """Its report page (`evorobo.studies.symmetry.page.section`)."""
+    from evorobo.studies.symmetry.page import section
+
+    return section(db, names, data, figdir)
+
+
+def scaling_base() -> dict:
+    """A small experiment for `evorobo bench scaling symmetry` (enough work to be measured: a
+    point takes seconds on a shared 2-core machine)."""
+    from evorobo.studies.symmetry.plan import raw_config
+    from evorobo.studies.symmetry.presets import QUICK
+
+    return {"config": raw_config(QUICK, "scaling-symmetry", "A", 0, 2),
+            "set": {"experiment.runs": 2, "evolution.population": 200,
+                    "evolution.generations": 20, "task.trials": 2, "task.t_min": 40.0,
+                    "task.t_max": 40.0},
+            "vary": "evolution.population=100,200,400"}
+
+
+_NAMES = {
+    "SymmetryParams": "evorobo.studies.symmetry.presets",
+    "FULL": "evorobo.studies.symmetry.presets",
+    "QUICK": "evorobo.studies.symmetry.presets",
+    "QUICK_NOISE_RUNS": "evorobo.studies.symmetry.presets",
+    "CHAPTER": "evorobo.studies.symmetry.presets",
+    "make_specs": "evorobo.studies.symmetry.plan",
+    "name_suffix": "evorobo.studies.symmetry.plan",
+    "raw_config": "evorobo.studies.symmetry.plan",
+    "run_specs": "evorobo.studies.symmetry.plan",
+    "OLD_TASK_DEFAULTS": "evorobo.studies.symmetry.analysis",
+    "stored_task": "evorobo.studies.symmetry.analysis",
+    "elite_rows": "evorobo.studies.symmetry.analysis",
+    "pick": "evorobo.studies.symmetry.analysis",
+    "analyse": "evorobo.studies.symmetry.analysis",
+    "compare_variants": "evorobo.studies.symmetry.analysis",
+    "model_or_search": "evorobo.studies.symmetry.analysis",
+    "examples": "evorobo.studies.symmetry.figures",
+    "result_figures": "evorobo.studies.symmetry.figures",
+    "tables_md": "evorobo.studies.symmetry.tables",
+    "params_from_args": "evorobo.studies.symmetry.cli",
+    "stored_landscape": "evorobo.studies.symmetry.cli",
+    "stored_verdicts": "evorobo.studies.symmetry.cli",
+}
+__getattr__, __dir__ = lazy(__name__, _NAMES)
+__all__ = ["HELP", "TITLE", "SUMMARY", "COMMAND", "PREFIXES", "REPRODUCE", "add_arguments",
+           "run", "report_section", "scaling_base", *_NAMES]

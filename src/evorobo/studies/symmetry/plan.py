@@ -1,0 +1,61 @@
+"""The symmetry study's plan: the experiments of a set of parameters (one per case and G-P
+noise ratio, `make_specs`), their configs (`raw_config`) and running them (`run_specs`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from evorobo.studies.symmetry.presets import SymmetryParams
+
+
+def make_specs(params: SymmetryParams, prefix: str, noise_runs: int | None = None) -> list[dict]:
+    specs = []
+    for case in params.cases:
+        for ratio in params.noise:
+            runs = params.runs if ratio == 0 or noise_runs is None else noise_runs
+            name = (f"{prefix}-{case}-noise{ratio:03d}-{params.tag()}"
+                    f"{name_suffix(params, ratio)}")
+            specs.append({"name": name, "case": case, "noise": ratio,
+                          "config": raw_config(params, name, case, ratio, runs)})
+    return specs
+
+
+def name_suffix(params: SymmetryParams, ratio: int) -> str:
+    from evorobo.studies.symmetry.variants import name_suffix as suffix
+
+    return suffix(params, ratio)
+
+
+def raw_config(params: SymmetryParams, name: str, case: str, ratio: int, runs: int) -> dict:
+    task = {"kind": "pursuit", "case": case, "trials": params.trials, "dt": params.dt(case),
+            "gp_noise": ratio / 100.0, "sensor_axis": params.sensor_axis,
+            "target": params.target}
+    if ratio > 0:  # at noise 0 the G-P readings change nothing: the baseline's experiment
+        task.update(gp_noise_mode=params.gp_mode, gp_noise_sd=params.gp_sd,
+                    gp_noise_clip=params.gp_clip)
+    genome = {"kind": "pursuit"}
+    if params.mutation_unit != "offspring":  # the search readings only when they are read
+        genome["mutation_unit"] = params.mutation_unit
+    if params.morph_mutation != "gaussian":
+        genome["morph_mutation"] = params.morph_mutation
+    if params.mutation_depth != 3:
+        genome["mutation_depth"] = params.mutation_depth
+    return {
+        "experiment": {"name": name, "seed": params.seed, "runs": runs,
+                       "description": f"symmetry study: case {case}, G-P noise {ratio} %"},
+        "task": task,
+        "genome": genome,
+        "evolution": {"population": params.population, "generations": params.generations,
+                      "selection": "truncation", "selection_ratio": params.selection_ratio,
+                      "crossover": params.crossover, "mutation": params.mutation,
+                      "elitism": params.elitism, "stop_at_success": False,
+                      "top_k": params.top_k},
+    }
+
+
+def run_specs(specs: list[dict], db: Path, workers: int, quiet: bool = False) -> None:
+    from evorobo.runs.batch import run_experiments
+
+    items = [(f"case {s['case']}, G-P noise {s['noise']} %", s["config"]) for s in specs]
+    run_experiments(items, db, workers=workers, quiet=quiet, title="symmetry study",
+                    max_segment=50)
