@@ -62,6 +62,9 @@ class Problem:
     "genome" problem whose genomes with equal keys score the same (fitness, success and
     extras: the modular robot's body and controller); a generation scored in chunks then
     scores each key once, in the loop's process's cache (`evorobo.evolve.evaluation`).
+    develop: optional `(pop, i) -> phenotype`, what genome i develops into where that is more
+    than the genome (the modular robot's `Body`); the loop never calls it, analyses do (the
+    modular study measures the bodies of stored genomes). None: the task declares none.
     """
 
     space: object
@@ -80,6 +83,7 @@ class Problem:
     # Named per-genome numbers a strategy may ask for by name (MAP-Elites descriptors, NSGA-II
     # objectives) beside those the evaluator returns in `Evaluation.extra`; see `Measure`.
     measures: dict[str, Measure] = field(default_factory=dict)
+    develop: Callable[[object, int], object] | None = None
 
     def __post_init__(self):
         if self.split not in SPLITS:

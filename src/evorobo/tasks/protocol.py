@@ -54,7 +54,9 @@ class Task(Protocol):
         """The `Problem` (genome space, batch evaluator, direction, success test) for a validated
         `task` (a `TaskConfig`) and the resolved `[genome]` table `genome` (a dict with `kind`).
         Called once per process per config (the result is cached); it must be deterministic:
-        the same config builds the same problem in every worker."""
+        the same config builds the same problem in every worker. A task whose genomes develop
+        into something the analyses measure (the modular robot's body) declares it as
+        `Problem.develop`."""
         ...
 
 

@@ -5,8 +5,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from evorobo.genomes.gp_space import GPSpace
+from evorobo.studies.modular.shape import symmetry_index
 from evorobo.tasks.modular import encode_gp, encode_messy
-from evorobo.tasks.modular.analysis import symmetry_index
 from evorobo.tasks.modular.body import check_body
 from evorobo.tasks.modular.task import BodyGPConfig, MessyConfig, TaskConfig, messy_space
 

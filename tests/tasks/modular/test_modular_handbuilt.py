@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from evorobo.errors import UserError
+from evorobo.studies.modular.shape import limbs, perpendicular_legs, rear_support, trunk
 from evorobo.tasks.modular import encode_gp, encode_messy
 from evorobo.tasks.modular import handbuilt as hb
-from evorobo.tasks.modular.analysis import limbs, perpendicular_legs, rear_support, trunk
 from evorobo.tasks.modular.body import check_body
 
 CAPS = {"plane": 8, "stairs": 12}  # the study's module caps

@@ -182,4 +182,5 @@ def build(task: TaskConfig, genome: dict):
                    name=f"modular-{task.arena}", split="genome",
                    observe=getattr(space, "observe", None),
                    # cache off (cache_size 0): every episode simulated, scored in chunks too
-                   key=(lambda pop, i: decode(pop, i).key()) if task.cache_size > 0 else None)
+                   key=(lambda pop, i: decode(pop, i).key()) if task.cache_size > 0 else None,
+                   develop=decode)  # the body a genome develops into, for the study's analyses

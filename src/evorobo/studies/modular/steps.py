@@ -27,7 +27,7 @@ GENOMES = 50
 
 
 def _robots_random(arena: str, section: dict, n: int, seed: int = 0):
-    from evorobo.studies.modular_presets import FULL, SEED
+    from evorobo.studies.modular.presets import FULL, SEED
     from evorobo.tasks.resolve import build_problem, resolve_config
 
     cfg = resolve_config({"experiment": {"name": f"random-{arena}", "seed": SEED},
@@ -36,7 +36,7 @@ def _robots_random(arena: str, section: dict, n: int, seed: int = 0):
                           "evolution": dict(FULL[arena]["evolution"])})
     problem = build_problem(cfg)
     pop = problem.space.init_population(n, np.random.default_rng(seed))
-    return [problem.evaluate.decode(pop, i) for i in range(n)]
+    return [problem.develop(pop, i) for i in range(n)]
 
 
 def robots_of(summary: dict):
@@ -54,7 +54,7 @@ def robots_of(summary: dict):
 
 
 def measure(body, section: dict, dt: float) -> dict:
-    from evorobo.tasks.modular.analysis import describe
+    from evorobo.studies.modular.descriptors import describe
     from evorobo.tasks.modular.task import TaskConfig
 
     task = TaskConfig(**section)
@@ -191,7 +191,7 @@ def figure(result: dict, path: Path) -> None:
 def run_command(args) -> int:
     from evorobo.errors import UserError
     from evorobo.files import check_output_dir
-    from evorobo.studies.modular_handbuilt import load_summary, task_section
+    from evorobo.studies.modular.handbuilt import load_summary, task_section
 
     tasks = ("plane", "stairs") if args.task == "both" else (args.task,)
     for o in args.set:

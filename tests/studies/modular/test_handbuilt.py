@@ -46,8 +46,8 @@ def test_hand_built_runs_are_the_same_with_any_workers_and_resume(tmp_path, caps
     for f in ("fitness", "curves", "bodies"):
         assert (a / f"handbuilt-plane-{f}.png").stat().st_size > 1000
     # the report's modular page shows the stored summary: table, bodies, a replay
-    from evorobo.studies import modular_handbuilt as mh
-    from evorobo.studies.modular_section import handbuilt_block
+    from evorobo.studies.modular import handbuilt as mh
+    from evorobo.studies.modular.page import handbuilt_block
 
     monkeypatch.setattr(mh, "STORED", a / "handbuilt-stored.json")
     sec = {"tables": [], "errors": [], "figures": [], "replays": []}

@@ -18,7 +18,7 @@ from evorobo.report.sections import (
 
 def section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
     from evorobo.report.html import fmt
-    from evorobo.studies import modular_report as rep
+    from evorobo.studies.modular import analysis as rep
 
     sec = {"tables": [], "errors": [], "findings": [], "figures": [], "replays": []}
     exps = data["experiments"].set_index("name")
@@ -70,7 +70,7 @@ def section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
         "rows": rows,
         "note": "Fitness: plane, metres travelled by the centre of mass after settling; stairs, "
                 "height reached (weighted) plus forward progress. The finding is measured from "
-                "each body by evorobo.tasks.modular.analysis; the source gives no numbers."})
+                "each body by evorobo.studies.modular.descriptors; the source gives no numbers."})
     sec["replays"] = best_replays(names, data, ("messy", "gp"), 2,
                                     lambda cfg: cfg["task"].get("arena"))
     handbuilt_block(sec, figdir)
@@ -78,12 +78,12 @@ def section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
 
 
 def handbuilt_block(sec: dict, figdir: Path) -> None:
-    """The hand-built robots (stored summary, evorobo.studies.modular_handbuilt): their best
+    """The hand-built robots (stored summary, evorobo.studies.modular.handbuilt): their best
     fitness with intervals beside the evolved bests and random genomes, their bodies, and a
     replay of each task's best hand-built robot, beside the evolved ones above."""
     from evorobo.report.html import fmt
     from evorobo.report.sections import replay
-    from evorobo.studies import modular_handbuilt as mh
+    from evorobo.studies.modular import handbuilt as mh
 
     stored = mh.load_stored()
     if not stored:

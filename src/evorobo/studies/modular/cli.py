@@ -1,59 +1,18 @@
-"""`evorobo study modular`: cube-module robots, a Messy GA on the plane and GP on stairs.
-
-The chapter (Tohge, Shimada, Iba; only its conclusion is in the source) reports that the Messy
-GA's plane robot rotated its body by extending legs perpendicular to the rotation axis, and that
-GP's stair robot fitted the stair gap with a flat or hook-shaped support at its back. This study
-runs both set-ups through the batch runner (results in the same store as the other studies),
-then measures the descriptors of the best bodies (`evorobo.tasks.modular.analysis`) and reports
-how often those findings appear among each run's final elites, with fitness curves, a picture
-and a GIF of each run's best robot.
-"""
+"""`evorobo study modular`: the command's options and its entry point. The work is elsewhere
+in the package: the plan (`plan`), the analysis of the stored runs (`analysis`), the tables
+(`tables`); `--hand-built` is `handbuilt`, `--step-study` is `steps`."""
 
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
 from evorobo.options import dumps
-from evorobo.studies.modular_presets import (  # noqa: F401  (the study's presets, re-exported)
-    FULL,
-    QUICK,
-    RUNS,
-    SEED,
-    raw_config,
-    variant,
-)
+from evorobo.studies.modular.presets import QUICK, RUNS, SEED
 
-HELP = "cube-module robots in MuJoCo: Messy GA on a plane, GP on stairs"
-
-# The study protocol (evorobo.studies.protocol): its report page and its place in `reproduce`.
-TITLE = 'Modular: cube-module robots'
-SUMMARY = ("Tohge, Shimada, Iba: robots of cubic modules in a 3-D physics simulator; a Messy GA "
-           "evolves a robot that moves on a plane, GP a robot that climbs stairs.")
-COMMAND = "evorobo study modular --quick"
-PREFIXES = ('modular-',)
-REPRODUCE = True
-
-
-def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
-    """Its report page (evorobo.studies.modular_section)."""
-    from evorobo.studies.modular_section import section
-
-    return section(db, names, data, figdir)
-
-
-def scaling_base() -> dict:
-    """A small experiment for `evorobo bench scaling modular` (enough work to be measured: a
-    point takes seconds on a shared 2-core machine)."""
-    # the evaluator remembers episodes of genomes it has seen; off, so that every evaluation
-    # is simulated (the study runs with it on)
-    return {"config": raw_config("plane", True, 2, 1),
-            "set": {"experiment.runs": 2, "evolution.generations": 3, "task.duration": 3.0,
-                    "task.cache_size": 0},
-            "vary": "evolution.population=6,12,24"}
 
 def add_arguments(p) -> None:
+    """The options of `evorobo study modular` (with the hand-built and step studies')."""
     p.add_argument("--quick", action="store_true",
                    help=f"small runs (population {QUICK['population']}, {QUICK['generations']} "
                         f"generations, {QUICK['duration']:g} s episodes)")
@@ -76,7 +35,7 @@ def add_arguments(p) -> None:
     options.add_set(p)  # the experiment name gets the overrides as a suffix (see variant)
     options.add_quiet(p)
     g = p.add_argument_group(
-        "hand-built robots (evorobo.studies.modular_handbuilt)",
+        "hand-built robots (evorobo.studies.modular.handbuilt)",
         "--hand-built runs CMA-ES on the controllers of the hand-built bodies (the body fixed) "
         "instead of evolving bodies; --runs is then CMA-ES runs per body (default "
         "3), --out defaults to results/modular-handbuilt/, and --analyse analyses the runs "
@@ -92,39 +51,26 @@ def add_arguments(p) -> None:
                    help="an evolved experiment's *-summary.json to compare with (repeatable; "
                         "with --step-study also a handbuilt-summary.json)")
     g.add_argument("--step-study", action="store_true",
-                   help="the integration step study instead (evorobo.studies.modular_steps): "
+                   help="the integration step study instead (evorobo.studies.modular.steps): "
                         "random genomes (--runs per task, default 50) and the robots of "
                         "--evolved at 1, 2, 4 and 5 ms; --out defaults to "
                         "results/modular-steps/")
 
 
-def stored_config(db: Path, name: str) -> dict:
-    """The resolved config an experiment was run with, from the store."""
-    from evorobo.errors import UserError
-    from evorobo.runs.store import Store
-
-    if not Path(db).exists():
-        raise UserError(f"--db: {db} does not exist")
-    with Store(db, readonly=True) as store:
-        exps = store.experiments()
-    row = exps[exps["name"] == name]
-    if row.empty:
-        raise UserError(f"--analyse: no experiment {name!r} in {db}")
-    cfg = row.iloc[0]["config"]
-    return json.loads(cfg) if isinstance(cfg, str) else cfg
-
-
 def run(args) -> int:
+    """`evorobo study modular`: check the options, run (resuming) each task's experiment,
+    analyse it, write summary.json beside the per-experiment files and print the tables; or the
+    hand-built robots (`--hand-built`) or the step study (`--step-study`)."""
     from evorobo.errors import UserError
 
     if args.hand_built and args.step_study:
         raise UserError("--hand-built and --step-study: choose one")
     if args.hand_built:
-        from evorobo.studies.modular_handbuilt import run_command
+        from evorobo.studies.modular.handbuilt import run_command
 
         return run_command(args)
     if args.step_study:
-        from evorobo.studies.modular_steps import run_command as step_command
+        from evorobo.studies.modular.steps import run_command as step_command
 
         if args.analyse:
             raise UserError("--analyse: the step study has nothing stored to analyse")
@@ -136,7 +82,9 @@ def run(args) -> int:
         raise UserError("--evolved: only with --hand-built or --step-study")
     from evorobo.options import check_seed, check_workers
     from evorobo.runs.batch import run_experiment
-    from evorobo.tasks.resolve import resolve_config
+    from evorobo.studies.modular.analysis import analyse_experiment
+    from evorobo.studies.modular.plan import plan, stored_configs, tasks_of
+    from evorobo.studies.modular.tables import print_summary
 
     check_workers(args.workers)
     check_seed(args.seed)
@@ -145,15 +93,11 @@ def run(args) -> int:
     runs = args.runs if args.runs is not None else (1 if args.quick else RUNS)
     if runs < 1:
         raise UserError("--runs: must be at least 1")
-    tasks = ("plane", "stairs") if args.task == "both" else (args.task,)
     out = args.out or Path("results") / ("modular-quick" if args.quick else "modular")
     # every config is resolved before anything is run or written
-    sets = list(args.set) + ([] if args.seed == SEED else [f"experiment.seed={args.seed}"])
-    configs = {task: resolve_config(variant(raw_config(task, args.quick, runs, SEED), sets))
-               for task in tasks}
+    configs = plan(tasks_of(args.task), args.quick, runs, args.seed, args.set)
     if args.analyse:
-        configs = {task: stored_config(args.db, c["experiment"]["name"])
-                   for task, c in configs.items()}
+        configs = stored_configs(args.db, configs)
     summaries = {}
     for task, config in configs.items():
         t0 = time.perf_counter()
@@ -161,8 +105,6 @@ def run(args) -> int:
             run_experiment(config, args.db, workers=args.workers,
                            quiet=getattr(args, "quiet", False))
         wall = time.perf_counter() - t0
-        from evorobo.studies.modular_report import analyse_experiment
-
         summaries[task] = analyse_experiment(args.db, config, out, media=not args.no_media,
                                              gifs=args.gifs,
                                              progress=not getattr(args, "quiet", False))
@@ -171,7 +113,5 @@ def run(args) -> int:
 
     ensure_dir(out)
     write_texts({out / "summary.json": dumps(summaries, indent=1)}, inputs=[args.db])
-    from evorobo.studies.modular_report import print_summary
-
     print_summary(summaries)  # the result: printed with --quiet too
     return 0

@@ -52,7 +52,7 @@ def fitness_stats(values) -> dict:
 
 
 def rates(descs: list[dict], arena: str) -> dict:
-    from evorobo.studies.modular_report import rate
+    from evorobo.studies.modular.analysis import rate
 
     return {k: rate(sum(bool(t(d)) for d in descs), len(descs))
             for k, t in FINDINGS[arena].items()}
@@ -67,8 +67,8 @@ def _task(section: dict):
 def random_baseline(arena: str, section: dict, n: int = RANDOM_GENOMES, seed: int = 0) -> dict:
     """Random genomes of the task's own genome (plane: Messy GA, stairs: GP), drawn like an
     initial population, measured like the rest."""
-    from evorobo.studies.modular_presets import FULL, SEED
-    from evorobo.tasks.modular.analysis import describe
+    from evorobo.studies.modular.descriptors import describe
+    from evorobo.studies.modular.presets import FULL, SEED
     from evorobo.tasks.resolve import build_problem, resolve_config
 
     cfg = resolve_config({"experiment": {"name": f"random-{arena}", "seed": SEED},
@@ -78,7 +78,7 @@ def random_baseline(arena: str, section: dict, n: int = RANDOM_GENOMES, seed: in
     problem = build_problem(cfg)
     task = _task(section)
     pop = problem.space.init_population(n, np.random.default_rng(seed))
-    descs = [describe(problem.evaluate.decode(pop, i), task.spec, task.episode).to_json()
+    descs = [describe(problem.develop(pop, i), task.spec, task.episode).to_json()
              for i in range(n)]
     return {"genomes": n, "seed": seed, "fitness": fitness_stats([d["fitness"] for d in descs]),
             "rates": rates(descs, arena)}
@@ -87,7 +87,7 @@ def random_baseline(arena: str, section: dict, n: int = RANDOM_GENOMES, seed: in
 def evolved_block(summary: dict, section: dict) -> dict:
     """An evolved experiment's best robots, re-measured (today's simulator and detectors) in
     the hand-built robots' set-up."""
-    from evorobo.tasks.modular.analysis import describe
+    from evorobo.studies.modular.descriptors import describe
     from evorobo.tasks.modular.body import Body
 
     task = _task(section)
@@ -119,7 +119,7 @@ def _curve_median(results: list[dict]) -> list[list[float]]:
 
 def analyse(bodies, sections: dict, results: list[dict], out: Path, evolved: list[dict],
             media: bool = True, gifs: int = 3, progress: bool = True) -> dict:
-    from evorobo.tasks.modular.analysis import describe
+    from evorobo.studies.modular.descriptors import describe
     from evorobo.tasks.modular.body import Body
 
     say = (lambda m: print(m, file=sys.stderr, flush=True)) if progress else (lambda m: None)

@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-STORED = Path(__file__).with_name("data") / "modular_handbuilt.json"
+STORED = Path(__file__).parents[1] / "data" / "modular_handbuilt.json"
 BUDGET = 3600  # the study's evaluations per evolutionary run (population 60 x 60 generations)
 RUNS = 3  # CMA-ES runs (seeds) per body
 SIGMA0 = 0.3
@@ -53,7 +53,7 @@ def require_cma():
 def task_section(arena: str, sets: list[str]) -> dict:
     """The `[task]` section the hand-built robots are scored in: the study's full set-up with
     the `--set task.KEY=VALUE` overrides (resolved: every key)."""
-    from evorobo.studies.modular_presets import SEED, raw_config, variant
+    from evorobo.studies.modular.presets import SEED, raw_config, variant
     from evorobo.tasks.resolve import resolve_config
 
     cfg = resolve_config(variant(raw_config(arena, False, 1, SEED), sets))
@@ -249,7 +249,7 @@ def run_command(args) -> int:
 
         ensure_dir(Path(out) / "runs")  # checked by plan(); made only once the work starts
         results = run_jobs(jobs, out, args.workers, quiet)
-    from evorobo.studies.modular_handbuilt_report import analyse, print_summary
+    from evorobo.studies.modular.handbuilt_report import analyse, print_summary
 
     summary = analyse(bodies, sections, results, out, evolved, media=not args.no_media,
                       gifs=args.gifs, progress=not quiet)

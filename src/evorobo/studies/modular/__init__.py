@@ -1,0 +1,71 @@
+"""`evorobo study modular`: cube-module robots, a Messy GA on the plane and GP on stairs.
+
+The chapter (Tohge, Shimada, Iba; only its conclusion is in the source) reports that the Messy
+GA's plane robot rotated its body by extending legs perpendicular to the rotation axis, and that
+GP's stair robot fitted the stair gap with a flat or hook-shaped support at its back. This study
+runs both set-ups through the batch runner (results in the same store as the other studies),
+then measures the descriptors of the best bodies (`evorobo.studies.modular.descriptors`) and reports
+how often those findings appear among each run's final elites, with fitness curves, a picture
+and a GIF of each run's best robot.
+
+The package: `presets` (the full and quick set-ups), `plan` (each task's experiment config),
+`analysis` (the store -> a JSON-ready summary of each experiment), `tables` (the summary as
+console and markdown tables), `page` (its report section), `cli` (the command's options and
+entry point); the body measures are `descriptors` (with `shape` and `motion`); the hand-built
+robots `handbuilt` (with `handbuilt_report`); the integration step study `steps`.
+
+This module is the study protocol's face (`evorobo.studies.protocol`): it keeps its top level
+light, and names the package's public definitions lazily.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from evorobo._lazy import lazy
+from evorobo.studies.modular.cli import add_arguments, run
+
+HELP = "cube-module robots in MuJoCo: Messy GA on a plane, GP on stairs"
+TITLE = 'Modular: cube-module robots'
+SUMMARY = ("Tohge, Shimada, Iba: robots of cubic modules in a 3-D physics simulator; a Messy GA "
+           "evolves a robot that moves on a plane, GP a robot that climbs stairs.")
+COMMAND = "evorobo study modular --quick"
+PREFIXES = ('modular-',)
+REPRODUCE = True
+
+
+def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
+    """Its report page (`evorobo.studies.modular.page.section`)."""
+    from evorobo.studies.modular.page import section
+
+    return section(db, names, data, figdir)
+
+
+def scaling_base() -> dict:
+    """A small experiment for `evorobo bench scaling modular` (enough work to be measured: a
+    point takes seconds on a shared 2-core machine)."""
+    from evorobo.studies.modular.presets import raw_config
+
+    # the evaluator remembers episodes of genomes it has seen; off, so that every evaluation
+    # is simulated (the study runs with it on)
+    return {"config": raw_config("plane", True, 2, 1),
+            "set": {"experiment.runs": 2, "evolution.generations": 3, "task.duration": 3.0,
+                    "task.cache_size": 0},
+            "vary": "evolution.population=6,12,24"}
+
+
+_NAMES = {
+    "FULL": "evorobo.studies.modular.presets",
+    "QUICK": "evorobo.studies.modular.presets",
+    "RUNS": "evorobo.studies.modular.presets",
+    "SEED": "evorobo.studies.modular.presets",
+    "raw_config": "evorobo.studies.modular.presets",
+    "variant": "evorobo.studies.modular.presets",
+    "stored_config": "evorobo.studies.modular.plan",
+    "analyse_experiment": "evorobo.studies.modular.analysis",
+    "describe": "evorobo.studies.modular.descriptors",
+    "Descriptors": "evorobo.studies.modular.descriptors",
+}
+__getattr__, __dir__ = lazy(__name__, _NAMES)
+__all__ = ["HELP", "TITLE", "SUMMARY", "COMMAND", "PREFIXES", "REPRODUCE", "add_arguments",
+           "run", "report_section", "scaling_base", *_NAMES]
