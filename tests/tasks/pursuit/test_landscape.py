@@ -1,4 +1,4 @@
-"""The landscape (issue 20): table enumeration and the mirror merge, CMA-ES (pycma) on hand-made
+"""The landscape: table enumeration and the mirror merge, CMA-ES (pycma) on hand-made
 tables whose optimum is known, the chapter's constrained parametrisations, a tiny landscape end
 to end, and the command's bad input."""
 
@@ -10,6 +10,8 @@ import pytest
 
 from evorobo.errors import UserError
 from evorobo.tasks.pursuit import landscape as ls
+from evorobo.tasks.pursuit import landscape_summary as lsum
+from evorobo.tasks.pursuit import landscape_tables as lt
 from evorobo.tasks.pursuit.analysis import action_at
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW, Arena
 
@@ -17,24 +19,24 @@ pytest.importorskip("cma")
 
 
 def test_all_625_tables_fall_into_335_mirror_classes():
-    tables = ls.all_tables()
+    tables = lt.all_tables()
     assert tables.shape == (625, 4)
     assert len({tuple(t) for t in tables}) == 625
-    classes = ls.table_classes()
+    classes = lt.table_classes()
     assert len(classes) == 335
     members = [t for c in classes for t in c.members]
     assert sorted(members) == sorted(tuple(int(a) for a in t) for t in tables)  # each once
     assert sum(len(c.members) == 1 for c in classes) == 45  # 3 x 3 x 5 own mirrors
     for c in classes:
         assert c.rep in c.members
-        assert all(ls.mirror_table(ls.mirror_table(t)) == t for t in c.members)
-        assert set(c.members) == {c.rep, ls.mirror_table(c.rep)}
-        assert c.sensors == ls.sensors_of(c.rep) and "R" not in c.sensors.replace("LR", "")
+        assert all(lt.mirror_table(lt.mirror_table(t)) == t for t in c.members)
+        assert set(c.members) == {c.rep, lt.mirror_table(c.rep)}
+        assert c.sensors == lt.sensors_of(c.rep) and "R" not in c.sensors.replace("LR", "")
     by_sensors = {s: sum(c.sensors == s for c in classes) for s in ("LR", "L", "")}
     assert by_sensors == {"LR": 311, "L": 20, "": 4}  # 20 = (25 - 5) one-sensor pairs
     # the chapter's Table 4 and the docs' best Case B elite are one class
     t4 = (2, 3, 0, 1)  # 00 TURN_R, 01 MOVE_B, 10 MOVE_F, 11 TURN_L
-    assert ls.mirror_table(t4) == (1, 0, 3, 2)
+    assert lt.mirror_table(t4) == (1, 0, 3, 2)
 
 
 def test_a_mirrored_robot_acts_as_the_mirror_image():
@@ -47,28 +49,28 @@ def test_a_mirrored_robot_acts_as_the_mirror_image():
         m = rng.uniform(MORPH_LOW, MORPH_HIGH)
         for axis in ("radial", "heading"):
             a = action_at(t, m, x, y, sensor_axis=axis)
-            b = action_at(ls.mirror_table(t), ls.mirror_morph(m), x, -y, sensor_axis=axis)
-            np.testing.assert_array_equal(a, ls.MIRROR_ACTION[b])
+            b = action_at(lt.mirror_table(t), lt.mirror_morph(m), x, -y, sensor_axis=axis)
+            np.testing.assert_array_equal(a, lt.MIRROR_ACTION[b])
 
 
 def test_parametrisations_stay_in_range():
     rng = np.random.default_rng(0)
     for x in rng.random((500, 6)):
-        m = ls.morph_of(x, "LR")
+        m = lt.morph_of(x, "LR")
         assert np.all(m >= MORPH_LOW) and np.all(m <= MORPH_HIGH)
-        np.testing.assert_allclose(ls.x_of(m, "LR"), x)
-        m3 = ls.morph_of(x[:3], "L")
+        np.testing.assert_allclose(lt.x_of(m, "LR"), x)
+        m3 = lt.morph_of(x[:3], "L")
         assert m3[4] == 0.0  # R off
         for axis in ("radial", "heading"):
-            c = ls.type_i_morph(x[:3], axis)
+            c = lt.type_i_morph(x[:3], axis)
             assert np.all(c >= MORPH_LOW) and np.all(c <= MORPH_HIGH)
             view = c[0] + c[2] if axis == "radial" else c[2]
             assert -35.0 - 1e-9 <= view <= -25.0 + 1e-9  # 30 +- 5 deg to the right
-    assert ls.parse_table("00:TURN_R,01:TURN_L,10:MOVE_F,11:MOVE_B") == (2, 1, 0, 3)
-    assert ls.parse_table("TURN_R,TURN_L,MOVE_F,MOVE_B") == (2, 1, 0, 3)
+    assert lt.parse_table("00:TURN_R,01:TURN_L,10:MOVE_F,11:MOVE_B") == (2, 1, 0, 3)
+    assert lt.parse_table("TURN_R,TURN_L,MOVE_F,MOVE_B") == (2, 1, 0, 3)
     for bad in ("00:TURN_R", "00:JUMP,01:STOP,10:STOP,11:STOP", "nonsense"):
         with pytest.raises(UserError, match="bad table"):
-            ls.parse_table(bad)
+            lt.parse_table(bad)
 
 
 def _bowl(targets: dict, noise: float = 0.02):
@@ -94,9 +96,9 @@ def test_cma_es_finds_the_known_optimum_of_hand_made_tables():
     one = np.array([45.0, 5.0, 80.0, 0.0, 0.0, 0.0])  # L only, R off
     targets = {(0, 1, 2, 3): inner, (3, 2, 1, 0): edge, (0, 0, 1, 1): one}
     searches = [
-        ls.Search((0, 1, 2, 3), lambda x: ls.morph_of(x, "LR"), 6, 1500, 3, seed=1),
-        ls.Search((3, 2, 1, 0), lambda x: ls.morph_of(x, "LR"), 6, 1500, 3, seed=2),
-        ls.Search((0, 0, 1, 1), lambda x: ls.morph_of(x, "L"), 3, 600, 3, seed=3,
+        ls.Search((0, 1, 2, 3), lambda x: lt.morph_of(x, "LR"), 6, 1500, 3, seed=1),
+        ls.Search((3, 2, 1, 0), lambda x: lt.morph_of(x, "LR"), 6, 1500, 3, seed=2),
+        ls.Search((0, 0, 1, 1), lambda x: lt.morph_of(x, "L"), 3, 600, 3, seed=3,
                   per_run=200),
     ]
     calls = []
@@ -112,8 +114,8 @@ def test_cma_es_finds_the_known_optimum_of_hand_made_tables():
         assert all(np.all(c >= MORPH_LOW) and np.all(c <= MORPH_HIGH) for c in s.cands)
     assert searches[2].runs > 1  # its per-run budget forced IPOP restarts
     # the same seeds give the same searches
-    again = [ls.Search((0, 1, 2, 3), lambda x: ls.morph_of(x, "LR"), 6, 300, 1, seed=1)]
-    twice = [ls.Search((0, 1, 2, 3), lambda x: ls.morph_of(x, "LR"), 6, 300, 1, seed=1)]
+    again = [ls.Search((0, 1, 2, 3), lambda x: lt.morph_of(x, "LR"), 6, 300, 1, seed=1)]
+    twice = [ls.Search((0, 1, 2, 3), lambda x: lt.morph_of(x, "LR"), 6, 300, 1, seed=1)]
     ls.run_searches(again, _bowl(targets), 4, seed=9)
     ls.run_searches(twice, _bowl(targets), 4, seed=9)
     np.testing.assert_array_equal(np.array(again[0].cands), np.array(twice[0].cands))
@@ -127,7 +129,7 @@ def test_infeasible_candidates_get_the_penalty_and_are_not_simulated():
         seen.extend(np.asarray(morphs)[:, 0])
         return _bowl({(0, 1, 2, 3): target})(tables, morphs, seed, trials)
 
-    s = ls.Search((0, 1, 2, 3), lambda x: ls.morph_of(x, "LR"), 6, 600, 2, seed=4,
+    s = ls.Search((0, 1, 2, 3), lambda x: lt.morph_of(x, "LR"), 6, 600, 2, seed=4,
                   starts=[np.full(6, 0.2)], feasible=lambda m: (m[0] <= 50.0, m[0] / 90.0))
     ls.run_searches([s], measure, 3, seed=1)
     assert seen and max(seen) <= 50.0  # nothing infeasible reached the simulator
@@ -137,11 +139,11 @@ def test_infeasible_candidates_get_the_penalty_and_are_not_simulated():
 
 def test_type_ii_feasibility_is_the_actual_cross_point_angle():
     t4 = (2, 3, 0, 1)
-    ok, _ = ls.type_ii_feasible(t4, [60, 41, -38, 41, 14, -58], "radial")  # theta_cpa 5.9
+    ok, _ = lt.type_ii_feasible(t4, [60, 41, -38, 41, 14, -58], "radial")  # theta_cpa 5.9
     assert ok
-    ok, excess = ls.type_ii_feasible(t4, [12, 19, -29, 79, 21, -75], "radial")  # -21.6 deg
+    ok, excess = lt.type_ii_feasible(t4, [12, 19, -29, 79, 21, -75], "radial")  # -21.6 deg
     assert not ok and excess == pytest.approx((21.6 - 10.0) / 90.0, abs=1e-3)
-    ok, excess = ls.type_ii_feasible(t4, [10, 5, 80, 10, 5, 80], "radial")  # no cross point
+    ok, excess = lt.type_ii_feasible(t4, [10, 5, 80, 10, 5, 80], "radial")  # no cross point
     assert not ok and excess == 2.0
 
 
@@ -161,11 +163,11 @@ def test_a_tiny_landscape_end_to_end():
     for e in res["tables"]:
         assert set(e["table"]) == {"00", "01", "10", "11"} and len(e["morph"]) == 6
         assert e["ci"][0] <= e["fitness"] <= e["ci"][1]
-        assert e["type"] in ls.CLASS_NAMES and e["trials"] == 3
+        assert e["type"] in lt.CLASS_NAMES and e["trials"] == 3
     assert sum(e["refined"] for e in res["tables"]) == 2
-    assert set(res["class_optima"]) <= set(ls.CLASS_NAMES)
+    assert set(res["class_optima"]) <= set(lt.CLASS_NAMES)
     robot = res["chapter_robot"]
-    assert robot["tree"] == ls.TYPE_I_TREE
+    assert robot["tree"] == lt.TYPE_I_TREE
     c = robot["constrained"]["morph"]
     assert -35.0 - 1e-3 <= c[0] + c[2] <= -25.0 + 1e-3
     assert robot["free"]["fitness"] <= robot["constrained"]["fitness"] + 1e-9 or \
@@ -175,7 +177,7 @@ def test_a_tiny_landscape_end_to_end():
                             "backward_speed": 1.0, "stop": "coast"}
     # a measurement does not depend on the batch it is made in
     e = res["tables"][5]
-    t = ls.parse_table(",".join(e["table"][s] for s in ls.STATES))
+    t = lt.parse_table(",".join(e["table"][s] for s in lt.STATES))
     again = ls.validate([(t, np.array(e["morph"]))], arena, budget)[0]
     assert again["fitness"] == pytest.approx(e["fitness"], rel=1e-6)
     json.dumps(res, default=float)  # it is JSON
@@ -183,7 +185,7 @@ def test_a_tiny_landscape_end_to_end():
 
 def test_interval_is_the_normal_one():
     f = np.array([1.0, 2.0, 3.0, 4.0])
-    m, ci, sd = ls.interval(f)
+    m, ci, sd = lsum.interval(f)
     assert m == 2.5 and sd == pytest.approx(np.std(f, ddof=1))
     assert ci[1] - m == pytest.approx(1.96 * sd / 2)
 
@@ -261,11 +263,11 @@ def test_the_budget_scales():
 def test_the_chapter_constraints():
     t3, t4 = ls.chapter_table("A"), ls.chapter_table("B")
     assert t3 == (1, 1, 0, 0) and t4 == (2, 3, 0, 1)
-    assert ls.keeps_constraint("A", t3, [40, 10, -70, 0, 0, 0], "radial")  # axis -30
-    assert not ls.keeps_constraint("A", t3, [40, 10, -50, 0, 0, 0], "radial")  # axis -10
-    assert ls.keeps_constraint("A", t3, [40, 10, -30, 0, 0, 0], "heading")
-    assert ls.keeps_constraint("B", t4, [60, 41, -38, 41, 14, -58], "radial")
-    assert not ls.keeps_constraint("B", t4, [12, 19, -29, 79, 21, -75], "radial")
+    assert lt.keeps_constraint("A", t3, [40, 10, -70, 0, 0, 0], "radial")  # axis -30
+    assert not lt.keeps_constraint("A", t3, [40, 10, -50, 0, 0, 0], "radial")  # axis -10
+    assert lt.keeps_constraint("A", t3, [40, 10, -30, 0, 0, 0], "heading")
+    assert lt.keeps_constraint("B", t4, [60, 41, -38, 41, 14, -58], "radial")
+    assert not lt.keeps_constraint("B", t4, [12, 19, -29, 79, 21, -75], "radial")
 
 
 def test_the_command_writes_its_files_whole(tmp_path, capsys, monkeypatch):

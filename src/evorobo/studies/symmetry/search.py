@@ -133,7 +133,7 @@ def store(dirs: list[str], commands: dict | None = None) -> dict:
 def landscape_md(stored: dict) -> str:
     """Per reading and case: the optimum, the best Type I and Type II, the chapter's robots
     free and constrained (fitness [95 %], lower is better)."""
-    from evorobo.tasks.pursuit.landscape import CLASS_NAMES
+    from evorobo.tasks.pursuit.landscape_tables import CLASS_NAMES
 
     def cell(e):
         if not e:
@@ -420,7 +420,7 @@ def verdicts_md(rows: list[dict], title: str) -> str:
 def redraw(d: Path, elites: dict, chapter: dict) -> str:
     """A landscape folder's figure drawn again from its JSON files (the figure's code may have
     changed since the landscape ran; the numbers do not)."""
-    from evorobo.tasks.pursuit.landscape import figure
+    from evorobo.tasks.pursuit.landscape_summary import figure
 
     res = {c: json.loads((d / f"landscape_{c}.json").read_text()) for c in ("A", "B")
            if (d / f"landscape_{c}.json").exists()}

@@ -1,5 +1,6 @@
 """The landscape of the pursuit task: every decision table, its morphology optimised
-(docs/symmetry-study.md, "Model or search").
+(docs/symmetry-study.md, "Model or search"). The tables and the morphologies searched are in
+`landscape_tables`, the figure and the summary table in `landscape_summary`.
 
 With two one-bit sensors every decision tree is one of 5^4 = 625 tables (L, R) -> action, so
 the whole task is 625 tables x a 6-angle morphology, and its optimum can be searched for
@@ -44,29 +45,33 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 
 from evorobo.errors import UserError
-from evorobo.tasks.pursuit.model import (
-    ACTIONS,
-    MORPH_HIGH,
-    MORPH_LOW,
-    MOVE_B,
-    MOVE_F,
-    STOP,
-    TURN_L,
-    TURN_R,
-    Arena,
-)
 
-STATES = ("00", "01", "10", "11")  # index 2L + R
-MIRROR_ACTION = np.array([MOVE_F, TURN_R, TURN_L, MOVE_B, STOP])  # by action index
+# figure and summary_md: what `evorobo pursuit landscape` draws and prints of a landscape
+from evorobo.tasks.pursuit.landscape_summary import (  # noqa: F401
+    classify_label,
+    figure,
+    interval,
+    model_json,
+    summary_md,
+)
+from evorobo.tasks.pursuit.landscape_tables import (
+    CHAPTER_TREES,
+    TYPE_I_AXIS,
+    TYPE_II_THETA,
+    keeps_constraint,
+    mirror_morph,
+    morph_of,
+    sensors_of,
+    table_classes,
+    table_json,
+    type_i_morph,
+    type_ii_feasible,
+    x_of,
+)
+from evorobo.tasks.pursuit.model import Arena
+
 SELECT_SEED = 10**9 + 13  # the selection trials, shared by every table
 VALIDATE_SEED = 10**9 + 11  # the validation trials, shared by every table (and the GP elites)
-TYPE_I_TREE = "(if (not L) TURN_L MOVE_F)"  # the chapter's Table 3 (Case A)
-TYPE_II_TREE = "(if L (if R TURN_L MOVE_F) (if (not R) TURN_R MOVE_B))"  # Table 4 (Case B)
-CHAPTER_TREES = {"A": TYPE_I_TREE, "B": TYPE_II_TREE}
-TYPE_I_AXIS = (-35.0, -25.0)  # deg: 30 +- 5 deg to the right of the heading
-TYPE_II_THETA = 10.0  # deg: the actual cross point within this of the heading
-CLASS_NAMES = {"I": "Type I", "II": "Type II (functionally symmetric)",
-               "cross4": "four-action cross point, not symmetric", "other": "other"}
 PENALTY = 10.0  # added to an infeasible candidate's score (fitness is about 0.1-2)
 
 
@@ -112,133 +117,6 @@ class Budget:
         if self.popsize is not None and self.popsize < 2:
             raise UserError(f"--popsize: a CMA-ES population needs at least 2 points, got "
                             f"{self.popsize}")
-
-
-# -- tables ---------------------------------------------------------------------------------------
-def all_tables() -> np.ndarray:
-    """The 625 tables int8[625, 4] (entry 2L + R), in base-5 order."""
-    idx = np.arange(625)
-    return np.stack([(idx // 5 ** (3 - s)) % 5 for s in range(4)], axis=1).astype(np.int8)
-
-
-def mirror_table(t) -> tuple[int, ...]:
-    """The mirror image: L and R swapped and TURN_L <-> TURN_R (m(L, R) = mirror(t(R, L)))."""
-    t = [int(a) for a in t]
-    return tuple(int(MIRROR_ACTION[t[2 * (s & 1) + (s >> 1)]]) for s in range(4))
-
-
-def mirror_morph(m) -> np.ndarray:
-    m = np.asarray(m, dtype=float)
-    return np.concatenate([m[3:], m[:3]])
-
-
-def sensors_of(t) -> str:
-    """"L", "R", "LR" or "" (no sensor): the sensors whose bit changes the table's action."""
-    t = [int(a) for a in t]
-    uses_l = t[0] != t[2] or t[1] != t[3]
-    uses_r = t[0] != t[1] or t[2] != t[3]
-    return ("L" if uses_l else "") + ("R" if uses_r else "")
-
-
-@dataclass(frozen=True)
-class TableClass:
-    rep: tuple[int, ...]  # the table searched
-    members: tuple[tuple[int, ...], ...]  # rep and its mirror (once when it is its own)
-    sensors: str  # of the representative: "LR", "L" or ""
-
-
-def table_classes() -> list[TableClass]:
-    """The 625 tables merged by mirror symmetry: 335 classes. The representative of a class
-    that uses one sensor uses L; otherwise it is the smaller table in base-5 order."""
-    out, seen = [], set()
-    for row in all_tables():
-        t = tuple(int(a) for a in row)
-        if t in seen:
-            continue
-        m = mirror_table(t)
-        seen.update((t, m))
-        pair = (t,) if m == t else (t, m)
-        rep = min(pair, key=lambda x: (sensors_of(x) == "R", x))
-        out.append(TableClass(rep, pair if rep == t else (m, t), sensors_of(rep)))
-    return out
-
-
-def table_json(t) -> dict[str, str]:
-    return {k: ACTIONS[int(a)] for k, a in zip(STATES, t)}
-
-
-def parse_table(text: str) -> tuple[int, ...]:
-    """'00:TURN_R,01:TURN_L,10:MOVE_F,11:MOVE_B' or four action names in the order 00..11."""
-    parts = [p.strip() for p in str(text).split(",") if p.strip()]
-    keyed = {}
-    for i, p in enumerate(parts):
-        key, sep, name = p.partition(":")
-        if not sep:
-            key, name = (STATES[i] if i < 4 else "?"), p
-        if key not in STATES or name.upper() not in ACTIONS:
-            raise UserError(f"bad table {text!r}: expected 00:ACTION,01:ACTION,10:ACTION,"
-                            f"11:ACTION with actions among {', '.join(ACTIONS)}")
-        keyed[key] = ACTIONS.index(name.upper())
-    if len(keyed) != 4 or len(parts) != 4:
-        raise UserError(f"bad table {text!r}: needs one action for each of 00, 01, 10, 11")
-    return tuple(keyed[s] for s in STATES)
-
-
-# -- morphology parametrisations ------------------------------------------------------------------
-SPAN = MORPH_HIGH - MORPH_LOW
-R_OFF = np.array([0.0, 0.0, 0.0])  # sensor R switched off (beta 0 is never ON)
-
-
-def morph_of(x, sensors: str) -> np.ndarray:
-    """x in [0, 1]^d -> degrees: 6 genes (both sensors), 3 (L only; R off) or none."""
-    x = np.clip(np.asarray(x, dtype=float), 0.0, 1.0)
-    if sensors == "":
-        return np.zeros(6)
-    if len(sensors) == 1:
-        return np.concatenate([MORPH_LOW[:3] + x * SPAN[:3], R_OFF])
-    return MORPH_LOW + x * SPAN
-
-
-def x_of(morph, sensors: str) -> np.ndarray:
-    m = np.asarray(morph, dtype=float)
-    x = (m - MORPH_LOW) / SPAN
-    return x[:3] if len(sensors) == 1 else x
-
-
-def type_i_morph(x, sensor_axis: str) -> np.ndarray:
-    """Type I constrained: sensor L's visual axis in TYPE_I_AXIS. x = (u, beta, axis) in
-    [0, 1]^3; with the radial axis alpha in [0, axis + 90] and gamma = axis - alpha (so both
-    stay in range), with the heading axis gamma = axis and alpha free."""
-    u, b, a = np.clip(np.asarray(x, dtype=float), 0.0, 1.0)
-    axis = TYPE_I_AXIS[0] + a * (TYPE_I_AXIS[1] - TYPE_I_AXIS[0])
-    if sensor_axis == "radial":
-        alpha = u * min(90.0, axis + 90.0)
-        gamma = axis - alpha
-    else:
-        alpha, gamma = 90.0 * u, axis
-    return np.array([alpha, 50.0 * b, gamma, *R_OFF])
-
-
-def type_ii_feasible(table, morph, sensor_axis: str) -> tuple[bool, float]:
-    """(feasible, how far off): a functionally symmetric actual cross point within
-    TYPE_II_THETA deg of the heading, from the sensor geometry."""
-    from evorobo.tasks.pursuit.analysis import analyse
-
-    res = analyse(table, morph, sensor_axis=sensor_axis)
-    if not res.symmetric or res.theta_cpa is None:
-        return False, 2.0
-    off = abs(res.theta_cpa)
-    return off <= TYPE_II_THETA, (off - TYPE_II_THETA) / 90.0
-
-
-def keeps_constraint(case: str, table, morph, sensor_axis: str) -> bool:
-    """The chapter's arrangement: in A the used sensor L's axis in TYPE_I_AXIS (R unused), in
-    B an actual cross point within TYPE_II_THETA deg of the heading."""
-    m = np.asarray(morph, dtype=float)
-    if case == "A":
-        axis = m[0] + m[2] if sensor_axis == "radial" else m[2]
-        return bool(TYPE_I_AXIS[0] - 1e-9 <= axis <= TYPE_I_AXIS[1] + 1e-9)
-    return type_ii_feasible(table, m, sensor_axis)[0]
 
 
 # -- CMA-ES ---------------------------------------------------------------------------------------
@@ -396,29 +274,6 @@ def pick_best(searches_or_items, arena: Arena, budget: Budget) -> list[tuple[np.
     return out
 
 
-# -- the landscape --------------------------------------------------------------------------------
-def classify_label(table, morph, arena: Arena, trials: int) -> dict:
-    """The class of one optimum on the states it meets (classify.classify)."""
-    from evorobo.tasks.pursuit.classify import classify
-
-    res = classify(np.asarray(table, np.int8), morph, arena, trials=trials)
-    kind = res.kind
-    if kind == "other" and res.actual is not None and res.actual.distinct == 4:
-        kind = "cross4"
-    return {"type": kind, "bias_deg": res.bias_deg, "theta_cpa": res.theta_cpa,
-            "sensors_used": list(res.sensors_used),
-            "occupancy": {s: round(v, 4) for s, v in zip(STATES, res.occupancy)}}
-
-
-def interval(f) -> tuple[float, list[float], float]:
-    """(mean, [low, high], sd) with a normal 95 % interval: 1.96 standard errors (validation
-    uses at least 100 trials, where the t quantile differs from 1.96 by under 1 %)."""
-    f = np.asarray(f, dtype=float)
-    m, sd = float(f.mean()), float(f.std(ddof=1)) if f.size > 1 else 0.0
-    h = 1.96 * sd / math.sqrt(f.size)
-    return m, [m - h, m + h], sd
-
-
 def validate(items, arena: Arena, budget: Budget) -> list[dict]:
     """(table, morph) pairs re-measured on the common validation trials (one kernel call),
     each with its interval and class."""
@@ -522,6 +377,7 @@ def chapter_searches(case: str, arena: Arena, budget: Budget,
     return [("free", free), ("constrained", con)]
 
 
+# -- the landscape --------------------------------------------------------------------------------
 def landscape(arena: Arena, budget: Budget = Budget(), progress=None,
               chapter: bool = True) -> dict:
     """Every table class's optimum (module docstring). `progress(stage, done, total)` is called
@@ -629,107 +485,3 @@ def landscape(arena: Arena, budget: Budget = Budget(), progress=None,
     if progress is not None:
         progress("validate", 1, 1)
     return out
-
-
-def model_json(arena: Arena) -> dict:
-    """The arena's readings that the landscape depends on."""
-    return {"case": arena.case, "sensor_axis": arena.sensor_axis, "target": arena.target,
-            "integrator": arena.integrator, "dt": arena.dt, **arena.motor_reading()}
-
-
-# -- the figure -----------------------------------------------------------------------------------
-COLOURS = {"I": "#377eb8", "II": "#e41a1c", "cross4": "#ff7f00", "other": "#999999"}
-
-
-def figure(results: dict, path, elites: dict | None = None, chapter: dict | None = None) -> str:
-    """Each table's optimum by rank (95 % intervals), coloured by class, one panel per case,
-    with the GP elites' fitness (mean +- sd of the final elites, and the best of each run) and
-    the chapter's robots beside it. `elites`: case -> {"elites": (mean, sd, n), "best": ...}."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    cases = [c for c in ("A", "B") if c in results]
-    fig, axes = plt.subplots(1, len(cases), figsize=(6.2 * len(cases), 4.2), squeeze=False)
-    for ax, case in zip(axes[0], cases):
-        res = results[case]
-        tabs = res["tables"]
-        ranks = np.array([e["rank"] for e in tabs]) + 1  # log axis: the best ranks spread
-        fit = np.array([e["fitness"] for e in tabs])
-        lo = fit - np.array([e["ci"][0] for e in tabs])
-        hi = np.array([e["ci"][1] for e in tabs]) - fit
-        for kind, colour in COLOURS.items():
-            sel = np.array([e["type"] == kind for e in tabs])
-            if sel.any():
-                ax.errorbar(ranks[sel], fit[sel], yerr=[lo[sel], hi[sel]], fmt="o", ms=3,
-                            lw=0.6, color=colour, label=f"{CLASS_NAMES[kind]} ({sel.sum()})")
-        el = (elites or {}).get(case)
-        if el and el.get("elites"):
-            m, sd, n = el["elites"]
-            ax.axhspan(m - sd, m + sd, color="#4daf4a", alpha=0.15)
-            ax.axhline(m, color="#4daf4a", lw=1.2, label=f"GP elites: {m:.3f} +- {sd:.3f} "
-                                                          f"(n={n})")
-        if el and el.get("best"):
-            ax.axhline(el["best"][0], color="#4daf4a", lw=1, ls="--",
-                       label=f"GP best of each run: {el['best'][0]:.3f}")
-        robot = res.get("chapter_robot")
-        if robot:
-            for key, marker in (("free", "*"), ("constrained", "P")):
-                e = robot[key]
-                ax.plot([0.6], [e["fitness"]], marker, ms=10, color="black",
-                        label=f"chapter's tree, {key}: {e['fitness']:.3f}")
-        if chapter and case in chapter:
-            ax.axhline(chapter[case], color="black", lw=0.8, ls=":",
-                       label=f"chapter's Table 2: {chapter[case]}")
-        ax.set_yscale("log")
-        ax.set_xscale("log")
-        ax.set_xlim(0.4, len(tabs) * 1.3)
-        ax.set_xlabel("rank of the table's optimum (1 = best, log scale); the chapter's trees "
-                      "at the left", fontsize=8)
-        ax.set_ylabel("fitness, re-measured (lower is better)")
-        m = res["model"]
-        ax.set_title(f"case {case}: {res['classes']} classes of {res['tables_total']} tables; "
-                     f"turn {m['turn']}, backward speed {m['backward_speed']:g}, stop "
-                     f"{m['stop']}", fontsize=8)
-        ax.legend(fontsize=6.5, loc="upper left")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110, format="png")  # a path or a file opened for writing bytes
-    plt.close(fig)
-    return str(path.name if hasattr(path, "write") else path)
-
-
-def summary_md(results: dict, elites: dict | None = None) -> str:
-    """The landscape in a few lines per case: the optimum, the best of each class, the
-    chapter's robots and the GP elites."""
-    L = ["| case | what | fitness [95 %] | type | table (00, 01, 10, 11) | morphology (deg) |",
-         "|---|---|---|---|---|---|"]
-
-    def row(case, what, e):
-        ty = CLASS_NAMES[e["type"]]
-        if e["type"] == "I" and e.get("bias_deg") is not None:
-            ty += f", bias {e['bias_deg']:.0f} deg"
-        elif e.get("theta_cpa") is not None:
-            ty += f", theta_cpa {e['theta_cpa']:.1f} deg"
-        tab = ", ".join(e["table"][s] for s in STATES)
-        return (f"| {case} | {what} | {e['fitness']:.3f} [{e['ci'][0]:.3f}, {e['ci'][1]:.3f}] "
-                f"| {ty} | {tab} | {', '.join(f'{v:.0f}' for v in e['morph'])} |")
-
-    for case in ("A", "B"):
-        res = results.get(case)
-        if not res:
-            continue
-        L.append(row(case, "optimum", res["optimum"]))
-        for kind, e in res["class_optima"].items():
-            if e is not res["optimum"] and e["rank"] != res["optimum"]["rank"]:
-                L.append(row(case, f"best {CLASS_NAMES[kind]} (rank {e['rank']})", e))
-        robot = res.get("chapter_robot")
-        if robot:
-            for key in ("free", "constrained"):
-                L.append(row(case, f"chapter's tree {robot['tree']}, {key}", robot[key]))
-        el = (elites or {}).get(case)
-        if el and el.get("elites"):
-            m, sd, n = el["elites"]
-            L.append(f"| {case} | GP elites (final generation) | {m:.3f} +- {sd:.3f} (n={n}) "
-                     "| | | |")
-    return "\n".join(L) + "\n"
