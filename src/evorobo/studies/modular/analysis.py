@@ -22,6 +22,7 @@ def _body_of(problem, genome):
 
 
 def curves_figure(gens, name: str, path: Path) -> None:
+    """The fitness curves of an experiment's runs (best and mean per generation) into `path`."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -91,6 +92,7 @@ TESTS = {
 
 
 def rates_of(descs: list[dict], arena: str) -> dict:
+    """The rate of each finding test of `arena` (`TESTS`) among the descriptors `descs`."""
     return {name: rate(sum(bool(t(d)) for d in descs), len(descs))
             for name, t in TESTS[arena].items()}
 

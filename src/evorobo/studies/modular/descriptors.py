@@ -50,6 +50,8 @@ from evorobo.tasks.modular.sim import Episode
 
 @dataclass
 class Descriptors:
+    """What `describe` measures of one body's episode (shape, motion, the findings); `to_json` is
+    the dict the summaries store."""
     modules: int
     joints: int
     trunk_length: int

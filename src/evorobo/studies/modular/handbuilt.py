@@ -40,6 +40,7 @@ SIGMA0 = 0.3
 
 
 def require_cma():
+    """pycma's `cma` module; a one-line error naming the extra when it is not installed."""
     try:
         import cma
     except ImportError:
@@ -62,6 +63,7 @@ def task_section(arena: str, sets: list[str]) -> dict:
 
 def job_of(name: str, arena: str, task: dict, budget: int, seed: int, run: int,
            sigma0: float = SIGMA0) -> dict:
+    """One CMA-ES run of a hand-built body as a JSON-ready job (its file name and resume key)."""
     return {"body": name, "arena": arena, "task": task, "budget": int(budget),
             "seed": int(seed), "run": int(run), "sigma0": float(sigma0)}
 
@@ -119,6 +121,7 @@ def optimise(job: dict, progress: bool = False) -> dict:
 
 
 def job_path(folder: Path, job: dict) -> Path:
+    """Where a finished job's result is kept under `folder` (so an interrupted run resumes)."""
     return Path(folder) / "runs" / f"{job['body']}-run{job['run']}.json"
 
 
@@ -231,6 +234,8 @@ def plan(args) -> tuple[list, dict, list[dict], Path]:
 
 
 def run_command(args) -> int:
+    """`evorobo study modular --hand-built`: plan, run what is not done, analyse, write and
+    print the summary; the exit status."""
     from evorobo.errors import UserError
 
     if args.analyse is False:
@@ -274,6 +279,7 @@ def load_summary(path: Path) -> dict:
 
 
 def load_evolved(path: Path) -> dict:
+    """An evolved experiment's `*-summary.json` (`--evolved`); a hand-built summary is refused."""
     from evorobo.errors import UserError
 
     s = load_summary(path)

@@ -42,6 +42,7 @@ FINDINGS = {
 
 
 def fitness_stats(values) -> dict:
+    """Count, mean with its Student-t 95 % interval, median, extremes and the values."""
     from evorobo.stats.intervals import mean_t
 
     v = [float(x) for x in values]
@@ -52,6 +53,7 @@ def fitness_stats(values) -> dict:
 
 
 def rates(descs: list[dict], arena: str) -> dict:
+    """The rate of each finding of `arena` (`FINDINGS`) among the descriptors `descs`."""
     from evorobo.studies.modular.analysis import rate
 
     return {k: rate(sum(bool(t(d)) for d in descs), len(descs))
@@ -119,6 +121,9 @@ def _curve_median(results: list[dict]) -> list[list[float]]:
 
 def analyse(bodies, sections: dict, results: list[dict], out: Path, evolved: list[dict],
             media: bool = True, gifs: int = 3, progress: bool = True) -> dict:
+    """The hand-built robots' summary from the CMA-ES `results`: each body's fitness and
+    findings beside random genomes and the `evolved` experiments, with figures (and pictures and
+    GIFs with `media`); written into `out` and returned."""
     from evorobo.studies.modular.descriptors import describe
     from evorobo.tasks.modular.body import Body
 
@@ -423,6 +428,7 @@ def markdown(summary: dict) -> str:
 
 
 def print_summary(summary: dict) -> None:
+    """The hand-built summary as a console table (stdout)."""
     from rich.table import Table
 
     from evorobo.options import fit_table, results_console

@@ -17,6 +17,9 @@ from evorobo.report.sections import (
 
 
 def section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
+    """The study's report page for the experiments `names` of `db` (the study protocol's
+    `report_section`): each experiment analysed, the findings beside random genomes, replays and
+    the hand-built robots."""
     from evorobo.report.html import fmt
     from evorobo.studies.modular import analysis as rep
 
@@ -158,6 +161,7 @@ def handbuilt_block(sec: dict, figdir: Path) -> None:
 
 
 def modular_source(name: str) -> str:
+    """What the source says for the experiment `name` (its task's finding, without numbers)."""
     if "plane" in name:
         return "Messy GA: rotates its body with legs perpendicular to the axis (no numbers)"
     if "stairs" in name:

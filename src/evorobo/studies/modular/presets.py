@@ -32,6 +32,8 @@ QUICK = {"population": 24, "generations": 8, "duration": 4.0}
 
 
 def raw_config(task: str, quick: bool, runs: int, seed: int) -> dict:
+    """The raw config of task `task`'s experiment: the full set-up (or the quick one), `runs`
+    runs, seed `seed`."""
     base = FULL[task]
     cfg = {
         "experiment": {"name": f"modular-{task}{'-quick' if quick else ''}", "seed": seed,

@@ -10,6 +10,7 @@ from evorobo.tasks.modular.body import Body
 
 
 def neighbours(body: Body) -> list[list[int]]:
+    """Each module's neighbours in the module tree (parent and children)."""
     adj: list[list[int]] = [[] for _ in range(body.n_modules)]
     for i in range(1, body.n_modules):
         p = int(body.parent[i])
@@ -37,6 +38,7 @@ def _farthest(adj, start: int) -> tuple[int, list[int]]:
 
 
 def trunk(body: Body) -> list[int]:
+    """The longest path of the module tree (ties: lowest module indices), as module indices."""
     adj = neighbours(body)
     a, _ = _farthest(adj, 0)
     _, path = _farthest(adj, a)
@@ -67,6 +69,8 @@ def limbs(body: Body) -> list[tuple[int, list[int]]]:
 
 
 def symmetry_index(body: Body) -> tuple[float, str]:
+    """(share, plane): the largest share of modules that a reflection through the body's
+    centre plane maps onto modules, and that plane's normal (x, y or z)."""
     cells = body.cells
     best, plane = 0.0, "x"
     occupied = {tuple(c) for c in (2 * cells).tolist()}

@@ -54,6 +54,8 @@ def robots_of(summary: dict):
 
 
 def measure(body, section: dict, dt: float) -> dict:
+    """The descriptors of `body` simulated at integration step `dt` in the set-up `section`,
+    with the CPU seconds it took."""
     from evorobo.studies.modular.descriptors import describe
     from evorobo.tasks.modular.task import TaskConfig
 
@@ -104,6 +106,8 @@ def compare(rows: list[dict], arena: str, steps) -> dict:
 
 def run_study(sections: dict, summaries: list[dict], out: Path, genomes: int = GENOMES,
               steps=STEPS, progress: bool = True) -> dict:
+    """The step study: random genomes and the robots of `summaries` measured at each of
+    `steps`, compared with the 2 ms step; written into `out` and returned."""
     say = (lambda m: print(m, file=sys.stderr, flush=True)) if progress else (lambda m: None)
     t0 = time.perf_counter()
     groups = []
@@ -133,6 +137,7 @@ def run_study(sections: dict, summaries: list[dict], out: Path, genomes: int = G
 
 
 def markdown(result: dict) -> str:
+    """The step study's result as a markdown table."""
     lines = ["| task | robots | step (ms) | mean fitness | mean / median abs. change vs 2 ms | "
              "vs 1 ms | rank corr. with 2 ms | finding (same as at 2 ms) | rolls or climbs "
              "(same) | unstable | CPU s a robot |", "|" + "---|" * 11]
@@ -155,6 +160,7 @@ def markdown(result: dict) -> str:
 
 
 def figure(result: dict, path: Path) -> None:
+    """The step study's figure (fitness at each step against 2 ms) into `path`."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -189,6 +195,8 @@ def figure(result: dict, path: Path) -> None:
 
 
 def run_command(args) -> int:
+    """`evorobo study modular --step-study`: check the options, run the study, print its
+    table; the exit status."""
     from evorobo.errors import UserError
     from evorobo.files import check_output_dir
     from evorobo.studies.modular.handbuilt import load_summary, task_section

@@ -11,6 +11,7 @@ def _fmt_rate(r: dict) -> str:
 
 
 def print_summary(summaries: dict) -> None:
+    """Each run's best of every task as a console table (stdout), then the findings' rates."""
     from rich.table import Table
 
     from evorobo.options import fit_table, results_console

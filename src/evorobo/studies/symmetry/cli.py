@@ -13,6 +13,7 @@ from evorobo.studies.symmetry.presets import FULL, QUICK, QUICK_NOISE_RUNS, Symm
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The options of `evorobo study symmetry`."""
     p.add_argument("--quick", action="store_true", help="a reduced preset (a few minutes)")
     p.add_argument("--cases", default=None, help="comma-separated cases (default A,B)")
     p.add_argument("--noise", default=None,
@@ -59,6 +60,8 @@ def _int_list(text, what, allowed=None):
 
 
 def params_from_args(args) -> tuple[SymmetryParams, int | None]:
+    """The parameters of the options (the preset with `--cases`, `--noise`, `--runs`, ...)
+    and `--noise-runs`; a bad value is a one-line `UserError`."""
     from evorobo.errors import UserError
 
     params = QUICK if args.quick else FULL
@@ -91,6 +94,9 @@ def params_from_args(args) -> tuple[SymmetryParams, int | None]:
 
 
 def run(args: argparse.Namespace) -> int:
+    """`evorobo study symmetry`: run (resuming) the experiments of each variant, analyse them,
+    write summary.json and tables.md and print the tables; `--illuminate` runs MAP-Elites
+    instead. The exit status."""
     if getattr(args, "illuminate", False):
         from evorobo.studies.symmetry.illuminate import run as illuminate
 

@@ -96,6 +96,8 @@ def result_figures(result: dict, out: Path) -> list[str]:
 
 
 def figures(per, gens, specs, params, out: Path, result) -> list[str]:
+    """Every figure of an analysis into `out`: `result_figures`, the fitness curves of `gens`
+    and the pictures of typical elites of `per`; the files written."""
     import matplotlib
 
     matplotlib.use("Agg")

@@ -25,6 +25,8 @@ AXIS_RANGE = (-90.0, 180.0)  # radial axes: alpha in [0, 90] plus gamma in [-90,
 
 @dataclass(frozen=True)
 class IlluminateParams:
+    """The illumination's sizes: runs, population and generations of each MAP-Elites run,
+    its grid, variation, and how many cells are re-measured."""
     runs: int = 10
     population: int = 300  # genomes asked each generation (the study's population)
     generations: int = 300
@@ -71,6 +73,8 @@ def specs(params: IlluminateParams, quick: bool) -> list[dict]:
 
 
 def run(args) -> int:
+    """`evorobo study symmetry --illuminate`: run (resuming) MAP-Elites and the GP runs of the
+    same budget, analyse, write illuminate.json, .md and the figures; the exit status."""
     from evorobo import options
     from evorobo.errors import UserError
     from evorobo.runs.batch import run_experiments
@@ -298,6 +302,8 @@ def _ci(m) -> str:
 
 
 def markdown(result: dict) -> str:
+    """The illumination's result as markdown: per case, the map's kinds beside the GP runs and
+    the landscape, and the answer."""
     p = result["params"]
     lines = []
     for c in result["cases"]:
@@ -334,6 +340,7 @@ def markdown(result: dict) -> str:
 
 
 def figures(result: dict, plan, out: Path) -> list[str]:
+    """The map of each case (its cells coloured by kind, the GP's best robots on it) into `out`."""
     import matplotlib
 
     matplotlib.use("Agg")

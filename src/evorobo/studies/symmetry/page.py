@@ -29,6 +29,7 @@ CAPTIONS = {
 
 
 def captions(files, label: str) -> dict:
+    """The report's caption of each figure file of an analysis labelled `label`."""
     out = {k: f"{label}: {v}" for k, v in CAPTIONS.items()}
     what = {"space": "its state-action space (the action it takes for each position of the "
                      "target around it)",
@@ -288,6 +289,7 @@ def figures_with_data(res: dict) -> tuple[list, list[str]]:
 
 
 def symmetry_source(name: str) -> str:
+    """What the chapter reports for the experiment `name` (its case's elite fitness)."""
     low = name.lower()
     for case, value in (("a", 0.218), ("b", 0.278)):
         if f"-{case}-" in low or low.endswith(f"-{case}"):

@@ -9,6 +9,8 @@ from evorobo.studies.symmetry.presets import SymmetryParams
 
 
 def make_specs(params: SymmetryParams, prefix: str, noise_runs: int | None = None) -> list[dict]:
+    """One experiment per case and noise ratio of `params`: `{name, case, noise, config}`;
+    `noise_runs`: the runs of the ratios other than 0 (None: `params.runs`)."""
     specs = []
     for case in params.cases:
         for ratio in params.noise:
@@ -21,12 +23,14 @@ def make_specs(params: SymmetryParams, prefix: str, noise_runs: int | None = Non
 
 
 def name_suffix(params: SymmetryParams, ratio: int) -> str:
+    """The experiment name's suffix naming the readings of a variant (`variants.name_suffix`)."""
     from evorobo.studies.symmetry.variants import name_suffix as suffix
 
     return suffix(params, ratio)
 
 
 def raw_config(params: SymmetryParams, name: str, case: str, ratio: int, runs: int) -> dict:
+    """The raw config of one experiment: case `case`, G-P noise `ratio` %, `runs` runs."""
     task = {"kind": "pursuit", "case": case, "trials": params.trials, "dt": params.dt(case),
             "gp_noise": ratio / 100.0, "sensor_axis": params.sensor_axis,
             "target": params.target}
@@ -54,6 +58,7 @@ def raw_config(params: SymmetryParams, name: str, case: str, ratio: int, runs: i
 
 
 def run_specs(specs: list[dict], db: Path, workers: int, quiet: bool = False) -> None:
+    """Run (resuming) the experiments of `specs` into `db`."""
     from evorobo.runs.batch import run_experiments
 
     items = [(f"case {s['case']}, G-P noise {s['noise']} %", s["config"]) for s in specs]

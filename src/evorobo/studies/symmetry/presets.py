@@ -18,6 +18,8 @@ CHAPTER = {
 
 @dataclass(frozen=True)
 class SymmetryParams:
+    """The study's parameters: sizes, selection and variation, integration steps, the analysis,
+    and the readings the chapter leaves open (a variant's knobs)."""
     runs: int = 20
     population: int = 300
     generations: int = 300

@@ -95,6 +95,7 @@ def _compact(res: dict, tables: bool) -> dict:
 
 
 def load(path: Path = PATH) -> dict | None:
+    """The stored landscape summary, or None when there is none."""
     try:
         return json.loads(Path(path).read_text())
     except (OSError, ValueError):
@@ -192,6 +193,7 @@ def motor_evidence(stored: dict, chapter: dict) -> list[dict]:
 
 
 def motor_md(rows: list[dict]) -> str:
+    """The motor readings' evidence (`motor_evidence`) as a markdown table."""
     L = ["| reading | chapter's robots within 15 % of the optimum (A, B) | optima within 25 % "
          "of Table 2 | evidence to move the default | numbers |", "|---|---|---|---|---|"]
     for r in rows:
@@ -317,6 +319,8 @@ def _effort(s) -> str:
 
 
 def search_md(results: dict) -> str:
+    """The search readings against the landscape optimum (`search_results`) as a markdown
+    table."""
     L = ["| search reading | case | landscape optimum | runs that find it [CP 95 %] | best "
          "final elite, mean over runs | Koza's effort E [95 %] |", "|---|---|---|---|---|---|"]
     for name, by_case in results.items():
@@ -390,6 +394,7 @@ def cause(row: dict, land: dict, search: dict, elites: dict) -> tuple[str, str]:
 
 
 def add_causes(rows: list[dict], land: dict, search: dict, elites: dict) -> list[dict]:
+    """The verdict rows with their cause and its reason (`cause`)."""
     out = []
     for r in rows:
         c, why = cause(r, land, search, elites)

@@ -41,10 +41,12 @@ def load(path: Path = PATH) -> dict | None:
 
 
 def label(stored: dict) -> str:
+    """How the report and the quick run name the stored summary (with its date)."""
     return f"full study, stored summary of {stored.get('date', '?')}"
 
 
 def settings(stored: dict) -> str:
+    """The stored study's sizes and readings, and the commits that made its runs, in a line."""
     p = stored["result"]["params"]
     return (f"{p['runs']} runs per case, population {p['population']}, {p['generations']} "
             f"generations, N = {p['trials']}, noise {', '.join(str(r) for r in p['noise'])} %, "
@@ -60,6 +62,8 @@ def _short(commit: str) -> str:
 
 def compact(result: dict, command: str, commits: list[str], date: str,
             seconds: float | None) -> dict:
+    """The stored summary of a full study's `result`: the kept keys (`KEEP`) with how and
+    when it was made."""
     return {"what": "the symmetry study's full replication (evorobo.studies.symmetry.stored)",
             "date": date, "run_by_commits": commits, "summarised_at_commit": _commit(),
             "command": command, "compute_seconds": seconds,
@@ -142,6 +146,8 @@ def merge_search(stored: dict, result: dict, commits: list[str], command: str) -
 
 
 def main(argv: list[str]) -> int:
+    """`python -m evorobo.studies.symmetry.stored SUMMARY.json [DB]` (or `--merge-search`,
+    `--figures`): write the stored summary; the exit status."""
     if argv[:1] == ["--merge-search"]:
         return _merge_main(argv[1:])
     if argv[:1] == ["--figures"]:  # landscape folders' figures, with the stored GP elites

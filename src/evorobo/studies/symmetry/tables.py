@@ -21,6 +21,7 @@ def _selection(params) -> str:
 
 
 def tables_md(result, params) -> str:
+    """The study's tables of an analysis `result` as markdown, each beside the chapter's values."""
     c = result["cases"]
     cases = [k for k in ("A", "B") if k in c]
     L = [f"Symmetry study: {params.runs} runs per case, population {params.population}, "

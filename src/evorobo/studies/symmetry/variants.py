@@ -86,6 +86,7 @@ def variant_params(params, name: str):
 
 
 def parse_variants(text) -> list[str]:
+    """The variant names of `--variant` (`all`: every one); an unknown name is a `UserError`."""
     from evorobo.errors import UserError
 
     names = [v.strip() for v in str(text).split(",") if v.strip()]
@@ -137,6 +138,7 @@ def boot(stat, *samples, reps: int = REPS, seed: int = 0):
 
 
 def mean_of(key):
+    """A statistic: the mean of `key` over the rows that have it (nan when none)."""
     def f(rows):
         v = [r[key] for r in rows if r.get(key) is not None]
         return float(np.mean(v)) if v else float("nan")
@@ -144,12 +146,14 @@ def mean_of(key):
 
 
 def share_of(pred):
+    """A statistic: the share of the rows for which `pred` holds (nan when none)."""
     def f(rows):
         return sum(bool(pred(r)) for r in rows) / len(rows) if rows else float("nan")
     return f
 
 
 def corr_theta(rows):
+    """The correlation of |theta_cpa| and fitness over the symmetric rows (nan under three)."""
     sym = [r for r in rows if r["symmetric"] and r["theta_cpa"] is not None]
     if len(sym) < 3:
         return float("nan")
@@ -161,6 +165,7 @@ def corr_theta(rows):
 
 
 def within10(rows):
+    """The share of the symmetric rows with |theta_cpa| within 10 degrees (nan when none)."""
     sym = [r for r in rows if r["symmetric"] and r["theta_cpa"] is not None]
     return sum(abs(r["theta_cpa"]) <= 10 for r in sym) / len(sym) if sym else float("nan")
 
@@ -442,6 +447,7 @@ def verdicts(by_variant: dict, baseline: str = "baseline") -> list[dict]:
 
 
 def verdicts_md(rows: list[dict], title: str) -> str:
+    """The verdict rows (`verdicts`) as a markdown table titled `title`, with their rules."""
     L = [title, "", "| claim of the chapter | our value [95 %] (baseline) | verdict |",
          "|---|---|---|"]
     for r in rows:
@@ -451,4 +457,5 @@ def verdicts_md(rows: list[dict], title: str) -> str:
 
 
 def finite(x) -> bool:
+    """Whether `x` is a finite float."""
     return isinstance(x, float) and math.isfinite(x)

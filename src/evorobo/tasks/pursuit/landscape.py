@@ -340,6 +340,7 @@ def _sample_starts(classes, arena: Arena, budget: Budget, progress=None, which=N
 
 
 def chapter_table(case: str) -> tuple[int, ...]:
+    """The decision table of the chapter's tree of case `case` (Table 3 or 4)."""
     from evorobo.tasks.pursuit.genome import parse_tree, table_of
 
     return tuple(int(a) for a in table_of(parse_tree(CHAPTER_TREES[case])))

@@ -47,6 +47,7 @@ def mirror_table(t) -> tuple[int, ...]:
 
 
 def mirror_morph(m) -> np.ndarray:
+    """The mirror image of a morphology: the L and R genes swapped."""
     m = np.asarray(m, dtype=float)
     return np.concatenate([m[3:], m[:3]])
 
@@ -61,6 +62,7 @@ def sensors_of(t) -> str:
 
 @dataclass(frozen=True)
 class TableClass:
+    """A class of tables with the same expected fitness: a table and its mirror image."""
     rep: tuple[int, ...]  # the table searched
     members: tuple[tuple[int, ...], ...]  # rep and its mirror (once when it is its own)
     sensors: str  # of the representative: "LR", "L" or ""
@@ -83,6 +85,7 @@ def table_classes() -> list[TableClass]:
 
 
 def table_json(t) -> dict[str, str]:
+    """A table as {state: action name}."""
     return {k: ACTIONS[int(a)] for k, a in zip(STATES, t)}
 
 
@@ -119,6 +122,8 @@ def morph_of(x, sensors: str) -> np.ndarray:
 
 
 def x_of(morph, sensors: str) -> np.ndarray:
+    """The search coordinates in [0, 1] of a morphology (L's three genes alone when one sensor
+    is used)."""
     m = np.asarray(morph, dtype=float)
     x = (m - MORPH_LOW) / SPAN
     return x[:3] if len(sensors) == 1 else x
