@@ -1,6 +1,6 @@
 """The studies: the protocol a study follows (`protocol.Study`), finding one by slug
 (`registry.load_study`: built-in or entry point `evorobo.studies`), and the built-in studies
-(memory, symmetry, modular, jefferson), one module each; the report with their pages
+(memory, symmetry, modular, jefferson), one module or package each; the report with their pages
 (`build_report`)."""
 from evorobo._lazy import lazy  # noqa: E402
 

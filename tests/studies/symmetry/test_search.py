@@ -1,4 +1,4 @@
-"""Model or search (issue 20): the find rule, the runs' find rate and Koza's effort, the causes
+"""Model or search: the find rule, the runs' find rate and Koza's effort, the causes
 of the verdicts, the motor-reading evidence rule, the stored landscape, and the new search
 variants' names and configs."""
 

@@ -1,4 +1,4 @@
-"""The symmetry study's readings as variants (issue 11): names, configs, G-P readings, stored
+"""The symmetry study's readings as variants: names, configs, G-P readings, stored
 configs of old databases, the sensitivity and verdict tables, and the study's bad input."""
 
 import dataclasses
@@ -25,7 +25,7 @@ def test_baseline_names_and_configs_are_those_before_issue_11():
     assert base[("A", 0)] == "symmetry-A-noise000-p300g300n2c80e3"
     assert base[("B", 50)] == "symmetry-B-noise050-p300g300n2c80e3"
     assert names(sv.variant_params(symmetry.FULL, "baseline")) == base
-    # the config the study wrote before issue 11 resolves to the same hash: stored experiments
+    # the config the study wrote before the variants resolves to the same hash: stored experiments
     # are resumed, not refused
     for spec in symmetry.make_specs(symmetry.FULL, "symmetry"):
         old = {**spec["config"], "task": {k: v for k, v in spec["config"]["task"].items()
@@ -81,7 +81,7 @@ def test_gp_noise_readings():
 
 def test_analysis_reads_old_configs_as_the_old_model():
     stored = {"task": {"kind": "pursuit", "case": "B", "trials": 2, "dt": 0.02,
-                       "gp_noise": 0.0}}  # a config written before issue 10
+                       "gp_noise": 0.0}}  # a config written before the G-P readings
     arena = symmetry.stored_task(stored).arena()
     assert (arena.sensor_axis, arena.target, arena.integrator) == ("heading", "heading-walk",
                                                                    "rk4")
@@ -244,7 +244,7 @@ def test_the_report_shows_the_stored_full_study_beside_a_quick_run(tmp_path):
     symmetry_section.stored_block(sec, tmp_path)
     label = symmetry_stored.label(symmetry_stored.load())
     titles = [t["title"] for t in sec["tables"]]
-    # every table is labelled stored: the full study's, or the landscape's (issue 20)
+    # every table is labelled stored: the full study's, or the landscape's
     assert titles and all(label in t or "landscape, stored summary of" in t for t in titles)
     assert any(t.startswith("Verdicts") for t in titles)
     assert any(t.startswith("Sensitivity") for t in titles)
@@ -255,7 +255,7 @@ def test_the_report_shows_the_stored_full_study_beside_a_quick_run(tmp_path):
         assert (tmp_path / f).stat().st_size > 10_000
     assert all(label in f["caption"] or "landscape, stored summary of" in f["caption"]
                for f in sec["figures"])
-    if symmetry_search.load():  # the landscape's table and figure (issue 20)
+    if symmetry_search.load():  # the landscape's table and figure
         assert any(t.startswith("Landscape of the pursuit task") for t in titles)
         assert "symmetry-landscape-stored-landscape.png" in files
     assert "not from this database" in sec["findings"][0]
