@@ -79,3 +79,23 @@ def test_competitive_template_moves_during_a_messy_run():
     pop = problem.space.from_json(last["best_genome"])
     fit, _ = problem.evaluate_batch(pop, 0, 0)
     assert fit[0] == last["best"]
+
+
+@pytest.mark.parametrize("arena,genome", [("plane", "messy"), ("stairs", "gp")])
+def test_develop_gives_the_body_the_evaluator_scores(arena, genome):
+    """`Problem.develop` (what the study's analyses measure) is the body each genome is scored
+    as: its episode gives the evaluator's fitness, and its key the problem's cache key."""
+    import numpy as np
+
+    from evorobo.tasks.modular.sim import run_episode
+    from evorobo.tasks.resolve import task_config
+
+    cfg = tiny(arena, genome)
+    problem = resolve.build_problem(cfg)
+    _, task = task_config(cfg)
+    pop = problem.space.init_population(4, np.random.default_rng(3))
+    fit, _ = problem.evaluate_batch(pop, 0, 0)
+    for i in range(4):
+        body = problem.develop(pop, i)
+        assert run_episode(body, task.spec, task.episode).fitness == fit[i]
+        assert body.key() == problem.key(pop, i)
