@@ -227,7 +227,9 @@ def test_study_set_and_seed_reach_every_experiment(study, monkeypatch, tmp_path)
     after them (the runner is stubbed: only the wiring is tested here)."""
     import importlib
 
-    mod = importlib.import_module(f"evorobo.studies.{study}")
+    # where the study finds its runner (the symmetry package's plan)
+    where = {"symmetry": "evorobo.studies.symmetry.plan"}.get(study, f"evorobo.studies.{study}")
+    mod = importlib.import_module(where)
     seen = []
 
     def fake_run_specs(specs, db, workers, quiet=False):
