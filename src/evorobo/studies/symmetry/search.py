@@ -23,7 +23,7 @@ optimum over every decision table and morphology. Against it:
 
 The stored landscape summary (`data/symmetry_landscape.json`) keeps, per motor reading and
 case, what the report, the quick run and these rules need; `python -m
-evorobo.studies.symmetry_search store DIR...` writes it from the landscape command's outputs.
+evorobo.studies.symmetry.search store DIR...` writes it from the landscape command's outputs.
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ FIND_MARGIN = 0.15
 TABLE2_MARGIN = 0.25  # the optimum within 25 % of the chapter's Table 2 value
 SCREEN_TRIALS = 20
 SCREEN_SEED = 10**9 + 17
-PATH = Path(__file__).with_name("data") / "symmetry_landscape.json"
+PATH = Path(__file__).parents[1] / "data" / "symmetry_landscape.json"
 READINGS = {  # name -> (arena's motor reading, what it reads)
     "default": ({"turn": "spin", "backward_speed": 1.0, "stop": "coast"},
                 "spin turns, MOVE_B at full speed, STOP coasts (the model's default)"),
@@ -95,6 +95,7 @@ def _compact(res: dict, tables: bool) -> dict:
 
 
 def load(path: Path = PATH) -> dict | None:
+    """The stored landscape summary, or None when there is none."""
     try:
         return json.loads(Path(path).read_text())
     except (OSError, ValueError):
@@ -106,7 +107,7 @@ def store(dirs: list[str], commands: dict | None = None) -> dict:
     from evorobo.errors import UserError
 
     out = {"what": "the pursuit task's landscape under each motor reading "
-                   "(evorobo.studies.symmetry_search)",
+                   "(evorobo.studies.symmetry.search)",
            "date": time.strftime("%Y-%m-%d", time.gmtime()), "readings": {}}
     for d in dirs:
         d = Path(d)
@@ -133,7 +134,7 @@ def store(dirs: list[str], commands: dict | None = None) -> dict:
 def landscape_md(stored: dict) -> str:
     """Per reading and case: the optimum, the best Type I and Type II, the chapter's robots
     free and constrained (fitness [95 %], lower is better)."""
-    from evorobo.tasks.pursuit.landscape import CLASS_NAMES
+    from evorobo.tasks.pursuit.landscape_tables import CLASS_NAMES
 
     def cell(e):
         if not e:
@@ -192,6 +193,7 @@ def motor_evidence(stored: dict, chapter: dict) -> list[dict]:
 
 
 def motor_md(rows: list[dict]) -> str:
+    """The motor readings' evidence (`motor_evidence`) as a markdown table."""
     L = ["| reading | chapter's robots within 15 % of the optimum (A, B) | optima within 25 % "
          "of Table 2 | evidence to move the default | numbers |", "|---|---|---|---|---|"]
     for r in rows:
@@ -317,6 +319,8 @@ def _effort(s) -> str:
 
 
 def search_md(results: dict) -> str:
+    """The search readings against the landscape optimum (`search_results`) as a markdown
+    table."""
     L = ["| search reading | case | landscape optimum | runs that find it [CP 95 %] | best "
          "final elite, mean over runs | Koza's effort E [95 %] |", "|---|---|---|---|---|---|"]
     for name, by_case in results.items():
@@ -390,6 +394,7 @@ def cause(row: dict, land: dict, search: dict, elites: dict) -> tuple[str, str]:
 
 
 def add_causes(rows: list[dict], land: dict, search: dict, elites: dict) -> list[dict]:
+    """The verdict rows with their cause and its reason (`cause`)."""
     out = []
     for r in rows:
         c, why = cause(r, land, search, elites)
@@ -405,7 +410,7 @@ def elite_means(cases: dict) -> dict:
 
 def verdicts_md(rows: list[dict], title: str) -> str:
     """The verdict table with its cause column (rules in CAUSE_RULES and symmetry_variants)."""
-    from evorobo.studies.symmetry_variants import CLAIMS
+    from evorobo.studies.symmetry.variants import CLAIMS
 
     L = [title, "", "| claim of the chapter | our value [95 %] (baseline) | verdict | cause |",
          "|---|---|---|---|"]
@@ -420,7 +425,7 @@ def verdicts_md(rows: list[dict], title: str) -> str:
 def redraw(d: Path, elites: dict, chapter: dict) -> str:
     """A landscape folder's figure drawn again from its JSON files (the figure's code may have
     changed since the landscape ran; the numbers do not)."""
-    from evorobo.tasks.pursuit.landscape import figure
+    from evorobo.tasks.pursuit.landscape_summary import figure
 
     res = {c: json.loads((d / f"landscape_{c}.json").read_text()) for c in ("A", "B")
            if (d / f"landscape_{c}.json").exists()}
@@ -429,11 +434,11 @@ def redraw(d: Path, elites: dict, chapter: dict) -> str:
 
 def main(argv: list[str]) -> int:
     """`store DIR...`: write data/symmetry_landscape.json from landscape folders (their
-    figures are drawn again by `python -m evorobo.studies.symmetry_stored --figures DIR...`)."""
+    figures are drawn again by `python -m evorobo.studies.symmetry.stored --figures DIR...`)."""
     from evorobo.errors import UserError
 
     if len(argv) < 2 or argv[0] != "store":
-        print("usage: python -m evorobo.studies.symmetry_search store DIR [DIR ...]",
+        print("usage: python -m evorobo.studies.symmetry.search store DIR [DIR ...]",
               file=sys.stderr)
         return 2
     try:

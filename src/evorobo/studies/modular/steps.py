@@ -27,7 +27,7 @@ GENOMES = 50
 
 
 def _robots_random(arena: str, section: dict, n: int, seed: int = 0):
-    from evorobo.studies.modular_presets import FULL, SEED
+    from evorobo.studies.modular.presets import FULL, SEED
     from evorobo.tasks.resolve import build_problem, resolve_config
 
     cfg = resolve_config({"experiment": {"name": f"random-{arena}", "seed": SEED},
@@ -36,7 +36,7 @@ def _robots_random(arena: str, section: dict, n: int, seed: int = 0):
                           "evolution": dict(FULL[arena]["evolution"])})
     problem = build_problem(cfg)
     pop = problem.space.init_population(n, np.random.default_rng(seed))
-    return [problem.evaluate.decode(pop, i) for i in range(n)]
+    return [problem.develop(pop, i) for i in range(n)]
 
 
 def robots_of(summary: dict):
@@ -54,7 +54,9 @@ def robots_of(summary: dict):
 
 
 def measure(body, section: dict, dt: float) -> dict:
-    from evorobo.tasks.modular.analysis import describe
+    """The descriptors of `body` simulated at integration step `dt` in the set-up `section`,
+    with the CPU seconds it took."""
+    from evorobo.studies.modular.descriptors import describe
     from evorobo.tasks.modular.task import TaskConfig
 
     task = TaskConfig(**section)
@@ -104,6 +106,8 @@ def compare(rows: list[dict], arena: str, steps) -> dict:
 
 def run_study(sections: dict, summaries: list[dict], out: Path, genomes: int = GENOMES,
               steps=STEPS, progress: bool = True) -> dict:
+    """The step study: random genomes and the robots of `summaries` measured at each of
+    `steps`, compared with the 2 ms step; written into `out` and returned."""
     say = (lambda m: print(m, file=sys.stderr, flush=True)) if progress else (lambda m: None)
     t0 = time.perf_counter()
     groups = []
@@ -133,6 +137,7 @@ def run_study(sections: dict, summaries: list[dict], out: Path, genomes: int = G
 
 
 def markdown(result: dict) -> str:
+    """The step study's result as a markdown table."""
     lines = ["| task | robots | step (ms) | mean fitness | mean / median abs. change vs 2 ms | "
              "vs 1 ms | rank corr. with 2 ms | finding (same as at 2 ms) | rolls or climbs "
              "(same) | unstable | CPU s a robot |", "|" + "---|" * 11]
@@ -155,6 +160,7 @@ def markdown(result: dict) -> str:
 
 
 def figure(result: dict, path: Path) -> None:
+    """The step study's figure (fitness at each step against 2 ms) into `path`."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -189,9 +195,11 @@ def figure(result: dict, path: Path) -> None:
 
 
 def run_command(args) -> int:
+    """`evorobo study modular --step-study`: check the options, run the study, print its
+    table; the exit status."""
     from evorobo.errors import UserError
     from evorobo.files import check_output_dir
-    from evorobo.studies.modular_handbuilt import load_summary, task_section
+    from evorobo.studies.modular.handbuilt import load_summary, task_section
 
     tasks = ("plane", "stairs") if args.task == "both" else (args.task,)
     for o in args.set:
