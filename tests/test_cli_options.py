@@ -186,6 +186,7 @@ def test_study_defaults_share_the_database(monkeypatch, tmp_path):
     """`study memory --quick --analyse-only` looks where `reproduce --quick` wrote: one file,
     and the experiment names keep the quick and full presets apart."""
     from evorobo.studies import memory, symmetry
+    from evorobo.studies.memory.plan import make_specs
     from evorobo.studies.reproduce import study_args
 
     monkeypatch.chdir(tmp_path)
@@ -196,13 +197,13 @@ def test_study_defaults_share_the_database(monkeypatch, tmp_path):
         assert args.db == Path("results/evorobo.db") and args.workers == 1
     assert study_args(memory, Path("results/evorobo.db"), True, 1).db == Path(
         "results/evorobo.db")
-    quick = {s["name"] for s in memory.make_specs(memory.QUICK, "memory-quick")}
-    full = {s["name"] for s in memory.make_specs(memory.FULL, "memory")}
+    quick = {s["name"] for s in make_specs(memory.QUICK, "memory-quick")}
+    full = {s["name"] for s in make_specs(memory.FULL, "memory")}
     sq = {s["name"] for s in symmetry.make_specs(symmetry.QUICK, "symmetry-quick")}
     sf = {s["name"] for s in symmetry.make_specs(symmetry.FULL, "symmetry")}
     assert not (quick & full) and not (sq & sf) and not ((quick | full) & (sq | sf))
     # the --set overrides rename a study's experiments so they never meet the preset's
-    specs = memory.make_specs(memory.QUICK, "memory-quick")
+    specs = make_specs(memory.QUICK, "memory-quick")
     over = options.study_overrides(specs, ["evolution.population=30"])
     assert all(o["name"].endswith("-evolution.population=30") for o in over)
     assert all(o["config"]["evolution"]["population"] == 30 for o in over)
@@ -227,14 +228,17 @@ def test_study_set_and_seed_reach_every_experiment(study, monkeypatch, tmp_path)
     after them (the runner is stubbed: only the wiring is tested here)."""
     import importlib
 
-    mod = importlib.import_module(f"evorobo.studies.{study}")
+    # the memory study runs its plan through the study driver; symmetry has its own runner
+    where = {"memory": "evorobo.studies.driver.run_plan",
+             "symmetry": "evorobo.studies.symmetry.run_specs"}[study]
+    mod, name = where.rsplit(".", 1)
     seen = []
 
-    def fake_run_specs(specs, db, workers, quiet=False):
+    def fake_run_specs(specs, db, workers, quiet=False, **kw):
         seen.extend(specs)
         raise _Stop
 
-    monkeypatch.setattr(mod, "run_specs", fake_run_specs)
+    monkeypatch.setattr(importlib.import_module(mod), name, fake_run_specs)
     with pytest.raises(_Stop):
         main(["study", study, "--quick", "--db", str(tmp_path / "s.db"), "--quiet",
               "--set", "evolution.population=12", "--seed", "4"])

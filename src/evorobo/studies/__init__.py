@@ -1,6 +1,7 @@
 """The studies: the protocol a study follows (`protocol.Study`), finding one by slug
 (`registry.load_study`: built-in or entry point `evorobo.studies`), and the built-in studies
-(memory, symmetry, modular, jefferson), one module each; the report with their pages
+(memory, symmetry, modular, jefferson, baseline), each a module or a package on the study
+driver (`driver`); the report with their pages
 (`build_report`)."""
 from evorobo._lazy import lazy  # noqa: E402
 
@@ -16,6 +17,8 @@ _NAMES = {
     "symmetry": "evorobo.studies.symmetry",
     "modular": "evorobo.studies.modular",
     "jefferson": "evorobo.studies.jefferson",
+    "baseline": "evorobo.studies.baseline",
+    "driver": "evorobo.studies.driver",
 }
 __all__ = list(_NAMES)
 __getattr__, __dir__ = lazy(__name__, _NAMES)

@@ -16,7 +16,7 @@ from evorobo.studies.protocol import check_study
 
 ENTRY_POINT_GROUP = "evorobo.studies"
 # The built-in studies, in the order the report and `evorobo reproduce` show them.
-BUILTIN = ("memory", "symmetry", "modular", "jefferson")
+BUILTIN = ("memory", "symmetry", "modular", "jefferson", "baseline")
 
 
 @dataclass(frozen=True)

@@ -232,18 +232,6 @@ def test_minimiser_canonical_form():
     assert np.array_equal(m1.action, m2.action) and np.array_equal(m1.next, m2.next)
 
 
-def test_deap_koza_run_is_reproducible():
-    pytest.importorskip("deap")
-    from evorobo.tasks.ant.deap_koza import run
-
-    small = {"population": 30, "generations": 3}
-    a = run("santafe", 400, 1, 0, small)
-    b = run("santafe", 400, 1, 0, small)
-    assert (a["first_success"], a["best"], a["generations_run"]) == (
-        b["first_success"], b["best"], b["generations_run"])
-    assert a["generations_run"] == 3 and 0 < a["best"] < 89
-
-
 # -- the packed (64 bits a word) kernels the GA runs agree with the byte-a-bit ones ----------------
 
 

@@ -14,13 +14,16 @@ variation (crossover of state rows, mutation of entries).
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 from pathlib import Path
+
+from evorobo.studies.driver import Presets, Ran, Study
 
 
 @dataclass(frozen=True)
 class ParetoParams:
+    """The Pareto study's parameters: the memory study's budget and FSM variation."""
+
     runs: int = 20
     population: int = 500
     generations: int = 201
@@ -36,12 +39,16 @@ FULL = ParetoParams()
 QUICK = ParetoParams(runs=8, population=60, generations=41, bootstrap=500)
 
 
-def names(params: ParetoParams, quick: bool) -> list[tuple[str, str, int]]:
-    prefix = "mempareto-quick" if quick else "mempareto"
-    return [(f"{prefix}-{trail}", trail, steps) for trail, steps in params.trails]
+def plan(params: ParetoParams, prefix: str) -> list[dict]:
+    """One experiment per trail: NSGA-II over FSMs of up to `max_states` states."""
+    return [{"name": f"{prefix}-{trail}", "trail": trail, "steps": steps,
+             "label": f"Pareto front on {trail}", "quick": prefix.endswith("-quick"),
+             "config": raw_config(params, f"{prefix}-{trail}", trail, steps)}
+            for trail, steps in params.trails]
 
 
 def raw_config(params: ParetoParams, name: str, trail: str, steps: int) -> dict:
+    """The raw config of one trail's experiment."""
     return {
         "experiment": {"name": name, "seed": params.seed, "runs": params.runs,
                        "description": f"memory study, Pareto front: FSMs of up to "
@@ -56,47 +63,24 @@ def raw_config(params: ParetoParams, name: str, trail: str, steps: int) -> dict:
     }
 
 
-def run(args) -> int:
-    import dataclasses
+def _record(result: dict, ran: Ran) -> None:
+    """The seconds of runs, then the figures (into the output folder)."""
+    from evorobo.files import ensure_dir
 
-    from evorobo import options
-    from evorobo.errors import UserError
-    from evorobo.runs.batch import run_experiments
+    result["seconds_running"] = None if ran.seconds is None else round(ran.seconds, 1)
+    ensure_dir(ran.out)
+    result["figures"] = figures(result, ran.out)
 
-    params = QUICK if args.quick else FULL
-    if args.runs is not None:
-        if args.runs < 2:
-            raise UserError(f"--runs: must be at least 2, got {args.runs}")
-        params = dataclasses.replace(params, runs=args.runs)
-    workers = options.check_workers(args.workers)
-    db = Path(args.db)
-    out = args.out or (db.parent / ("memory-pareto-quick" if args.quick else "memory-pareto"))
-    specs = [(n, t, s, raw_config(params, n, t, s)) for n, t, s in names(params, args.quick)]
-    sets = list(getattr(args, "set", None) or [])
-    if sets:
-        from evorobo.options import study_overrides
 
-        done = study_overrides([{"name": n, "config": c} for n, _, _, c in specs], sets)
-        specs = [(d["name"], t, s, d["config"]) for d, (_, t, s, _) in zip(done, specs)]
-    t0 = time.perf_counter()
-    if not args.analyse_only:
-        run_experiments([(f"Pareto front on {t}", c) for _, t, _, c in specs], db,
-                        workers=workers, quiet=args.quiet, title="memory study, Pareto")
-    seconds = time.perf_counter() - t0
-    result = analyse(db, specs, params, args.quick)
-    result["seconds_running"] = None if args.analyse_only else round(seconds, 1)
-    from evorobo.files import ensure_dir, write_texts
+def files(result: dict) -> dict[str, str]:
+    """`pareto.json` (the whole result) and `pareto.md`."""
     from evorobo.options import dumps
 
-    ensure_dir(out)
-    result["figures"] = figures(result, out)
-    write_texts({out / "pareto.json": dumps(result, indent=1),  # written together
-                 out / "pareto.md": markdown(result)})
-    con = options.results_console()
+    return {"pareto.json": dumps(result, indent=1), "pareto.md": markdown(result)}
+
+
+def _lines(result: dict, out: Path, con) -> None:
     con.print(markdown(result), markup=False, highlight=False)
-    con.print(f"tables, figures and pareto.json in {out}"
-              + ("" if args.analyse_only else f"; {seconds:.0f} s of runs"))
-    return 0
 
 
 def _fronts(store, name: str) -> dict[int, list[tuple[float, float]]]:
@@ -107,7 +91,10 @@ def _fronts(store, name: str) -> dict[int, list[tuple[float, float]]]:
     return out
 
 
-def analyse(db: Path, specs, params: ParetoParams, quick: bool) -> dict:
+def analyse(db: Path, specs: list[dict], params: ParetoParams, out: Path) -> dict:
+    """Per trail and state count k: the share of runs whose final front holds a perfect ant
+    with at most k states, the mean most food, the hypervolume curve, and the study's own
+    one-count-at-a-time rates where the database holds them (figures: `figures`)."""
     import numpy as np
 
     from evorobo.errors import UserError
@@ -119,7 +106,8 @@ def analyse(db: Path, specs, params: ParetoParams, quick: bool) -> dict:
     trails = []
     with Store(db, readonly=True) as store:
         have = set(store.experiments()["name"])
-        for name, trail, steps, _ in specs:
+        for spec in specs:
+            name, trail, steps, quick = spec["name"], spec["trail"], spec["steps"], spec["quick"]
             if name not in have:
                 raise UserError(f"{db}: no experiment {name!r} yet (run without "
                                 f"--analyse-only)")
@@ -214,6 +202,7 @@ def _ci1(ci) -> str:
 
 
 def markdown(result: dict) -> str:
+    """The tables and answers, per trail (`pareto.md` and the console)."""
     lines = []
     p = result["params"]
     for t in result["trails"]:
@@ -238,6 +227,7 @@ def markdown(result: dict) -> str:
 
 
 def figures(result: dict, out: Path) -> list[str]:
+    """Each run's final front with the mean most food per k, and the hypervolume curves."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -280,3 +270,9 @@ def figures(result: dict, out: Path) -> list[str]:
     plt.close(fig)
     made.append(path.name)
     return made
+
+
+STUDY = Study(name="memory-pareto", prefix="mempareto", title="memory study, Pareto",
+              presets=Presets(full=FULL, quick=QUICK), plan=plan, analyse=analyse, files=files,
+              lines=_lines, record=_record)
+"""`evorobo study memory --pareto` on the study driver."""

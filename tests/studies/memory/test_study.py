@@ -1,3 +1,5 @@
+"""The memory study: its plan, analysis, answer and command line."""
+
 import dataclasses
 import json
 
@@ -5,16 +7,18 @@ import pytest
 
 from evorobo.cli import main
 from evorobo.stats import compare
-from evorobo.studies import memory
+from evorobo.studies.driver import run_plan
+from evorobo.studies.memory import analysis, plan
+from evorobo.studies.memory.presets import FULL, QUICK
 from evorobo.tasks.resolve import resolve_config
 
-TINY = dataclasses.replace(memory.FULL, runs=3, population=20, generations=4, states=(1, 4),
+TINY = dataclasses.replace(FULL, runs=3, population=20, generations=4, states=(1, 4),
                            trails=(("santafe", 600),), bootstrap=100)
 
 
 def test_every_config_resolves_with_equal_budget():
-    for params in (memory.FULL, memory.QUICK):
-        specs = memory.make_specs(params)
+    for params in (FULL, QUICK):
+        specs = plan.make_specs(params)
         assert len(specs) == len(params.trails) * (len(params.states) + 1)
         budgets = set()
         for s in specs:
@@ -22,16 +26,16 @@ def test_every_config_resolves_with_equal_budget():
             budgets.add(c["evolution"]["population"] * c["evolution"]["generations"])
             assert c["task"]["steps"] == dict(params.trails)[s["trail"]]
         assert budgets == {params.budget}
-    assert memory.FULL.runs >= 50 and memory.FULL.states == tuple(range(1, 11))
-    assert [s["steps"] for s in memory.make_specs(memory.FULL)][::11] == [600, 200]
+    assert FULL.runs >= 50 and FULL.states == tuple(range(1, 11))
+    assert [s["steps"] for s in plan.make_specs(FULL)][::11] == [600, 200]
 
 
 def test_tiny_study_end_to_end(tmp_path):
     db, out = tmp_path / "m.db", tmp_path / "out"
-    specs = memory.make_specs(TINY, "t")
-    memory.run_specs(specs, db, workers=1, quiet=True)
-    result = memory.analyse(db, specs, TINY, out)
-    memory.write_outputs(result, out)
+    specs = plan.make_specs(TINY, "t")
+    run_plan(specs, db, workers=1, quiet=True)
+    result = analysis.analyse(db, specs, TINY, out)
+    analysis.write_outputs(result, out)
     (trail,) = result["trails"]
     assert [r["label"] for r in trail["rows"]] == ["FSM-1", "FSM-4", "GP"]
     assert all(r["runs"] == 3 for r in trail["rows"])
@@ -42,8 +46,8 @@ def test_tiny_study_end_to_end(tmp_path):
     assert summary["budget_per_run"] == 80 and summary["answer"]
     assert "## santafe" in (out / "report.md").read_text()
     # Analysing again (no new runs) gives the same tables: the study resumes, never reruns.
-    memory.run_specs(specs, db, workers=1, quiet=True)
-    again = memory.analyse(db, specs, TINY, tmp_path / "out2")
+    run_plan(specs, db, workers=1, quiet=True)
+    again = analysis.analyse(db, specs, TINY, tmp_path / "out2")
     assert again["trails"][0]["table_md"] == trail["table_md"]
 
 
@@ -54,18 +58,18 @@ def _trail(successes, runs=50):
         rows.append({"label": label, "states": states, "successes": k, "runs": runs,
                      "success_rate": k / runs, "success_rate_ci": [0.0, 1.0], "effort": None})
     pw = compare.pairwise(list(successes), list(successes.values()), [runs] * len(successes))
-    return {"trail": "x", "steps": 1, "rows": rows, "pairwise": memory._pairwise_json(pw)}
+    return {"trail": "x", "steps": 1, "rows": rows, "pairwise": analysis._pairwise_json(pw)}
 
 
 def test_answer_names_fewest_states_and_gp_comparison():
     t = _trail({"FSM-1": 0, "FSM-2": 3, "FSM-3": 40, "FSM-4": 42, "GP": 5})
-    text = " ".join(memory.answer([t], memory.FULL))
+    text = " ".join(analysis.answer([t], FULL))
     assert "solve it at least once: 2 (3/50)" in text
     assert "The best FSM is FSM-4" in text
     assert "not significantly worse than it (Fisher, Holm, 0.05): 3" in text
     assert "FSMs significantly beat GP at equal budget with 3, 4 states" in text
     t = _trail({"FSM-1": 0, "FSM-2": 0, "GP": 0})
-    text = " ".join(memory.answer([t], memory.FULL))
+    text = " ".join(analysis.answer([t], FULL))
     assert "no FSM of 1..2 states solved" in text and "No FSM size beats GP" in text
 
 
@@ -106,52 +110,22 @@ def test_answer_by_best_fitness_when_nothing_succeeds():
     rows = [{"label": n, "states": None if n == "GP" else int(n[-1]), "successes": 0,
              "runs": 20, "success_rate": 0.0, "success_rate_ci": [0.0, 0.17], "effort": None,
              "best_fitness_mean": float(np.mean(b))} for n, b in best.items()]
-    t = {"trail": "x", "steps": 1, "rows": rows, "pairwise": memory._pairwise_json(pw)}
-    text = " ".join(memory.answer([t], memory.FULL))
+    t = {"trail": "x", "steps": 1, "rows": rows, "pairwise": analysis._pairwise_json(pw)}
+    text = " ".join(analysis.answer([t], FULL))
     assert "the top structure is FSM-3 (mean 71.0 food)" in text
     assert "fewest states not significantly below it (Mann-Whitney, Holm) are 2" in text
     assert "GP (mean 60.0) is significantly below FSM-2, FSM-3" in text
     assert "significantly above FSM-1" in text
 
 
-def test_validation_configs_are_kozas_settings():
-    specs = memory.validation_specs(memory.VALIDATION)
-    koza = [s for s in specs if s["kind"] == "koza"]
-    assert sorted(s["steps"] for s in koza) == [400, 600]
-    for s in koza:
-        c = resolve_config(s["config"])
-        e, g = c["evolution"], c["genome"]
-        assert (e["population"], e["generations"], e["selection"], e["crossover"],
-                e["reproduction"], e["mutation"], e["elitism"]) == (500, 51, "koza", 0.9, 0.1,
-                                                                     0.0, 0)
-        assert (g["max_depth"], g["internal_prob"], g["init_min_depth"], g["init_max_depth"],
-                g["max_size"]) == (17, 0.9, 2, 6, 32000)
-        assert c["experiment"]["runs"] >= 100
-    study = [resolve_config(s["config"]) for s in specs if s["kind"] == "study"]
-    assert [c["task"]["steps"] for c in study] == [400, 600]
-    assert all(c["evolution"]["selection"] == "tournament" for c in study)
-    assert memory.VALIDATION.deap_runs >= 100
-
-
 def test_kim_effort_column_and_relabelled_beta_model(tmp_path):
     db, out = tmp_path / "m.db", tmp_path / "out"
-    specs = memory.make_specs(TINY, "k")
-    memory.run_specs(specs, db, workers=1, quiet=True)
-    (trail,) = memory.analyse(db, specs, TINY, out)["trails"]
+    specs = plan.make_specs(TINY, "k")
+    run_plan(specs, db, workers=1, quiet=True)
+    (trail,) = analysis.analyse(db, specs, TINY, out)["trails"]
     assert "Kim Eq. 1 E" in trail["table_md"] and "fitness-beta model" in trail["table_md"]
     assert "beta posterior" in trail["table_md"]
     for r in trail["rows"]:
         assert (r["kim_effort"] is None) == (r["effort"] is None)
         if r["effort"] is not None:
             assert r["kim_effort"] <= r["effort"]
-
-
-@pytest.mark.slow
-def test_validation_quick_end_to_end(tmp_path):
-    db = tmp_path / "v.db"
-    assert main(["study", "memory", "--validate", "--quick", "--quiet", "--workers", "1",
-                 "--db", str(db)]) == 0
-    out = tmp_path / "memory-validation-quick"
-    res = json.loads((out / "validation.json").read_text())
-    assert len(res["rows"]) == 5 and res["deap"] is None
-    assert (out / "validation_curves.png").stat().st_size > 1000

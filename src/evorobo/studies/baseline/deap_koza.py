@@ -1,4 +1,4 @@
-"""Koza's (1992) Santa Fe GP run in DEAP, for the memory study's validation
+"""Koza's (1992) Santa Fe GP run in DEAP, for the baseline study (the memory study's GP validated)
 (docs/memory-study.md, "Validating the GP baseline").
 
 The same experiment as evorobo's `selection = "koza"` runs: population 500, 51 generations

@@ -1,0 +1,313 @@
+"""One driver for every study: the shared options, the overrides, running the plan, the output
+files, the console lines and the report page's frame.
+
+A study is a package `evorobo.studies.NAME` (or any package registered in the `evorobo.studies`
+entry-point group) made of small modules, each with one job:
+
+- `presets.py`: the study's parameters, a frozen dataclass with a `runs` field, and its
+  `FULL` and `QUICK` presets;
+- `plan.py`: `plan(params, prefix) -> specs`, the experiments: one dict per experiment with
+  `name` (the experiment's name, starting with `prefix`), `label` (for the progress bar) and
+  `config` (the raw config a batch run takes), plus whatever the analysis wants to know;
+- `analysis.py`: `analyse(db, specs, params, out) -> result`, from the store to a JSON-able
+  dict (its figures written into `out`), and `files(result) -> {file name: text}`;
+- `page.py` (optional): `section(result, label) -> Section`, a result as a report section
+  (`evorobo.studies.protocol.Section`);
+- `__init__.py`: the members of the study protocol (`evorobo.studies.protocol`), built here from
+  one `Study`:
+
+      STUDY = driver.Study(name="tiny", title="tiny study", presets=presets.PRESETS,
+                           plan=plan.plan, analyse=analysis.analyse, files=analysis.files)
+
+      def add_arguments(p):
+          driver.add_options(p, STUDY)
+
+      def run(args):
+          return driver.drive(STUDY, args)
+
+`drive` is the whole command: the preset (`--quick`, `--runs`), the checks (`--workers`,
+`--seed`), the plan with `--set` and `--seed` applied to every experiment (each renamed after
+them), the batch runner (resuming what the database holds), the analysis (a damaged database
+is a one-line error), the output files (written together or not at all, next to the database
+unless `--out` says otherwise) and the study's lines on stdout. `report_section` gives a study
+its report page: the analysis run again per preset found in the database, into a temporary
+folder, its figures copied into the report, its result turned into a section by `page.section`.
+docs/tutorial.md section 9 builds a study this way in three files.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import dataclasses
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from evorobo import options
+
+__all__ = ["Presets", "Ran", "Study", "add_options", "drive", "overridden", "run_plan",
+           "analysed", "write_files", "report_section", "preset"]
+
+
+@dataclass(frozen=True)
+class Presets:
+    """A study's two presets: `full` (the study as published) and `quick` (minutes)."""
+
+    full: Any
+    quick: Any
+
+
+@dataclass(frozen=True)
+class Ran:
+    """What `drive` ran: seconds of runs (None with `--analyse-only`), workers, the extra step's
+    own record (`Study.extra`) and the output folder."""
+
+    seconds: float | None
+    workers: int
+    extra: dict
+    out: Path
+
+
+def _with_runs(params, runs: int):
+    return dataclasses.replace(params, runs=runs)
+
+
+def _record(result: dict, ran: Ran) -> None:
+    result["seconds_running"] = None if ran.seconds is None else round(ran.seconds, 1)
+    result["workers"] = ran.workers
+
+
+def _no_lines(result: dict, out: Path, console) -> None:
+    return None
+
+
+@dataclass(frozen=True)
+class Study:
+    """What the driver needs of a study.
+
+    Args:
+        name: the experiments' prefix and the default output folder (`-quick` appended for the
+            quick preset), e.g. "memory".
+        title: the progress bar's title, e.g. "memory study".
+        presets: its `Presets`.
+        plan: `(params, prefix) -> specs` (see the module's docstring).
+        analyse: `(db, specs, params, out) -> result`.
+        files: `result -> {file name: text}`, written into the output folder together; the
+            first is the one the last console line names.
+        lines: `(result, out, console)`: print the study's tables and answer (default:
+            nothing); `out` is the output folder.
+        label: `spec -> str`, its line on the progress bar (default: its `label`).
+        prefix: the experiments' prefix when it is not `name`.
+        record: `(result, ran)`: what the run adds to the result before the files are
+            written (default: `seconds_running` and `workers`).
+        with_runs: `(params, runs) -> params` for `--runs` (default: its `runs` field).
+        configure: `(params, args) -> params`: the study's own options (default: none).
+        extra: `(args, params, db, workers) -> dict`: a step after the batch (e.g. a peer's
+            runs), its record handed to `record` in `Ran.extra`.
+        one_thread_quick: run `--quick` with one worker on one Numba thread (small
+            populations fill one kernel chunk: threads only add synchronisation).
+        say_seconds: end the last console line with the seconds of runs.
+    """
+
+    name: str
+    title: str
+    presets: Presets
+    plan: Callable[[Any, str], list[dict]]
+    analyse: Callable[[Path, list[dict], Any, Path], dict]
+    files: Callable[[dict], dict[str, str]]
+    lines: Callable[[dict, Path, Any], None] = _no_lines
+    label: Callable[[dict], str] | None = None
+    prefix: str | None = None
+    record: Callable[[dict, Ran], None] = _record
+    with_runs: Callable[[Any, int], Any] = _with_runs
+    configure: Callable[[Any, argparse.Namespace], Any] | None = None
+    extra: Callable[[argparse.Namespace, Any, Path, int], dict] | None = None
+    one_thread_quick: bool = False
+    say_seconds: bool = True
+
+    def experiment_prefix(self, quick: bool) -> str:
+        """`memory` or `memory-quick`: what every experiment name of the preset starts with."""
+        base = self.prefix or self.name
+        return f"{base}-quick" if quick else base
+
+    def default_out(self, db: Path, quick: bool) -> Path:
+        """The output folder when `--out` is not given: next to the database."""
+        return Path(db).parent / (f"{self.name}-quick" if quick else self.name)
+
+
+# -- options --------------------------------------------------------------------------------------
+
+
+def add_options(p: argparse.ArgumentParser, study: Study, quick: str, runs: str,
+                seed: int | None = None) -> None:
+    """The options every study takes, in this order: `--quick`, `--db`, `--workers`, `--runs`,
+    `--out`, `--analyse-only`, `--quiet`, `--set`, `--seed`. `quick` and `runs` are their help
+    texts; `seed` the seed the presets use (default: the full preset's `seed`)."""
+    p.add_argument("--quick", action="store_true", help=quick)
+    options.add_db(p)
+    options.add_workers(p)
+    p.add_argument("--runs", type=int, default=None, help=runs)
+    p.add_argument("--out", type=Path, default=None,
+                   help="folder for tables and figures (default: next to the database)")
+    p.add_argument("--analyse-only", action="store_true",
+                   help="do not run anything: analyse what the database holds")
+    options.add_quiet(p)
+    options.add_set(p)
+    seed = study.presets.full.seed if seed is None else seed
+    options.add_seed(p, None, f"the preset's, {seed}; another seed names the experiments "
+                              "after it")
+
+
+def preset(study: Study, args: argparse.Namespace):
+    """The parameters `args` ask for: the quick or full preset, with `--runs` (at least 2)
+    and the study's own options (`Study.configure`)."""
+    from evorobo.errors import UserError
+
+    params = study.presets.quick if args.quick else study.presets.full
+    if args.runs is not None:
+        if args.runs < 2:
+            raise UserError(f"--runs: must be at least 2, got {args.runs}")
+        params = study.with_runs(params, args.runs)
+    if study.configure is not None:
+        params = study.configure(params, args)
+    return params
+
+
+def overridden(specs: list[dict], args: argparse.Namespace) -> list[dict]:
+    """`--set` (and `--seed`) applied to every experiment; they are named after the overrides."""
+    sets = list(getattr(args, "set", None) or [])
+    seed = getattr(args, "seed", None)
+    if seed is not None:
+        sets.append(f"experiment.seed={seed}")
+    return options.study_overrides(specs, sets)
+
+
+# -- running and writing ------------------------------------------------------------------------
+
+
+def run_plan(specs: list[dict], db: Path, workers: int, quiet: bool = False,
+             title: str = "study", label: Callable[[dict], str] | None = None) -> None:
+    """Run (or resume) every experiment of `specs` through the batch runner; `label(spec)`
+    names each on the progress bar (default its `label`)."""
+    from evorobo.runs.batch import run_experiments
+
+    name = label or (lambda s: s["label"])
+    run_experiments([(name(s), s["config"]) for s in specs], db, workers=workers, quiet=quiet,
+                    title=title)
+
+
+def analysed(analyse: Callable[[], dict], db: Path) -> dict:
+    """`analyse()`, with a damaged or unreadable database as a one-line error."""
+    import sqlite3
+
+    from pandas.errors import DatabaseError as PandasDatabaseError
+
+    from evorobo.errors import UserError
+
+    try:
+        return analyse()
+    except (sqlite3.DatabaseError, PandasDatabaseError) as exc:
+        raise UserError(f"{db}: damaged or unreadable database "
+                        f"({exc.__cause__ or exc})") from None
+
+
+def write_files(out: Path, texts: dict[str, str], db: Path | None = None) -> None:
+    """`{file name: text}` into `out`, all or none (`evorobo.files.write_texts`); the database
+    `db` is an input no output may overwrite."""
+    from evorobo.files import ensure_dir, write_texts
+
+    ensure_dir(out)
+    write_texts({out / n: t for n, t in texts.items()}, inputs=[db] if db is not None else [])
+
+
+@contextlib.contextmanager
+def _one_thread(on: bool):
+    if not on:
+        yield
+        return
+    import numba
+
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        yield
+    finally:  # leave the caller's setting as it was (tests share a process)
+        numba.set_num_threads(threads)
+
+
+def drive(study: Study, args: argparse.Namespace) -> int:
+    """The whole `evorobo study NAME` command (see the module's docstring); the exit status."""
+    params = preset(study, args)
+    workers = options.check_workers(args.workers)
+    options.check_seed(getattr(args, "seed", None))
+    one = study.one_thread_quick and args.quick and workers == 1 and not args.analyse_only
+    with _one_thread(one):
+        return _drive(study, args, params, workers)
+
+
+def _drive(study: Study, args: argparse.Namespace, params, workers: int) -> int:
+    db = Path(args.db)
+    out = args.out or study.default_out(db, args.quick)
+    specs = overridden(study.plan(params, study.experiment_prefix(args.quick)), args)
+    extra: dict = {}
+    t0 = time.perf_counter()
+    if not args.analyse_only:
+        run_plan(specs, db, workers, quiet=args.quiet, title=study.title, label=study.label)
+    seconds = None if args.analyse_only else time.perf_counter() - t0
+    if not args.analyse_only and study.extra is not None:
+        extra = study.extra(args, params, db, workers)
+    result = analysed(lambda: study.analyse(db, specs, params, out), db)
+    ran = Ran(seconds, workers, extra, out)
+    study.record(result, ran)
+    texts = study.files(result)
+    write_files(out, texts, db)
+    con = options.results_console()  # a log file: lines are not wrapped, tables fit 80 columns
+    study.lines(result, out, con)
+    tail = "" if seconds is None or not study.say_seconds else f"; {seconds:.0f} s of runs"
+    con.print(f"tables, figures and {next(iter(texts))} in {out}{tail}", markup=False,
+              highlight=False)
+    return 0
+
+
+# -- the report page ------------------------------------------------------------------------------
+
+
+def report_section(study: Study, result: Callable[[Path, Path, bool], dict],
+                   section: Callable[[dict, str], dict], db: Path, names: list[str], data: dict,
+                   figdir: Path, captions: Callable[[dict, str], dict] | None = None,
+                   replays: Callable[[list[str], dict], list] | None = None) -> dict:
+    """A study's report page (`evorobo.studies.protocol.Study.report_section`), per preset
+    whose experiments are in `names`: `result(db, folder, quick)` (the analysis, figures into a
+    temporary folder), its figures copied into `figdir` (captions from `captions(result,
+    label)`), `section(result, label)` merged in; an analysis that fails is named in the
+    page's errors with the experiments' generic table instead. `replays(names, data)` adds
+    the page's replays."""
+    import tempfile
+
+    from evorobo.report.sections import copy_figures, generic_table
+
+    sec: dict = {"tables": [], "errors": [], "findings": [], "figures": [], "replays": []}
+    for quick in (True, False):
+        prefix = study.experiment_prefix(quick) + "-"
+        mine = [n for n in names if n.startswith(prefix) and (quick or "-quick-" not in n)]
+        if not mine:
+            continue
+        label = "quick preset" if quick else "full preset"
+        with tempfile.TemporaryDirectory() as tmp:
+            try:
+                res = result(db, Path(tmp), quick)
+            except Exception as exc:
+                sec["errors"].append(f"{label}: {exc}")
+                sec["tables"].append(generic_table(mine, data, f"Per experiment ({label})"))
+                continue
+            sec["figures"] += copy_figures(res.get("figures", []), figdir,
+                                           study.experiment_prefix(quick),
+                                           captions(res, label) if captions else {})
+        for key, value in section(res, label).items():
+            sec.setdefault(key, []).extend(value)
+    if replays is not None:
+        sec["replays"] += replays(names, data)
+    return sec

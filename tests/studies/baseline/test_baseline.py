@@ -1,0 +1,53 @@
+"""The baseline study (the memory study's GP validated): Koza's settings, the DEAP twin, and
+`study baseline` with its alias `study memory --validate`."""
+
+import json
+
+import pytest
+
+from evorobo.cli import main
+from evorobo.studies.baseline import VALIDATION
+from evorobo.studies.baseline.plan import validation_specs
+from evorobo.tasks.resolve import resolve_config
+
+
+def test_validation_configs_are_kozas_settings():
+    specs = validation_specs(VALIDATION)
+    koza = [s for s in specs if s["kind"] == "koza"]
+    assert sorted(s["steps"] for s in koza) == [400, 600]
+    for s in koza:
+        c = resolve_config(s["config"])
+        e, g = c["evolution"], c["genome"]
+        assert (e["population"], e["generations"], e["selection"], e["crossover"],
+                e["reproduction"], e["mutation"], e["elitism"]) == (500, 51, "koza", 0.9, 0.1,
+                                                                     0.0, 0)
+        assert (g["max_depth"], g["internal_prob"], g["init_min_depth"], g["init_max_depth"],
+                g["max_size"]) == (17, 0.9, 2, 6, 32000)
+        assert c["experiment"]["runs"] >= 100
+    study = [resolve_config(s["config"]) for s in specs if s["kind"] == "study"]
+    assert [c["task"]["steps"] for c in study] == [400, 600]
+    assert all(c["evolution"]["selection"] == "tournament" for c in study)
+    assert VALIDATION.deap_runs >= 100
+
+
+def test_deap_koza_run_is_reproducible():
+    pytest.importorskip("deap")
+    from evorobo.studies.baseline.deap_koza import run
+
+    small = {"population": 30, "generations": 3}
+    a = run("santafe", 400, 1, 0, small)
+    b = run("santafe", 400, 1, 0, small)
+    assert (a["first_success"], a["best"], a["generations_run"]) == (
+        b["first_success"], b["best"], b["generations_run"])
+    assert a["generations_run"] == 3 and 0 < a["best"] < 89
+
+
+@pytest.mark.slow
+def test_validation_quick_end_to_end(tmp_path):
+    db = tmp_path / "v.db"
+    assert main(["study", "memory", "--validate", "--quick", "--quiet", "--workers", "1",
+                 "--db", str(db)]) == 0
+    out = tmp_path / "memory-validation-quick"
+    res = json.loads((out / "validation.json").read_text())
+    assert len(res["rows"]) == 5 and res["deap"] is None
+    assert (out / "validation_curves.png").stat().st_size > 1000
