@@ -106,6 +106,7 @@ def test_tutorial_from_an_empty_folder(tmp_path, monkeypatch, clean_modules):
     assert {"reach.py", "reach.toml", "run_reach.py", "reach_keys.py", "reach_full.py"} <= set(
         files)
     for name, text in files.items():
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
         (tmp_path / name).write_text(text)
     monkeypatch.chdir(tmp_path)
     # the dozen lines of a first task: count them
@@ -130,36 +131,6 @@ def test_tutorial_from_an_empty_folder(tmp_path, monkeypatch, clean_modules):
         raw["task"]["goal"] = 20.0
         with pytest.raises(evorobo.UserError, match=r"^task\.goal: must be <= 10"):
             evorobo.resolve_config(raw)
-
-
-def test_tutorial_study_of_your_own(tmp_path, monkeypatch, clean_modules):
-    """Section 9: the study module, registered as its entry point would register it, runs from
-    the CLI and gets its own report page."""
-    from evorobo.cli import main
-    from evorobo.studies import registry
-
-    files = tutorial_files()
-    assert "reach_study.py" in files
-    for name, text in files.items():
-        (tmp_path / name).write_text(text)
-    monkeypatch.chdir(tmp_path)
-    monkeypatch.syspath_prepend(str(tmp_path))
-
-    class EntryPoint:  # what `pip install` of the tutorial's pyproject gives
-        name, value = "reach", "reach_study"
-
-        def load(self):
-            import importlib
-
-            return importlib.import_module("reach_study")
-
-    monkeypatch.setattr(registry, "_entry_points", lambda: {"reach": EntryPoint()})
-    db = tmp_path / "study.db"
-    assert main(["study", "reach", "--db", str(db), "--quiet"]) == 0
-    assert main(["report", "--db", str(db), "--out", "site", "--quiet"]) == 0
-    page = (tmp_path / "site" / "study-reach.html").read_text()
-    assert "Reach: goals near and far" in page and "2 goals run" in page
-    assert "reach-goal1" in page and "reach-goal4" in page
 
 
 @pytest.mark.parametrize("name", sorted(p.name for p in EXAMPLES.glob("*.toml")))

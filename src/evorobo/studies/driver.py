@@ -49,7 +49,7 @@ from typing import Any
 from evorobo import options
 
 __all__ = ["Presets", "Ran", "Study", "add_options", "drive", "overridden", "run_plan",
-           "analysed", "write_files", "report_section", "preset"]
+           "analysed", "write_files", "report_section", "preset", "preset_result"]
 
 
 @dataclass(frozen=True)
@@ -275,20 +275,29 @@ def _drive(study: Study, args: argparse.Namespace, params, workers: int) -> int:
 # -- the report page ------------------------------------------------------------------------------
 
 
-def report_section(study: Study, result: Callable[[Path, Path, bool], dict],
-                   section: Callable[[dict, str], dict], db: Path, names: list[str], data: dict,
-                   figdir: Path, captions: Callable[[dict, str], dict] | None = None,
+def preset_result(study: Study, db: Path, out: Path, quick: bool) -> dict:
+    """The analysis of one preset as it stands in the database (its figures into `out`)."""
+    params = study.presets.quick if quick else study.presets.full
+    specs = study.plan(params, study.experiment_prefix(quick))
+    return study.analyse(Path(db), specs, params, Path(out))
+
+
+def report_section(study: Study, section: Callable[[dict, str], dict], db: Path,
+                   names: list[str], data: dict, figdir: Path, *,
+                   result: Callable[[Path, Path, bool], dict] | None = None,
+                   captions: Callable[[dict, str], dict] | None = None,
                    replays: Callable[[list[str], dict], list] | None = None) -> dict:
     """A study's report page (`evorobo.studies.protocol.Study.report_section`), per preset
-    whose experiments are in `names`: `result(db, folder, quick)` (the analysis, figures into a
-    temporary folder), its figures copied into `figdir` (captions from `captions(result,
-    label)`), `section(result, label)` merged in; an analysis that fails is named in the
-    page's errors with the experiments' generic table instead. `replays(names, data)` adds
-    the page's replays."""
+    whose experiments are in `names`: the preset's analysis, `result(db, folder, quick)`
+    (default `preset_result`; figures into a temporary folder), its figures copied into
+    `figdir` (captions from `captions(result, label)`), `section(result, label)` merged in;
+    an analysis that fails is named in the page's errors, with the experiments' generic table
+    instead. `replays(names, data)` adds the page's replays."""
     import tempfile
 
     from evorobo.report.sections import copy_figures, generic_table
 
+    analyse = result or (lambda db, out, quick: preset_result(study, db, out, quick))
     sec: dict = {"tables": [], "errors": [], "findings": [], "figures": [], "replays": []}
     for quick in (True, False):
         prefix = study.experiment_prefix(quick) + "-"
@@ -298,7 +307,7 @@ def report_section(study: Study, result: Callable[[Path, Path, bool], dict],
         label = "quick preset" if quick else "full preset"
         with tempfile.TemporaryDirectory() as tmp:
             try:
-                res = result(db, Path(tmp), quick)
+                res = analyse(db, Path(tmp), quick)
             except Exception as exc:
                 sec["errors"].append(f"{label}: {exc}")
                 sec["tables"].append(generic_table(mine, data, f"Per experiment ({label})"))

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from evorobo.options import dumps
 from evorobo.studies.memory.figures import figures
-from evorobo.studies.memory.presets import FULL, QUICK, MemoryParams
+from evorobo.studies.memory.presets import MemoryParams
 from evorobo.studies.memory.tables import (
     amount,
     matrix_markdown,
@@ -194,12 +194,3 @@ def write_outputs(result: dict, out: Path, db: Path | None = None) -> None:
     from evorobo.studies.driver import write_files
 
     write_files(out, files(result), db)
-
-
-def report_results(db: Path, out: Path, quick: bool = False) -> dict:
-    """For its report page: the study's result dict (tables as markdown, figure paths)."""
-    from evorobo.studies.memory.plan import make_specs
-
-    params = QUICK if quick else FULL
-    return analyse(Path(db), make_specs(params, "memory-quick" if quick else "memory"), params,
-                   Path(out))

@@ -75,7 +75,5 @@ def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict
     """The study's report page (`evorobo.studies.protocol.Study.report_section`)."""
     from evorobo.studies.driver import report_section as frame
     from evorobo.studies.memory import STUDY
-    from evorobo.studies.memory.analysis import report_results
 
-    return frame(STUDY, report_results, section, db, names, data, figdir, captions=captions,
-                 replays=replays)
+    return frame(STUDY, section, db, names, data, figdir, captions=captions, replays=replays)
