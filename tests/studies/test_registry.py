@@ -76,7 +76,7 @@ def user_study(tmp_path, monkeypatch):
 
 def test_builtin_studies_follow_the_protocol():
     found = registry.studies()
-    assert [s.slug for s in found][:4] == list(registry.BUILTIN)
+    assert [s.slug for s in found][:len(registry.BUILTIN)] == list(registry.BUILTIN)
     for s in found:
         protocol.check_study(s.module, s.slug)
         assert isinstance(s.module, protocol.Study)

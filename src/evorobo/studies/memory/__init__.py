@@ -18,10 +18,10 @@ from __future__ import annotations
 import argparse
 
 from evorobo.studies import driver
-from evorobo.studies.memory import analysis, plan, tables
 from evorobo.studies.memory.page import report_section
 from evorobo.studies.memory.plan import scaling_base
-from evorobo.studies.memory.presets import FULL, PRESETS, QUICK, MemoryParams
+from evorobo.studies.memory.presets import FULL, QUICK, MemoryParams
+from evorobo.studies.memory.study import STUDY
 
 __all__ = ["HELP", "TITLE", "SUMMARY", "COMMAND", "PREFIXES", "REPRODUCE", "STUDY",
            "add_arguments", "run", "report_section", "scaling_base", "MemoryParams", "FULL",
@@ -37,17 +37,6 @@ SUMMARY = ("Kim: finite-state machines with 1..10 states against Koza's GP on th
 COMMAND = "evorobo study memory --quick"
 PREFIXES = ('memory-',)
 REPRODUCE = True
-
-# One database for every command (evorobo.options: results/evorobo.db or $EVOROBO_DB); the
-# experiment names keep the presets apart: memory-*, memory-quick-*, memval-*, memval-quick-*.
-STUDY = driver.Study(name="memory", title="memory study", presets=PRESETS,
-                     plan=plan.make_specs, analyse=analysis.analyse, files=analysis.files,
-                     lines=tables.lines, label=plan.label, one_thread_quick=True)
-"""The study for the driver. --quick with one worker runs in this process on one thread: its
-60-ant populations fill one kernel chunk, so a process pool and kernel threads only add
-start-up and synchronisation (measured: 92 s with one worker against 128 s with two on the
-loaded 2-core machine, and the kernel 8x faster on one thread than on two there)."""
-
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The driver's options, then `--validate` (with `--deap-runs`) and `--pareto`."""

@@ -74,6 +74,6 @@ def _effort(x) -> str:
 def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
     """The study's report page (`evorobo.studies.protocol.Study.report_section`)."""
     from evorobo.studies.driver import report_section as frame
-    from evorobo.studies.memory import STUDY
+    from evorobo.studies.memory.study import STUDY
 
     return frame(STUDY, section, db, names, data, figdir, captions=captions, replays=replays)
