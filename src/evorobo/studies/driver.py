@@ -4,35 +4,46 @@ files, the console lines and the report page's frame.
 A study is a package `evorobo.studies.NAME` (or any package registered in the `evorobo.studies`
 entry-point group) made of small modules, each with one job:
 
-- `presets.py`: the study's parameters, a frozen dataclass with a `runs` field, and its
-  `FULL` and `QUICK` presets;
+- `presets.py`: the study's parameters, a frozen dataclass with `runs` and `seed` fields, and
+  its `Presets(full=..., quick=...)`;
 - `plan.py`: `plan(params, prefix) -> specs`, the experiments: one dict per experiment with
   `name` (the experiment's name, starting with `prefix`), `label` (for the progress bar) and
   `config` (the raw config a batch run takes), plus whatever the analysis wants to know;
 - `analysis.py`: `analyse(db, specs, params, out) -> result`, from the store to a JSON-able
-  dict (its figures written into `out`), and `files(result) -> {file name: text}`;
+  dict (its figures written into `out`, their paths in `result["figures"]`), and
+  `files(result) -> {file name: text}`, what the result is written as;
 - `page.py` (optional): `section(result, label) -> Section`, a result as a report section
   (`evorobo.studies.protocol.Section`);
-- `__init__.py`: the members of the study protocol (`evorobo.studies.protocol`), built here from
-  one `Study`:
+- `__init__.py`: the members of the study protocol (`evorobo.studies.protocol`: `HELP`,
+  `add_arguments`, `run`, and for a page `TITLE`, `PREFIXES`, `report_section`), built here from
+  one `Study` (in `study.py` when the page module needs it too, which keeps imports acyclic):
 
       STUDY = driver.Study(name="tiny", title="tiny study", presets=presets.PRESETS,
                            plan=plan.plan, analyse=analysis.analyse, files=analysis.files)
 
       def add_arguments(p):
-          driver.add_options(p, STUDY)
+          driver.add_options(p, STUDY, quick="...", runs="...")
 
       def run(args):
           return driver.drive(STUDY, args)
 
-`drive` is the whole command: the preset (`--quick`, `--runs`), the checks (`--workers`,
-`--seed`), the plan with `--set` and `--seed` applied to every experiment (each renamed after
-them), the batch runner (resuming what the database holds), the analysis (a damaged database
-is a one-line error), the output files (written together or not at all, next to the database
-unless `--out` says otherwise) and the study's lines on stdout. `report_section` gives a study
-its report page: the analysis run again per preset found in the database, into a temporary
-folder, its figures copied into the report, its result turned into a section by `page.section`.
-docs/tutorial.md section 9 builds a study this way in three files.
+      def report_section(db, names, data, figdir):
+          return driver.report_section(STUDY, page.section, db, names, data, figdir)
+
+`drive` is the whole command: the preset (`--quick`, `--runs`, the study's own options through
+`Study.configure`), the checks (`--workers`, `--seed`), the plan with `--set` and `--seed`
+applied to every experiment (each renamed after them: `options.study_overrides`), the batch
+runner (resuming what the database holds), an optional step after it (`Study.extra`), the
+analysis (a damaged database is a one-line error), the output files (written together or not
+at all, next to the database in `NAME[-quick]/` unless `--out` says otherwise) and the study's
+lines on stdout, closed by the line naming the files. `report_section` gives a study its
+report page: the analysis of each preset found in the database, into a temporary folder, its
+figures copied into the report, its result turned into a section by `page.section`.
+
+A study whose command does more than one plan (several variants, a second mode) uses the
+pieces on their own: `add_options`, `preset`, `overridden`, `run_plan`, `analysed`,
+`write_files`. docs/tutorial.md section 9 builds a study this way in three files;
+`evorobo.studies.memory` is a full one.
 """
 
 from __future__ import annotations

@@ -13,6 +13,7 @@ from evorobo.studies.baseline.report import validation_figures, validation_markd
 
 
 def deap_path(db: Path) -> Path:
+    """Where the DEAP runs' JSON lines go: beside the database."""
     return db.with_name(db.stem + "-deap.jsonl")
 
 
@@ -60,6 +61,8 @@ def _curve_stats(label: str, fs, best, population: int, gens: int, vp: Validatio
 
 
 def analyse_validation(db: Path, specs: list[dict], vp: ValidationParams, out: Path) -> dict:
+    """Every experiment's statistics, DEAP's beside evorobo's same runs, the tests between
+    them, the figure and the markdown."""
     import numpy as np
 
     from evorobo.errors import UserError

@@ -28,6 +28,7 @@ def koza_config(name: str, steps: int, runs: int, seed: int = VALIDATION_SEED) -
 
 
 def validation_specs(vp: ValidationParams, prefix: str = "memval") -> list[dict]:
+    """The experiments (`kind`: koza, study or fsm), each with its label and raw config."""
     specs = []
     for steps in vp.steps:
         name = f"{prefix}-santafe-koza-{steps}"

@@ -8,6 +8,8 @@ from evorobo.studies.memory.tables import amount
 
 
 def validation_markdown(res: dict) -> str:
+    """`validation.md`: the table of every experiment, the success curves at the checkpoints,
+    and the tests."""
     vp = res["params"]
 
     def row(r):
@@ -63,6 +65,7 @@ def validation_markdown(res: dict) -> str:
 
 
 def validation_figures(res: dict, out: Path) -> list[str]:
+    """`validation_curves.png` into `out`: P(M, i) and Koza's effort curve per experiment."""
     import numpy as np
 
     from evorobo.stats import effort, plots

@@ -9,6 +9,7 @@ from evorobo.studies.memory.presets import MemoryParams
 
 
 def figures(trails: list[dict], params: MemoryParams, out: Path) -> list[str]:
+    """The study's figures into `out`; their paths."""
     import numpy as np
 
     from evorobo.stats import beta_model, plots
