@@ -42,10 +42,25 @@ def test_deap_koza_run_is_reproducible():
     assert a["generations_run"] == 3 and 0 < a["best"] < 89
 
 
-@pytest.mark.slow
-def test_validation_quick_end_to_end(tmp_path):
+@pytest.mark.parametrize("command", [["baseline"], ["memory", "--validate"]])
+def test_the_study_and_its_alias_refuse_alike(tmp_path, capsys, command):
+    from evorobo.runs.store import Store
+
     db = tmp_path / "v.db"
-    assert main(["study", "memory", "--validate", "--quick", "--quiet", "--workers", "1",
+    Store(db, create=True).close()
+    assert main(["study", *command, "--analyse-only", "--db", str(db)]) == 2
+    assert "experiment memval-santafe-koza-400 is not there yet" in capsys.readouterr().err
+    assert main(["study", *command, "--quick", "--deap-runs", "7", "--db", str(db)]) == 2
+    assert capsys.readouterr().err == "evorobo: error: --deap-runs: must be in 0..6, got 7\n"
+    assert main(["study", *command, "--runs", "1", "--db", str(db)]) == 2
+    assert "--runs: must be at least 2" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("command", [["baseline"], ["memory", "--validate"]])
+def test_validation_quick_end_to_end(tmp_path, command):
+    db = tmp_path / "v.db"
+    assert main(["study", *command, "--quick", "--quiet", "--workers", "1",
                  "--db", str(db)]) == 0
     out = tmp_path / "memory-validation-quick"
     res = json.loads((out / "validation.json").read_text())
