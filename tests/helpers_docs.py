@@ -14,3 +14,11 @@ def tutorial_files() -> dict[str, str]:
         if name:
             files[name.group(1)] = rest
     return files
+
+
+def write_tutorial_files(files: dict[str, str], folder: Path) -> None:
+    """The tutorial's files into `folder`, with the folders their names hold
+    (`reach_study/plan.py`)."""
+    for name, text in files.items():
+        (folder / name).parent.mkdir(parents=True, exist_ok=True)
+        (folder / name).write_text(text)

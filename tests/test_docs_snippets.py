@@ -11,7 +11,7 @@ import pytest
 
 import evorobo
 from evorobo.tasks import resolve
-from tests.helpers_docs import tutorial_files
+from tests.helpers_docs import tutorial_files, write_tutorial_files
 
 ROOT = Path(__file__).resolve().parents[1]
 ARCH = ROOT / "docs" / "architecture.md"
@@ -51,8 +51,7 @@ def test_tutorial_ask_tell_parallel_and_operators(tmp_path, monkeypatch, clean):
     files = tutorial_files()
     assert {"reach_asktell.py", "run_reach_parallel.py", "my_ops.py", "reach_ops.toml"} <= set(
         files)
-    for name, text in files.items():
-        (tmp_path / name).write_text(text)
+    write_tutorial_files(files, tmp_path)
     monkeypatch.chdir(tmp_path)
     # ask/tell, as written (three runs scored in the script), then run again: all resumed
     out = subprocess.run([sys.executable, "reach_asktell.py"], cwd=tmp_path,

@@ -13,7 +13,7 @@ import pytest
 
 import evorobo
 from evorobo.tasks import resolve
-from tests.helpers_docs import tutorial_files
+from tests.helpers_docs import tutorial_files, write_tutorial_files
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
@@ -105,9 +105,7 @@ def test_tutorial_from_an_empty_folder(tmp_path, monkeypatch, clean_modules):
     files = tutorial_files()
     assert {"reach.py", "reach.toml", "run_reach.py", "reach_keys.py", "reach_full.py"} <= set(
         files)
-    for name, text in files.items():
-        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
-        (tmp_path / name).write_text(text)
+    write_tutorial_files(files, tmp_path)
     monkeypatch.chdir(tmp_path)
     # the dozen lines of a first task: count them
     code = [ln for ln in files["reach.py"].splitlines() if ln.strip()]

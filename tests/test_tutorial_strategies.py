@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.helpers_docs import tutorial_files
+from tests.helpers_docs import tutorial_files, write_tutorial_files
 
 pytest.importorskip("cma")
 pytest.importorskip("ribs")
@@ -21,8 +21,7 @@ def test_tutorial_strategies(tmp_path):
     files = tutorial_files()
     assert {"reach_cmaes.toml", "reach_more.py", "reach_pareto.toml", "reach_map.toml"} <= set(
         files)
-    for name, text in files.items():
-        (tmp_path / name).write_text(text)
+    write_tutorial_files(files, tmp_path)
 
     def evorobo(*args):
         out = subprocess.run([sys.executable, "-m", "evorobo", *args], cwd=tmp_path,

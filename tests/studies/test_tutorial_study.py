@@ -9,7 +9,7 @@ import pytest
 
 from evorobo.cli import main
 from evorobo.studies import registry
-from tests.helpers_docs import tutorial_files
+from tests.helpers_docs import tutorial_files, write_tutorial_files
 
 STUDY_FILES = ("reach_study/__init__.py", "reach_study/plan.py", "reach_study/analysis.py")
 
@@ -18,9 +18,7 @@ STUDY_FILES = ("reach_study/__init__.py", "reach_study/plan.py", "reach_study/an
 def tutorial(tmp_path, monkeypatch):
     """The tutorial's files in an empty folder, on sys.path, with `reach` as an entry point."""
     files = tutorial_files()
-    for name, text in files.items():
-        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
-        (tmp_path / name).write_text(text)
+    write_tutorial_files(files, tmp_path)
     monkeypatch.chdir(tmp_path)
     monkeypatch.syspath_prepend(str(tmp_path))
 
