@@ -1,13 +1,8 @@
-"""A study use of the strategies, tiny: `study memory --pareto` (NSGA-II over FSMs), from the
-CLI (`study symmetry --illuminate` is in tests/studies/symmetry/test_illuminate.py)."""
+"""`study memory --pareto` (NSGA-II over FSMs of up to 10 states), tiny, from the CLI."""
 
 import json
 
-import pytest
-
-pytest.importorskip("ribs")
-
-from evorobo.cli import main  # noqa: E402
+from evorobo.cli import main
 
 
 def test_memory_pareto_tiny(tmp_path, capsys):
