@@ -25,6 +25,7 @@ FLOORS = [
     ("tasks", ["evorobo.tasks"]),
     ("runs", ["evorobo.runs"]),
     ("stats", ["evorobo.stats"]),
+    ("bench", ["evorobo.bench"]),
     ("report", ["evorobo.report"]),
     ("studies", ["evorobo.studies"]),
     ("cli", ["evorobo.cli", "evorobo.__main__", "evorobo.start"]),
@@ -193,7 +194,8 @@ def test_each_floor_imports_only_floors_below():
 
 def test_tasks_never_import_runs():
     bad = [(m, d) for m, deps in internal_graph().items() if m.startswith("evorobo.tasks.")
-           for d in deps if d.startswith(("evorobo.runs", "evorobo.stats", "evorobo.studies"))
+           for d in deps if d.startswith(("evorobo.runs", "evorobo.stats", "evorobo.bench",
+                                          "evorobo.studies"))
            and (m, d) not in KNOWN_UPWARD]
     assert bad == []
 
@@ -216,7 +218,7 @@ def test_no_special_cases_left():
     # each package is one floor, whole (no module of one package sits on another's floor), and
     # the allow-lists are empty
     packages = [(n, p) for n, p in FLOORS if modules().get(f"evorobo.{n}", (None, False))[1]]
-    assert len(packages) == 7 and all(p == [f"evorobo.{n}"] for n, p in packages)
+    assert len(packages) == 8 and all(p == [f"evorobo.{n}"] for n, p in packages)
     assert KNOWN_UPWARD == set() and REPORT_TASK_IMPORTS == set()
 
 

@@ -18,14 +18,13 @@ from evorobo.errors import UserError
 # CLI works while an area is being built.
 AREAS = [
     "evorobo.tasks.ant.cli",
+    "evorobo.bench.cli",
     "evorobo.runs.cli",
     "evorobo.stats.cli",
     "evorobo.tasks.pursuit.cli",
-    "evorobo.tasks.modular.cli",
     "evorobo.tasks.cli",
     "evorobo.studies.cli",
     "evorobo.studies.pages",
-    "evorobo.tasks.external.cli",
 ]
 
 

@@ -190,6 +190,12 @@ def _show(v) -> str:
     return repr(v)
 
 
+def check_value(value, tp, meta, where: str):
+    """`value` checked against the type `tp` and a `param(...)` field's metadata `meta` (its
+    range or choices), a float made float; an error names `where` (a key, or an option)."""
+    return _check(value, tp, meta, where)
+
+
 def _check(value, tp, meta, where: str):
     sub = _dataclass_of(tp)
     if sub is not None:

@@ -141,6 +141,63 @@ def check_seed(n: int | None) -> int | None:
     return n
 
 
+# -- a command's options declared once, with `config.param` ---------------------------------------
+
+
+def _flag(name: str) -> str:
+    return "--" + name.replace("_", "-")
+
+
+def add_params(p, cls, names: tuple[str, ...] | None = None) -> None:
+    """Add to the parser `p` an option `--some-name` for each field `some_name` of the
+    dataclass `cls` (or those in `names`, in their order), with the field's type, default and
+    `param(...)` help; `checked(cls, args)` then checks the parsed values against the fields'
+    ranges and choices. A `bool` field is a flag; a field without a default is required."""
+    import dataclasses
+    import typing
+
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    for name in names if names is not None else tuple(fields):
+        f, tp = fields[name], hints[name]
+        meta = f.metadata or {}
+        help_text = meta.get("help") or None
+        required = f.default is dataclasses.MISSING
+        default = None if required else f.default
+        if tp is bool:
+            p.add_argument(_flag(name), action="store_true", help=help_text)
+            continue
+        args = [a for a in typing.get_args(tp) if a is not type(None)] or [tp]
+        kind = args[0] if args[0] in (int, float) else str
+        p.add_argument(_flag(name), type=kind, default=default, required=required,
+                       metavar=name.upper(), help=help_text)
+
+
+def checked(cls, args):
+    """The options of `cls` (a dataclass whose fields declare ranges and choices with
+    `config.param`) read from the parsed `args`, each checked (`config.check_value`); an error
+    is one line naming the option (`--trials: must be >= 1, found 0`). After construction, a
+    `validate()` method (if any) runs the checks that involve several options."""
+    import dataclasses
+    import typing
+
+    from evorobo.config import check_value
+
+    hints = typing.get_type_hints(cls)
+    values = {}
+    for f in dataclasses.fields(cls):
+        if not f.init or not hasattr(args, f.name):
+            continue
+        value = getattr(args, f.name)
+        values[f.name] = value if value is None and f.default is None else check_value(
+            value, hints[f.name], f.metadata, _flag(f.name))
+    obj = cls(**values)
+    check = getattr(obj, "validate", None)
+    if callable(check):
+        check()
+    return obj
+
+
 def study_overrides(specs: list[dict], overrides: list[str]) -> list[dict]:
     """A study's experiments with `--set` overrides applied: each spec's config changed and the
     experiment renamed after them (`memory-santafe-gp-evolution.population=100`), so that a

@@ -154,7 +154,7 @@ def test_trace_agrees_with_kernel():
 
 
 def test_loop_detection_saves_work_and_changes_nothing():
-    from evorobo.tasks.ant.bench import random_programs
+    from evorobo.bench.ant import random_programs
 
     codes, lengths = random_programs(400, 7)
     trail = TRAILS["santafe"]
@@ -191,7 +191,7 @@ def test_marks_are_the_nodes_the_interpreter_runs(texts, trail_name, limit):
 
 
 def test_marks_of_a_big_batch_match_the_chunked_kernel():
-    from evorobo.tasks.ant.bench import random_programs
+    from evorobo.bench.ant import random_programs
 
     codes, lengths = random_programs(300, 3)
     trail = TRAILS["santafe"]

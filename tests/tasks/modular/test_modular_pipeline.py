@@ -62,7 +62,6 @@ def test_bad_task_keys_are_user_errors():
 
 
 def test_cli_refusals_exit_2(capsys):
-    assert main(["bench", "modular", "--modules", "50"]) == 2
     assert main(["study", "modular", "--workers", "0"]) == 2
     assert "error" in capsys.readouterr().err
 

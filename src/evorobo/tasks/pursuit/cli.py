@@ -1,21 +1,19 @@
-"""`evorobo pursuit table|eval|show|classify|dt-study` and `evorobo bench pursuit`.
+"""`evorobo pursuit table|eval|show|classify|dt-study|landscape` (`evorobo bench pursuit` is in
+`evorobo.bench.cli`).
 
-Every option is checked before any work starts: a bad value gets one line naming the option and
-exit status 2, never a traceback, and leaves no file behind (outputs are written whole, to a
+Every option is declared once, in `cli_options` (`config.param`: type, default, range or
+choices, help), and checked before any work starts: a bad value gets one line naming the option
+and exit status 2, never a traceback, and leaves no file behind (outputs are written whole, to a
 temporary name in the target folder, and renamed; on failure the temporary files are removed).
 """
 
 from __future__ import annotations
 
 import json
-import math
 
 from evorobo import options
-from evorobo.options import dumps
-
-SEED_MAX = 2**64 - 1
-SECONDS_MAX = 3600.0
-EXACT_DT = 0.05  # the exact kernel's contact sub-interval chosen by the step study (docs)
+from evorobo.options import add_params, checked, dumps
+from evorobo.tasks.pursuit import cli_options as opt
 
 
 def register(commands, bench, study) -> None:
@@ -28,8 +26,7 @@ def register(commands, bench, study) -> None:
     t.set_defaults(func=_table)
 
     e = sub.add_parser("eval", help="evaluate one individual (Eq. 1 over N trials)")
-    _individual_args(e)
-    e.add_argument("--trials", type=int, default=4)
+    add_params(e, opt.Eval, (*opt.INDIVIDUAL_NAMES, "trials"))
     options.add_seed(e, 0, "0; it draws the trials and the sensors' errors")
     e.add_argument("--trace", help="CSV of every sensor sample of trial 0 (with the sensor "
                                    "readings and the action)")
@@ -38,48 +35,32 @@ def register(commands, bench, study) -> None:
 
     s = sub.add_parser("show", help="pictures of one individual: state-action space, "
                                     "trajectory, animation")
-    _individual_args(s)
+    add_params(s, opt.Show, opt.INDIVIDUAL_NAMES)
     options.add_seed(s, 0, "0; it draws the trial and the sensors' errors")
     s.add_argument("--out", default="pursuit", help="file name prefix")
-    s.add_argument("--seconds", type=float, default=30.0)
+    add_params(s, opt.Show, ("seconds",))
     s.set_defaults(func=_show)
 
     c = sub.add_parser("classify", help="Type I / Type II of one robot on the sensor states it "
                                         "meets in traced trials")
-    _individual_args(c)
-    c.add_argument("--trials", type=int, default=5, help="traced trials (default 5)")
+    add_params(c, opt.Classify, (*opt.INDIVIDUAL_NAMES, "trials"))
     options.add_seed(c, None, "the symmetry study's classification seed; it draws the trials")
-    c.add_argument("--min-share", type=float, default=None,
-                   help="share of the samples from which a sensor state counts as met "
-                        "(default 0.01)")
+    add_params(c, opt.Classify, ("min_share",))
     options.add_json(c, "type, sensors used, occupancy, regions, cross points, theta_cpa; the "
                         "default is a short summary")
     c.set_defaults(func=_classify)
 
     d = sub.add_parser("dt-study", help="choose the integration step: fitness against a 1 ms "
                                         "RK4 step over random genomes")
-    d.add_argument("--case", default="A")
-    d.add_argument("--genomes", type=int, default=100)
-    d.add_argument("--trials", type=int, default=4)
-    d.add_argument("--integrator", default="exact", help="exact (default) or rk4")
+    add_params(d, opt.DtStudy, ("case", "genomes", "trials", "integrator"))
     options.add_seed(d, 2024, "2024; it draws the genomes and the trials")
-    _model_args(d)
+    add_params(d, opt.DtStudy, opt.MODEL_NAMES)
     d.set_defaults(func=_dt_study)
 
     ls = sub.add_parser("landscape", help="every decision table's optimum: the morphology of "
                                           "each of the 625 (L, R) -> action tables optimised "
                                           "by CMA-ES (needs pycma)")
-    ls.add_argument("--case", default="A,B", help="A, B or A,B (default A,B)")
-    ls.add_argument("--dt", type=float, default=None,
-                    help="contact sub-interval, s (default: the symmetry study's, A 0.05, "
-                         "B 0.02)")
-    ls.add_argument("--budget", type=float, default=1.0,
-                    help="scales the CMA-ES and sampling budgets (default 1: both cases in "
-                         "about 8 minutes on a quiet 2-core machine)")
-    ls.add_argument("--popsize", type=int, default=None,
-                    help="CMA-ES's first population (default pycma's, 4 + 3 ln d)")
-    ls.add_argument("--validate-trials", type=int, default=200,
-                    help="fresh trials each optimum is re-measured on (at least 100)")
+    add_params(ls, opt.Landscape, ("case", "dt", "budget", "popsize", "validate_trials"))
     ls.add_argument("--elites", default=None,
                     help="a symmetry study's summary.json whose final elites' fitness to draw "
                          "beside the landscape (default: the full study's stored summary)")
@@ -88,128 +69,8 @@ def register(commands, bench, study) -> None:
     options.add_seed(ls, 2020, "2020; it seeds the CMA-ES searches")
     options.add_quiet(ls)
     options.add_json(ls, "the landscape of each case; the default is a short table")
-    _model_args(ls)
+    add_params(ls, opt.Landscape, opt.MODEL_NAMES)
     ls.set_defaults(func=_landscape)
-
-    b = bench.add_parser("pursuit", help="new kernel vs the RK4 kernel (robot-seconds/s, "
-                                         "accuracy against 1 ms) and vs a NumPy twin")
-    options.add_json(b, "the default and only form")
-    b.add_argument("--cases", default="A,B")
-    b.add_argument("--dt", type=float, default=None,
-                   help="contact sub-interval of the new (exact) kernel, s (default: the "
-                        "chosen one, 0.05)")
-    b.add_argument("--rk4-dt", default=None,
-                   help="step of the RK4 kernel, s, or A:0.05,B:0.02 (default: those)")
-    b.add_argument("--genomes", type=int, default=300, help="timing: population size")
-    b.add_argument("--trials", type=int, default=5, help="timing: trials per individual")
-    b.add_argument("--accuracy-genomes", type=int, default=100)
-    b.add_argument("--accuracy-trials", type=int, default=4)
-    b.add_argument("--lanes", type=int, default=600, help="NumPy twin: lanes")
-    b.add_argument("--seconds", type=float, default=20.0, help="NumPy twin: seconds per lane")
-    b.add_argument("--repeats", type=int, default=3)
-    options.add_seed(b, 7, "7")
-    _model_args(b)
-    b.set_defaults(func=_bench)
-
-
-def _model_args(p) -> None:
-    p.add_argument("--sensor-axis", default="radial", help="radial (default) or heading")
-    p.add_argument("--target", default="two-wheeled", help="two-wheeled (default) or "
-                                                           "heading-walk")
-    motor_args(p)
-
-
-def motor_args(p) -> None:
-    """The robot's motor readings (model.py): --turn, --backward-speed, --stop."""
-    p.add_argument("--turn", default="spin", help="the robot's turns: spin (in place, default) "
-                                                  "or pivot (about the inner wheel)")
-    p.add_argument("--backward-speed", type=float, default=1.0,
-                   help="MOVE_B's speed as a fraction of MOVE_F's (default 1)")
-    p.add_argument("--stop", default="coast", help="the robot's STOP: coast (default) or brake")
-
-
-def _individual_args(p) -> None:
-    p.add_argument("--case", default="A", help="A (robot 0.2, target 0.1 m/s) or B (reverse)")
-    p.add_argument("--tree", required=True)
-    p.add_argument("--morph", required=True, help="aL,bL,gL,aR,bR,gR in degrees")
-    p.add_argument("--dt", type=float, default=None,
-                   help="integration step, s (exact: the sub-interval while the bodies touch; "
-                        "default 0.05; must divide 0.1)")
-    p.add_argument("--integrator", default="exact", help="exact (default) or rk4")
-    _model_args(p)
-
-
-# -- checks -------------------------------------------------------------------------------------
-def _case(text) -> str:
-    from evorobo.errors import UserError
-    from evorobo.tasks.pursuit.model import CASES
-
-    case = str(text).upper()
-    if case not in CASES:
-        raise UserError(f"--case: unknown case {text!r} (choose A or B)")
-    return case
-
-
-def _choice(key: str, value, names) -> str:
-    from evorobo.errors import UserError
-
-    if value not in names:
-        raise UserError(f"{key}: unknown value {value!r} (choose {' or '.join(names)})")
-    return value
-
-
-def _model(args) -> dict:
-    from evorobo.tasks.pursuit.model import SENSOR_AXES, TARGETS
-
-    return {"sensor_axis": _choice("--sensor-axis", args.sensor_axis, SENSOR_AXES),
-            "target": _choice("--target", args.target, TARGETS), **motor(args)}
-
-
-def motor(args) -> dict:
-    """The checked motor readings of --turn, --backward-speed, --stop."""
-    from evorobo.errors import UserError
-    from evorobo.tasks.pursuit.model import STOPS, TURNS
-
-    b = args.backward_speed
-    if not (math.isfinite(b) and 0.0 <= b <= 1.0):
-        raise UserError(f"--backward-speed must be a fraction of the forward speed in [0, 1], "
-                        f"got {b:g}")
-    return {"turn": _choice("--turn", args.turn, TURNS), "backward_speed": float(b),
-            "stop": _choice("--stop", args.stop, STOPS)}
-
-
-def _int_range(key: str, value: int, lo: int, hi: int) -> int:
-    from evorobo.errors import UserError
-
-    if not lo <= value <= hi:
-        raise UserError(f"{key} must be in {lo}..{hi}, got {value}")
-    return value
-
-
-def _seed(value: int) -> int:
-    return _int_range("--seed", value, 0, SEED_MAX)
-
-
-def _seconds(key: str, value: float, lo: float = 0.1, hi: float = SECONDS_MAX) -> float:
-    from evorobo.errors import UserError
-
-    if not (math.isfinite(value) and lo <= value <= hi):
-        raise UserError(f"{key} must be a number of seconds in [{lo:g}, {hi:g}], got {value:g}")
-    return value
-
-
-def _dt(key: str, value) -> float:
-    from evorobo.tasks.pursuit.model import check_dt
-
-    return check_dt(value, 0.1, key)
-
-
-def _arena(args, **kw):
-    from evorobo.tasks.pursuit.model import INTEGRATORS, Arena
-
-    integ = _choice("--integrator", args.integrator, INTEGRATORS)
-    dt = EXACT_DT if args.dt is None else _dt("--dt", args.dt)
-    return Arena(_case(args.case), dt=dt, integrator=integ, **_model(args), **kw)
 
 
 # -- commands -----------------------------------------------------------------------------------
@@ -226,11 +87,10 @@ def _eval(args) -> int:
     from evorobo.tasks.pursuit import sim
     from evorobo.tasks.pursuit.genome import parse_morph, parse_tree, table_json, table_of
 
-    arena = _arena(args)
-    table = table_of(parse_tree(args.tree))
-    morph = parse_morph(args.morph)
-    _int_range("--trials", args.trials, 1, 100000)
-    _seed(args.seed)
+    o = checked(opt.Eval, args)
+    arena = o.arena()
+    table = table_of(parse_tree(o.tree))
+    morph = parse_morph(o.morph)
     trace = _output_folder("--trace", args.trace) if args.trace else None
     fit, ftr, dist = sim.evaluate(table[None], morph[None], arena, args.seed, args.trials)
     if trace:
@@ -296,11 +156,11 @@ def _show(args) -> int:
     from evorobo.tasks.pursuit import pictures
     from evorobo.tasks.pursuit.genome import parse_morph, parse_tree, table_of
 
-    seconds = _seconds("--seconds", args.seconds)
-    arena = _arena(args)
-    table = table_of(parse_tree(args.tree))
-    morph = parse_morph(args.morph)
-    _seed(args.seed)
+    o = checked(opt.Show, args)
+    seconds = o.seconds
+    arena = o.arena()
+    table = table_of(parse_tree(o.tree))
+    morph = parse_morph(o.morph)
     prefix = _output_folder("--out", args.out)
     if not prefix.name:
         raise UserError(f"--out: {args.out!r} has no file name prefix")
@@ -329,18 +189,15 @@ def _show(args) -> int:
 
 
 def _classify(args) -> int:
-    from evorobo.errors import UserError
     from evorobo.tasks.pursuit import classify as cl
     from evorobo.tasks.pursuit.genome import parse_morph, parse_tree, table_of
 
-    arena = _arena(args)
-    table = table_of(parse_tree(args.tree))
-    morph = parse_morph(args.morph)
-    _int_range("--trials", args.trials, 1, 10000)
-    seed = cl.SEED if args.seed is None else _seed(args.seed)
-    share = cl.MIN_SHARE if args.min_share is None else args.min_share
-    if not (math.isfinite(share) and 0.0 < share <= 1.0):
-        raise UserError(f"--min-share must be in (0, 1], got {args.min_share:g}")
+    o = checked(opt.Classify, args)
+    arena = o.arena()
+    table = table_of(parse_tree(o.tree))
+    morph = parse_morph(o.morph)
+    seed = cl.SEED if o.seed is None else o.seed
+    share = cl.MIN_SHARE if o.min_share is None else o.min_share
     res = cl.classify(table, morph, arena, trials=args.trials, seed=seed, min_share=share)
     out = {"case": arena.case, **res.to_json(), "trials": args.trials, "seed": seed,
            "min_share": share, "sensor_axis": arena.sensor_axis, "target": arena.target,
@@ -359,61 +216,10 @@ def _classify(args) -> int:
 
 def _dt_study(args) -> int:
     from evorobo.tasks.pursuit.accuracy import step_study
-    from evorobo.tasks.pursuit.model import INTEGRATORS
 
-    case = _case(args.case)
-    _int_range("--genomes", args.genomes, 1, 100000)
-    _int_range("--trials", args.trials, 1, 1000)
-    integ = _choice("--integrator", args.integrator, INTEGRATORS)
-    _seed(args.seed)
-    print(dumps(step_study(case, args.genomes, args.trials, seed=args.seed,
-                                integrator=integ, **_model(args))))
-    return 0
-
-
-def _rk4_steps(text, cases) -> dict:
-    from evorobo.errors import UserError
-    from evorobo.tasks.pursuit.bench import RK4_DT
-
-    if text is None:
-        return {c: RK4_DT[c] for c in cases}
-    out = {}
-    parts = str(text).split(",")
-    if len(parts) == 1 and ":" not in parts[0]:
-        parts = [f"{c}:{parts[0]}" for c in cases]
-    for part in parts:
-        case, sep, value = part.partition(":")
-        if not sep:
-            raise UserError(f"--rk4-dt: expected SECONDS or A:SECONDS,B:SECONDS, got {text!r}")
-        case = case.strip().upper()
-        if case not in RK4_DT:
-            raise UserError(f"--rk4-dt: unknown case {case!r} (choose A or B)")
-        out[case] = _dt("--rk4-dt", value)
-    return {c: out.get(c, RK4_DT[c]) for c in cases}
-
-
-def _bench(args) -> int:
-    from evorobo.errors import UserError
-    from evorobo.tasks.pursuit.bench import run_bench
-
-    cases = [c.strip().upper() for c in str(args.cases).split(",") if c.strip()]
-    if not cases or any(c not in ("A", "B") for c in cases) or len(set(cases)) != len(cases):
-        raise UserError(f"--cases: expected A, B or A,B, got {args.cases!r}")
-    dt = EXACT_DT if args.dt is None else _dt("--dt", args.dt)
-    rk4_dt = _rk4_steps(args.rk4_dt, cases)
-    _int_range("--genomes", args.genomes, 2, 100000)
-    _int_range("--trials", args.trials, 1, 1000)
-    _int_range("--accuracy-genomes", args.accuracy_genomes, 1, 100000)
-    _int_range("--accuracy-trials", args.accuracy_trials, 1, 1000)
-    _int_range("--lanes", args.lanes, 2, 10**6)
-    _int_range("--repeats", args.repeats, 1, 1000)
-    _seed(args.seed)
-    seconds = _seconds("--seconds", args.seconds)
-    out = run_bench(cases=cases, dt=dt, rk4_dt=rk4_dt, genomes=args.genomes,
-                    trials=args.trials, accuracy_genomes=args.accuracy_genomes,
-                    accuracy_trials=args.accuracy_trials, lanes=args.lanes, seconds=seconds,
-                    repeats=args.repeats, seed=args.seed, **_model(args))
-    print(dumps(out))
+    o = checked(opt.DtStudy, args)
+    print(dumps(step_study(opt.case_of(o.case), o.genomes, o.trials, seed=o.seed,
+                           integrator=o.integrator, **o.arena_keys())))
     return 0
 
 
@@ -452,23 +258,15 @@ def _landscape(args) -> int:
     from pathlib import Path
 
     import evorobo
-    from evorobo.errors import UserError
     from evorobo.files import check_output_dir, ensure_dir, write_outputs
     from evorobo.tasks.pursuit import landscape as ls
     from evorobo.tasks.pursuit.model import INTEGRATORS, Arena
 
-    cases = [c.strip().upper() for c in str(args.case).split(",") if c.strip()]
-    if not cases or any(c not in ("A", "B") for c in cases) or len(set(cases)) != len(cases):
-        raise UserError(f"--case: unknown case {args.case!r} (choose A, B or A,B)")
-    model = _model(args)
-    dt = None if args.dt is None else _dt("--dt", args.dt)
-    if not math.isfinite(args.budget) or args.budget <= 0:
-        raise UserError(f"--budget: the CMA-ES budget must be a positive number, got "
-                        f"{args.budget:g}")
-    _int_range("--validate-trials", args.validate_trials, 100, 100000)
-    _seed(args.seed)
-    budget = ls.Budget(validate_trials=args.validate_trials, seed=args.seed,
-                       popsize=args.popsize).scaled(args.budget)
+    o = checked(opt.Landscape, args)
+    cases = opt.cases_of(o.case, "--case")
+    model, dt = o.arena_keys(), o.dt
+    budget = ls.Budget(validate_trials=o.validate_trials, seed=o.seed,
+                       popsize=o.popsize).scaled(o.budget)
     budget.check()
     elites_path = args.elites or Path(evorobo.__file__).parent / STORED_SUMMARY
     elites = gp_elites(elites_path) if (args.elites or Path(elites_path).exists()) else {}

@@ -31,7 +31,7 @@ def test_bad_arguments(capsys):
 def test_a_converged_cmaes_run_starts_again_on_both_sides():
     """A long bench outlasts one CMA-ES run on the sphere: both sides start a new run (outside
     the timing) instead of stopping with "the run is finished"."""
-    from evorobo.tasks.external import bench
+    from evorobo.bench import strategies as bench
 
     ours, peer = bench._Ours(bench._config("cmaes", 2, 6, {}), False), bench._PyCMA(2, 6)
     for _ in range(1500):

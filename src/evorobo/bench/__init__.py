@@ -1,0 +1,9 @@
+"""Benchmarks against peers and references: the ant kernel and whole Santa Fe runs against
+DEAP (`ant`, `ant_runs`), the pursuit kernels against each other and a NumPy twin (`pursuit`),
+modular-robot episodes against a bare MuJoCo loop (`modular`), and each strategy's ask + tell
+against its library (`strategies`). `evorobo bench ...` runs them (`cli`). A task's folder holds
+only its environment; what measures it against someone else's lives here.
+
+The package sits above the tasks, runs and statistics and below the report and the studies: a
+study may use a peer (a DEAP twin), no task imports a benchmark.
+"""

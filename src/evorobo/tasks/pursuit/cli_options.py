@@ -1,0 +1,166 @@
+"""The options of the `evorobo pursuit ...` commands (and `evorobo bench pursuit`), declared once
+with `config.param`: `evorobo.options.add_params` builds the parser's options from them and
+`evorobo.options.checked` checks the parsed values, so that a bad value is one line naming the
+option and exit status 2 before any work starts. Checks that a range cannot say (a case name in
+any letter case, an integration step that divides the sensor period) are each class's
+`validate()`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+from evorobo.config import param
+from evorobo.errors import UserError
+from evorobo.tasks.pursuit.model import (
+    CASES,
+    INTEGRATORS,
+    SENSOR_AXES,
+    STOPS,
+    TARGETS,
+    TURNS,
+    check_dt,
+)
+
+SEED_MAX = 2**64 - 1  # the kernels' counter-based random numbers take a 64-bit seed
+SECONDS_MAX = 3600.0
+EXACT_DT = 0.05  # the exact kernel's contact sub-interval chosen by the step study (docs)
+
+
+def case_of(text, key: str = "--case") -> str:
+    """A case name (A or B, either letter case), checked."""
+    case = str(text).upper()
+    if case not in CASES:
+        raise UserError(f"{key}: unknown case {text!r} (choose A or B)")
+    return case
+
+
+def cases_of(text, key: str) -> list[str]:
+    """A list of distinct cases: A, B or A,B."""
+    cases = [c.strip().upper() for c in str(text).split(",") if c.strip()]
+    if not cases or any(c not in CASES for c in cases) or len(set(cases)) != len(cases):
+        raise UserError(f"{key}: unknown case {text!r} (choose A, B or A,B)")
+    return cases
+
+
+def step(key: str, value) -> float:
+    """An integration step that divides the sensor period (0.1 s)."""
+    return check_dt(value, 0.1, key)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Model:
+    """The model readings every command takes (see `tasks/pursuit/model.py`)."""
+
+    sensor_axis: str = param("radial", choices=SENSOR_AXES, help="radial (default) or heading")
+    target: str = param("two-wheeled", choices=TARGETS,
+                        help="two-wheeled (default) or heading-walk")
+    turn: str = param("spin", choices=TURNS, help="the robot's turns: spin (in place, default) "
+                                                  "or pivot (about the inner wheel)")
+    backward_speed: float = param(1.0, min=0.0, max=1.0,
+                                  help="MOVE_B's speed as a fraction of MOVE_F's (default 1)")
+    stop: str = param("coast", choices=STOPS,
+                      help="the robot's STOP: coast (default) or brake")
+
+    def arena_keys(self) -> dict:
+        """The readings as `Arena` keyword arguments."""
+        return {f.name: getattr(self, f.name) for f in fields(Model)}
+
+
+MODEL_NAMES = tuple(f.name for f in fields(Model))
+
+
+@dataclass(frozen=True, kw_only=True)
+class Individual(Model):
+    """One robot: its case, tree, morphology and integrator."""
+
+    case: str = param("A", help="A (robot 0.2, target 0.1 m/s) or B (reverse)")
+    tree: str = param(help="S-expression, e.g. '(if (not L) TURN_L MOVE_F)'")
+    morph: str = param(help="aL,bL,gL,aR,bR,gR in degrees")
+    dt: float | None = param(None, help="integration step, s (exact: the sub-interval while "
+                                        "the bodies touch; default 0.05; must divide 0.1)")
+    integrator: str = param("exact", choices=INTEGRATORS, help="exact (default) or rk4")
+
+    def validate(self) -> None:
+        """The case and the step."""
+        case_of(self.case)
+        if self.dt is not None:
+            step("--dt", self.dt)
+
+    def arena(self, **kw):
+        """The arena these options describe."""
+        from evorobo.tasks.pursuit.model import Arena
+
+        dt = EXACT_DT if self.dt is None else self.dt
+        return Arena(case_of(self.case), dt=dt, integrator=self.integrator,
+                     **self.arena_keys(), **kw)
+
+
+INDIVIDUAL_NAMES = ("case", "tree", "morph", "dt", "integrator", *MODEL_NAMES)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Eval(Individual):
+    """`pursuit eval`."""
+
+    trials: int = param(4, min=1, max=100000, help="trials (default 4)")
+    seed: int = param(0, min=0, max=SEED_MAX)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Show(Individual):
+    """`pursuit show`."""
+
+    seconds: float = param(30.0, min=0.1, max=SECONDS_MAX, help="length of the trial, s")
+    seed: int = param(0, min=0, max=SEED_MAX)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Classify(Individual):
+    """`pursuit classify`; `seed` and `min_share` None: the symmetry study's."""
+
+    trials: int = param(5, min=1, max=10000, help="traced trials (default 5)")
+    seed: int | None = param(None, min=0, max=SEED_MAX)
+    min_share: float | None = param(None, min=0.0, max=1.0, min_open=True,
+                                    help="share of the samples from which a sensor state "
+                                         "counts as met (default 0.01)")
+
+
+@dataclass(frozen=True, kw_only=True)
+class DtStudy(Model):
+    """`pursuit dt-study`."""
+
+    case: str = param("A", help="A or B")
+    genomes: int = param(100, min=1, max=100000, help="random genomes (default 100)")
+    trials: int = param(4, min=1, max=1000, help="trials a genome (default 4)")
+    integrator: str = param("exact", choices=INTEGRATORS, help="exact (default) or rk4")
+    seed: int = param(2024, min=0, max=SEED_MAX)
+
+    def validate(self) -> None:
+        """The case."""
+        case_of(self.case)
+
+
+@dataclass(frozen=True, kw_only=True)
+class Landscape(Model):
+    """`pursuit landscape` (its budget and population are checked by the landscape's own
+    `Budget`)."""
+
+    case: str = param("A,B", help="A, B or A,B (default A,B)")
+    dt: float | None = param(None, help="contact sub-interval, s (default: the symmetry "
+                                        "study's, A 0.05, B 0.02)")
+    budget: float = param(1.0, min=0.0, min_open=True,
+                          help="scales the CMA-ES and sampling budgets (default 1: both cases "
+                               "in about 8 minutes on a quiet 2-core machine)")
+    popsize: int | None = param(None, help="CMA-ES's first population (default pycma's, "
+                                           "4 + 3 ln d)")
+    validate_trials: int = param(200, min=100, max=100000,
+                                 help="fresh trials each optimum is re-measured on (at least "
+                                      "100)")
+    seed: int = param(2020, min=0, max=SEED_MAX)
+
+    def validate(self) -> None:
+        """The cases and the step."""
+        cases_of(self.case, "--case")
+        if self.dt is not None:
+            step("--dt", self.dt)
