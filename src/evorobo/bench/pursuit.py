@@ -1,8 +1,8 @@
 """`evorobo bench pursuit`: the exact kernel beside the RK4 kernel, and the RK4 kernel beside a
 NumPy twin vectorised over lanes.
 
-Per case: robot-seconds per second of the exact kernel (kernel.py, at its chosen step) and of the
-RK4 kernel (rk4.py, the first kernel built, at the case's chosen step: A 0.05 s, B 0.02 s),
+Per case: robot-seconds per second of the exact kernel (`evorobo.tasks.pursuit.kernel`, at its
+chosen step) and of the RK4 kernel (`evorobo.tasks.pursuit.rk4`, the first kernel built, at the case's chosen step: A 0.05 s, B 0.02 s),
 timed side by side (interleaved repeats, medians) on a study-sized generation (300 random genomes
 x 5 trials, T drawn in [20, 90] s), and the accuracy of each against RK4 at 1 ms (the step
 study's criterion: mean relative fitness error over 100 random genomes x 4 trials).
