@@ -4,11 +4,10 @@ Both sides run the same experiment: population 500, 51 generations (no early sto
 ramped half-and-half (depths 2..6), tournaments of 7, crossover 0.9 with 90 % internal crossover
 points, reproduction 0.1, depth limit 17. DEAP uses its `eaSimple` loop (which evaluates only
 changed individuals), `cxOnePointLeafBiased(termpb=0.1)` under `staticLimit(height, 17)` and the
-DEAP ant evaluator of `evorobo.tasks.ant.deap_ref`. Each side runs in a pool of worker processes (one Numba thread
-each); a run's CPU time is measured inside its worker, after a warm-up run that loads the Numba
-caches, so process start-up and compilation are reported apart (and any compilation left, under
-Numba's compiler lock, is not counted in a run's seconds).
-"""
+DEAP ant evaluator of `evorobo.tasks.ant.deap_ref`. Each side runs in a pool of worker processes
+(one Numba thread each); a run's CPU time is measured inside its worker, after a warm-up run that
+loads the Numba caches, so process start-up and compilation are reported apart (and any compilation
+left, under Numba's compiler lock, is not counted in a run's seconds)."""
 
 from __future__ import annotations
 

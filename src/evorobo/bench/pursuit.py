@@ -2,10 +2,11 @@
 NumPy twin vectorised over lanes.
 
 Per case: robot-seconds per second of the exact kernel (`evorobo.tasks.pursuit.kernel`, at its
-chosen step) and of the RK4 kernel (`evorobo.tasks.pursuit.rk4`, the first kernel built, at the case's chosen step: A 0.05 s, B 0.02 s),
-timed side by side (interleaved repeats, medians) on a study-sized generation (300 random genomes
-x 5 trials, T drawn in [20, 90] s), and the accuracy of each against RK4 at 1 ms (the step
-study's criterion: mean relative fitness error over 100 random genomes x 4 trials).
+chosen step) and of the RK4 kernel (`evorobo.tasks.pursuit.rk4`, the first kernel built, at the
+case's chosen step: A 0.05 s, B 0.02 s), timed side by side (interleaved repeats, medians) on a
+study-sized generation (300 random genomes x 5 trials, T drawn in [20, 90] s), and the accuracy of
+each against RK4 at 1 ms (the step study's criterion: mean relative fitness error over 100 random
+genomes x 4 trials).
 
 The NumPy twin implements the RK4 kernel's model step for step with whole-array operations, the
 same counter-based hash in uint64 numpy arithmetic, and the same order of floating-point
