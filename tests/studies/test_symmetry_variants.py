@@ -11,7 +11,7 @@ import pytest
 from evorobo.runs.store import config_hash
 from evorobo.studies import symmetry
 from evorobo.studies import symmetry_variants as sv
-from evorobo.tasks.pursuit import kernel, sim
+from evorobo.tasks.pursuit import draws, sim
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW
 from evorobo.tasks.resolve import resolve_config
 
@@ -63,7 +63,7 @@ def test_gp_noise_readings():
     geno = rng.uniform(MORPH_LOW + 2, MORPH_HIGH - 2, (4000, 6))
     keys = np.arange(len(geno), dtype=np.int64)
     # the default reading is the kernel call of before: bit for bit
-    old = kernel.gp_noise(geno, keys, np.uint64(17), 0.5, 1.0 / 3.0, 1.0, MORPH_LOW, MORPH_HIGH)
+    old = draws.gp_noise(geno, keys, np.uint64(17), 0.5, 1.0 / 3.0, 1.0, MORPH_LOW, MORPH_HIGH)
     assert np.array_equal(sim.develop(geno, 17, 0.5), old)
     # sd 1 deg clipped to +-1: the share disturbed is the ratio, changes reach the clip
     d = sim.develop(geno, 17, 0.5, sd=1.0) - geno

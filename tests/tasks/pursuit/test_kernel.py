@@ -11,7 +11,7 @@ import numba
 import numpy as np
 import pytest
 
-from evorobo.tasks.pursuit import kernel, rk4, sim
+from evorobo.tasks.pursuit import draws, kernel, rk4, sim
 from evorobo.tasks.pursuit.genome import parse_tree, table_of
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW, Arena
 
@@ -33,9 +33,9 @@ def _population(n, seed=0):
 
 def test_hash_and_setups_match_reference():
     for args in [(0, 1, 2, 3, 4), (2**63 + 5, 4, 299, 7, 1799), (123, 2, 0, 0, 0)]:
-        assert int(kernel.key_hash(np.uint64(args[0]), *args[1:])) == ref.key_hash(*args)
+        assert int(draws.key_hash(np.uint64(args[0]), *args[1:])) == ref.key_hash(*args)
     h = ref.key_hash(9, 1, 2, 3, 4)
-    assert kernel.normal(np.uint64(h)) == ref.normal(h)
+    assert draws.normal(np.uint64(h)) == ref.normal(h)
     arena = Arena("B")
     st = sim.setups(arena, 77, 5)
     for j in range(5):
@@ -281,8 +281,8 @@ def test_two_wheeled_target_physics():
         state[0], state[1] = -1.8, -1.8
         P = arena.pack()
         # a seed whose first target action is MOVE_F
-        seed = next(s for s in range(100) if kernel.target_action(kernel.uniform(
-            np.uint64(kernel.key_hash(np.uint64(s), 2, 0, 0, 1)))) == 0)
+        seed = next(s for s in range(100) if draws.target_action(draws.uniform(
+            np.uint64(draws.key_hash(np.uint64(s), 2, 0, 0, 1)))) == 0)
         speeds = []
         for k in range(30):
             kernel.advance(state, 4, P, np.uint64(seed), 0, k)
@@ -290,9 +290,9 @@ def test_two_wheeled_target_physics():
         assert max(speeds) <= vt * (1 + 1e-12)
         assert speeds[-1] == pytest.approx(vt, rel=1e-6)
         assert abs(state[9]) < 1e-12  # no turning under MOVE_F
-    u = np.array([kernel.uniform(np.uint64(kernel.key_hash(np.uint64(9), 2, t, b, 1)))
+    u = np.array([draws.uniform(np.uint64(draws.key_hash(np.uint64(9), 2, t, b, 1)))
                   for t in range(20) for b in range(500)])
-    acts = np.array([kernel.target_action(x) for x in u])
+    acts = np.array([draws.target_action(x) for x in u])
     freq = np.bincount(acts, minlength=5) / len(acts)
     want = np.diff(np.concatenate([[0.0], TARGET_ACTION_CDF]))
     assert freq == pytest.approx(want, abs=0.01), dict(zip(ACTIONS, freq))
@@ -302,8 +302,8 @@ def test_target_heading_turn_rate_under_eq2():
     # a turning target spins in place at v_target / r (the same Eq. 2 as the robot)
     arena = Arena("B", target_hold=100000)
     P = arena.pack()
-    seed = next(s for s in range(200) if kernel.target_action(kernel.uniform(
-        np.uint64(kernel.key_hash(np.uint64(s), 2, 0, 0, 1)))) == 1)  # TURN_L
+    seed = next(s for s in range(200) if draws.target_action(draws.uniform(
+        np.uint64(draws.key_hash(np.uint64(s), 2, 0, 0, 1)))) == 1)  # TURN_L
     state = np.zeros(kernel.STATE_SIZE)
     state[0], state[1], state[5], state[6] = -1.8, -1.8, 0.5, 0.5
     for k in range(20):

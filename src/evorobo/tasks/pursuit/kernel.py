@@ -19,7 +19,7 @@ either way, so walls need no sub-intervals). Eq. 1 is integrated by Simpson's ru
 interval, the midpoint positions from the cubic Hermite interpolant of the end positions and
 velocities.
 
-All random numbers come from a counter-based hash (splitmix64 finaliser chained over a key):
+All random numbers come from a counter-based hash (`draws`: splitmix64 chained over a key):
 
     sensor error:    (seed, 1, individual key, trial, 2 * sample + sensor)
     target heading:  (seed, 2, trial, sample, 0)   -- heading-walk target, shared by individuals
@@ -40,7 +40,16 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from evorobo.genomes.rand import mix as mix64  # the splitmix64 finaliser
+from evorobo.tasks.pursuit.draws import (
+    STREAM_SENSOR,
+    STREAM_TARGET,
+    key_hash,
+    key_last,
+    key_prefix,
+    normal,
+    target_action,
+    uniform,
+)
 from evorobo.tasks.pursuit.model import (
     P_AXIS_RADIAL,
     P_CV,
@@ -65,90 +74,16 @@ from evorobo.tasks.pursuit.model import (
     P_VROBOT,
     P_VTARGET,
     P_WEIGHT_IN,
-    TARGET_ACTION_CDF,
     TORQUES,
 )
 
-GOLD = np.uint64(0x9E3779B97F4A7C15)
-_S11 = np.uint64(11)
-_INV53 = 1.0 / 9007199254740992.0
 TWO_PI = 2.0 * math.pi
-STREAM_SENSOR, STREAM_TARGET, STREAM_INIT, STREAM_GP = 1, 2, 3, 4
 TRACE_COLS = ("time", "robot_x", "robot_y", "heading", "speed", "target_x", "target_y",
               "left", "right", "action")
 _TORQ = TORQUES.copy()  # the random target's actions (the default motor readings)
 STOP_ACTION = 4
-_CDF = TARGET_ACTION_CDF.copy()
 _GL = 0.5 / math.sqrt(3.0)  # 2-point Gauss-Legendre nodes at (1/2 -+ _GL) dt, weights dt / 2
 _EDGE_MARGIN = 1e-9  # rad: a reading this close to certain is computed with its error anyway
-
-
-@njit(cache=True)
-def key_hash(seed, stream, a, b, c):
-    h = mix64(np.uint64(seed) ^ GOLD)
-    h = mix64((h ^ np.uint64(stream)) + GOLD)
-    h = mix64((h ^ np.uint64(a)) + GOLD)
-    h = mix64((h ^ np.uint64(b)) + GOLD)
-    return mix64((h ^ np.uint64(c)) + GOLD)
-
-
-@njit(cache=True, inline="always")
-def key_prefix(seed, stream, a, b):
-    """`key_hash(seed, stream, a, b, c) == key_last(key_prefix(seed, stream, a, b), c)`."""
-    h = mix64(np.uint64(seed) ^ GOLD)
-    h = mix64((h ^ np.uint64(stream)) + GOLD)
-    h = mix64((h ^ np.uint64(a)) + GOLD)
-    return mix64((h ^ np.uint64(b)) + GOLD)
-
-
-@njit(cache=True, inline="always")
-def key_last(prefix, c):
-    return mix64((prefix ^ np.uint64(c)) + GOLD)
-
-
-@njit(cache=True)
-def uniform(h):
-    return float(h >> _S11) * _INV53
-
-
-@njit(cache=True)
-def normal(h):
-    """Standard normal from one hash value (Box-Muller, cosine branch)."""
-    u1 = (float(h >> _S11) + 0.5) * _INV53
-    u2 = float(mix64(h + GOLD) >> _S11) * _INV53
-    return math.sqrt(-2.0 * math.log(u1)) * math.cos(TWO_PI * u2)
-
-
-@njit(cache=True, inline="always")
-def target_action(u):
-    """The two-wheeled target's action for a uniform draw u (TARGET_ACTION_CDF)."""
-    a = 0
-    while a < 4 and u >= _CDF[a]:
-        a += 1
-    return a
-
-
-@njit(cache=True)
-def trial_setups(seed, n_trials, sample, t_min, t_max, half, min_gap):
-    """Start state and length of each trial: (rx, ry, rtheta, tx, ty, tphi, n_samples)."""
-    out = np.zeros((n_trials, 7))
-    for j in range(n_trials):
-        n = int(round((t_min + (t_max - t_min) * uniform(key_hash(seed, STREAM_INIT, j, 0, 0)))
-                      / sample))
-        attempt = 0
-        while True:
-            u = np.empty(6)
-            for k in range(6):
-                u[k] = uniform(key_hash(seed, STREAM_INIT, j, 1 + 6 * attempt + k, 0))
-            rx, ry = (2 * u[0] - 1) * half, (2 * u[1] - 1) * half
-            tx, ty = (2 * u[3] - 1) * half, (2 * u[4] - 1) * half
-            attempt += 1
-            if (rx - tx) ** 2 + (ry - ty) ** 2 >= min_gap * min_gap or attempt > 1000:
-                break
-        out[j, 0], out[j, 1], out[j, 2] = rx, ry, TWO_PI * u[2] - math.pi
-        out[j, 3], out[j, 4], out[j, 5] = tx, ty, TWO_PI * u[5] - math.pi
-        out[j, 6] = n
-    return out
 
 
 @njit(cache=True, inline="always")
@@ -496,21 +431,6 @@ def trace_lane(table, morph, P, setup, seed, key, trial):
     trace = np.zeros((int(setup[6]), 10))
     f, d = _lane(table, morph, P, setup, seed, key, trial, trace, True)
     return f, d, trace
-
-
-@njit(cache=True)
-def gp_noise(morphs_deg, keys, seed, ratio, sd, clip, low, high):
-    """Development with G-P noise: an individual is disturbed with probability `ratio`; then each
-    of its 6 angles gets a normal disturbance (sd, clipped to +-clip degrees), kept in range."""
-    out = morphs_deg.copy()
-    for i in range(out.shape[0]):
-        if uniform(key_hash(seed, STREAM_GP, keys[i], 6, 0)) >= ratio:
-            continue
-        for g in range(6):
-            z = sd * normal(key_hash(seed, STREAM_GP, keys[i], g, 0))
-            z = min(max(z, -clip), clip)
-            out[i, g] = min(max(out[i, g] + z, low[g]), high[g])
-    return out
 
 
 STATE_SIZE = 10  # (rx, ry, th, v, w, tx, ty, phi, target speed, target turn rate)

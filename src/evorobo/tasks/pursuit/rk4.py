@@ -14,19 +14,15 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from evorobo.tasks.pursuit.kernel import (
-    _TORQ,
+from evorobo.tasks.pursuit.draws import (
     STREAM_SENSOR,
     STREAM_TARGET,
-    _weight,
     key_hash,
     normal,
-    resolve_contacts,
-    sensor_axes,
-    sensor_on,
     target_action,
     uniform,
 )
+from evorobo.tasks.pursuit.kernel import _TORQ, _weight, resolve_contacts, sensor_axes, sensor_on
 from evorobo.tasks.pursuit.model import (
     P_AXIS_RADIAL,
     P_CV,

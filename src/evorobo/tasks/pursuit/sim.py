@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from evorobo.tasks.pursuit import kernel, rk4
+from evorobo.tasks.pursuit import draws, kernel, rk4
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW, Arena
 
 GP_NOISE_SD = 1.0 / 3.0  # deg; G-P disturbance is normal, clipped to +-1 deg (source: +-1 deg)
@@ -26,7 +26,7 @@ def _kernel(arena: Arena):
 
 
 def setups(arena: Arena, seed: int, n_trials: int) -> np.ndarray:
-    return kernel.trial_setups(np.uint64(seed), n_trials, arena.sample, arena.t_min, arena.t_max,
+    return draws.trial_setups(np.uint64(seed), n_trials, arena.sample, arena.t_min, arena.t_max,
                                arena.init_half, arena.diameter + 0.01)
 
 
@@ -48,7 +48,7 @@ def develop(morphs_deg, seed: int, ratio: float, keys=None, sd: float = GP_NOISE
         raise ValueError(f"G-P noise mode must be one of {GP_MODES}, got {mode!r}")
     keys = np.arange(len(morphs_deg), dtype=np.int64) if keys is None else keys
     share, sd = (float(ratio), float(sd)) if mode == "share" else (1.0, float(ratio) * sd)
-    return kernel.gp_noise(morphs_deg, np.asarray(keys, dtype=np.int64), np.uint64(seed),
+    return draws.gp_noise(morphs_deg, np.asarray(keys, dtype=np.int64), np.uint64(seed),
                            share, sd, float(clip), MORPH_LOW, MORPH_HIGH)
 
 
