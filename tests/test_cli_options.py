@@ -283,3 +283,79 @@ def test_reproduce_json_is_the_only_stdout(tmp_path, monkeypatch, capsys):
                  "--quiet"]) == 0
     cap = capsys.readouterr()
     assert "evorobo reproduce" not in cap.err and "| a study's table |" in cap.out
+
+
+# -- a command's options declared with config.param ---------------------------------------------
+def _params_parser():
+    from dataclasses import dataclass
+
+    from evorobo.config import param
+    from evorobo.errors import UserError
+
+    @dataclass(frozen=True, kw_only=True)
+    class Opts:
+        trials: int = param(4, min=1, max=10, help="trials")
+        share: float | None = param(None, min=0.0, max=1.0, min_open=True)
+        mode: str = param("fast", choices=("fast", "slow"))
+        name: str = param(help="a name")
+        flag: bool = param(False, help="a flag")
+
+        def validate(self):
+            if self.name == "bad":
+                raise UserError("--name: not that one")
+
+    p = argparse.ArgumentParser()
+    options.add_params(p, Opts)
+    return p, Opts
+
+
+def test_add_params_builds_the_options_from_the_fields():
+    p, opts = _params_parser()
+    args = p.parse_args(["--name", "x"])
+    assert vars(args) == {"trials": 4, "share": None, "mode": "fast", "name": "x", "flag": False}
+    assert options.checked(opts, args) == opts(name="x")
+    args = p.parse_args(["--name", "y", "--trials", "10", "--share", "1", "--mode", "slow",
+                         "--flag"])
+    assert options.checked(opts, args) == opts(trials=10, share=1.0, mode="slow", name="y",
+                                               flag=True)
+    with pytest.raises(SystemExit):  # a field without a default is a required option
+        p.parse_args([])
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["--trials", "0"], "--trials: must be >= 1, found 0"),
+    (["--trials", "11"], "--trials: must be <= 10, found 11"),
+    (["--share", "0"], "--share: must be > 0.0, found 0.0"),
+    (["--share", "nan"], "--share: expected a finite number, found nan"),
+    (["--mode", "medium"], "--mode: must be one of fast, slow; found 'medium'"),
+    (["--name", "bad"], "--name: not that one"),
+])
+def test_checked_names_the_option(argv, message):
+    from evorobo.errors import UserError
+
+    p, opts = _params_parser()
+    args = p.parse_args(["--name", "x", *argv])
+    with pytest.raises(UserError) as err:
+        options.checked(opts, args)
+    assert str(err.value) == message
+
+
+@pytest.mark.parametrize("argv,key", [
+    (["bench", "ant", "--repeats", "0"], "--repeats"),
+    (["bench", "ant", "--trail", "nowhere"], "nowhere"),
+    (["bench", "run", "--deap-runs", "-1"], "--deap-runs"),
+    (["bench", "run", "--runs", "0"], "--runs"),
+    (["bench", "strategies", "--generations", "0"], "--generations"),
+    (["bench", "pursuit", "--lanes", "1"], "--lanes"),
+    (["bench", "pursuit", "--accuracy-trials", "0"], "--accuracy-trials"),
+    (["bench", "pursuit", "--backward-speed", "2"], "--backward-speed"),
+    (["pursuit", "dt-study", "--genomes", "0"], "--genomes"),
+    (["pursuit", "dt-study", "--case", "C"], "--case"),
+    (["pursuit", "classify", "--tree", "STOP", "--morph", "0,10,0,0,10,0", "--min-share", "2"],
+     "--min-share"),
+    (["ant", "eval", "--steps", str(2**31), "--programs", "-"], "--steps"),
+])
+def test_each_command_checks_its_declared_options(capsys, argv, key):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("evorobo: error:") and key in err and "\n" not in err

@@ -168,7 +168,7 @@ def add_params(p, cls, names: tuple[str, ...] | None = None) -> None:
             p.add_argument(_flag(name), action="store_true", help=help_text)
             continue
         args = [a for a in typing.get_args(tp) if a is not type(None)] or [tp]
-        kind = args[0] if args[0] in (int, float) else str
+        kind = args[0] if args[0] in (int, float) else None  # a string as argparse reads it
         p.add_argument(_flag(name), type=kind, default=default, required=required,
                        metavar=name.upper(), help=help_text)
 
