@@ -52,6 +52,8 @@ def _read_lines(name: str) -> list[str]:
 
 
 def cmd_eval(args) -> int:
+    """`ant eval`: every line parsed first (a bad one: nothing printed), then one JSON line of
+    food and steps a controller."""
     import numpy as np
 
     from evorobo.tasks.ant.fsm_io import fsm_from_json, stack_fsms

@@ -17,6 +17,7 @@ from evorobo.tasks.pursuit import cli_options as opt
 
 
 def register(commands, bench, study) -> None:
+    """Add `pursuit table|eval|show|classify|dt-study|landscape`."""
     p = commands.add_parser("pursuit", help="the symmetry study's arena: tables, evaluation")
     sub = p.add_subparsers(dest="pursuit", metavar="WHAT", parser_class=type(p))
     sub.required = True
