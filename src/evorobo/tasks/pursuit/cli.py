@@ -85,6 +85,7 @@ def _table(args) -> int:
 def _eval(args) -> int:
     import numpy as np
 
+    from evorobo.files import check_output, write_output
     from evorobo.tasks.pursuit import sim
     from evorobo.tasks.pursuit.genome import parse_morph, parse_tree, table_json, table_of
 
@@ -92,24 +93,25 @@ def _eval(args) -> int:
     arena = o.arena()
     table = table_of(parse_tree(o.tree))
     morph = parse_morph(o.morph)
-    trace = _output_folder("--trace", args.trace) if args.trace else None
-    fit, ftr, dist = sim.evaluate(table[None], morph[None], arena, args.seed, args.trials)
-    if trace:
-        _, _, rows = sim.trace(table, morph, arena, args.seed, trial=0, key=0)
-        _write_whole("--trace", trace, lambda f: _write_trace(f, rows))
-    st = sim.setups(arena, args.seed, args.trials)
+    if args.trace:
+        check_output(args.trace, "--trace")
+    fit, ftr, dist = sim.evaluate(table[None], morph[None], arena, o.seed, o.trials)
+    if args.trace:  # written whole (a temporary name, then a rename); a link written through
+        _, _, rows = sim.trace(table, morph, arena, o.seed, trial=0, key=0)
+        write_output(args.trace, lambda f: _write_trace(f, rows), "--trace")
+    st = sim.setups(arena, o.seed, o.trials)
     out = {"case": arena.case, "fitness": float(fit[0]), "table": table_json(table),
            "trial_fitness": ftr[0].tolist(), "mean_distance": dist[0].tolist(),
            "trial_seconds": (st[:, 6] * arena.sample).tolist(), "dt": arena.dt,
            "integrator": arena.integrator, "sensor_axis": arena.sensor_axis,
-           "target": arena.target, **arena.motor_reading(), "seed": args.seed}
+           "target": arena.target, **arena.motor_reading(), "seed": o.seed}
     if args.json:
         print(dumps(out))
     else:
         trials = ", ".join(f"{f:.4g}" for f in out["trial_fitness"])
         print(f"case {arena.case}: fitness {out['fitness']:.6g} (lower is better) over "
-              f"{args.trials} trial{'s' if args.trials != 1 else ''} [{trials}], mean distance "
-              f"{float(np.mean(out['mean_distance'])):.3f} m, seed {args.seed}; table "
+              f"{o.trials} trial{'s' if o.trials != 1 else ''} [{trials}], mean distance "
+              f"{float(np.mean(out['mean_distance'])):.3f} m, seed {o.seed}; table "
               f"{json.dumps(out['table'])}")
     return 0 if np.isfinite(fit[0]) else 1
 
@@ -127,26 +129,6 @@ def _write_trace(f, rows) -> None:
                 f"{ACTIONS[int(r[9])]}\n")
 
 
-def _output_folder(key: str, path):
-    """The output path, after checking (`evorobo.files.check_output`) that its folder exists
-    and is a folder, that the name can be looked up and that it is not a folder."""
-    from pathlib import Path
-
-    from evorobo.files import check_output
-
-    check_output(path, key)
-    return Path(path)
-
-
-def _write_whole(key: str, path, write) -> None:
-    """Write a text file whole (a temporary name, then a rename); a symbolic link is written
-    through and a device (/dev/null, /dev/full) written into, never replaced; any OS error is
-    one line naming the option, and no temporary file is left (see `evorobo.files`)."""
-    from evorobo.files import write_output
-
-    write_output(path, write, key)
-
-
 def _show(args) -> int:
     import os
     import shutil
@@ -154,6 +136,7 @@ def _show(args) -> int:
     from pathlib import Path
 
     from evorobo.errors import UserError
+    from evorobo.files import check_output
     from evorobo.tasks.pursuit import pictures
     from evorobo.tasks.pursuit.genome import parse_morph, parse_tree, table_of
 
@@ -162,7 +145,8 @@ def _show(args) -> int:
     arena = o.arena()
     table = table_of(parse_tree(o.tree))
     morph = parse_morph(o.morph)
-    prefix = _output_folder("--out", args.out)
+    check_output(args.out, "--out")
+    prefix = Path(args.out)
     if not prefix.name:
         raise UserError(f"--out: {args.out!r} has no file name prefix")
     # draw into a fresh folder beside the outputs, then move the files in: nothing is left
@@ -174,8 +158,8 @@ def _show(args) -> int:
         raise UserError(f"--out: cannot write in {str(prefix.parent)!r} "
                         f"({exc.strerror or exc})") from None
     try:
-        made = pictures.show_individual(table, morph, arena, args.seed, work / prefix.name,
-                                        seconds, title=args.tree)
+        made = pictures.show_individual(table, morph, arena, o.seed, work / prefix.name,
+                                        seconds, title=o.tree)
         files = []
         for f in made:
             dest = prefix.parent / Path(f).name
@@ -199,8 +183,8 @@ def _classify(args) -> int:
     morph = parse_morph(o.morph)
     seed = cl.SEED if o.seed is None else o.seed
     share = cl.MIN_SHARE if o.min_share is None else o.min_share
-    res = cl.classify(table, morph, arena, trials=args.trials, seed=seed, min_share=share)
-    out = {"case": arena.case, **res.to_json(), "trials": args.trials, "seed": seed,
+    res = cl.classify(table, morph, arena, trials=o.trials, seed=seed, min_share=share)
+    out = {"case": arena.case, **res.to_json(), "trials": o.trials, "seed": seed,
            "min_share": share, "sensor_axis": arena.sensor_axis, "target": arena.target,
            **arena.motor_reading()}
     if args.json:
