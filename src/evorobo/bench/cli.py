@@ -15,8 +15,7 @@ from evorobo import options
 from evorobo.config import param
 from evorobo.errors import UserError
 from evorobo.options import add_params, checked, dumps
-
-STEPS_MAX = 2**31 - 1  # the ant kernel counts steps in int32
+from evorobo.tasks.ant.cli import STEPS_MAX
 
 
 @dataclass(frozen=True, kw_only=True)
