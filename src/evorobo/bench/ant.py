@@ -120,7 +120,7 @@ def bench_ant(
         "on compiled tables with loop detection off, so every step is simulated; all threads",
     }
     try:
-        from evorobo.tasks.ant.deap_ref import DeapAntEvaluator
+        from evorobo.bench.deap_ant import DeapAntEvaluator
     except ImportError:
         result["deap"] = "not installed (pip install 'evorobo[bench]')"
         return result

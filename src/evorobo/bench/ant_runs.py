@@ -4,7 +4,7 @@ Both sides run the same experiment: population 500, 51 generations (no early sto
 ramped half-and-half (depths 2..6), tournaments of 7, crossover 0.9 with 90 % internal crossover
 points, reproduction 0.1, depth limit 17. DEAP uses its `eaSimple` loop (which evaluates only
 changed individuals), `cxOnePointLeafBiased(termpb=0.1)` under `staticLimit(height, 17)` and the
-DEAP ant evaluator of `evorobo.tasks.ant.deap_ref`. Each side runs in a pool of worker processes
+DEAP ant evaluator of `evorobo.bench.deap_ant`. Each side runs in a pool of worker processes
 (one Numba thread each); a run's CPU time is measured inside its worker, after a warm-up run that
 loads the Numba caches, so process start-up and compilation are reported apart (and any compilation
 left, under Numba's compiler lock, is not counted in a run's seconds)."""
@@ -95,7 +95,7 @@ def _deap_warmup(_: int) -> float:
     t = time.perf_counter()
     import deap.algorithms  # noqa: F401
 
-    import evorobo.tasks.ant.deap_ref  # noqa: F401
+    import evorobo.bench.deap_ant  # noqa: F401
     return time.perf_counter() - t
 
 
@@ -105,7 +105,7 @@ def _deap_run(config: dict, index: int) -> dict:
 
     from deap import algorithms, base, creator, gp, tools
 
-    from evorobo.tasks.ant.deap_ref import DeapAntEvaluator
+    from evorobo.bench.deap_ant import DeapAntEvaluator
     from evorobo.tasks.ant.trails import load_trail
 
     g, e, t = config["genome"], config["evolution"], config["task"]

@@ -9,7 +9,7 @@ of 17 (`staticLimit`, which keeps the parent when a child is too deep: Koza's ru
 0.1 (`varAnd` copies the pairs it does not cross), no mutation, no size limit. The loop is
 `eaSimple`'s (select, `varAnd`, evaluate the changed individuals) with one change: it stops at
 the first generation that holds a solution, and reports that generation (P(M, i) needs nothing
-more). The ant is `deap_ref`'s, with evorobo's semantics. DEAP is a `bench` extra.
+more). The ant is `evorobo.bench.deap_ant`'s, with evorobo's semantics. DEAP is a `bench` extra.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ def run(trail_name: str, steps: int, seed: int, index: int, params: dict | None 
 
     from deap import algorithms, base, creator, gp, tools
 
-    from evorobo.tasks.ant.deap_ref import DeapAntEvaluator
+    from evorobo.bench.deap_ant import DeapAntEvaluator
     from evorobo.tasks.ant.trails import load_trail
 
     p = {**KOZA_DEAP, **(params or {})}
