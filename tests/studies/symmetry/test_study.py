@@ -3,7 +3,7 @@
 import dataclasses
 
 from evorobo.studies import symmetry
-from evorobo.tasks.pursuit.analysis import analyse
+from evorobo.studies.symmetry.robot import analyse
 from evorobo.tasks.pursuit.genome import parse_tree, table_of
 
 TINY = dataclasses.replace(symmetry.QUICK, runs=2, population=16, generations=3, top_k=3, trials=1,

@@ -42,9 +42,9 @@ def elite_rows(store, spec, params: SymmetryParams, config: dict | None = None) 
     so a database made under the first model is analysed under the model it was run with."""
     import numpy as np
 
+    from evorobo.studies.symmetry.classify import classify
+    from evorobo.studies.symmetry.robot import analyse as analyse_one
     from evorobo.tasks.pursuit import sim
-    from evorobo.tasks.pursuit.analysis import analyse as analyse_one
-    from evorobo.tasks.pursuit.classify import classify
     from evorobo.tasks.pursuit.genome import parse_tree, table_of
 
     el = store.elites(spec["name"])

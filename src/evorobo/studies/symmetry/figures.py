@@ -120,7 +120,8 @@ def figures(per, gens, specs, params, out: Path, result) -> list[str]:
     fig.tight_layout()
     files.append(_save(fig, out / "fitness_curves.png"))
     # state-action spaces and a chase of typical elites
-    from evorobo.tasks.pursuit import pictures, sim
+    from evorobo.studies.symmetry import pictures
+    from evorobo.tasks.pursuit import sim
     from evorobo.tasks.pursuit.model import Arena
 
     for key, ex in examples(per, params).items():

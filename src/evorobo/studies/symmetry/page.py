@@ -230,7 +230,7 @@ def landscape_block(sec: dict, figdir: Path, res: dict) -> None:
         table = md_table(f"{title}\n\n{md}") if md else None
         if table is not None:
             sec["tables"].append(table)
-    from evorobo.tasks.pursuit import landscape_summary as ls
+    from evorobo.studies.symmetry import landscape_summary as ls
 
     elites = {c: {"elites": v["fitness_elites"], "best": v["fitness_best_per_run"]}
               for c, v in (res.get("cases") or {}).items()}

@@ -1,7 +1,7 @@
 """Model or search: the symmetry study's runs measured against the landscape
 (docs/symmetry-study.md, "Model or search").
 
-The landscape (`evorobo pursuit landscape`, evorobo.tasks.pursuit.landscape) gives each case's
+The landscape (`evorobo pursuit landscape`, evorobo.studies.symmetry.landscape) gives each case's
 optimum over every decision table and morphology. Against it:
 
 - **Find rule.** A run *finds* the optimum when its best final elite, re-measured on the
@@ -134,7 +134,7 @@ def store(dirs: list[str], commands: dict | None = None) -> dict:
 def landscape_md(stored: dict) -> str:
     """Per reading and case: the optimum, the best Type I and Type II, the chapter's robots
     free and constrained (fitness [95 %], lower is better)."""
-    from evorobo.tasks.pursuit.landscape_tables import CLASS_NAMES
+    from evorobo.studies.symmetry.landscape_tables import CLASS_NAMES
 
     def cell(e):
         if not e:
@@ -215,7 +215,7 @@ def run_rows(store, name: str, arena, optimum: float, validate_trials: int,
              effort: bool = True) -> list[dict]:
     """Per run of experiment `name`: its best final elite re-measured on the validation trials,
     whether it finds the optimum, and the first generation whose best does (-1: none)."""
-    from evorobo.tasks.pursuit.landscape import VALIDATE_SEED, trial_fitness
+    from evorobo.studies.symmetry.landscape import VALIDATE_SEED, trial_fitness
 
     el = store.elites(name)
     top = el[el["kind"] == "top"]
@@ -239,7 +239,7 @@ def run_rows(store, name: str, arena, optimum: float, validate_trials: int,
 
 def _first_success(best, arena, optimum, validate_trials, cache) -> int:
     """The first generation whose stored best is within the margin of the optimum."""
-    from evorobo.tasks.pursuit.landscape import VALIDATE_SEED, trial_fitness
+    from evorobo.studies.symmetry.landscape import VALIDATE_SEED, trial_fitness
 
     best = best.sort_values("generation")
     keys = [json.dumps(g, sort_keys=True) for g in best["genome"]]
@@ -425,7 +425,7 @@ def verdicts_md(rows: list[dict], title: str) -> str:
 def redraw(d: Path, elites: dict, chapter: dict) -> str:
     """A landscape folder's figure drawn again from its JSON files (the figure's code may have
     changed since the landscape ran; the numbers do not)."""
-    from evorobo.tasks.pursuit.landscape_summary import figure
+    from evorobo.studies.symmetry.landscape_summary import figure
 
     res = {c: json.loads((d / f"landscape_{c}.json").read_text()) for c in ("A", "B")
            if (d / f"landscape_{c}.json").exists()}

@@ -47,14 +47,14 @@ import numpy as np
 from evorobo.errors import UserError
 
 # figure and summary_md: what `evorobo pursuit landscape` draws and prints of a landscape
-from evorobo.tasks.pursuit.landscape_summary import (  # noqa: F401
+from evorobo.studies.symmetry.landscape_summary import (  # noqa: F401
     classify_label,
     figure,
     interval,
     model_json,
     summary_md,
 )
-from evorobo.tasks.pursuit.landscape_tables import (
+from evorobo.studies.symmetry.landscape_tables import (
     CHAPTER_TREES,
     TYPE_I_AXIS,
     TYPE_II_THETA,

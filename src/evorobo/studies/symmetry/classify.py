@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from evorobo.tasks.pursuit.analysis import (
+from evorobo.studies.symmetry.robot import (
     DEFAULT_NEAR,
     DEFAULT_REACH,
     CrossPoint,

@@ -7,8 +7,8 @@ import sys
 import numpy as np
 import pytest
 
-from evorobo.tasks.pursuit.analysis import analyse
-from evorobo.tasks.pursuit.classify import classify, classify_states
+from evorobo.studies.symmetry.classify import classify, classify_states
+from evorobo.studies.symmetry.robot import analyse
 from evorobo.tasks.pursuit.genome import parse_tree, table_of
 from evorobo.tasks.pursuit.model import MOVE_B, MOVE_F, TURN_L, TURN_R, Arena
 

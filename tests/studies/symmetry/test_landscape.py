@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from evorobo.errors import UserError
-from evorobo.tasks.pursuit import landscape as ls
-from evorobo.tasks.pursuit import landscape_summary as lsum
-from evorobo.tasks.pursuit import landscape_tables as lt
-from evorobo.tasks.pursuit.analysis import action_at
+from evorobo.studies.symmetry import landscape as ls
+from evorobo.studies.symmetry import landscape_summary as lsum
+from evorobo.studies.symmetry import landscape_tables as lt
+from evorobo.studies.symmetry.robot import action_at
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW, Arena
 
 pytest.importorskip("cma")

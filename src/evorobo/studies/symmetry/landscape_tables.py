@@ -1,4 +1,4 @@
-"""The tables and morphologies of the pursuit landscape (`evorobo.tasks.pursuit.landscape`):
+"""The tables and morphologies of the pursuit landscape (`evorobo.studies.symmetry.landscape`):
 the 625 decision tables, their mirror classes, the morphology parametrisations searched, and
 the chapter's arrangements (Type I's sensor axis, Type II's cross point) as constraints."""
 
@@ -146,7 +146,7 @@ def type_i_morph(x, sensor_axis: str) -> np.ndarray:
 def type_ii_feasible(table, morph, sensor_axis: str) -> tuple[bool, float]:
     """(feasible, how far off): a functionally symmetric actual cross point within
     TYPE_II_THETA deg of the heading, from the sensor geometry."""
-    from evorobo.tasks.pursuit.analysis import analyse
+    from evorobo.studies.symmetry.robot import analyse
 
     res = analyse(table, morph, sensor_axis=sensor_axis)
     if not res.symmetric or res.theta_cpa is None:

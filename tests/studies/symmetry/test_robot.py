@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from evorobo.tasks.pursuit import analysis as an
+from evorobo.studies.symmetry import robot as an
 from evorobo.tasks.pursuit.genome import parse_tree, table_of
 from evorobo.tasks.pursuit.model import MOVE_B, MOVE_F, TURN_L, TURN_R
 

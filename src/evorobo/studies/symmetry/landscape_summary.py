@@ -9,14 +9,14 @@ import math
 
 import numpy as np
 
-from evorobo.tasks.pursuit.landscape_tables import CLASS_NAMES, STATES
+from evorobo.studies.symmetry.landscape_tables import CLASS_NAMES, STATES
 from evorobo.tasks.pursuit.model import Arena
 
 
 # -- an optimum: its class, its interval, the model ----------------------------------------------
 def classify_label(table, morph, arena: Arena, trials: int) -> dict:
     """The class of one optimum on the states it meets (classify.classify)."""
-    from evorobo.tasks.pursuit.classify import classify
+    from evorobo.studies.symmetry.classify import classify
 
     res = classify(np.asarray(table, np.int8), morph, arena, trials=trials)
     kind = res.kind

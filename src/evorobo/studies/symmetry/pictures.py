@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from evorobo.tasks.pursuit import analysis as an
+from evorobo.studies.symmetry import robot as an
 from evorobo.tasks.pursuit.model import ACTIONS, Arena
 
 COLOURS = {"MOVE_F": "#4daf4a", "TURN_L": "#377eb8", "TURN_R": "#e41a1c", "MOVE_B": "#984ea3",

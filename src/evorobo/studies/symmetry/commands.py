@@ -1,0 +1,237 @@
+"""`evorobo pursuit show|classify|landscape`: the symmetry study's analyses of the pursuit arena,
+added to the arena's `pursuit` command (`evorobo.tasks.pursuit.cli`). Options are declared in
+`evorobo.tasks.pursuit.cli_options` and checked before any work starts (one line, exit 2)."""
+
+from __future__ import annotations
+
+import json
+
+from evorobo import options
+from evorobo.options import add_params, checked, dumps
+from evorobo.tasks.pursuit import cli_options as opt
+
+
+def register(commands, bench, study) -> None:
+    """Add `pursuit show|classify|landscape` to the arena's `pursuit` command."""
+    sub = commands.choices["pursuit"].subcommands
+    s = sub.add_parser("show", help="pictures of one individual: state-action space, "
+                                    "trajectory, animation")
+    add_params(s, opt.Show, opt.INDIVIDUAL_NAMES)
+    options.add_seed(s, 0, "0; it draws the trial and the sensors' errors")
+    s.add_argument("--out", default="pursuit", help="file name prefix")
+    add_params(s, opt.Show, ("seconds",))
+    s.set_defaults(func=_show)
+
+    c = sub.add_parser("classify", help="Type I / Type II of one robot on the sensor states it "
+                                        "meets in traced trials")
+    add_params(c, opt.Classify, (*opt.INDIVIDUAL_NAMES, "trials"))
+    options.add_seed(c, None, "the symmetry study's classification seed; it draws the trials")
+    add_params(c, opt.Classify, ("min_share",))
+    options.add_json(c, "type, sensors used, occupancy, regions, cross points, theta_cpa; the "
+                        "default is a short summary")
+    c.set_defaults(func=_classify)
+
+    ls = sub.add_parser("landscape", help="every decision table's optimum: the morphology of "
+                                          "each of the 625 (L, R) -> action tables optimised "
+                                          "by CMA-ES (needs pycma)")
+    add_params(ls, opt.Landscape, ("case", "dt", "budget", "popsize", "validate_trials"))
+    ls.add_argument("--elites", default=None,
+                    help="a symmetry study's summary.json whose final elites' fitness to draw "
+                         "beside the landscape (default: the full study's stored summary)")
+    ls.add_argument("--out", default=None, help="folder for landscape_A.json, landscape_B.json, "
+                                                "landscape.png and landscape.md")
+    options.add_seed(ls, 2020, "2020; it seeds the CMA-ES searches")
+    options.add_quiet(ls)
+    options.add_json(ls, "the landscape of each case; the default is a short table")
+    add_params(ls, opt.Landscape, opt.MODEL_NAMES)
+    ls.set_defaults(func=_landscape)
+
+
+
+STUDY_DT = {"A": 0.05, "B": 0.02}  # the symmetry study's steps (presets: dt_a, dt_b)
+# The full study's stored summary: the GP elites drawn beside the landscape.
+STORED_SUMMARY = "studies/data/symmetry_full.json"
+
+
+class _Progress:
+    """Progress of the landscape on stderr: a bar on a terminal, a line every 15 s otherwise."""
+
+    def __init__(self, quiet: bool):
+        import sys
+
+        self.quiet, self.tty = quiet, sys.stderr.isatty()
+        self.bar = None
+        self.last = 0.0
+        if not quiet and self.tty:
+            from rich.console import Console
+            from rich.progress import Progress
+
+            self.bar = Progress(console=Console(stderr=True), transient=True)
+            self.bar.start()
+            self.task = self.bar.add_task("landscape", total=1)
+
+    def callback(self, case: str):
+        import sys
+        import time
+
+        def tick(stage, done, total):
+            if self.quiet:
+                return
+            if self.bar is not None:
+                self.bar.update(self.task, description=f"case {case}: {stage}", completed=done,
+                                total=max(total, 1))
+            elif time.monotonic() - self.last > 15 or done == total:
+                self.last = time.monotonic()
+                print(f"landscape case {case}: {stage} {done}/{total}", file=sys.stderr,
+                      flush=True)
+        return tick
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+
+
+# -- commands -----------------------------------------------------------------------------------
+def _show(args) -> int:
+    import os
+    import shutil
+    import tempfile
+    from pathlib import Path
+
+    from evorobo.errors import UserError
+    from evorobo.files import check_output
+    from evorobo.studies.symmetry import pictures
+    from evorobo.tasks.pursuit.genome import parse_morph, parse_tree, table_of
+
+    o = checked(opt.Show, args)
+    seconds = o.seconds
+    arena = o.arena()
+    table = table_of(parse_tree(o.tree))
+    morph = parse_morph(o.morph)
+    check_output(args.out, "--out")
+    prefix = Path(args.out)
+    if not prefix.name:
+        raise UserError(f"--out: {args.out!r} has no file name prefix")
+    # draw into a fresh folder beside the outputs, then move the files in: nothing is left
+    # behind when a picture fails or the folder cannot be written
+    try:
+        work = Path(tempfile.mkdtemp(prefix=f".{prefix.name}.", suffix=".part",
+                                     dir=prefix.parent))
+    except OSError as exc:
+        raise UserError(f"--out: cannot write in {str(prefix.parent)!r} "
+                        f"({exc.strerror or exc})") from None
+    try:
+        made = pictures.show_individual(table, morph, arena, o.seed, work / prefix.name,
+                                        seconds, title=o.tree)
+        files = []
+        for f in made:
+            dest = prefix.parent / Path(f).name
+            os.replace(f, dest)
+            files.append(str(dest))
+    except OSError as exc:
+        raise UserError(f"--out: cannot write {str(prefix)!r}* ({exc.strerror or exc})") from None
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    print(json.dumps({"files": files}))
+    return 0
+
+
+def _classify(args) -> int:
+    from evorobo.studies.symmetry import classify as cl
+    from evorobo.tasks.pursuit.genome import parse_morph, parse_tree, table_of
+
+    o = checked(opt.Classify, args)
+    arena = o.arena()
+    table = table_of(parse_tree(o.tree))
+    morph = parse_morph(o.morph)
+    seed = cl.SEED if o.seed is None else o.seed
+    share = cl.MIN_SHARE if o.min_share is None else o.min_share
+    res = cl.classify(table, morph, arena, trials=o.trials, seed=seed, min_share=share)
+    out = {"case": arena.case, **res.to_json(), "trials": o.trials, "seed": seed,
+           "min_share": share, "sensor_axis": arena.sensor_axis, "target": arena.target,
+           **arena.motor_reading()}
+    if args.json:
+        print(dumps(out))
+    else:
+        regions = "; ".join(f"{r['action']} on {','.join(r['states'])} ({100 * r['share']:.0f} %)"
+                            for r in out["regions"])
+        theta = "none" if res.theta_cpa is None else f"{res.theta_cpa:.1f} deg"
+        print(f"case {arena.case}: Type {res.kind} (sensors used: "
+              f"{','.join(res.sensors_used) or 'none'}; regions: {regions}; theta_cpa {theta}; "
+              f"{res.samples} samples)")
+    return 0
+
+
+def gp_elites(path) -> dict:
+    """case -> {"elites": (mean, sd, n), "best": (mean, sd, n)} from a symmetry summary.json
+    (the study's, or the stored full study's, whose tables sit under "result")."""
+    from pathlib import Path
+
+    from evorobo.errors import UserError
+
+    try:
+        data = json.loads(Path(path).read_text())
+    except (OSError, ValueError) as exc:
+        raise UserError(f"--elites: cannot read {str(path)!r} ({exc})") from None
+    data = data.get("result", data) if isinstance(data, dict) else {}
+    cases = data.get("cases") if isinstance(data, dict) else None
+    if not isinstance(cases, dict):
+        raise UserError(f"--elites: {str(path)!r} is not a symmetry study summary (no cases)")
+    out = {}
+    for case, c in cases.items():
+        if isinstance(c, dict) and "fitness_elites" in c:
+            out[case] = {"elites": tuple(c["fitness_elites"]),
+                         "best": tuple(c.get("fitness_best_per_run") or ())}
+    return out
+
+
+def _landscape(args) -> int:
+    import sys
+    import time
+    from pathlib import Path
+
+    import evorobo
+    from evorobo.files import check_output_dir, ensure_dir, write_outputs
+    from evorobo.studies.symmetry import landscape as ls
+    from evorobo.tasks.pursuit.model import INTEGRATORS, Arena
+
+    o = checked(opt.Landscape, args)
+    cases = opt.cases_of(o.case, "--case")
+    model, dt = o.arena_keys(), o.dt
+    budget = ls.Budget(validate_trials=o.validate_trials, seed=o.seed,
+                       popsize=o.popsize).scaled(o.budget)
+    budget.check()
+    elites_path = args.elites or Path(evorobo.__file__).parent / STORED_SUMMARY
+    elites = gp_elites(elites_path) if (args.elites or Path(elites_path).exists()) else {}
+    out = check_output_dir(args.out) if args.out else None
+    ls._cma()  # a missing pycma is one line before any work
+    arenas = {c: Arena(c, dt=STUDY_DT[c] if dt is None else dt, integrator=INTEGRATORS[0],
+                       **model) for c in cases}
+    show = _Progress(args.quiet)
+    results, seconds = {}, {}
+    for case in cases:
+        t0 = time.perf_counter()
+        results[case] = ls.landscape(arenas[case], budget, show.callback(case))
+        seconds[case] = round(time.perf_counter() - t0, 1)
+        results[case]["seconds"] = seconds[case]
+    show.close()
+    md = ls.summary_md(results, elites)
+    if out is not None:  # every file or none
+        ensure_dir(out)
+        chapter = {"A": 0.218, "B": 0.278}  # Table 2's elite fitness
+        files = [(out / f"landscape_{case}.json",
+                  lambda f, r=res: f.write(json.dumps(r, indent=1, default=float) + "\n"), False)
+                 for case, res in results.items()]
+        files += [(out / "landscape.md", lambda f: f.write(md), False),
+                  (out / "landscape.png", lambda f: ls.figure(results, f, elites, chapter), True)]
+        write_outputs(files)
+    if args.json:
+        print(json.dumps(results[cases[0]] if len(cases) == 1 else results, default=float))
+    else:
+        print(md, end="")
+        print(f"seconds: {', '.join(f'{c} {s:g}' for c, s in seconds.items())}"
+              + (f"; files in {out}" if out is not None else ""))
+    if not args.quiet:
+        print(f"landscape: {', '.join(f'case {c} {s:g} s' for c, s in seconds.items())}",
+              file=sys.stderr)
+    return 0
