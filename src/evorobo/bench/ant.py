@@ -72,6 +72,9 @@ def bench_ant(
     repeats: int = 7,
     seed: int = 2026,
 ) -> dict:
+    """`evorobo bench ant`: ant-steps per second of the evorobo kernel against DEAP's evaluator on
+    `programs` random Koza programs (medians of `repeats`, side by side), with agreement
+    checked."""
     trail = load_trail(trail_name)
     codes, lengths = random_programs(programs, seed)
     # Warm-up (JIT load from cache) before timing.

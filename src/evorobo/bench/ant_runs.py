@@ -210,6 +210,8 @@ def plot(ours: dict, theirs: dict | None, path) -> None:
 
 def bench_run(runs: int = 20, deap_runs: int | None = None, workers: int = 2,
               seed: int = 2024, quiet: bool = False, plot_path=None) -> dict:
+    """`evorobo bench run`: whole Santa Fe GP runs at Koza's settings, evorobo against DEAP in
+    worker pools; CPU seconds per run, success and the targets (see the module docstring)."""
     from rich.console import Console
     from rich.progress import Progress
 

@@ -23,10 +23,12 @@ def _progn(*args):
 
 
 def prog2(out1, out2):
+    """DEAP's `prog2`: run two branches in turn."""
     return partial(_progn, out1, out2)
 
 
 def prog3(out1, out2, out3):
+    """DEAP's `prog3`: run three branches in turn."""
     return partial(_progn, out1, out2, out3)
 
 
@@ -35,6 +37,8 @@ def _if_then_else(condition, out1, out2):
 
 
 class AntSimulator:
+    """DEAP's artificial-ant simulator with evorobo's semantics (the move limit, the trail,
+    eating), the peer of the ant kernel."""
     direction = ["north", "east", "south", "west"]
     dir_row = [-1, 0, 1, 0]
     dir_col = [0, 1, 0, -1]
@@ -90,6 +94,7 @@ class AntSimulator:
 
 
 def make_pset(ant: AntSimulator) -> gp.PrimitiveSet:
+    """The Koza ant's primitive set in DEAP, bound to `ant`."""
     pset = gp.PrimitiveSet("MAIN", 0)
     pset.addPrimitive(ant.if_food_ahead, 2)
     pset.addPrimitive(prog2, 2)

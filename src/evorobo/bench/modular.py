@@ -36,6 +36,8 @@ def bench_body(n_modules: int = 8):
 
 
 def run_bench(modules: int = 8, duration: float = 10.0, repeats: int = 5) -> dict:
+    """`evorobo bench modular`: one modular-robot episode through evorobo's evaluator against a
+    bare MuJoCo loop (medians of `repeats`), and where an episode's time goes."""
     import mujoco
 
     from evorobo.tasks.modular.body import ModuleSpec

@@ -252,6 +252,9 @@ def numpy_twin(lanes: int = 600, seconds: float = 20.0, dt: float = 0.05, repeat
 def bench_case(case: str, dt: float = 0.05, rk4_dt: float | None = None, genomes: int = 300,
                trials: int = 5, accuracy_genomes: int = 100, accuracy_trials: int = 4,
                repeats: int = 3, seed: int = 7, **model) -> dict:
+    """One case of `evorobo bench pursuit`: robot-seconds per second of the exact kernel and the
+    RK4 kernel (and its NumPy twin) on a study-sized generation, and their accuracy against RK4 at
+    1 ms."""
     rk4_dt = RK4_DT[case] if rk4_dt is None else rk4_dt
     fast = Arena(case, dt=dt, integrator="exact", **model)
     slow = Arena(case, dt=rk4_dt, integrator="rk4", **model)
@@ -289,6 +292,8 @@ def run_bench(cases=("A", "B"), dt: float = 0.05, rk4_dt: dict | None = None, ge
               trials: int = 5, accuracy_genomes: int = 100, accuracy_trials: int = 4,
               lanes: int = 600, seconds: float = 20.0, repeats: int = 3, seed: int = 7,
               **model) -> dict:
+    """`evorobo bench pursuit`: `bench_case` for each case, with the threads and the model
+    named."""
     rk4_dt = rk4_dt or {}
     out = {"threads": numba.get_num_threads(), "repeats": repeats,
            "sensor_axis": model.get("sensor_axis", "radial"),

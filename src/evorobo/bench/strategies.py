@@ -218,6 +218,8 @@ def cases(quick: bool = False):
 
 
 def run(generations: int = 50, blocks: int = 7, quick: bool = False, progress=None) -> dict:
+    """`evorobo bench strategies`: each strategy's ask + tell per generation against its library
+    called directly (alternating blocks, medians); rows of seconds and ratios."""
     rows = []
     for strategy, setting, mk_ours, mk_peer, peer in cases(quick):
         if progress:

@@ -13,6 +13,7 @@ STRATEGIES = ("cmaes", "map-elites", "nsga2")  # their [strategy] keys (evolve/s
 
 
 def register(commands, bench, study) -> None:
+    """Register the `config show` command."""
     p = commands.add_parser("config", help="describe config keys (defaults, ranges, help)")
     sub = p.add_subparsers(dest="config_command", metavar="ACTION", parser_class=type(p))
     sub.required = True
@@ -44,6 +45,7 @@ def _block(title: str, cls, doc: str | None = None) -> str:
 
 
 def section_text(name: str) -> str:
+    """The keys of a config section (`experiment`, `evolution`) as Markdown."""
     from evorobo.evolve.api import ExperimentConfig
     from evorobo.evolve.loop import EvolutionParams
 
@@ -52,16 +54,19 @@ def section_text(name: str) -> str:
 
 
 def strategy_text(name: str) -> str:
+    """The `[strategy]` keys of strategy `name` as Markdown."""
     from evorobo.evolve.strategies.registry import config_class
 
     return _block(f'[strategy] with evolution.strategy = "{name}"', config_class(name))
 
 
 def genome_text(kind: str, cls) -> str:
+    """The `[genome]` keys of genome kind `kind` (its config class `cls`) as Markdown."""
     return _block(f'[genome] kind = "{kind}"', cls)
 
 
 def task_text(kind: str) -> str:
+    """The `[task]` keys of task `kind`, with the genome kinds it takes, as Markdown."""
     from evorobo.tasks.resolve import genome_kinds, task_module
 
     task = task_module(kind)
@@ -83,6 +88,8 @@ def task_text(kind: str) -> str:
 
 
 def describe_kind(kind: str) -> str:
+    """The keys of a section, strategy, genome kind or task, whichever `kind` names, as
+    Markdown."""
     from evorobo.genomes.configs import GENOME_KINDS
 
     if kind in SECTIONS:

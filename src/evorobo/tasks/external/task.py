@@ -24,6 +24,8 @@ FITNESS_LABEL = "score (from outside evorobo)"
 
 @dataclass(frozen=True)
 class TaskConfig:
+    """`[task]` keys of a task scored outside evorobo (ask/tell): the direction, success,
+    determinism and the FSM alphabet."""
     maximize: bool = param(True, help="whether larger scores are better")
     success: float | None = param(None, help="a score at least this (maximising; at most, "
                                              "minimising) solves the task (none: never)")
@@ -42,6 +44,8 @@ _outside.external = True  # `evorobo run` refuses the task before it starts
 
 
 def build(task: TaskConfig, genome: dict) -> Problem:
+    """The `Problem` of an external task: its genome space; its scores come from the user through
+    tell."""
     kind = genome.get("kind", "vector")
     cfg = section(GENOME_KINDS[kind], {k: v for k, v in genome.items() if k != "kind"},
                   "genome")

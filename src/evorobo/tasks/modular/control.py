@@ -35,6 +35,8 @@ HOBBY_SERVO_SPEED = np.deg2rad(60.0) / 0.1  # rad/s: 60 degrees per 0.1 s
 
 
 class Controller(Protocol):
+    """What drives a body's joints: a sequence of servo targets (open loop), or targets computed
+    from sensors as it runs (closed loop)."""
     closed_loop: bool
 
     def control_sequence(self, nstep: int, dt: float, settle_steps: int) -> np.ndarray: ...

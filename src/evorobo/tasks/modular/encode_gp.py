@@ -114,6 +114,8 @@ class _Turtle:
 
 def decode(code: np.ndarray, max_modules: int, amplitude: float = 0.7, frequency: float = 1.0,
            budget: int = 5000, pset: PrimitiveSet = MODULAR_PSET) -> Body:
+    """The body a GP program builds (a turtle adding modules and joints), at most `max_modules`,
+    its joints' oscillation set by the program."""
     b = BodyBuilder(max_modules)
     _Turtle(pset, np.asarray(code), b, amplitude, budget).run(0, 0, 0, 4, False)
     return b.build(frequency)

@@ -23,16 +23,20 @@ NF = len(FIELDS)
 
 
 def n_loci(max_modules: int) -> int:
+    """The length of the messy genome's template for bodies of up to `max_modules` modules."""
     return NF * (max_modules - 1) + 1
 
 
 def template(max_modules: int, seed: int) -> np.ndarray:
+    """The messy GA's initial template: `n_loci` values drawn from `seed` alone."""
     rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x6D657373]))
     return rng.random(n_loci(max_modules))
 
 
 def decode(v: np.ndarray, max_modules: int, offset_range: float = 0.5,
            freq_range: tuple[float, float] = (0.5, 2.5)) -> Body:
+    """The body an expressed messy vector builds: module k added when its first gene says so, to
+    the parent, face and joint its genes choose."""
     b = BodyBuilder(max_modules)
     for k in range(max_modules - 1):
         f = v[NF * k: NF * (k + 1)]

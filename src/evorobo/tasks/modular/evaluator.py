@@ -27,6 +27,8 @@ EXTRAS = ("distance", "progress", "height", "tread", "steps", "modules", "joints
 
 
 class ModularEvaluator:
+    """Scores a generation of modular genomes: each decoded to its body and run in MuJoCo, with a
+    cache of bodies already run (a body's episode depends on nothing else)."""
     def __init__(self, decode: Callable[[object, int], Body], spec: ModuleSpec, episode: Episode,
                  cache_size: int = 100_000, runner=run_episode, observe=None):
         self.decode = decode

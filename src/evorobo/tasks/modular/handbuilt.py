@@ -89,6 +89,8 @@ def load(path: Path = DATA) -> list[HandBuilt]:
 
 
 def by_name(names, path: Path = DATA) -> list[HandBuilt]:
+    """The hand-built bodies called `names`; an unknown name is a one-line `UserError` listing the
+    known ones."""
     known = {h.name: h for h in load(path)}
     out = []
     for n in names:

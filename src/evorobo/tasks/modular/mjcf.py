@@ -54,6 +54,7 @@ def placement(body: Body, spec: ModuleSpec, shift=(0.0, 0.0, 0.0)) -> np.ndarray
 
 
 def body_xml(body: Body, spec: ModuleSpec, shift=(0.0, 0.0, 0.0)) -> str:
+    """The MJCF of a body's modules: nested bodies, one hinge joint where the body has one."""
     s = spec.size
     h = s / 2 - spec.shrink
     children: list[list[int]] = [[] for _ in range(body.n_modules)]
@@ -89,6 +90,7 @@ def body_xml(body: Body, spec: ModuleSpec, shift=(0.0, 0.0, 0.0)) -> str:
 
 
 def actuators_xml(body: Body, spec: ModuleSpec) -> str:
+    """The MJCF position servos of a body's joints (gains, ranges and torque limits of `spec`)."""
     rng = np.deg2rad(spec.joint_range)
     out = []
     for i in body.joints.tolist():
@@ -101,6 +103,7 @@ def actuators_xml(body: Body, spec: ModuleSpec) -> str:
 
 
 def stairs_xml(stairs: Stairs) -> str:
+    """The MJCF boxes of a flight of stairs."""
     out = []
     for k in range(1, stairs.count + 1):
         x0 = stairs.start + (k - 1) * stairs.depth
@@ -126,6 +129,8 @@ def sensors_xml(body: Body) -> str:
 
 def model_xml(body: Body, spec: ModuleSpec, stairs: Stairs | None = None,
               timestep: float = 0.002, shift=(0.0, 0.0, 0.0)) -> str:
+    """The whole MJCF model: floor (and stairs), the body, its servos and the sensors the fitness
+    reads."""
     return f"""<mujoco model="modular">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="{_fmt(timestep)}" integrator="implicitfast"/>
@@ -163,4 +168,5 @@ def model_xml(body: Body, spec: ModuleSpec, stairs: Stairs | None = None,
 
 def compile_model(body: Body, spec: ModuleSpec, stairs: Stairs | None = None,
                   timestep: float = 0.002, shift=(0.0, 0.0, 0.0)) -> mujoco.MjModel:
+    """The compiled MuJoCo model of `model_xml`."""
     return mujoco.MjModel.from_xml_string(model_xml(body, spec, stairs, timestep, shift))

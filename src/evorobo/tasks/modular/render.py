@@ -151,6 +151,7 @@ def bodies_figure(bodies, titles, spec, path: Path) -> None:
 
 
 def write_media(frames, png: Path | None, gif: Path | None, fps: int = FPS) -> None:
+    """Write rendered frames as a still (the middle frame) and an animated GIF."""
     from PIL import Image
 
     images = [Image.fromarray(f) for f in frames]

@@ -87,6 +87,7 @@ class Episode:
 
 @dataclass
 class Outcome:
+    """What an episode gives: the fitness and the measures it is made of."""
     fitness: float
     distance: float  # horizontal COM displacement over the measuring window (m)
     progress: float  # COM displacement along +x over the measuring window (m)
@@ -169,6 +170,7 @@ def score(sens: np.ndarray, episode: Episode, keep_com: bool = False) -> Outcome
 
 
 def run_episode(body: Body, spec: ModuleSpec, episode: Episode, keep_com: bool = False) -> Outcome:
+    """One body's episode in MuJoCo (settling, then the measured window) and its `Outcome`."""
     model, data, state, ctrl = prepare(body, spec, episode)
     _, sensordata = rollout.rollout(model, data, state, ctrl[None], nstep=episode.nstep)
     return score(sensordata[0], episode, keep_com)

@@ -25,6 +25,8 @@ MAX_CAP = 20
 
 @dataclass(frozen=True)
 class TaskConfig:
+    """`[task]` keys of the modular robots: the arena (plane or stairs), the module cap, the
+    episode's timing, the servos, the stairs and the cache."""
     arena: str = param("plane", choices=("plane", "stairs"))
     max_modules: int = param(8, min=1, max=MAX_CAP, help="module cap")
     duration: float = param(10.0, min=0.0, min_open=True, max=600.0, help="episode (s)")
@@ -136,6 +138,7 @@ def replay(task: TaskConfig, genome_config: dict, genome, seed: int) -> dict:
 
 
 def messy_space(task: TaskConfig, cfg: MessyConfig):
+    """The messy GA's genome space for this task (its template drawn from `template_seed`)."""
     from evorobo.genomes.messy import MessySpace
 
     n = encode_messy.n_loci(task.max_modules)
@@ -170,6 +173,8 @@ def body_decoder(task: TaskConfig, genome: dict):
 
 
 def build(task: TaskConfig, genome: dict):
+    """The modular task's `Problem`: bodies decoded from the genome (messy or GP), scored in
+    MuJoCo; `develop` gives the body of a genome."""
     from evorobo.evolve.problem import Problem
     from evorobo.tasks.modular.evaluator import ModularEvaluator
 

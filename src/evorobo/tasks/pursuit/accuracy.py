@@ -20,6 +20,7 @@ REFERENCE_DT = 0.001
 
 
 def random_genomes(genomes: int, seed: int):
+    """`genomes` random (table, morphology) pairs from `seed`."""
     rng = np.random.default_rng(seed)
     tables = rng.integers(0, 5, (genomes, 4)).astype(np.int8)
     morphs = rng.uniform(MORPH_LOW, MORPH_HIGH, (genomes, 6))
@@ -27,11 +28,14 @@ def random_genomes(genomes: int, seed: int):
 
 
 def reference_fitness(case: str, tables, morphs, seed: int, trials: int, **model) -> np.ndarray:
+    """The fitness of each genome under RK4 at the reference step (1 ms)."""
     arena = Arena(case, dt=REFERENCE_DT, integrator="rk4", **model)
     return sim.evaluate(tables, morphs, arena, seed, trials)[0]
 
 
 def accuracy_row(f, ref) -> dict:
+    """Relative errors of fitness `f` against the reference `ref`: mean, median, largest, and of
+    the mean."""
     rel = np.abs(f - ref) / ref
     return {"mean_rel": float(rel.mean()), "median_rel": float(np.median(rel)),
             "max_rel": float(rel.max()),
@@ -41,6 +45,8 @@ def accuracy_row(f, ref) -> dict:
 def step_study(case: str = "A", genomes: int = 100, trials: int = 4, seed: int = 2024,
                candidates=CANDIDATES, tolerance: float = 0.01, integrator: str = "exact",
                **model) -> dict:
+    """`evorobo pursuit dt-study`: the error of each candidate step against RK4 at 1 ms, and the
+    largest step within `tolerance`."""
     tables, morphs = random_genomes(genomes, seed)
     ref = reference_fitness(case, tables, morphs, seed, trials, **model)
     rows = []

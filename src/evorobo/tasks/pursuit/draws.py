@@ -25,6 +25,8 @@ _CDF = TARGET_ACTION_CDF.copy()
 
 @njit(cache=True)
 def key_hash(seed, stream, a, b, c):
+    """A 64-bit key of (seed, stream, a, b, c): the counter of a random draw, the same whatever
+    thread or process draws it."""
     h = mix64(np.uint64(seed) ^ GOLD)
     h = mix64((h ^ np.uint64(stream)) + GOLD)
     h = mix64((h ^ np.uint64(a)) + GOLD)
@@ -43,11 +45,13 @@ def key_prefix(seed, stream, a, b):
 
 @njit(cache=True, inline="always")
 def key_last(prefix, c):
+    """`key_hash` with its last field `c` added to a prefix made by `key_prefix`."""
     return mix64((prefix ^ np.uint64(c)) + GOLD)
 
 
 @njit(cache=True)
 def uniform(h):
+    """A uniform float in [0, 1) from the 53 high bits of a key."""
     return float(h >> _S11) * _INV53
 
 

@@ -33,6 +33,7 @@ TABLE_KEYS = ("00", "01", "10", "11")
 
 
 def parse_tree(text: str) -> np.ndarray:
+    """A decision tree's S-expression as prefix code; a broken one is a `ParseError` saying so."""
     try:
         return PSET.parse(text)
     except ParseError as exc:
@@ -72,6 +73,7 @@ def table_of(code) -> np.ndarray:
 
 
 def table_json(table) -> dict[str, str]:
+    """A decision table as {"LR": action} for each sensor state."""
     return {k: ACTIONS[int(a)] for k, a in zip(TABLE_KEYS, table)}
 
 
@@ -117,6 +119,8 @@ def compile_tables(codes, lengths):
 
 
 def parse_morph(text: str) -> np.ndarray:
+    """`--morph` text (six comma-separated numbers) as a morphology within its bounds; anything
+    else is a `UserError`."""
     from evorobo.tasks.pursuit.model import check_morph
 
     try:

@@ -77,6 +77,8 @@ def _morph(morph):
 
 
 class PursuitEnv(_base() if gym is not None else object):
+    """The pursuit arena as a Gymnasium environment: the two sensor bits (or the full state) in,
+    one of the five actions out; the reward is minus the period's share of Eq. 1."""
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
     def __init__(self, case: str = "A", morph=(30, 20, -10, 30, 20, 10), dt: float = 0.05,

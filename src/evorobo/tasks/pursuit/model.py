@@ -90,6 +90,8 @@ MORPH_NAMES = ("alpha_L", "beta_L", "gamma_L", "alpha_R", "beta_R", "gamma_R")
 
 @dataclass(frozen=True)
 class Arena:
+    """The pursuit arena's model: bodies, friction, speeds, sensors, target, timing and the open
+    readings, with its choices documented in docs/pursuit-model.md."""
     case: str = "A"
     dt: float = 0.05  # s: exact: sub-interval while the bodies touch; rk4: the step (docs)
     mass: float = 0.4  # kg, robot and target

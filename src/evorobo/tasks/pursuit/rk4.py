@@ -210,6 +210,7 @@ def evaluate_lanes(tables, morphs, P, setups, seed, keys):
 
 @njit(cache=True)
 def trace_lane(table, morph, P, setup, seed, key, trial):
+    """One trial of the RK4 kernel with its trace (one row per sensor sample)."""
     trace = np.zeros((int(setup[6]), 10))
     f, d = _lane(table, morph, P, setup, seed, key, trial, trace, True)
     return f, d, trace

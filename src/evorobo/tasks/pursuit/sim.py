@@ -26,6 +26,7 @@ def _kernel(arena: Arena):
 
 
 def setups(arena: Arena, seed: int, n_trials: int) -> np.ndarray:
+    """The start positions, headings and durations of `n_trials` trials from `seed`."""
     return draws.trial_setups(np.uint64(seed), n_trials, arena.sample, arena.t_min, arena.t_max,
                                arena.init_half, arena.diameter + 0.01)
 

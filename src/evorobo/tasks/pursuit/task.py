@@ -49,6 +49,8 @@ from evorobo.tasks.pursuit.model import (
 
 @dataclass(frozen=True)
 class TaskConfig:
+    """`[task]` keys of the pursuit arena: the case, trials, step and integrator, the G-P noise and
+    the model's readings."""
     case: str = param("A", choices=tuple(CASES), help="A: robot 0.2, target 0.1 m/s; B: reverse")
     trials: int = param(2, min=1, max=1000, help="N trials per evaluation (not given: 2)")
     dt: float = param(0.05, min=DT_MIN, max=0.1,
@@ -170,6 +172,7 @@ def replay(task: TaskConfig, genome_config: dict, genome, seed: int) -> dict:
 
 @dataclass
 class PursuitPop:
+    """A population of pursuit genomes: a decision tree and a six-angle morphology each."""
     tree: object  # GPPop
     morph: VecPop
 
@@ -286,6 +289,8 @@ class PursuitSpace(SpaceBase):
 
 
 def build(task: TaskConfig, genome: dict) -> Problem:
+    """The pursuit task's `Problem`: Eq. 1's fitness (minimised) over N trials, the trials and
+    noise keyed by the evaluation seed and each individual's place in the generation."""
     from evorobo.tasks.pursuit import sim
 
     cfg = section(PursuitGenome, genome, "genome", skip=("kind",))
