@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-SELECTIONS = ("tournament", "truncation", "proportional", "koza")
+SELECTIONS = ("tournament", "truncation", "proportional", "koza", "roulette")
 
 
 def _key(fit: np.ndarray, maximize: bool) -> np.ndarray:
@@ -47,6 +47,22 @@ def proportional(fit, n, maximize, rng):
         return rng.integers(0, len(fit), size=n)
     cum = np.cumsum(w)
     return np.minimum(np.searchsorted(cum, rng.random(n) * cum[-1], side="right"), len(fit) - 1)
+
+
+def roulette(fit, n, maximize, rng):
+    """Fitness-proportionate selection on the raw scores, as in Holland's GA and Jefferson et
+    al.'s Genesys: individual j is drawn with probability f_j / sum f (scores must be >= 0 and
+    maximised; NaN weighs 0). n independent spins, one uniform each from `rng`: the first j
+    whose cumulative weight exceeds u * sum f. All weights 0: a uniform choice."""
+    if not maximize:
+        raise ValueError("selection 'roulette' weighs raw scores: it needs a maximised task")
+    w = np.where(np.isnan(fit), 0.0, np.asarray(fit, np.float64))
+    if np.any(w < 0):
+        raise ValueError(f"selection 'roulette' needs scores >= 0, found {float(w.min())}")
+    cum = np.cumsum(w)
+    if not np.isfinite(cum[-1]) or cum[-1] <= 0:
+        return rng.integers(0, len(w), size=n)
+    return np.minimum(np.searchsorted(cum, rng.random(n) * cum[-1], side="right"), len(w) - 1)
 
 
 def adjusted_fitness(fit, maximize, best=None) -> np.ndarray:
@@ -93,6 +109,8 @@ def select(fit, n, params, maximize, rng, best=None) -> np.ndarray:
         return proportional(fit, n, maximize, rng)
     if params.selection == "koza":
         return koza(fit, n, maximize, rng, best)
+    if params.selection == "roulette":
+        return roulette(fit, n, maximize, rng)
     raise ValueError(f"unknown selection {params.selection!r}")
 
 

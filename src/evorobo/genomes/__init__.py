@@ -2,7 +2,8 @@
 
 - `gp`: typed primitive sets and prefix-array trees (parse, print, check).
 - `gp_space.GPSpace`: a population of trees, varied by Numba kernels (`gp_ops`).
-- `fsm_space.FSMSpace`: Mealy machines; `vector_space.VectorSpace`: bounded real vectors.
+- `fsm_space.FSMSpace`: Mealy machines; `vector_space.VectorSpace`: bounded real vectors;
+  `bits_space.BitsSpace`: packed bit strings (the classic GA).
 - `space.draw_ops`: the operator (copy, crossover, mutation) of each offspring.
 """
 
@@ -23,6 +24,9 @@ _NAMES = {
     "VectorSpace": "evorobo.genomes.vector_space",
     "VectorConfig": "evorobo.genomes.vector_space",
     "VecPop": "evorobo.genomes.vector_space",
+    "BitsSpace": "evorobo.genomes.bits_space",
+    "BitsConfig": "evorobo.genomes.bits_space",
+    "BitsPop": "evorobo.genomes.bits_space",
     "MessySpace": "evorobo.genomes.messy",
     "GenomeSpace": "evorobo.genomes.space",
     "SpaceBase": "evorobo.genomes.space",

@@ -20,6 +20,8 @@ def replay(task, genome) -> dict:
     if isinstance(genome, dict) and "action" in genome:
         act = np.asarray(genome["action"], dtype=np.int64)
         nxt = np.asarray(genome["next"], dtype=np.int64)
+        if genome.get("tracker"):  # Tracker's actions (move, right, left, noop) as trace's
+            act = np.array([0, 2, 1, 3])[act]
         tr = trace_table(act, nxt, int(genome.get("start", 0)), trail, task.steps)
         label = f"FSM, {len(act)} states"
     else:

@@ -2,7 +2,8 @@
 
 Fitness is the food eaten within `steps` time steps (maximised); success is eating all of it.
 GP programs are compiled to Mealy tables in Numba and run by the ant kernel; FSM genomes are
-the tables themselves.
+the tables themselves; bit-string genomes (`kind = "bits"`, Jefferson et al.'s Tracker encoding,
+`evorobo.tasks.ant.bits`) are decoded to tables with Tracker's four actions.
 """
 
 from __future__ import annotations
@@ -18,8 +19,9 @@ from evorobo.errors import UserError
 from evorobo.evolve.problem import Evaluation, Measure, Problem
 from evorobo.genomes.fsm_space import FSMConfig, FSMSpace
 from evorobo.genomes.gp_space import GPConfig, GPSpace
+from evorobo.tasks.ant.bits import BitsFSMConfig
 
-GENOME_KINDS = {"gp": GPConfig, "fsm": FSMConfig}
+GENOME_KINDS = {"gp": GPConfig, "fsm": FSMConfig, "bits": BitsFSMConfig}
 MAXIMIZE = True
 FITNESS_LABEL = "food eaten"
 PLAYER = Path(__file__).with_name("player.js")  # draws what `replay` returns
@@ -27,9 +29,14 @@ PLAYER = Path(__file__).with_name("player.js")  # draws what `replay` returns
 
 def replay(task: TaskConfig, genome_config: dict, genome, seed: int) -> dict:
     """A stored genome replayed for the report's player:
-    an FSM table or a GP program run again on its trail."""
+    an FSM table, a GP program or a bit-string FSM run again on its trail."""
     from evorobo.tasks.ant.replay import replay as run
 
+    if genome_config.get("kind") == "bits":
+        from evorobo.tasks.ant.bits import from_text
+
+        action, nxt, start = from_text(genome, int(genome_config["states"]))
+        return run(task, {"action": action, "next": nxt, "start": start, "tracker": True})
     return run(task, genome)
 
 
@@ -88,6 +95,8 @@ def build(task: TaskConfig, genome: dict) -> Problem:
             marks = np.zeros(pop.code.shape, np.uint8)
             food, _ = run_programs(pop.code, pop.length, trail, steps, marks=marks)
             return Evaluation(food.astype(np.float64), food >= total, {"gp_marks": marks})
+    elif kind == "bits":
+        return _bits_problem(trail, steps, cfg)
     else:
         space = FSMSpace(2, 3, cfg, action_names=ACTIONS)
 
@@ -101,6 +110,38 @@ def build(task: TaskConfig, genome: dict) -> Problem:
         "states used (reachable and distinct: the machine minimised)")}
     return Problem(space=space, evaluate=evaluate, maximize=True, name=f"ant-{trail.name}",
                    deterministic=True, best_fitness=float(total), split="genome",
+                   measures=measures)
+
+
+def _bits_problem(trail, steps: int, cfg: BitsFSMConfig) -> Problem:
+    """The Problem of bit-string FSM genomes: decode the packed words to kernel tables, run."""
+    from evorobo.tasks.ant import bits
+    from evorobo.tasks.ant.kernel import run_tables
+
+    space = bits.space(cfg)
+    total = trail.food
+    states = cfg.states
+
+    def evaluate(pop, generation, rng_seed):
+        tables, starts = bits.decode(pop.words, states)
+        food, _ = run_tables(tables, trail, steps, starts)
+        return Evaluation(food.astype(np.float64), food >= total)
+
+    def text(pop, i):
+        tables, starts = bits.decode(pop.words[i:i + 1], states)
+        return bits.table_text(*bits.machine(tables[0], int(starts[0])))
+
+    def used(pop):
+        from evorobo.genomes.fsm_space import minimise
+
+        tables, starts = bits.decode(pop.words, states)
+        return np.array([minimise(*bits.machine(t, int(s))).states
+                         for t, s in zip(tables, starts)], np.float64)
+
+    measures = {"states": Measure(used, 1.0, float(states),
+                                  "states used (reachable and distinct: the machine minimised)")}
+    return Problem(space=space, evaluate=evaluate, maximize=True, name=f"ant-{trail.name}",
+                   deterministic=True, best_fitness=float(total), split="genome", text=text,
                    measures=measures)
 
 

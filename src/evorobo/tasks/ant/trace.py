@@ -13,6 +13,7 @@ _DC = (1, 0, -1, 0)
 
 def trace_table(action: np.ndarray, nxt: np.ndarray, start: int, trail: Trail, steps: int):
     """A dict of lists: row, col, heading (0 east, 1 south, 2 west, 3 north), eaten, action.
+    Actions 0 move, 1 left, 2 right, 3 no-op (Tracker's "think": a step that does nothing).
 
     Entry 0 is the start; entry t is the state after step t. Same semantics as the kernel.
     """
@@ -36,10 +37,10 @@ def trace_table(action: np.ndarray, nxt: np.ndarray, start: int, trail: Trail, s
                 eaten += 1
         elif a == 1:
             d = (d + 3) % 4
-        else:
+        elif a == 2:
             d = (d + 1) % 4
         for key, v in (("row", r), ("col", c), ("heading", d), ("eaten", eaten),
-                       ("action", ("move", "left", "right")[a])):
+                       ("action", ("move", "left", "right", "noop")[a])):
             out[key].append(v)
     return out
 

@@ -1,0 +1,139 @@
+"""The ant's bit-string FSM genome (`[genome] kind = "bits"`): Jefferson et al.'s (1991)
+Genesys/Tracker encoding, decoded to the ant kernel's tables.
+
+An ant is a finite-state machine of S states (32 in Tracker) with one input bit (food ahead) and
+four actions of two bits each (move, right, left, no-op: "think"). Its genome is a bit string:
+the start state (b bits, b = ceil(log2 S)), then for each state and input bit the next state (b
+bits) and the action (2 bits), most significant bit first: 5 + 32 * 2 * 7 = 453 bits for S = 32.
+A field value >= S (S not a power of two) wraps modulo S. The bits are held and varied by
+`evorobo.genomes.bits_space.BitsSpace`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+
+from evorobo.config import param
+from evorobo.genomes.bits_space import BitsSpace, pack_bits
+
+# Actions in the order of the chapter's description of Tracker: move forward, turn right, turn
+# left, think (no operation). Kernel codes: moves << 2 | turn (turn added to the heading).
+ACTIONS = ("move", "right", "left", "noop")
+ENCODE = np.array([4, 1, 3, 0], dtype=np.int32)
+_ENCODE_T = (4, 1, 3, 0)
+
+
+@dataclass(frozen=True)
+class BitsFSMConfig:
+    """`[genome] kind = "bits"` keys on the ant: machines of `states` states encoded as bit
+    strings of `genome_bits(states)` bits (`evorobo.genomes.bits_space` varies them)."""
+
+    states: int = param(32, min=1, max=65_536, help="FSM states (Tracker: 32, 453 bits)")
+    bit_rate: float | None = param(None, min=0.0, max=1.0,
+                                   help="per-bit flip probability of a mutation (None: "
+                                        "1 / genome bits)")
+    cross_mutate: bool = param(True, help="children of crossover are then mutated too (the "
+                                          "classic GA); false: crossover alone")
+
+    @property
+    def bits(self) -> int:
+        """Bits per genome."""
+        return genome_bits(self.states)
+
+
+def state_bits(states: int) -> int:
+    """Bits of a state field: ceil(log2 states), at least 1."""
+    return max(1, math.ceil(math.log2(states))) if states > 1 else 1
+
+
+def genome_bits(states: int) -> int:
+    """Bits per genome: start state plus (next state, action) per state and input bit."""
+    b = state_bits(states)
+    return b + states * 2 * (b + 2)
+
+
+def space(cfg: BitsFSMConfig) -> BitsSpace:
+    """The bit-string space of machines of `cfg.states` states."""
+    return BitsSpace(cfg.bits, cfg.bit_rate, cfg.cross_mutate)
+
+
+@njit(cache=True, inline="always")
+def _wbit(words, i, q):
+    return (words[i, q >> 6] >> np.uint64(q & 63)) & np.uint64(1)
+
+
+@njit(cache=True)
+def _wfield(words, i, pos, nb):
+    v = 0
+    for k in range(nb):
+        v = (v << 1) | int(_wbit(words, i, pos + k))
+    return v
+
+
+@njit(cache=True, parallel=True)
+def decode_words(words, states, tables, starts):
+    """Packed genomes (uint64 words, `evorobo.genomes.bits_space.pack_bits`) -> kernel tables
+    int32[n, S, 2] and start states: the start field, then per state and input the next state
+    and the action."""
+    n = words.shape[0]
+    b = 1
+    while (1 << b) < states:
+        b += 1
+    enc = np.array(_ENCODE_T, np.int32)
+    for i in prange(n):
+        starts[i] = _wfield(words, i, 0, b) % states
+        pos = b
+        for s in range(states):
+            for inp in range(2):
+                nxt = _wfield(words, i, pos, b) % states
+                act = _wfield(words, i, pos + b, 2)
+                tables[i, s, inp] = (nxt << 3) | enc[act]
+                pos += b + 2
+
+
+def decode(words: np.ndarray, states: int) -> tuple[np.ndarray, np.ndarray]:
+    """(kernel tables int32[n, S, 2], start states int64[n]) of packed genomes."""
+    words = np.ascontiguousarray(words, np.uint64)
+    tables = np.empty((len(words), states, 2), np.int32)
+    starts = np.empty(len(words), np.int64)
+    decode_words(words, states, tables, starts)
+    return tables, starts
+
+
+def unpack(bits_row: np.ndarray, states: int) -> tuple[np.ndarray, np.ndarray, int]:
+    """One genome (uint8 bits) as (action int8[S, 2] indexes of ACTIONS, next int32[S, 2],
+    start)."""
+    tables, starts = decode(pack_bits(np.asarray(bits_row)[None, :]), states)
+    return machine(tables[0], int(starts[0]))
+
+
+def machine(table: np.ndarray, start: int) -> tuple[np.ndarray, np.ndarray, int]:
+    """A kernel table int32[S, 2] as (action indexes of ACTIONS, next states, start)."""
+    code = table & 7
+    inv = np.zeros(8, np.int8)
+    inv[ENCODE] = np.arange(4, dtype=np.int8)
+    return inv[code], (table >> 3).astype(np.int32), int(start)
+
+
+def pack(action: np.ndarray, nxt: np.ndarray) -> np.ndarray:
+    """Kernel tables of (action in ACTIONS order, next) arrays [..., S, 2]."""
+    return (np.asarray(nxt, np.int32) << 3) | ENCODE[np.asarray(action, np.int64)]
+
+
+def from_text(genome: str, states: int) -> tuple[np.ndarray, np.ndarray, int]:
+    """A stored genome (a string of 0 and 1) as (action, next, start)."""
+    bits = np.frombuffer(genome.encode(), np.uint8) - ord("0")
+    return unpack(bits, states)
+
+
+def table_text(action: np.ndarray, nxt: np.ndarray, start: int) -> str:
+    """A machine for people: one line per state, `s: no food -> action next, food -> ...`."""
+    lines = [f"start {start}"]
+    for s in range(len(action)):
+        lines.append(f"{s}: {ACTIONS[int(action[s, 0])]} -> {int(nxt[s, 0])} | "
+                     f"{ACTIONS[int(action[s, 1])]} -> {int(nxt[s, 1])}")
+    return "\n".join(lines)
