@@ -115,5 +115,11 @@ def select(fit, n, params, maximize, rng, best=None) -> np.ndarray:
 
 
 def elite_indices(fit, k, maximize) -> np.ndarray:
-    """The k best (stable: ties by index)."""
-    return np.argsort(-_key(fit, maximize), kind="stable")[:k]
+    """The k best (stable: ties by index). For a few of many, only the candidates at least as
+    good as the k-th best are sorted (the same indices as sorting all, in less time)."""
+    neg = -_key(fit, maximize)
+    if k <= 0 or 8 * k >= len(neg):
+        return np.argsort(neg, kind="stable")[:k]
+    kth = np.partition(neg, k - 1)[k - 1]
+    cand = np.flatnonzero(neg <= kth)
+    return cand[np.argsort(neg[cand], kind="stable")[:k]]

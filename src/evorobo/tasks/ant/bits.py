@@ -61,17 +61,47 @@ def space(cfg: BitsFSMConfig) -> BitsSpace:
     return BitsSpace(cfg.bits, cfg.bit_rate, cfg.cross_mutate)
 
 
-@njit(cache=True, inline="always")
-def _wbit(words, i, q):
-    return (words[i, q >> 6] >> np.uint64(q & 63)) & np.uint64(1)
-
-
 @njit(cache=True)
-def _wfield(words, i, pos, nb):
-    v = 0
-    for k in range(nb):
-        v = (v << 1) | int(_wbit(words, i, pos + k))
-    return v
+def _luts(states, b):
+    """Lookup tables from a field's raw bits (bit k of the raw value is the field's k-th bit,
+    most significant first) to the start state (b bits) and to the kernel entry (next state
+    and action, b + 2 bits): each field is then one shift and one load."""
+    start = np.empty(1 << b, np.int64)
+    for raw in range(1 << b):
+        v = 0
+        for k in range(b):
+            v = (v << 1) | ((raw >> k) & 1)
+        start[raw] = v % states
+    nb = b + 2
+    entry = np.empty(1 << nb, np.int32)
+    for raw in range(1 << nb):
+        v = 0
+        for k in range(nb):
+            v = (v << 1) | ((raw >> k) & 1)
+        entry[raw] = (((v >> 2) % states) << 3) | _ENCODE_T[v & 3]
+    return start, entry
+
+
+@njit(cache=True, inline="always")
+def _raw(words, i, pos, nb):
+    """The nb bits of genome i from bit `pos` on, bit `pos` lowest (nb <= 32)."""
+    w = pos >> 6
+    off = pos & 63
+    v = words[i, w] >> np.uint64(off)
+    if off + nb > 64:
+        v |= words[i, w + 1] << np.uint64(64 - off)
+    return int(v & np.uint64((1 << nb) - 1))
+
+
+@njit(cache=True, inline="always")
+def _decode_row(words, i, states, b, lut_start, lut_entry, tables, starts):
+    starts[i] = lut_start[_raw(words, i, 0, b)]
+    pos = b
+    nb = b + 2
+    for s in range(states):
+        for inp in range(2):
+            tables[i, s, inp] = lut_entry[_raw(words, i, pos, nb)]
+            pos += nb
 
 
 @njit(cache=True, parallel=True)
@@ -79,20 +109,28 @@ def decode_words(words, states, tables, starts):
     """Packed genomes (uint64 words, `evorobo.genomes.bits_space.pack_bits`) -> kernel tables
     int32[n, S, 2] and start states: the start field, then per state and input the next state
     and the action."""
-    n = words.shape[0]
+    b = state_bits_kernel(states)
+    lut_start, lut_entry = _luts(states, b)
+    for i in prange(words.shape[0]):
+        _decode_row(words, i, states, b, lut_start, lut_entry, tables, starts)
+
+
+@njit(cache=True)
+def decode_words_serial(words, states, tables, starts):
+    """`decode_words` on one thread: for a few genomes (a parallel launch costs more)."""
+    b = state_bits_kernel(states)
+    lut_start, lut_entry = _luts(states, b)
+    for i in range(words.shape[0]):
+        _decode_row(words, i, states, b, lut_start, lut_entry, tables, starts)
+
+
+@njit(cache=True)
+def state_bits_kernel(states):
+    """`state_bits` in Numba."""
     b = 1
     while (1 << b) < states:
         b += 1
-    enc = np.array(_ENCODE_T, np.int32)
-    for i in prange(n):
-        starts[i] = _wfield(words, i, 0, b) % states
-        pos = b
-        for s in range(states):
-            for inp in range(2):
-                nxt = _wfield(words, i, pos, b) % states
-                act = _wfield(words, i, pos + b, 2)
-                tables[i, s, inp] = (nxt << 3) | enc[act]
-                pos += b + 2
+    return b
 
 
 def decode(words: np.ndarray, states: int) -> tuple[np.ndarray, np.ndarray]:
@@ -100,7 +138,7 @@ def decode(words: np.ndarray, states: int) -> tuple[np.ndarray, np.ndarray]:
     words = np.ascontiguousarray(words, np.uint64)
     tables = np.empty((len(words), states, 2), np.int32)
     starts = np.empty(len(words), np.int64)
-    decode_words(words, states, tables, starts)
+    (decode_words if len(words) >= 256 else decode_words_serial)(words, states, tables, starts)
     return tables, starts
 
 
