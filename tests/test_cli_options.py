@@ -29,7 +29,7 @@ EXPECTED = {
     "study memory": {"--db", "--workers", "--quiet", "--set", "--seed"},
     "study symmetry": {"--db", "--workers", "--quiet", "--set", "--seed"},
     "study modular": {"--db", "--workers", "--quiet", "--set", "--seed"},
-    "study jefferson": {"--quiet", "--seed"},
+    "study jefferson": {"--db", "--workers", "--quiet", "--set", "--seed"},
     "pursuit eval": {"--json", "--seed"},
     "pursuit show": {"--seed"},
     "bench run": {"--workers", "--quiet", "--json", "--seed"},

@@ -228,13 +228,14 @@ def tiny_disk(tmp_path):
         subprocess.run(["umount", str(mnt)], capture_output=True)
 
 
-def test_report_and_study_on_a_full_disk_leave_nothing_half_written(db, tiny_disk, capsys):
+def test_report_and_study_on_a_full_disk_leave_nothing_half_written(db, tiny_disk, capsys,
+                                                                   tmp_path):
     rc = main(["report", "--db", str(db), "--out", str(tiny_disk / "site")])
     one_line_error(capsys, rc, "--out", "disk full")
     assert list(tiny_disk.iterdir()) == []
     (tiny_disk / "filler").write_bytes(b"\0" * 60_000)
     rc = main(["study", "jefferson", "--quick", "--generations", "2", "--quiet", "--out",
-               str(tiny_disk / "j")])
+               str(tiny_disk / "j"), "--db", str(tmp_path / "j.db")])
     capsys.readouterr()
     assert rc == 2
     assert not any(p.name != "filler" and p.is_file() for p in tiny_disk.rglob("*"))

@@ -398,8 +398,8 @@ def test_symmetry_study_counts_name_their_own_minimum(tmp_path, capsys, flag, lo
 def test_jefferson_with_two_generations_writes_its_files(tmp_path, capsys):
     out = tmp_path / "j"
     assert main(["study", "jefferson", "--quick", "--generations", "2", "--quiet", "--out",
-                 str(out)]) == 0
+                 str(out), "--db", str(tmp_path / "j.db")]) == 0
     assert sorted(p.name for p in out.iterdir()) == ["jefferson.json", "jefferson.md",
                                                      "jefferson_fitness.png"]
-    assert "n/a" in (out / "jefferson.md").read_text()  # a timing two generations cannot give
-    assert json.loads((out / "jefferson.json").read_text())["generations_run"] == 2
+    (run,) = json.loads((out / "jefferson.json").read_text())["runs"]
+    assert run["generations_run"] == 2 and len(run["generations"]) == 2

@@ -1,87 +1,144 @@
-"""`evorobo study jefferson`: the quick preset end to end, and bad input (one line, exit 2)."""
+"""`evorobo study jefferson` through the engine: a small run end to end (store, outputs, report
+page), the perfect ant's analysis, resume after SIGKILL and worker invariance (each equal to an
+uninterrupted run), and bad input (one line, exit 2, nothing written)."""
 
 import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
+import numpy as np
 import pytest
 
 from evorobo.cli import main
-from evorobo.studies import jefferson
+from evorobo.runs.store import Store
+
+ROOT = Path(__file__).resolve().parents[2]
+SMALL = ["--population", "300", "--generations", "6", "--states", "8", "--quiet"]
 
 
-def test_quick_preset_runs_and_writes_its_outputs(tmp_path, capsys):
-    out = tmp_path / "j"
-    assert main(["study", "jefferson", "--quick", "--quiet", "--out", str(out)]) == 0
+def _gens(db):
+    with Store(db, readonly=True) as s:
+        g = s.generations()
+        runs = s.runs()
+    cols = ["experiment", "run", "generation", "best", "mean", "median", "worst", "evaluations"]
+    return g[cols].values.tolist(), runs[["experiment", "index", "best_genome"]].values.tolist()
+
+
+def test_small_run_writes_the_store_outputs_and_a_report_page(tmp_path, capsys):
+    db, out = tmp_path / "e.db", tmp_path / "j"
+    assert main(["study", "jefferson", "--quick", *SMALL, "--db", str(db), "--out",
+                 str(out)]) == 0
     res = json.loads((out / "jefferson.json").read_text())
-    assert res["params"]["population"] == 1024 and res["params"]["states"] == 32
-    assert res["params"]["bits"] == 453 and res["trail"] == "johnmuir" and res["steps"] == 200
-    gens = res["generations"]
-    assert len(gens) == res["generations_run"] <= 15
-    assert gens[-1]["max"] >= gens[0]["max"]  # elitism keeps the best
+    assert res["experiment"].startswith("jefferson-quick-") and "genome.states=8" in \
+        res["experiment"]
+    assert res["population"] == 300 and res["states"] == 8 and res["bits"] == 3 + 8 * 2 * 5
+    (run,) = res["runs"]
+    gens = run["generations"]
+    assert len(gens) == run["generations_run"] == 6
+    assert [g["max"] for g in gens] == sorted(g["max"] for g in gens)  # one elite
     assert all(0 <= g["mean"] <= g["max"] <= 89 for g in gens)
-    assert res["generation_seconds_median"] > 0
     assert (out / "jefferson_fitness.png").stat().st_size > 1000
-    assert "generation" in (out / "jefferson.md").read_text()
+    assert "Run 0" in (out / "jefferson.md").read_text()
     assert "jefferson.json" in capsys.readouterr().out
+    # --analyse reads the same experiment back without running anything
+    assert main(["study", "jefferson", "--quick", *SMALL, "--db", str(db), "--out",
+                 str(tmp_path / "again"), "--analyse"]) == 0
+    assert json.loads((tmp_path / "again" / "jefferson.json").read_text())["runs"] == res["runs"]
+    from evorobo.studies.pages import build_report
+
+    rep = build_report(db, tmp_path / "report", quiet=True)
+    assert "study-jefferson.html" in rep["pages"]
+    html = (tmp_path / "report" / "study-jefferson.html").read_text()
+    assert "Runs to the first perfect ant" in html and "jefferson-quick-" in html
+    assert "FSM, 8 states" in html  # the best ant's replay
 
 
-def test_a_perfect_ant_is_minimised(tmp_path):
-    # Santa Fe at a generous step limit is easy enough for a tiny run to find a perfect ant
-    from evorobo.tasks.ant.jefferson import GAParams
+def test_a_perfect_ant_is_found_and_minimised(tmp_path):
+    # Santa Fe at a generous step limit is easy enough for a small run to find a perfect ant
+    from evorobo.tasks.ant.bits import ACTIONS, pack
+    from evorobo.tasks.ant.kernel import run_tables
     from evorobo.tasks.ant.trails import load_trail
 
-    p = GAParams(population=4096, states=8, generations=60, selection="tournament",
-                 tournament_size=3, elitism=1)
-    import numpy as np
-
-    from evorobo.tasks.ant.jefferson import ACTIONS, pack
-    from evorobo.tasks.ant.kernel import run_tables
-
-    res = jefferson.run_ga(p, load_trail("santafe"), 3000, 3, quiet=True)
-    fp = res["first_perfect"]
-    assert fp is not None and res["generations_run"] == fp["generation"] + 1
+    out = tmp_path / "j"
+    assert main(["study", "jefferson", "--population", "4096", "--states", "8",
+                 "--generations", "60", "--trail", "santafe", "--steps", "3000", "--seed", "3",
+                 "--db", str(tmp_path / "e.db"), "--out", str(out), "--quiet"]) == 0
+    (run,) = json.loads((out / "jefferson.json").read_text())["runs"]
+    fp = run["first_perfect"]
+    assert fp is not None and run["generations_run"] == fp["generation"] + 1
+    assert fp["food"] == 89
     assert 1 <= fp["minimal_states"] <= fp["reachable_states"] <= 8
-    assert fp["visited_states"] <= fp["reachable_states"]
-    assert fp["trail_states"] <= fp["visited_states"]
-    t = fp["trail_machine"]
-    ta = np.array([[ACTIONS.index(a) for a in row] for row in t["action"]])
-    food, _ = run_tables(pack(ta[None], np.array(t["next"])[None]), load_trail("santafe"), 3000,
-                         np.array([t["start"]]))
-    assert food[0] == 89
-    # the minimal machine eats everything too
-    m = fp["minimal"]
-    action = np.array([[ACTIONS.index(a) for a in row] for row in m["action"]])
-    food, _ = run_tables(pack(action[None], np.array(m["next"])[None]), load_trail("santafe"),
-                         3000)
-    assert food[0] == 89
+    assert fp["trail_states"] <= fp["visited_states"] <= fp["reachable_states"]
+    trail = load_trail("santafe")
+    for m in (fp["trail_machine"], {**fp["minimal"], "start": 0}):
+        a = np.array([[ACTIONS.index(x) for x in row] for row in m["action"]])
+        food, _ = run_tables(pack(a[None], np.array(m["next"])[None]), trail, 3000,
+                             np.array([m["start"]]))
+        assert food[0] == 89
+
+
+def test_one_and_two_workers_give_the_same_runs(tmp_path):
+    for w in (1, 2):
+        assert main(["study", "jefferson", *SMALL, "--runs", "2", "--workers", str(w),
+                     "--db", str(tmp_path / f"w{w}.db"), "--out", str(tmp_path / f"o{w}")]) == 0
+    assert _gens(tmp_path / "w1.db") == _gens(tmp_path / "w2.db")
+
+
+def test_sigkill_then_resume_equals_an_uninterrupted_run(tmp_path):
+    args = ["--population", "2000", "--generations", "40", "--states", "8", "--no-stop",
+            "--quiet"]
+    assert main(["study", "jefferson", *args, "--db", str(tmp_path / "ref.db"), "--out",
+                 str(tmp_path / "ref")]) == 0
+    db = tmp_path / "k.db"
+    cmd = [sys.executable, "-m", "evorobo", "study", "jefferson", *args, "--db", str(db),
+           "--out", str(tmp_path / "k")]
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
+    proc = subprocess.Popen(cmd, cwd=ROOT, env=env, start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 120
+        while time.time() < deadline and proc.poll() is None:
+            try:
+                with Store(db, readonly=True) as s:
+                    if s.con.execute("SELECT COUNT(*) FROM segments").fetchone()[0] >= 1:
+                        break
+            except Exception:
+                pass
+            time.sleep(0.05)
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        proc.wait()
+    with Store(db, readonly=True) as s:  # killed between its first and last segment
+        assert s.runs()["status"].tolist() != ["done"]
+    assert main(["study", "jefferson", *args, "--db", str(db), "--out",
+                 str(tmp_path / "k")]) == 0
+    assert _gens(db) == _gens(tmp_path / "ref.db")
 
 
 @pytest.mark.parametrize("args,msg", [
     (["--trail", "nowhere"], "not a built-in trail"),
     (["--steps", "0"], "--steps"),
-    (["--steps", "-5"], "--steps"),
     (["--population", "1"], "--population"),
-    (["--population", "4000000000"], "GiB"),
+    (["--population", "4000000000"], "--population"),
     (["--states", "0"], "--states"),
     (["--generations", "0"], "--generations"),
     (["--mutation", "2"], "--mutation"),
+    (["--crossover", "1.5"], "--crossover"),
+    (["--elitism", "2000"], "--elitism"),
+    (["--set", "genome.length=5"], "genome.length"),
+    (["--workers", "0"], "--workers"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, args, msg):
-    assert main(["study", "jefferson", "--quick", "--quiet", "--out", str(tmp_path / "x"),
-                 *args]) == 2
+    db = tmp_path / "e.db"
+    assert main(["study", "jefferson", "--quick", "--quiet", "--db", str(db), "--out",
+                 str(tmp_path / "x"), *args]) == 2
     err = capsys.readouterr().err.strip()
     assert msg in err and "\n" not in err and "Traceback" not in err
-    assert not (tmp_path / "x").exists()
-
-
-def test_memory_estimate_names_the_size(monkeypatch):
-    from evorobo.errors import UserError
-    from evorobo.tasks.ant.jefferson import GAParams
-    from evorobo.tasks.ant.trails import load_trail
-
-    monkeypatch.setattr(jefferson, "memory_available", lambda: 16 * 2**20)
-    with pytest.raises(UserError, match=r"65,536 ants of 32 states need about 27 MiB.*16 MiB "
-                                        r"available"):
-        jefferson.check(GAParams(population=65_536), "johnmuir", 200)
-    monkeypatch.setattr(jefferson, "memory_available", lambda: 8 * 2**30)
-    assert jefferson.check(GAParams(population=65_536), "johnmuir", 200).name == \
-        load_trail("johnmuir").name
+    assert not (tmp_path / "x").exists() and not db.exists()
