@@ -141,3 +141,22 @@ def test_bad_genome_keys_are_one_line(genome, msg):
         resolve_config({"experiment": {"name": "x"}, "task": {"kind": "ant"},
                         "genome": {"kind": "bits", **genome}})
     assert "\n" not in str(exc.value)
+
+
+def test_the_former_gas_perfect_ant_decodes_to_its_machine_and_is_perfect():
+    """The perfect ant of the study's first run (docs/figures/memory/jefferson-summary.json, made
+    by the GA before it ran in the engine): the same encoding reads the same machine."""
+    import json
+    from pathlib import Path
+
+    doc = Path(__file__).resolve().parents[3] / "docs" / "figures" / "memory" / \
+        "jefferson-summary.json"
+    fp = json.loads(doc.read_text())["first_perfect"]
+    action, nxt, start = B.from_text(fp["genome"], 32)
+    m = fp["machine"]
+    assert start == m["start"] and nxt.tolist() == m["next"]
+    assert [[B.ACTIONS[a] for a in row] for row in action.tolist()] == m["action"]
+    tables, starts = B.decode(pack_bits((np.frombuffer(fp["genome"].encode(), np.uint8)
+                                         - ord("0"))[None]), 32)
+    food, used = run_tables(tables, load_trail("johnmuir"), 200, starts)
+    assert (int(food[0]), int(used[0])) == (89, fp["steps_used"])
