@@ -12,6 +12,8 @@ vary, evaluate, tell) and `store` (`evorobo.runs.batch.run_experiment` into a fr
 checkpoints and records included: its wall seconds over its generations, generation 0 and
 compilation excluded by timing a second, longer experiment's extra generations). Each path's
 figure is the median over its generations; the report gives the median over repeats.
+`--first-perfect SEED ...` runs the former GA to its first perfect ant for each seed instead
+(to compare the engine's runs with it in distribution: their random streams differ).
 """
 
 from __future__ import annotations
@@ -101,11 +103,28 @@ def time_store(gens: int) -> float:
     return (walls[1] - walls[0]) / gens
 
 
+def old_first_perfect(J, trail, seed: int, limit: int = 1000) -> dict:
+    """The former GA with the study's defaults and `seed`, to its first perfect ant."""
+    p = J.GAParams(population=POP, states=STATES, generations=limit, selection="tournament",
+                   tournament_size=3, crossover=1.0, mutation=None, elitism=1)
+    ga = J.GA(p, trail, STEPS, seed)
+    best = []
+    for g in range(limit):
+        food, _ = ga.evaluate()
+        best.append(int(food.max()))
+        if best[-1] >= trail.food:
+            return {"seed": seed, "first_perfect": g, "best_every_50": best[::50]}
+        ga.vary(food)
+    return {"seed": seed, "first_perfect": None, "best_every_50": best[::50]}
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rev", default="d39d603", help="a git revision with the former GA")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--generations", type=int, default=12)
+    ap.add_argument("--first-perfect", type=int, nargs="*", metavar="SEED",
+                    help="instead: run the former GA to its first perfect ant for each seed")
     args = ap.parse_args()
     import numba
 
@@ -113,6 +132,10 @@ def main() -> int:
 
     J = old_module(args.rev)
     trail = load_trail("johnmuir")
+    if args.first_perfect:
+        for seed in args.first_perfect:
+            print(json.dumps(old_first_perfect(J, trail, seed)), flush=True)
+        return 0
     time_old(J, trail, 1)  # compile both before anything is timed
     time_loop(1)
     rows = {"old": [], "loop": [], "store": []}

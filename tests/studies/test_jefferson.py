@@ -82,10 +82,11 @@ def test_a_perfect_ant_is_found_and_minimised(tmp_path):
 
 
 def test_one_and_two_workers_give_the_same_runs(tmp_path):
-    for w in (1, 2):
-        assert main(["study", "jefferson", *SMALL, "--runs", "2", "--workers", str(w),
-                     "--db", str(tmp_path / f"w{w}.db"), "--out", str(tmp_path / f"o{w}")]) == 0
-    assert _gens(tmp_path / "w1.db") == _gens(tmp_path / "w2.db")
+    for name, flags in (("w1", ["--workers", "1"]), ("w2", ["--workers", "2"]),
+                        ("e2", ["--eval-workers", "2"])):
+        assert main(["study", "jefferson", *SMALL, "--runs", "2", *flags,
+                     "--db", str(tmp_path / f"{name}.db"), "--out", str(tmp_path / name)]) == 0
+    assert _gens(tmp_path / "w1.db") == _gens(tmp_path / "w2.db") == _gens(tmp_path / "e2.db")
 
 
 def test_sigkill_then_resume_equals_an_uninterrupted_run(tmp_path):

@@ -31,17 +31,26 @@ from evorobo.genomes.rand import below, draw_seed, reseed, uniform
 from evorobo.genomes.space import OP_CROSS, OP_MUTATE, SpaceBase
 
 
+def bit_rate_param(default_text: str = "1 / length"):
+    """The `bit_rate` key (of `BitsConfig`, and of a task's own bit-string genome kind)."""
+    return param(None, min=0.0, max=1.0,
+                 help=f"per-bit flip probability of a mutation (None: {default_text})")
+
+
+def cross_mutate_param():
+    """The `cross_mutate` key (of `BitsConfig`, and of a task's own bit-string genome kind)."""
+    return param(True, help="children of crossover are then mutated too (the classic GA); "
+                            "false: crossover alone")
+
+
 @dataclass(frozen=True)
 class BitsConfig:
     """`[genome] kind = "bits"` keys: the string's length, the per-bit flip probability of a
     mutated child (None: 1 / length) and whether crossover children are mutated too."""
 
     length: int = param(64, min=1, max=100_000_000, help="bits per genome")
-    bit_rate: float | None = param(None, min=0.0, max=1.0,
-                                   help="per-bit flip probability of a mutation (None: "
-                                        "1 / length)")
-    cross_mutate: bool = param(True, help="children of crossover are then mutated too (the "
-                                          "classic GA); false: crossover alone")
+    bit_rate: float | None = bit_rate_param()
+    cross_mutate: bool = cross_mutate_param()
 
 
 def words_per_genome(bits: int) -> int:

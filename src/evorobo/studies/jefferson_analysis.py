@@ -18,11 +18,11 @@ def stored_config(db: Path, name: str) -> dict:
     if not Path(db).exists():
         raise UserError(f"--db: {db} does not exist")
     with Store(db, readonly=True) as store:
-        exps = store.experiments()
-    row = exps[exps["name"] == name]
-    if row.empty:
-        raise UserError(f"--analyse: no experiment {name!r} in {db}")
-    return row.iloc[0]["config"]
+        try:
+            exp_id = store.experiment_id(name)
+        except UserError:
+            raise UserError(f"--analyse: no experiment {name!r} in {db}") from None
+        return store.experiment_config(exp_id)
 
 
 def analyse(db: Path, config: dict) -> dict:

@@ -18,7 +18,12 @@ import numpy as np
 from numba import njit, prange
 
 from evorobo.config import param
-from evorobo.genomes.bits_space import BitsSpace, pack_bits
+from evorobo.genomes.bits_space import (
+    BitsSpace,
+    bit_rate_param,
+    cross_mutate_param,
+    pack_bits,
+)
 
 # Actions in the order of the chapter's description of Tracker: move forward, turn right, turn
 # left, think (no operation). Kernel codes: moves << 2 | turn (turn added to the heading).
@@ -33,11 +38,8 @@ class BitsFSMConfig:
     strings of `genome_bits(states)` bits (`evorobo.genomes.bits_space` varies them)."""
 
     states: int = param(32, min=1, max=65_536, help="FSM states (Tracker: 32, 453 bits)")
-    bit_rate: float | None = param(None, min=0.0, max=1.0,
-                                   help="per-bit flip probability of a mutation (None: "
-                                        "1 / genome bits)")
-    cross_mutate: bool = param(True, help="children of crossover are then mutated too (the "
-                                          "classic GA); false: crossover alone")
+    bit_rate: float | None = bit_rate_param("1 / genome bits")
+    cross_mutate: bool = cross_mutate_param()
 
     @property
     def bits(self) -> int:
