@@ -234,17 +234,23 @@ def figure(res: dict, path) -> str:
     from evorobo.stats import plots
 
     fig, ax = plots.figure(1, 1, figsize=(6, 3.5))
+    one = len(res["runs"]) == 1
     for k, r in enumerate(res["runs"]):
         g = [x["generation"] for x in r["generations"]]
-        tag = f" (run {r['index']})" if len(res["runs"]) > 1 else ""
-        ax.plot(g, [x["max"] for x in r["generations"]], color=f"C{2 * k % 10}",
-                label="best" + tag)
-        ax.plot(g, [x["mean"] for x in r["generations"]], color=f"C{(2 * k + 1) % 10}",
-                label="mean" + tag)
         fp = r["first_perfect"]
+        found = "no perfect ant" if fp is None else f"perfect at {fp['generation']}"
+        color = "C0" if one else f"C{k % 10}"
+        ax.plot(g, [x["max"] for x in r["generations"]], color=color,
+                label="best" if one else f"run {r['index']}: best ({found})")
+        ax.plot(g, [x["mean"] for x in r["generations"]], color="C1" if one else color,
+                lw=1 if one else 0.8, ls="-" if one else ":",
+                label="mean" if one else None)
         if fp is not None:
-            ax.axvline(fp["generation"], color="C3", ls="--", lw=1,
-                       label=f"first perfect ant (generation {fp['generation']}){tag}")
+            ax.axvline(fp["generation"], color="C3" if one else color, ls="--", lw=1,
+                       label=f"first perfect ant (generation {fp['generation']})" if one
+                       else None)
+    if not one:
+        ax.plot([], [], color="grey", ls=":", lw=0.8, label="mean (dotted)")
     ax.axhline(res["food"], color="grey", ls=":", lw=1)
     ax.set(xlabel="generation", ylabel=f"food eaten in {res['steps']} steps",
            title=f"{res['population']:,} FSM ants, {res['trail']}")
