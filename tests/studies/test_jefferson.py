@@ -90,8 +90,9 @@ def test_one_and_two_workers_give_the_same_runs(tmp_path):
 
 
 def test_sigkill_then_resume_equals_an_uninterrupted_run(tmp_path):
-    args = ["--population", "2000", "--generations", "40", "--states", "8", "--no-stop",
-            "--quiet"]
+    # long enough (about 1 s a segment of 10 generations on a quiet machine) to be killed
+    # between its first segment and its last
+    args = ["--population", "20000", "--generations", "100", "--no-stop", "--quiet"]
     assert main(["study", "jefferson", *args, "--db", str(tmp_path / "ref.db"), "--out",
                  str(tmp_path / "ref")]) == 0
     db = tmp_path / "k.db"
@@ -109,7 +110,7 @@ def test_sigkill_then_resume_equals_an_uninterrupted_run(tmp_path):
                         break
             except Exception:
                 pass
-            time.sleep(0.05)
+            time.sleep(0.01)
     finally:
         try:
             os.killpg(proc.pid, signal.SIGKILL)

@@ -81,7 +81,7 @@ def test_builtin_studies_follow_the_protocol():
         protocol.check_study(s.module, s.slug)
         assert isinstance(s.module, protocol.Study)
     pages = [s.slug for s in found if s.has_page]
-    assert pages == ["memory", "symmetry", "modular"]
+    assert pages == ["memory", "symmetry", "modular", "jefferson"]
     assert [s.slug for s in found if s.reproduce] == ["memory", "symmetry", "modular"]
     assert registry.study_of("symmetry-quick-A-noise000-x").slug == "symmetry"
     assert registry.study_of("pursuit-mine").slug == "symmetry"
