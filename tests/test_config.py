@@ -70,7 +70,7 @@ def test_switching_genome_kind(tmp_path):
     (["evolution.population=2.5"], "evolution.population: expected an integer"),
     (["evolution.population=1"], "evolution.population: must be >= 2"),
     (["evolution.crossover=1.5"], "evolution.crossover: must be <= 1"),
-    (["evolution.selection=roulette"], "evolution.selection: must be one of"),
+    (["evolution.selection=lottery"], "evolution.selection: must be one of"),
     (["evolution.stop_at_success=1"], "evolution.stop_at_success: expected true or false"),
     (["genome.max_depth=-1"], "genome.max_depth: must be >= 0"),
     (["genome.init_max_depth=12"], "genome.init_max_depth: must be <= genome.max_depth"),
