@@ -9,7 +9,7 @@ from hypothesis import strategies as hs
 
 from evorobo.errors import UserError
 from evorobo.genomes.bits_space import pack_bits
-from evorobo.studies.jefferson_analysis import _run
+from evorobo.studies.jefferson.analysis import _run
 from evorobo.tasks.ant import bits as B
 from evorobo.tasks.ant.kernel import run_tables
 from evorobo.tasks.ant.trails import load_trail

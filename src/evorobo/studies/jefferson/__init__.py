@@ -5,17 +5,21 @@ ants (32 states, Genesys's 453-bit encoding) on the John Muir trail, fitness the
 The study is one experiment of the normal engine: the ant task with `[genome] kind = "bits"`
 (`evorobo.tasks.ant.bits`, varied by `evorobo.genomes.bits_space`), run by the batch runner into
 the results store (`--db`; a killed command resumes where its last segment ended, and the
-results do not depend on `--workers` or `--eval-workers`). Its analysis
-(`evorobo.studies.jefferson_analysis`) reads the store: the fitness curves, the seconds a
-generation took, and the first perfect ant, minimised (unreachable states removed, equivalent
-states merged) and shrunk on the trail to say how many states it needs. What of the setup
-comes from the public record and what is ours: docs/memory-study.md.
+results do not depend on `--workers` or `--eval-workers`). Its analysis (`analysis`) reads the
+store: the fitness curves, the seconds a generation took, and the first perfect ant, minimised
+(unreachable states removed, equivalent states merged) and shrunk on the trail to say how many
+states it needs. What of the setup comes from the public record and what is ours:
+docs/memory-study.md. The package: `presets` (the experiment), `plan` (the options as
+overrides), `analysis` (store -> result, tables, figure), `page` (its report page).
 """
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
+
+from evorobo.studies.jefferson.plan import config, overrides, raw_config  # noqa: F401
+from evorobo.studies.jefferson.presets import DEFAULT_OUT, FULL, QUICK, SEED  # noqa: F401
 
 HELP = "Jefferson et al.'s Tracker: 65,536 FSM ants on John Muir, to the first perfect ant"
 
@@ -27,36 +31,10 @@ SUMMARY = ("Jefferson et al. (1991), Genesys/Tracker: a genetic algorithm on 453
 COMMAND = "evorobo study jefferson --quick"
 PREFIXES = ("jefferson",)
 
-SEED = 1991
-DEFAULT_OUT = Path("results") / "jefferson"
-
-# Ours where the record is silent (selection, elitism, rates): docs/memory-study.md.
-FULL = {
-    "task": {"kind": "ant", "trail": "johnmuir", "steps": 200},
-    "genome": {"kind": "bits", "states": 32},
-    "evolution": {"population": 65_536, "generations": 1000, "selection": "tournament",
-                  "tournament_size": 3, "crossover": 1.0, "mutation": 0.0, "elitism": 1,
-                  "top_k": 10},
-}
-QUICK = {"population": 1024, "generations": 15}
-
-# option -> (config key, value for the config)
-_OPTIONS = {
-    "population": "evolution.population",
-    "states": "genome.states",
-    "generations": "evolution.generations",
-    "trail": "task.trail",
-    "steps": "task.steps",
-    "selection": "evolution.selection",
-    "tournament_size": "evolution.tournament_size",
-    "elitism": "evolution.elitism",
-    "mutation": "genome.bit_rate",
-    "crossover": "evolution.crossover",
-    "runs": "experiment.runs",
-}
-
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The study's options: the shared ones, and one per setting of the experiment (each a
+    config key of `presets.OPTIONS`)."""
     from evorobo import options
 
     p.add_argument("--quick", action="store_true",
@@ -93,64 +71,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     options.add_quiet(p)
 
 
-def overrides(args: argparse.Namespace) -> list[str]:
-    """The `section.key=value` overrides the options make (they also name the experiment)."""
-    out = []
-    for opt, key in _OPTIONS.items():
-        v = getattr(args, opt, None)
-        if v is None:
-            continue
-        if opt == "selection" and v == "proportional":
-            v = "roulette"
-        if opt == "crossover":  # every child not crossed is mutated (the classic GA)
-            out += [f"{key}={float(v)!r}", f"evolution.mutation={round(1.0 - float(v), 12)!r}"]
-            continue
-        out.append(f"{key}={v}")
-    if args.no_stop:
-        out.append("evolution.stop_at_success=false")
-    if args.seed != SEED:
-        out.append(f"experiment.seed={args.seed}")
-    return out + list(args.set)
-
-
-def raw_config(quick: bool, sets: list[str]) -> dict:
-    """The study's experiment: the preset, then `sets` (its name records them)."""
-    from evorobo.config import apply_overrides
-
-    cfg = {"experiment": {"name": "jefferson-quick" if quick else "jefferson", "seed": SEED,
-                          "runs": 1,
-                          "description": "Jefferson et al. (1991): bit-string FSM ants"},
-           **{k: dict(v) for k, v in FULL.items()}}
-    if quick:
-        cfg["evolution"].update(QUICK)
-    if sets:
-        cfg = apply_overrides(cfg, sets)
-        cfg["experiment"]["name"] += "-" + "-".join(s.replace(" ", "") for s in sets)
-    return cfg
-
-
-def config(args: argparse.Namespace) -> dict:
-    """The resolved config of the options (a bad value: a one-line UserError)."""
-    from evorobo.errors import UserError
-    from evorobo.tasks.resolve import resolve_config
-
-    try:
-        sets = overrides(args)
-        return resolve_config(raw_config(args.quick, sets))
-    except UserError as exc:
-        flags = {v: k for k, v in _OPTIONS.items()}
-        key = str(exc).split(":", 1)[0]
-        flag = flags.get(key)
-        if flag is not None and getattr(args, flag, None) is not None:
-            raise UserError(f"--{flag.replace('_', '-')}: {exc}") from None
-        raise
-
-
 def run(args: argparse.Namespace) -> int:
+    """Run (or resume) the experiment, analyse it from the store and write jefferson.json,
+    jefferson.md and the figure together."""
     from evorobo.files import check_output_dir, ensure_dir, write_outputs
     from evorobo.options import check_eval_workers, check_seed, check_workers, dumps
     from evorobo.runs.batch import eval_workers, run_experiment
-    from evorobo.studies import jefferson_analysis as analysis
+    from evorobo.studies import driver
+    from evorobo.studies.jefferson import analysis
 
     check_workers(args.workers)
     check_seed(args.seed)
@@ -163,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         with eval_workers(args.eval_workers):
             run_experiment(cfg, args.db, workers=args.workers, quiet=args.quiet)
-    res = analysis.analyse(args.db, cfg)
+    res = driver.analysed(lambda: analysis.analyse(args.db, cfg), args.db)
     fig_path = out / "jefferson_fitness.png"
     res["figure"] = str(fig_path)
     text = analysis.markdown(res)  # everything is made before anything is written
@@ -179,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
-    """Its report page (evorobo.studies.jefferson_section)."""
-    from evorobo.studies.jefferson_section import section
+    """Its report page (`page.section`)."""
+    from evorobo.studies.jefferson.page import section
 
     return section(db, names, data, figdir)

@@ -11,7 +11,7 @@ from evorobo.report.sections import best_replays, generic_table
 
 def section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
     """The page's contents for the experiments `names` (see `evorobo.studies.protocol`)."""
-    from evorobo.studies import jefferson_analysis as analysis
+    from evorobo.studies.jefferson import analysis
 
     sec = {"tables": [], "errors": [], "findings": [], "figures": [], "replays": []}
     exps = data["experiments"].set_index("name")
