@@ -106,35 +106,46 @@ def test_dask_worker_killed_during_a_run(tmp_path):
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=None, silence_logs=logging.CRITICAL) as cluster, \
             Client(cluster) as client:
-        errors = []
-
-        def batch():
-            try:
-                run_experiment(cfg, db, workers=2, executor="dask",
-                               scheduler=cluster.scheduler_address, segment=run_segment,
-                               quiet=True, segment_generations=5)
-            except BaseException as exc:  # reported below
-                errors.append(exc)
-
-        t = threading.Thread(target=batch)
-        t.start()
-        killed = None
-        deadline = time.time() + 60
-        while killed is None and time.time() < deadline and t.is_alive():
+        def kill_a_busy_worker():
             busy = {w: ts for w, ts in client.processing().items() if ts}
-            if busy:
-                time.sleep(0.05)  # well inside a segment
-                pids = client.run(os.getpid)
-                worker = next(iter(busy))
-                os.kill(pids[worker], signal.SIGKILL)
-                killed = pids[worker]
-            time.sleep(0.02)
-        t.join(90)
-        assert not t.is_alive() and not errors, errors
+            if not busy:
+                return None
+            time.sleep(0.05)  # well inside a segment
+            pids = client.run(os.getpid)
+            pid = pids[next(iter(busy))]
+            os.kill(pid, signal.SIGKILL)
+            return pid
+
+        killed = _run_and_kill(lambda: run_experiment(
+            cfg, db, workers=2, executor="dask", scheduler=cluster.scheduler_address,
+            segment=run_segment, quiet=True, segment_generations=5), kill_a_busy_worker)
         assert killed is not None, "no segment was running to kill a worker under"
         assert killed not in client.run(os.getpid).values()  # it really died
     assert_same_results(ref, db)
     assert_each_segment_once(db)
+
+
+def _run_and_kill(run, kill, within: float = 60.0):
+    """`run()` in a thread while `kill()` is tried every 20 ms until it returns the pid it
+    killed (None: not yet); the run must still finish without an error. Returns that pid."""
+    errors = []
+
+    def batch():
+        try:
+            run()
+        except BaseException as exc:  # reported below
+            errors.append(exc)
+
+    t = threading.Thread(target=batch)
+    t.start()
+    killed = None
+    deadline = time.time() + within
+    while killed is None and time.time() < deadline and t.is_alive():
+        killed = kill()
+        time.sleep(0.02)
+    t.join(90)
+    assert not t.is_alive() and not errors, errors
+    return killed
 
 
 def _pool_workers():
@@ -161,20 +172,8 @@ def test_local_pool_worker_killed_during_a_run(tmp_path):
     ref = tmp_path / "ref.db"
     run_experiment(cfg, ref, segment=run_segment, quiet=True, segment_generations=5)
     db = tmp_path / "p.db"
-    errors = []
 
-    def batch():
-        try:
-            run_experiment(cfg, db, workers=2, segment=run_segment, quiet=True,
-                           segment_generations=5)
-        except BaseException as exc:  # reported below
-            errors.append(exc)
-
-    t = threading.Thread(target=batch)
-    t.start()
-    killed = None
-    deadline = time.time() + 60
-    while killed is None and time.time() < deadline and t.is_alive():
+    def kill_a_pool_worker():
         done = 0
         if db.exists():
             try:
@@ -185,10 +184,12 @@ def test_local_pool_worker_killed_during_a_run(tmp_path):
         pids = _pool_workers()
         if done >= 2 and pids:
             os.kill(pids[0], signal.SIGKILL)
-            killed = pids[0]
-        time.sleep(0.02)
-    t.join(60)
-    assert not t.is_alive() and not errors, errors
+            return pids[0]
+        return None
+
+    killed = _run_and_kill(lambda: run_experiment(
+        cfg, db, workers=2, segment=run_segment, quiet=True, segment_generations=5),
+        kill_a_pool_worker)
     assert killed is not None, "no worker was killed"
     assert_same_results(ref, db)
     assert_each_segment_once(db)
