@@ -101,13 +101,10 @@ def _show(args) -> int:
     from evorobo.errors import UserError
     from evorobo.files import check_output
     from evorobo.studies.symmetry import pictures
-    from evorobo.tasks.pursuit.genome import parse_morph, parse_tree, table_of
 
     o = checked(opt.Show, args)
     seconds = o.seconds
-    arena = o.arena()
-    table = table_of(parse_tree(o.tree))
-    morph = parse_morph(o.morph)
+    arena, table, morph = o.robot()
     check_output(args.out, "--out")
     prefix = Path(args.out)
     if not prefix.name:
@@ -138,12 +135,9 @@ def _show(args) -> int:
 
 def _classify(args) -> int:
     from evorobo.studies.symmetry import classify as cl
-    from evorobo.tasks.pursuit.genome import parse_morph, parse_tree, table_of
 
     o = checked(opt.Classify, args)
-    arena = o.arena()
-    table = table_of(parse_tree(o.tree))
-    morph = parse_morph(o.morph)
+    arena, table, morph = o.robot()
     seed = cl.SEED if o.seed is None else o.seed
     share = cl.MIN_SHARE if o.min_share is None else o.min_share
     res = cl.classify(table, morph, arena, trials=o.trials, seed=seed, min_share=share)

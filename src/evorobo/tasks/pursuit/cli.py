@@ -59,12 +59,10 @@ def _eval(args) -> int:
 
     from evorobo.files import check_output, write_output
     from evorobo.tasks.pursuit import sim
-    from evorobo.tasks.pursuit.genome import parse_morph, parse_tree, table_json, table_of
+    from evorobo.tasks.pursuit.genome import table_json
 
     o = checked(opt.Eval, args)
-    arena = o.arena()
-    table = table_of(parse_tree(o.tree))
-    morph = parse_morph(o.morph)
+    arena, table, morph = o.robot()
     if args.trace:
         check_output(args.trace, "--trace")
     fit, ftr, dist = sim.evaluate(table[None], morph[None], arena, o.seed, o.trials)

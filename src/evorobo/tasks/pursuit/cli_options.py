@@ -95,6 +95,13 @@ class Individual(Model):
         return Arena(case_of(self.case), dt=dt, integrator=self.integrator,
                      **self.arena_keys(), **kw)
 
+    def robot(self):
+        """(arena, decision table, morphology) of these options (a bad tree or morphology: a
+        one-line error)."""
+        from evorobo.tasks.pursuit.genome import parse_morph, parse_tree, table_of
+
+        return self.arena(), table_of(parse_tree(self.tree)), parse_morph(self.morph)
+
 
 INDIVIDUAL_NAMES = ("case", "tree", "morph", "dt", "integrator", *MODEL_NAMES)
 
