@@ -228,9 +228,9 @@ def test_study_set_and_seed_reach_every_experiment(study, monkeypatch, tmp_path)
     after them (the runner is stubbed: only the wiring is tested here)."""
     import importlib
 
-    # the memory study runs its plan through the study driver; symmetry has its own runner
+    # both studies run their plans through the study driver
     where = {"memory": "evorobo.studies.driver.run_plan",
-             "symmetry": "evorobo.studies.symmetry.plan.run_specs"}[study]
+             "symmetry": "evorobo.studies.driver.run_plan"}[study]
     mod, name = where.rsplit(".", 1)
     seen = []
 

@@ -121,6 +121,9 @@ class Study:
         one_thread_quick: run `--quick` with one worker on one Numba thread (small
             populations fill one kernel chunk: threads only add synchronisation).
         say_seconds: end the last console line with the seconds of runs.
+        min_runs: the fewest runs `--runs` takes (default 2).
+        max_segment: generations per stored segment at most (None: a whole run; see
+            `evorobo.runs.batch.run_experiments`).
     """
 
     name: str
@@ -138,6 +141,8 @@ class Study:
     extra: Callable[[argparse.Namespace, Any, Path, int], dict] | None = None
     one_thread_quick: bool = False
     say_seconds: bool = True
+    min_runs: int = 2
+    max_segment: int | None = None
 
     def experiment_prefix(self, quick: bool) -> str:
         """`memory` or `memory-quick`: what every experiment name of the preset starts with."""
@@ -153,18 +158,41 @@ class Study:
 
 
 def add_options(p: argparse.ArgumentParser, study: Study, quick: str, runs: str,
-                seed: int | None = None) -> None:
+                seed: int | None = None,
+                before: dict[str, Callable[[argparse.ArgumentParser], None]] | None = None,
+                helps: dict[str, str] | None = None) -> None:
     """The options every study takes, in this order: `--quick`, `--db`, `--workers`, `--runs`,
-    `--out`, `--analyse-only`, `--quiet`, `--set`, `--seed`. `quick` and `runs` are their help
-    texts; `seed` the seed the presets use (default: the full preset's `seed`)."""
+    `--out`, `--analyse-only`, `--quiet`, `--set`, `--seed`.
+
+    Args:
+        quick, runs: the help texts of `--quick` and `--runs`.
+        seed: the seed the presets use (default: the full preset's `seed`).
+        before: the study's own options, added before the shared option named (e.g.
+            `{"--db": add_cases}`), so that its `--help` reads in the order it always has.
+        helps: help texts of `--out` and `--analyse-only` other than the driver's.
+    """
+    before = before or {}
+    helps = helps or {}
+
+    def own(flag: str) -> None:
+        if flag in before:
+            before[flag](p)
+
     p.add_argument("--quick", action="store_true", help=quick)
+    own("--db")
     options.add_db(p)
+    own("--workers")
     options.add_workers(p)
+    own("--runs")
     p.add_argument("--runs", type=int, default=None, help=runs)
+    own("--out")
     p.add_argument("--out", type=Path, default=None,
-                   help="folder for tables and figures (default: next to the database)")
+                   help=helps.get("--out", "folder for tables and figures (default: next to "
+                                           "the database)"))
+    own("--analyse-only")
     p.add_argument("--analyse-only", action="store_true",
-                   help="do not run anything: analyse what the database holds")
+                   help=helps.get("--analyse-only",
+                                  "do not run anything: analyse what the database holds"))
     options.add_quiet(p)
     options.add_set(p)
     seed = study.presets.full.seed if seed is None else seed
@@ -173,14 +201,14 @@ def add_options(p: argparse.ArgumentParser, study: Study, quick: str, runs: str,
 
 
 def preset(study: Study, args: argparse.Namespace):
-    """The parameters `args` ask for: the quick or full preset, with `--runs` (at least 2)
-    and the study's own options (`Study.configure`)."""
+    """The parameters `args` ask for: the quick or full preset, with `--runs` (at least
+    `Study.min_runs`) and the study's own options (`Study.configure`)."""
     from evorobo.errors import UserError
 
     params = study.presets.quick if args.quick else study.presets.full
     if args.runs is not None:
-        if args.runs < 2:
-            raise UserError(f"--runs: must be at least 2, got {args.runs}")
+        if args.runs < study.min_runs:
+            raise UserError(f"--runs: must be at least {study.min_runs}, got {args.runs}")
         params = study.with_runs(params, args.runs)
     if study.configure is not None:
         params = study.configure(params, args)
@@ -200,14 +228,16 @@ def overridden(specs: list[dict], args: argparse.Namespace) -> list[dict]:
 
 
 def run_plan(specs: list[dict], db: Path, workers: int, quiet: bool = False,
-             title: str = "study", label: Callable[[dict], str] | None = None) -> None:
+             title: str = "study", label: Callable[[dict], str] | None = None,
+             max_segment: int | None = None) -> None:
     """Run (or resume) every experiment of `specs` through the batch runner; `label(spec)`
-    names each on the progress bar (default its `label`)."""
+    names each on the progress bar (default its `label`); `max_segment`: generations per
+    stored segment at most (None: a whole run)."""
     from evorobo.runs.batch import run_experiments
 
     name = label or (lambda s: s["label"])
     run_experiments([(name(s), s["config"]) for s in specs], db, workers=workers, quiet=quiet,
-                    title=title)
+                    title=title, max_segment=max_segment)
 
 
 def analysed(analyse: Callable[[], dict], db: Path) -> dict:
@@ -266,7 +296,8 @@ def _drive(study: Study, args: argparse.Namespace, params, workers: int) -> int:
     extra: dict = {}
     t0 = time.perf_counter()
     if not args.analyse_only:
-        run_plan(specs, db, workers, quiet=args.quiet, title=study.title, label=study.label)
+        run_plan(specs, db, workers, quiet=args.quiet, title=study.title, label=study.label,
+                 max_segment=study.max_segment)
     seconds = None if args.analyse_only else time.perf_counter() - t0
     if not args.analyse_only and study.extra is not None:
         extra = study.extra(args, params, db, workers)

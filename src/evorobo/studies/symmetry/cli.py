@@ -1,6 +1,7 @@
-"""`evorobo study symmetry`: the command's options and its entry point. The work is elsewhere
-in the package: the plan (`plan`), the analysis of the stored runs (`analysis`), the tables and
-figures (`tables`, `figures`); `--illuminate` is `illuminate`."""
+"""`evorobo study symmetry`: the command's options and its entry point, on the study driver
+(`evorobo.studies.driver`, the study in `study`). The work is elsewhere in the package: the
+plan (`plan`), the analysis of the stored runs (`analysis`), the tables and figures (`tables`,
+`figures`); `--variant` is `variants`, `--illuminate` is `illuminate`."""
 
 from __future__ import annotations
 
@@ -9,20 +10,16 @@ import dataclasses
 import time
 from pathlib import Path
 
-from evorobo.studies.symmetry.presets import FULL, QUICK, QUICK_NOISE_RUNS, SymmetryParams
+from evorobo.studies.symmetry.presets import QUICK_NOISE_RUNS, SymmetryParams
 
 
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    """The options of `evorobo study symmetry`."""
-    p.add_argument("--quick", action="store_true", help="a reduced preset (a few minutes)")
+def _cases_noise(p: argparse.ArgumentParser) -> None:
     p.add_argument("--cases", default=None, help="comma-separated cases (default A,B)")
     p.add_argument("--noise", default=None,
                    help="comma-separated G-P noise ratios in %% (default 0,25,50,75,100)")
-    from evorobo import options
 
-    options.add_db(p)
-    options.add_workers(p)
-    p.add_argument("--runs", type=int, default=None, help="runs per case and noise ratio")
+
+def _sizes_modes(p: argparse.ArgumentParser) -> None:
     p.add_argument("--generations", type=int, default=None)
     p.add_argument("--population", type=int, default=None)
     p.add_argument("--trials", type=int, default=None, help="trials per evaluation")
@@ -38,12 +35,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--illuminate", action="store_true",
                    help="instead: MAP-Elites over the two sensor axes, cases A and B, beside "
                         "the GP of the same budget (evorobo.studies.symmetry.illuminate)")
-    p.add_argument("--out", type=Path, default=None, help="folder for tables and figures")
-    p.add_argument("--analyse-only", action="store_true", help="analyse what the db holds")
-    options.add_quiet(p)
-    options.add_set(p)
-    options.add_seed(p, None, f"the preset's, {FULL.seed}; another seed names the experiments "
-                              "after it")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The driver's options (`evorobo.studies.driver.add_options`) with the study's own: the
+    cases and noise ratios, the sizes, `--noise-runs`, `--variant` and `--illuminate`."""
+    from evorobo.studies import driver
+    from evorobo.studies.symmetry.study import STUDY
+
+    driver.add_options(p, STUDY, quick="a reduced preset (a few minutes)",
+                       runs="runs per case and noise ratio",
+                       before={"--db": _cases_noise, "--out": _sizes_modes},
+                       helps={"--out": "folder for tables and figures",
+                              "--analyse-only": "analyse what the db holds"})
 
 
 def _int_list(text, what, allowed=None):
@@ -59,12 +63,11 @@ def _int_list(text, what, allowed=None):
     return tuple(dict.fromkeys(vals))
 
 
-def params_from_args(args) -> tuple[SymmetryParams, int | None]:
-    """The parameters of the options (the preset with `--cases`, `--noise`, `--runs`, ...)
-    and `--noise-runs`; a bad value is a one-line `UserError`."""
+def configure(params: SymmetryParams, args: argparse.Namespace) -> SymmetryParams:
+    """The preset with `--cases`, `--noise`, `--generations`, `--population`, `--trials` and
+    `--cull` (`Study.configure`); a bad value is a one-line `UserError`."""
     from evorobo.errors import UserError
 
-    params = QUICK if args.quick else FULL
     kw = {}
     if args.cases is not None:
         cases = tuple(dict.fromkeys(c.strip().upper() for c in args.cases.split(",") if c.strip()))
@@ -73,7 +76,7 @@ def params_from_args(args) -> tuple[SymmetryParams, int | None]:
         kw["cases"] = cases
     if args.noise is not None:
         kw["noise"] = _int_list(args.noise, "noise", (0, 25, 50, 75, 100))
-    for name in ("runs", "generations", "population", "trials"):
+    for name in ("generations", "population", "trials"):
         v = getattr(args, name)
         if v is not None:
             lowest = 2 if name == "population" else 1  # selection needs two to choose from
@@ -84,13 +87,24 @@ def params_from_args(args) -> tuple[SymmetryParams, int | None]:
         if not 0.0 <= args.cull < 1.0:
             raise UserError(f"--cull: must be in [0, 1), got {args.cull}")
         kw["cull"] = args.cull
-    from evorobo.options import check_seed, check_workers
+    return dataclasses.replace(params, **kw)
 
-    check_workers(args.workers)
-    check_seed(getattr(args, "seed", None))
+
+def params_from_args(args) -> tuple[SymmetryParams, int | None]:
+    """The parameters of the options (the preset with `--runs`, `--cases`, `--noise`, ...:
+    `driver.preset`), `--workers` and `--seed` checked, and `--noise-runs`; a bad value is a
+    one-line `UserError`."""
+    from evorobo import options
+    from evorobo.errors import UserError
+    from evorobo.studies import driver
+    from evorobo.studies.symmetry.study import STUDY
+
+    params = driver.preset(STUDY, args)
+    options.check_workers(args.workers)
+    options.check_seed(getattr(args, "seed", None))
     if args.noise_runs is not None and args.noise_runs < 1:
         raise UserError(f"--noise-runs: must be at least 1, got {args.noise_runs}")
-    return dataclasses.replace(params, **kw), args.noise_runs
+    return params, args.noise_runs
 
 
 def run(args: argparse.Namespace) -> int:
@@ -101,41 +115,35 @@ def run(args: argparse.Namespace) -> int:
         from evorobo.studies.symmetry.illuminate import run as illuminate
 
         return illuminate(args)
-    from evorobo.options import results_console, study_overrides
+    from evorobo.options import results_console
+    from evorobo.studies import driver
     from evorobo.studies.symmetry import variants as sv
-    from evorobo.studies.symmetry.analysis import analyse
-    from evorobo.studies.symmetry.plan import make_specs, run_specs
+    from evorobo.studies.symmetry.study import STUDY
 
     params, noise_runs = params_from_args(args)
     if args.quick and noise_runs is None:
         noise_runs = QUICK_NOISE_RUNS
     names = sv.parse_variants(args.variant) if args.variant is not None else ["baseline"]
     db = Path(args.db)
-    out = args.out or (db.parent / ("symmetry-quick" if args.quick else "symmetry"))
-    prefix = "symmetry-quick" if args.quick else "symmetry"
-    sets = list(getattr(args, "set", None) or [])
-    if getattr(args, "seed", None) is not None:
-        sets.append(f"experiment.seed={args.seed}")
+    out = args.out or STUDY.default_out(db, args.quick)
+    prefix = STUDY.experiment_prefix(args.quick)
+    overrides = bool(getattr(args, "set", None)) or getattr(args, "seed", None) is not None
     base = params  # the readings the variants are read against (the options', no variant's)
     per_variant = {}
     for name in names:
         vp = sv.variant_params(params, name) if args.variant is not None else params
-        per_variant[name] = (vp, study_overrides(make_specs(vp, prefix, noise_runs), sets))
+        per_variant[name] = (vp, driver.overridden(STUDY.plan(vp, prefix, noise_runs), args))
     params, specs = per_variant[names[0]]
     t0 = time.perf_counter()
     if not args.analyse_only:
         todo = {s["name"]: s for _, sp in per_variant.values() for s in sp}
-        run_specs(list(todo.values()), db, args.workers, args.quiet)
+        driver.run_plan(list(todo.values()), db, args.workers, quiet=args.quiet,
+                        title=STUDY.title, label=STUDY.label, max_segment=STUDY.max_segment)
     seconds = time.perf_counter() - t0
-    result = analyse(db, specs, params, out,
-                     compare=None if sets else (prefix, noise_runs, base))
+    compare = None if overrides else (prefix, noise_runs, base)
+    result = driver.analysed(lambda: STUDY.analyse(db, specs, params, out, compare=compare), db)
     result["seconds_this_command"] = round(seconds, 1)
-    from evorobo.files import ensure_dir, write_texts
-    from evorobo.options import dumps
-
-    ensure_dir(out)
-    write_texts({out / "summary.json": dumps(result, indent=1, default=float),
-                 out / "tables.md": result["tables_md"]}, inputs=[db])
+    driver.write_files(out, STUDY.files(result), db)
     con = results_console()
     con.print(result["tables_md"], markup=False, highlight=False)
     if args.quick:

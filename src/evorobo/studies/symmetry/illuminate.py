@@ -74,10 +74,12 @@ def specs(params: IlluminateParams, quick: bool) -> list[dict]:
 
 def run(args) -> int:
     """`evorobo study symmetry --illuminate`: run (resuming) MAP-Elites and the GP runs of the
-    same budget, analyse, write illuminate.json, .md and the figures; the exit status."""
+    same budget, analyse, write illuminate.json, .md and the figures; the exit status. The
+    study driver's pieces (`evorobo.studies.driver`) with the study's segments."""
     from evorobo import options
     from evorobo.errors import UserError
-    from evorobo.runs.batch import run_experiments
+    from evorobo.studies import driver
+    from evorobo.studies.symmetry.study import STUDY
 
     params = QUICK if args.quick else FULL
     kw = {}
@@ -102,20 +104,20 @@ def run(args) -> int:
     if not args.analyse_only:
         items = []
         for p in plan:
-            items.append((f"case {p['case']}: MAP-Elites", p["me"]["config"]))
-            items.append((f"case {p['case']}: GP (the study)", p["gp"]["config"]))
-        run_experiments(items, db, workers=workers, quiet=args.quiet,
-                        title="symmetry study, illuminated", max_segment=50)
+            items.append({"label": f"case {p['case']}: MAP-Elites", "config": p["me"]["config"]})
+            items.append({"label": f"case {p['case']}: GP (the study)",
+                          "config": p["gp"]["config"]})
+        driver.run_plan(items, db, workers, quiet=args.quiet,
+                        title="symmetry study, illuminated", max_segment=STUDY.max_segment)
     seconds = time.perf_counter() - t0
-    result = analyse(db, plan, params)
+    result = driver.analysed(lambda: analyse(db, plan, params), db)
     result["seconds_running"] = None if args.analyse_only else round(seconds, 1)
-    from evorobo.files import ensure_dir, write_texts
-    from evorobo.options import dumps
+    from evorobo.files import ensure_dir
 
     ensure_dir(out)
     result["figures"] = figures(result, plan, out)
-    write_texts({out / "illuminate.json": dumps(result, indent=1),  # written together
-                 out / "illuminate.md": markdown(result)})
+    driver.write_files(out, {"illuminate.json": options.dumps(result, indent=1),
+                             "illuminate.md": markdown(result)}, db)
     con = options.results_console()
     con.print(markdown(result), markup=False, highlight=False)
     con.print(f"tables, figures and illuminate.json in {out}"
