@@ -114,6 +114,19 @@ def baseline(problem, spec, episode, arena: str, n: int = 50, seed: int = 0) -> 
             "median_modules": float(np.median([d["modules"] for d in descs]))}
 
 
+def analyse(db: Path, specs: list[dict], params, out: Path, media: bool = True,
+            progress: bool = True, gifs: int = 3) -> dict:
+    """task -> the summary of its experiment (`analyse_experiment`), for each of `specs`
+    (`plan.specs`); `params` (`ModularParams`) is not needed beyond the specs."""
+    return {s["task"]: analyse_experiment(db, s["config"], out, media=media, progress=progress,
+                                          gifs=gifs) for s in specs}
+
+
+def files(summaries: dict) -> dict[str, str]:
+    """What the command writes beside the per-experiment files: summary.json."""
+    return {"summary.json": dumps(summaries, indent=1)}
+
+
 def analyse_experiment(db: Path, config: dict, out: Path, media: bool = True,
                        progress: bool = True, gifs: int = 3) -> dict:
     """Analyse the finished runs of one experiment; pictures of every run's best body, GIFs of

@@ -1,13 +1,15 @@
-"""`evorobo study modular`: the command's options and its entry point. The work is elsewhere
-in the package: the plan (`plan`), the analysis of the stored runs (`analysis`), the tables
-(`tables`); `--hand-built` is `handbuilt`, `--step-study` is `steps`."""
+"""`evorobo study modular`: the command's options and its entry point, on the study driver's
+pieces (`evorobo.studies.driver`, the study in `study`). The work is elsewhere in the package:
+the plan (`plan`), the analysis of the stored runs (`analysis`), the tables (`tables`);
+`--hand-built` is `handbuilt`, `--step-study` is `steps`. Its options are its own, not
+`driver.add_options`: `--analyse`, `--seed` defaulting to the study's seed and the hand-built
+and step studies' options have been its command line since before the driver."""
 
 from __future__ import annotations
 
 import time
 from pathlib import Path
 
-from evorobo.options import dumps
 from evorobo.studies.modular.presets import QUICK, RUNS, SEED
 
 
@@ -80,38 +82,42 @@ def run(args) -> int:
             raise UserError(f"--{flag}: only with --hand-built")
     if args.evolved:
         raise UserError("--evolved: only with --hand-built or --step-study")
+    import dataclasses
+
     from evorobo.options import check_seed, check_workers
-    from evorobo.runs.batch import run_experiment
-    from evorobo.studies.modular.analysis import analyse_experiment
-    from evorobo.studies.modular.plan import plan, stored_configs, tasks_of
+    from evorobo.studies import driver
+    from evorobo.studies.modular.plan import stored_config, tasks_of
+    from evorobo.studies.modular.study import STUDY
     from evorobo.studies.modular.tables import print_summary
 
     check_workers(args.workers)
     check_seed(args.seed)
     if args.gifs < 0:
         raise UserError("--gifs: must be at least 0")
-    runs = args.runs if args.runs is not None else (1 if args.quick else RUNS)
-    if runs < 1:
-        raise UserError("--runs: must be at least 1")
+    preset = STUDY.presets.quick if args.quick else STUDY.presets.full
+    runs = args.runs if args.runs is not None else preset.runs
+    if runs < STUDY.min_runs:
+        raise UserError(f"--runs: must be at least {STUDY.min_runs}")
     out = args.out or Path("results") / ("modular-quick" if args.quick else "modular")
+    params = dataclasses.replace(preset, runs=runs, seed=args.seed, tasks=tasks_of(args.task),
+                                 sets=tuple(args.set))
     # every config is resolved before anything is run or written
-    configs = plan(tasks_of(args.task), args.quick, runs, args.seed, args.set)
+    specs = STUDY.plan(params, STUDY.name)
     if args.analyse:
-        configs = stored_configs(args.db, configs)
+        specs = [{**s, "config": stored_config(args.db, s["name"])} for s in specs]
+    quiet = getattr(args, "quiet", False)
     summaries = {}
-    for task, config in configs.items():
+    for spec in specs:  # each task run, then analysed, before the next
         t0 = time.perf_counter()
         if not args.analyse:
-            run_experiment(config, args.db, workers=args.workers,
-                           quiet=getattr(args, "quiet", False))
+            driver.run_plan([spec], args.db, args.workers, quiet=quiet, title=STUDY.title,
+                            max_segment=STUDY.max_segment)
         wall = time.perf_counter() - t0
-        summaries[task] = analyse_experiment(args.db, config, out, media=not args.no_media,
-                                             gifs=args.gifs,
-                                             progress=not getattr(args, "quiet", False))
-        summaries[task]["wall_seconds_this_command"] = wall
-    from evorobo.files import ensure_dir, write_texts
-
-    ensure_dir(out)
-    write_texts({out / "summary.json": dumps(summaries, indent=1)}, inputs=[args.db])
+        summaries.update(driver.analysed(
+            lambda spec=spec: STUDY.analyse(args.db, [spec], params, out,
+                                            media=not args.no_media, gifs=args.gifs,
+                                            progress=not quiet), args.db))
+        summaries[spec["task"]]["wall_seconds_this_command"] = wall
+    driver.write_files(out, STUDY.files(summaries), args.db)
     print_summary(summaries)  # the result: printed with --quiet too
     return 0

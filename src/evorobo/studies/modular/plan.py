@@ -1,12 +1,13 @@
-"""The modular study's plan: the resolved config of each task's experiment (`plan`), or the
-configs stored with finished runs (`stored_configs`, for `--analyse`)."""
+"""The modular study's plan: the resolved config of each task's experiment (`plan`), as the
+study driver's experiments (`specs`), or the configs stored with finished runs
+(`stored_configs`, for `--analyse`)."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
 
-from evorobo.studies.modular.presets import SEED, raw_config, variant
+from evorobo.studies.modular.presets import SEED, ModularParams, raw_config, variant
 
 
 def tasks_of(choice: str) -> tuple[str, ...]:
@@ -23,6 +24,15 @@ def plan(tasks: tuple[str, ...], quick: bool, runs: int, seed: int,
     sets = list(sets) + ([] if seed == SEED else [f"experiment.seed={seed}"])
     return {task: resolve_config(variant(raw_config(task, quick, runs, SEED), sets))
             for task in tasks}
+
+
+def specs(params: ModularParams, prefix: str = "modular") -> list[dict]:
+    """The experiments of `params` for the study driver: `{name, task, label, config}` per
+    task, the config resolved. The names are `modular-TASK[-quick]`, the study's own since
+    before the driver (the quick suffix at the end): `prefix` is not used."""
+    configs = plan(params.tasks, params.quick, params.runs, params.seed, list(params.sets))
+    return [{"name": c["experiment"]["name"], "task": task, "label": task, "config": c}
+            for task, c in configs.items()]
 
 
 def stored_configs(db: Path, configs: dict[str, dict]) -> dict[str, dict]:

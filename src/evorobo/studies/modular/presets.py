@@ -5,6 +5,8 @@ the config of one experiment (`raw_config`, `variant`). Kept apart from the stud
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 # Full set-ups: 10 s episodes, <= 8 modules on the plane, 12 on the stairs (so that a rear
 # support can exist). Population 60 and 60 generations (3 600 evaluations a run, against
 # 10 000 in the first version of this study) so that 10 runs per task fit the shared 2-core
@@ -29,6 +31,23 @@ FULL = {
 RUNS = 10
 SEED = 2026
 QUICK = {"population": 24, "generations": 8, "duration": 4.0}
+
+
+@dataclass(frozen=True)
+class ModularParams:
+    """What one `evorobo study modular` runs: the tasks, the runs of each, the seed, the quick
+    set-up (`QUICK`) or the full one (`FULL`), and the `--set` overrides (named in the
+    experiments, `variant`)."""
+
+    runs: int = RUNS
+    seed: int = SEED
+    quick: bool = False
+    tasks: tuple[str, ...] = ("plane", "stairs")
+    sets: tuple[str, ...] = ()
+
+
+FULL_PARAMS = ModularParams()
+QUICK_PARAMS = ModularParams(runs=1, quick=True)
 
 
 def raw_config(task: str, quick: bool, runs: int, seed: int) -> dict:
