@@ -10,8 +10,9 @@ and a GIF of each run's best robot.
 
 The package: `presets` (the full and quick set-ups), `plan` (each task's experiment config),
 `analysis` (the store -> a JSON-ready summary of each experiment), `tables` (the summary as
-console and markdown tables), `page` (its report section), `cli` (the command's options and
-entry point); the body measures are `descriptors` (with `shape` and `motion`); the hand-built
+console and markdown tables), `page` (its report section), `study` (the study for the driver,
+`evorobo.studies.driver`), `cli` (the command's options and entry point, on the driver's
+pieces); the body measures are `descriptors` (with `shape` and `motion`); the hand-built
 robots `handbuilt` (with `handbuilt_report`); the integration step study `steps`.
 
 This module is the study protocol's face (`evorobo.studies.protocol`): it keeps its top level
@@ -55,6 +56,8 @@ def scaling_base() -> dict:
 
 
 _NAMES = {
+    "STUDY": "evorobo.studies.modular.study",
+    "ModularParams": "evorobo.studies.modular.presets",
     "FULL": "evorobo.studies.modular.presets",
     "QUICK": "evorobo.studies.modular.presets",
     "RUNS": "evorobo.studies.modular.presets",

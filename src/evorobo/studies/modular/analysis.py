@@ -213,8 +213,8 @@ def analyse_experiment(db: Path, config: dict, out: Path, media: bool = True,
     shares = [e["elite_finding_share"] for e in summary["runs"] if e["elite_finding_share"]
               is not None]
     summary["mean_elite_finding_share"] = sum(shares) / len(shares) if shares else None
-    from evorobo.files import write_texts
+    from evorobo.studies import driver
 
-    write_texts({out / f"{name}-summary.json": dumps(summary, indent=1),
-                 out / f"{name}-tables.md": markdown(summary)}, inputs=[db])
+    driver.write_files(out, {f"{name}-summary.json": dumps(summary, indent=1),
+                             f"{name}-tables.md": markdown(summary)}, db)
     return summary

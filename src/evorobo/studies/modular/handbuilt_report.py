@@ -178,12 +178,12 @@ def analyse(bodies, sections: dict, results: list[dict], out: Path, evolved: lis
         if media:
             _media(summary, arena, out, gifs)
     summary["analysis_wall_seconds"] = time.perf_counter() - t0
-    from evorobo.files import write_texts
     from evorobo.options import dumps
+    from evorobo.studies import driver
 
-    write_texts({out / "handbuilt-summary.json": dumps(summary, indent=1),  # written together
-                 out / "handbuilt-tables.md": markdown(summary),
-                 out / "handbuilt-stored.json": dumps(stored(summary), indent=1)})
+    driver.write_files(out, {"handbuilt-summary.json": dumps(summary, indent=1),  # together
+                             "handbuilt-tables.md": markdown(summary),
+                             "handbuilt-stored.json": dumps(stored(summary), indent=1)})
     return summary
 
 

@@ -126,12 +126,11 @@ def run_study(sections: dict, summaries: list[dict], out: Path, genomes: int = G
         result["groups"].append({"arena": arena, "group": group, "robots": len(rows),
                                  "by_step": compare(rows, arena, steps), "rows": rows})
     result["wall_seconds"] = time.perf_counter() - t0
-    from evorobo.files import ensure_dir, write_texts
     from evorobo.options import dumps
+    from evorobo.studies import driver
 
-    ensure_dir(out)
-    write_texts({out / "step-study.json": dumps(result, indent=1),  # written together
-                 out / "step-study-tables.md": markdown(result)})
+    driver.write_files(out, {"step-study.json": dumps(result, indent=1),  # written together
+                             "step-study-tables.md": markdown(result)})
     figure(result, out / "step-study.png")
     return result
 

@@ -6,7 +6,8 @@ ratio, then analyses the final generation's elites beside the chapter's values.
 The package, in the order a reader follows a run: `presets` (parameters, sizes, the chapter's
 values), `plan` (the experiments and their configs), `analysis` (the store -> a JSON-ready
 result), `tables` and `figures` (what the result shows), `page` (the result -> its report
-section), `cli` (the command's options and entry point). The readings the chapter leaves open
+section), `study` (the study for the driver, `evorobo.studies.driver`), `cli` (the command's
+options and entry point, on the driver). The readings the chapter leaves open
 are `variants`; the stored full study `stored`; the task's landscape against the GP runs
 `search`; MAP-Elites over the sensor axes (`--illuminate`) `illuminate`.
 
@@ -52,6 +53,7 @@ def scaling_base() -> dict:
 
 
 _NAMES = {
+    "STUDY": "evorobo.studies.symmetry.study",
     "SymmetryParams": "evorobo.studies.symmetry.presets",
     "FULL": "evorobo.studies.symmetry.presets",
     "QUICK": "evorobo.studies.symmetry.presets",
