@@ -440,13 +440,14 @@ def run_experiments(
     db: Path,
     workers: int = 1,
     quiet: bool = False,
-    title: str = "experiment",
+    title: str | None = "experiment",
     max_segment: int | None = None,
 ) -> list[int]:
     """Run (or resume) several experiments, e.g. a study's: `items` are (label, raw config).
 
     Every config is resolved before anything runs, so a bad one changes nothing. Segments are
-    `max_segment` generations at most (None: a whole run, one checkpoint at its end).
+    `max_segment` generations at most (None: a whole run, one checkpoint at its end). Unless
+    `quiet` or `title` is None, a line `TITLE k/n: LABEL` opens each experiment's progress.
     """
     from evorobo.display import markup
     from evorobo.tasks.resolve import resolve_config
@@ -455,7 +456,7 @@ def run_experiments(
     con = status_console()
     ids = []
     for k, ((label, _), config) in enumerate(zip(items, configs), 1):
-        if not quiet:
+        if not quiet and title is not None:
             con.print(f"[bold]{markup(title)}[/bold] {k}/{len(items)}: {markup(label)}")
         gens = int(config["evolution"]["generations"])
         segment = gens if max_segment is None else max(1, min(max_segment, gens))

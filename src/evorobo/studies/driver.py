@@ -228,11 +228,12 @@ def overridden(specs: list[dict], args: argparse.Namespace) -> list[dict]:
 
 
 def run_plan(specs: list[dict], db: Path, workers: int, quiet: bool = False,
-             title: str = "study", label: Callable[[dict], str] | None = None,
+             title: str | None = "study", label: Callable[[dict], str] | None = None,
              max_segment: int | None = None) -> None:
     """Run (or resume) every experiment of `specs` through the batch runner; `label(spec)`
-    names each on the progress bar (default its `label`); `max_segment`: generations per
-    stored segment at most (None: a whole run)."""
+    names each on the progress bar (default its `label`) after `title` (None: no line
+    before each experiment's progress); `max_segment`: generations per stored segment at
+    most (None: a whole run)."""
     from evorobo.runs.batch import run_experiments
 
     name = label or (lambda s: s["label"])

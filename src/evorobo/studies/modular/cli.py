@@ -110,8 +110,8 @@ def run(args) -> int:
     for spec in specs:  # each task run, then analysed, before the next
         t0 = time.perf_counter()
         if not args.analyse:
-            driver.run_plan([spec], args.db, args.workers, quiet=quiet, title=STUDY.title,
-                            max_segment=STUDY.max_segment)
+            driver.run_plan([spec], args.db, args.workers, quiet=quiet, title=None,
+                            max_segment=STUDY.max_segment)  # one at a time: no "1/1" line
         wall = time.perf_counter() - t0
         summaries.update(driver.analysed(
             lambda spec=spec: STUDY.analyse(args.db, [spec], params, out,
