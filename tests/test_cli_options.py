@@ -226,19 +226,15 @@ class _Stop(Exception):
 def test_study_set_and_seed_reach_every_experiment(study, monkeypatch, tmp_path):
     """`--set` and `--seed` change the config of each experiment the study runs, and name it
     after them (the runner is stubbed: only the wiring is tested here)."""
-    import importlib
+    from evorobo.studies import driver
 
-    # both studies run their plans through the study driver
-    where = {"memory": "evorobo.studies.driver.run_plan",
-             "symmetry": "evorobo.studies.driver.run_plan"}[study]
-    mod, name = where.rsplit(".", 1)
-    seen = []
+    seen = []  # both studies run their plans through the study driver
 
     def fake_run_specs(specs, db, workers, quiet=False, **kw):
         seen.extend(specs)
         raise _Stop
 
-    monkeypatch.setattr(importlib.import_module(mod), name, fake_run_specs)
+    monkeypatch.setattr(driver, "run_plan", fake_run_specs)
     with pytest.raises(_Stop):
         main(["study", study, "--quick", "--db", str(tmp_path / "s.db"), "--quiet",
               "--set", "evolution.population=12", "--seed", "4"])
