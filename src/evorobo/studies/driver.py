@@ -41,9 +41,11 @@ report page: the analysis of each preset found in the database, into a temporary
 figures copied into the report, its result turned into a section by `page.section`.
 
 A study whose command does more than one plan (several variants, a second mode) uses the
-pieces on their own: `add_options`, `preset`, `overridden`, `run_plan`, `analysed`,
-`write_files`. docs/tutorial.md section 9 builds a study this way in three files;
-`evorobo.studies.memory` is a full one.
+pieces on their own: `add_options` (its own options placed among the shared ones with
+`before`), `preset`, `overridden`, `run_plan`, `analysed`, `write_files`. docs/tutorial.md
+section 9 builds a study with `drive` in three files; `evorobo.studies.memory` is a full one;
+`evorobo.studies.symmetry` (variants, `--illuminate`) and `evorobo.studies.modular` (its own
+command line, one task run and analysed after the other) use the pieces.
 """
 
 from __future__ import annotations
