@@ -62,7 +62,7 @@ _NAMES = {
     "make_specs": "evorobo.studies.symmetry.plan",
     "name_suffix": "evorobo.studies.symmetry.plan",
     "raw_config": "evorobo.studies.symmetry.plan",
-    "run_specs": "evorobo.studies.symmetry.plan",
+    "run_specs": "evorobo.studies.symmetry.study",
     "OLD_TASK_DEFAULTS": "evorobo.studies.symmetry.analysis",
     "stored_task": "evorobo.studies.symmetry.analysis",
     "elite_rows": "evorobo.studies.symmetry.analysis",

@@ -6,7 +6,6 @@ plan (`plan`), the analysis of the stored runs (`analysis`), the tables and figu
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import time
 from pathlib import Path
 
@@ -48,46 +47,6 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                        before={"--db": _cases_noise, "--out": _sizes_modes},
                        helps={"--out": "folder for tables and figures",
                               "--analyse-only": "analyse what the db holds"})
-
-
-def _int_list(text, what, allowed=None):
-    from evorobo.errors import UserError
-
-    try:
-        vals = [int(x) for x in str(text).split(",") if x.strip()]
-    except ValueError:
-        raise UserError(f"--{what}: expected comma-separated integers, got {text!r}") from None
-    bad = [v for v in vals if allowed is not None and v not in allowed]
-    if not vals or bad:
-        raise UserError(f"--{what}: values must be among {allowed}, got {text!r}")
-    return tuple(dict.fromkeys(vals))
-
-
-def configure(params: SymmetryParams, args: argparse.Namespace) -> SymmetryParams:
-    """The preset with `--cases`, `--noise`, `--generations`, `--population`, `--trials` and
-    `--cull` (`Study.configure`); a bad value is a one-line `UserError`."""
-    from evorobo.errors import UserError
-
-    kw = {}
-    if args.cases is not None:
-        cases = tuple(dict.fromkeys(c.strip().upper() for c in args.cases.split(",") if c.strip()))
-        if not cases or any(c not in ("A", "B") for c in cases):
-            raise UserError(f"--cases: choose among A,B, got {args.cases!r}")
-        kw["cases"] = cases
-    if args.noise is not None:
-        kw["noise"] = _int_list(args.noise, "noise", (0, 25, 50, 75, 100))
-    for name in ("generations", "population", "trials"):
-        v = getattr(args, name)
-        if v is not None:
-            lowest = 2 if name == "population" else 1  # selection needs two to choose from
-            if v < lowest:
-                raise UserError(f"--{name}: must be at least {lowest}, got {v}")
-            kw[name] = v
-    if args.cull is not None:
-        if not 0.0 <= args.cull < 1.0:
-            raise UserError(f"--cull: must be in [0, 1), got {args.cull}")
-        kw["cull"] = args.cull
-    return dataclasses.replace(params, **kw)
 
 
 def params_from_args(args) -> tuple[SymmetryParams, int | None]:

@@ -1,10 +1,8 @@
 """The symmetry study's plan: the experiments of a set of parameters (one per case and G-P
-noise ratio, `make_specs`), their configs (`raw_config`), their labels (`label`) and
-running them (`run_specs`)."""
+noise ratio, `make_specs`), their configs (`raw_config`) and their progress-bar labels
+(`label`); `study.run_specs` runs them."""
 
 from __future__ import annotations
-
-from pathlib import Path
 
 from evorobo.studies.symmetry.presets import SymmetryParams
 
@@ -61,13 +59,3 @@ def raw_config(params: SymmetryParams, name: str, case: str, ratio: int, runs: i
 def label(spec: dict) -> str:
     """An experiment's line on the progress bar."""
     return f"case {spec['case']}, G-P noise {spec['noise']} %"
-
-
-def run_specs(specs: list[dict], db: Path, workers: int, quiet: bool = False) -> None:
-    """Run (resuming) the experiments of `specs` into `db` (`evorobo.studies.driver.run_plan`
-    with the study's title, labels and segments)."""
-    from evorobo.studies import driver
-    from evorobo.studies.symmetry.study import STUDY
-
-    driver.run_plan(specs, db, workers, quiet=quiet, title=STUDY.title, label=STUDY.label,
-                    max_segment=STUDY.max_segment)
