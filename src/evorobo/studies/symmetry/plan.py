@@ -1,9 +1,8 @@
 """The symmetry study's plan: the experiments of a set of parameters (one per case and G-P
-noise ratio, `make_specs`), their configs (`raw_config`) and running them (`run_specs`)."""
+noise ratio, `make_specs`), their configs (`raw_config`) and their progress-bar labels
+(`label`); `study.run_specs` runs them."""
 
 from __future__ import annotations
-
-from pathlib import Path
 
 from evorobo.studies.symmetry.presets import SymmetryParams
 
@@ -57,10 +56,6 @@ def raw_config(params: SymmetryParams, name: str, case: str, ratio: int, runs: i
     }
 
 
-def run_specs(specs: list[dict], db: Path, workers: int, quiet: bool = False) -> None:
-    """Run (resuming) the experiments of `specs` into `db`."""
-    from evorobo.runs.batch import run_experiments
-
-    items = [(f"case {s['case']}, G-P noise {s['noise']} %", s["config"]) for s in specs]
-    run_experiments(items, db, workers=workers, quiet=quiet, title="symmetry study",
-                    max_segment=50)
+def label(spec: dict) -> str:
+    """An experiment's line on the progress bar."""
+    return f"case {spec['case']}, G-P noise {spec['noise']} %"
