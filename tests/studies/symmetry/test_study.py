@@ -35,3 +35,4 @@ def test_tiny_study_runs_resumes_and_tables(tmp_path):
     g = el[el["kind"] == "top"]["genome"].iloc[0]
     kind = analyse(table_of(parse_tree(g["tree"])), g["morph"]).kind
     assert kind in ("I", "II", "other")
+

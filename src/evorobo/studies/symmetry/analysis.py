@@ -96,12 +96,12 @@ def analyse(db: Path, specs: list[dict], params: SymmetryParams, out: Path,
 
     if not Path(db).exists():
         raise UserError(f"{db}: no such database (run the study first)")
-    out.mkdir(parents=True, exist_ok=True)
     per = {}
     timing = {}
     cache: dict[str, list] = {}
     arenas: dict = {}
     with Store(db, readonly=True) as store:
+        out.mkdir(parents=True, exist_ok=True)  # only once the database reads: no empty folder
         stored = store.experiments().set_index("name")["config"].to_dict()
         names = set(stored)
         for s in specs:
