@@ -48,6 +48,8 @@ def modular_config(generations: int, seed: int, cache: bool = False) -> dict:
 
 
 def pursuit_config(generations: int, population: int, seed: int) -> dict:
+    """The pursuit run `bench parallel` times: the symmetry study's Case A config at `population`
+    and `generations`."""
     from evorobo.studies.symmetry import FULL, raw_config
 
     raw = raw_config(FULL, f"bench-parallel-pursuit-p{population}", "A", 0, 1)
@@ -116,6 +118,8 @@ def _pair(raw: dict, repeats: int, variants: dict, progress=None) -> dict:
 def bench_parallel(generations: int = 20, repeats: int = 2, pursuit_generations: int = 5,
                    populations: tuple[int, ...] = (50, 100, 300, 1000, 3000), seed: int = 2026,
                    quiet: bool = False) -> dict:
+    """`evorobo bench parallel`: one modular run and pursuit runs of several populations on 1 and 2
+    evaluation workers, side by side; seconds, speed-ups and the break-even population."""
     from rich.console import Console
     from rich.progress import Progress
 

@@ -16,6 +16,8 @@ DEFAULT_OUT = Path("report")
 
 
 def register(commands, bench, study) -> None:
+    """Register `evorobo study NAME` for every study found (built-in or an entry point); a study
+    that fails to load is named, not fatal."""
     import sys
 
     from evorobo.studies.registry import studies

@@ -27,6 +27,7 @@ def build_report(db: Path, out: Path, notes: list[str] | None = None,
 
 
 def register(commands, bench, study) -> None:
+    """Register the `report` command."""
     p = commands.add_parser("report", help="write the static HTML report of a results database",
                             description="Write a static HTML site (opens from the file system, "
                                         "no server): headline tables, figures, replays.")

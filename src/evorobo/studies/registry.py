@@ -81,10 +81,13 @@ def studies(broken: list | None = None) -> tuple[StudyEntry, ...]:
 
 
 def slugs() -> list[str]:
+    """The slugs of every study found."""
     return [s.slug for s in studies()]
 
 
 def load_study(slug: str) -> StudyEntry:
+    """The study `slug` (built-in, else an `evorobo.studies` entry point); an unknown one is a
+    one-line `UserError` listing the known."""
     if slug in BUILTIN:
         module = importlib.import_module(f"evorobo.studies.{slug}")
     else:

@@ -20,6 +20,7 @@ from evorobo.options import dumps
 
 
 def add_arguments(p) -> None:
+    """The options of `evorobo bench scaling`: the study, the parameter to vary and its values."""
     from evorobo.studies.registry import studies
 
     p.add_argument("study", choices=[s.slug for s in studies([])
@@ -59,6 +60,8 @@ def _values(text: str):
 
 
 def run(args) -> int:
+    """`evorobo bench scaling`: the study's base experiment at each value of the varied parameter,
+    each into a fresh database; the wall time and the evaluations done at each value."""
     from evorobo.config import parse_value
     from evorobo.runs.batch import run_experiment
     from evorobo.tasks.resolve import resolve_config

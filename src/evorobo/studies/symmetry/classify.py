@@ -54,6 +54,8 @@ SEED = 10**9 + 9
 
 @dataclass
 class Classification:
+    """A robot's type on the states it meets: the occupancy of each sensor state, the regions of
+    one action, the sensors used, and its cross points."""
     kind: str  # "I", "II" or "other"
     occupancy: list[float]  # share of samples per state 00, 01, 10, 11
     met: list[int]  # met states (indices 2L + R)

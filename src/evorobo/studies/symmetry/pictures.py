@@ -79,6 +79,7 @@ def state_action_space(table, morph_deg, path, title: str = "", extent: float = 
 
 
 def trajectory(rows, arena: Arena, path, title: str = "") -> str:
+    """The robot's and the target's paths of one traced trial in the arena, as a PNG at `path`."""
     from matplotlib.patches import Circle, Rectangle
 
     plt = _plt()
@@ -137,6 +138,8 @@ def animation(rows, arena: Arena, path, every: int = 3, size: int = 320) -> str:
 
 def show_individual(table, morph_deg, arena: Arena, seed: int, prefix: str,
                     seconds: float = 30.0, title: str = "") -> list[str]:
+    """`evorobo pursuit show`: the state-action space, a trajectory and an animation of one robot,
+    files named after `prefix`."""
     from evorobo.tasks.pursuit import sim
 
     arena = arena.with_(t_min=seconds, t_max=seconds)

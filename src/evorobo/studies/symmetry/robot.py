@@ -67,11 +67,14 @@ def sensor_states(morph_deg, x, y, sensor_radius: float = SENSOR_RADIUS,
 
 def action_at(table, morph_deg, x, y, sensor_radius: float = SENSOR_RADIUS,
               sensor_axis: str = "radial"):
+    """The action the robot takes with the target at each point (x, y) of the body frame (no
+    recognition error)."""
     s_l, s_r = sensor_states(morph_deg, x, y, sensor_radius, sensor_axis)
     return np.asarray(table)[2 * s_l.astype(int) + s_r.astype(int)]
 
 
 def structural_indices(morph_deg) -> tuple[float, float, float]:
+    """The structural indices |aL - aR|, |bL - bR|, |gL - gR| (degrees)."""
     m = np.asarray(morph_deg, dtype=float)
     return abs(m[0] - m[3]), abs(m[1] - m[4]), abs(m[2] - m[5])
 
@@ -93,6 +96,8 @@ def _ray_cross(p, a, q, b):
 
 @dataclass
 class CrossPoint:
+    """Where an edge ray of L's wedge meets one of R's: its place, its angle from the heading and
+    the actions around it."""
     x: float
     y: float
     theta_deg: float  # signed angle from the heading
@@ -110,6 +115,8 @@ class CrossPoint:
 def cross_points(table, morph_deg, reach: float = DEFAULT_REACH, near: float = DEFAULT_NEAR,
                  sensor_radius: float = SENSOR_RADIUS,
                  sensor_axis: str = "radial") -> list[CrossPoint]:
+    """The cross points of the two sensors' wedge edges between `near` and `reach` from the
+    robot."""
     (p, ga, wa), (q, gb, wb) = sensor_geometry(morph_deg, sensor_radius, sensor_axis)
     if wa <= 0 or wb <= 0:
         return []
@@ -145,6 +152,7 @@ def effective_table(table, morph_deg) -> np.ndarray:
 
 
 def sensors_used(table) -> tuple[bool, bool]:
+    """Whether the table's action depends on L, and on R."""
     t = np.asarray(table)
     uses_l = t[0] != t[2] or t[1] != t[3]
     uses_r = t[0] != t[1] or t[2] != t[3]
@@ -153,6 +161,8 @@ def sensors_used(table) -> tuple[bool, bool]:
 
 @dataclass
 class Analysis:
+    """One robot analysed: its type on the whole table, the structural indices, the cross points,
+    the one it uses and whether it is functionally symmetric."""
     kind: str  # "I", "II" or "other"
     indices: tuple[float, float, float]
     cross: list[CrossPoint]
@@ -166,6 +176,8 @@ class Analysis:
 
 def analyse(table, morph_deg, reach: float = DEFAULT_REACH, near: float = DEFAULT_NEAR,
             sensor_axis: str = "radial") -> Analysis:
+    """The chapter's analysis of one robot (table and morphology): type, indices, cross points,
+    theta_cpa and functional symmetry (the module's docstring has the definitions)."""
     t = effective_table(table, morph_deg)
     uses_l, uses_r = sensors_used(t)
     cps = cross_points(t, morph_deg, reach, near, sensor_axis=sensor_axis)
