@@ -52,3 +52,17 @@ def test_tests_point_nowhere_outside_the_repository():
             continue
         bad += offending(path.read_text(encoding="utf-8"), str(path.relative_to(tests.parent)))
     assert bad == [], "\n".join(bad)
+
+
+def test_public_definitions_are_documented():
+    """Every public function and class at the top of a module in src/ says what it is for."""
+    import ast
+
+    bare = []
+    for path in sorted(SRC.rglob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in tree.body:
+            if (isinstance(node, (ast.FunctionDef, ast.ClassDef)) and not node.name.startswith("_")
+                    and not ast.get_docstring(node)):
+                bare.append(f"{path.relative_to(SRC.parent)}:{node.lineno} {node.name}")
+    assert bare == [], "\n".join(bare)
