@@ -133,3 +133,21 @@ def test_dask_logging_goes_through_ours(capsys, quiet):
         assert err.splitlines() == ["evorobo: dask: Couldn't gather 1 keys, rescheduling "
                                     "{'x': ('tcp://w',)}", "evorobo: dask: Failed",
                                     "evorobo: dask: Exception in callback"]
+
+
+def test_a_segment_cancelled_by_a_lost_scheduler_is_the_scheduler_gone():
+    """The scheduler can go between `wait` and a segment's result: distributed then raises
+    FutureCancelledError from the result, which is the lost scheduler, not a failed segment
+    (a CI run once reported it as the segment's error)."""
+    from concurrent.futures import CancelledError
+
+    from distributed.client import FutureCancelledError
+
+    from evorobo.runs.executors import DaskExecutor, InProcess
+
+    ex = DaskExecutor.__new__(DaskExecutor)  # no cluster needed to classify an error
+    ex.scheduler = "tcp://127.0.0.1:1"
+    err = ex.lost(FutureCancelledError("timed_segment-abc", reason="scheduler-connection-lost"))
+    assert err is not None and "is gone" in str(err) and "tcp://127.0.0.1:1" in str(err)
+    assert ex.lost(ValueError("a fitness error")) is None
+    assert InProcess().lost(CancelledError()) is None

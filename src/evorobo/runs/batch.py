@@ -304,6 +304,9 @@ def run_experiment(
                     signal_exc = signals.interrupt_in(exc)  # Ctrl-C inside a kernel call
                     if signal_exc is not None:
                         raise signal_exc from None
+                    gone = ex.lost(exc)  # the executor itself lost (a Dask scheduler)
+                    if gone is not None:
+                        raise gone from None
                     if ex.retryable(exc) and tries < MAX_RETRIES:
                         submit(idx, checkpoint, tries + 1)
                         continue

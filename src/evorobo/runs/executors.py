@@ -157,6 +157,10 @@ class InProcess:
     def retryable(self, exc: BaseException) -> bool:
         return False
 
+    def lost(self, exc: BaseException) -> UserError | None:
+        """The executor itself is gone when a segment failed so (never, in this process)."""
+        return None
+
     def close(self, abort: bool = False) -> None:
         pass
 
@@ -233,6 +237,10 @@ class LocalPool:
 
     def retryable(self, exc: BaseException) -> bool:
         return isinstance(exc, BrokenProcessPool)
+
+    def lost(self, exc: BaseException) -> UserError | None:
+        """A broken pool is retried (`retryable`), never the end of the command."""
+        return None
 
     def close(self, abort: bool = False) -> None:
         """Shut the pool down; `abort` (Ctrl-C, SIGTERM, an error): stop the workers now
@@ -371,6 +379,11 @@ class DaskExecutor:
         from distributed.scheduler import KilledWorker
 
         return isinstance(exc, KilledWorker | CommClosedError)
+
+    def lost(self, exc: BaseException) -> UserError | None:
+        """A segment's future cancelled without this command cancelling it: the scheduler went
+        away between `wait` and the result (distributed's FutureCancelledError)."""
+        return self._gone() if isinstance(exc, CancelledError) else None
 
     def close(self, abort: bool = False) -> None:
         with signals.deferred():
