@@ -111,6 +111,15 @@ def save(fig, path: Path) -> Path:
     return path
 
 
+def save_png(fig, path):
+    """Lay a figure out (`tight_layout`), write it as a PNG at 110 dpi and close it; returns
+    `path` as given. The study figures' one way to save."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    _plt().close(fig)
+    return path
+
+
 def figure(*args, **kw):
     """`plt.subplots` with the constrained layout (matplotlib imported on first use)."""
     kw.setdefault("layout", "constrained")

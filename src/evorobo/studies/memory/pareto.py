@@ -233,6 +233,8 @@ def figures(result: dict, out: Path) -> list[str]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from evorobo.stats.plots import save_png
+
     made = []
     fig, axes = plt.subplots(1, len(result["trails"]), figsize=(5.2 * len(result["trails"]), 4))
     axes = axes if hasattr(axes, "__len__") else [axes]
@@ -253,22 +255,14 @@ def figures(result: dict, out: Path) -> list[str]:
         ax.set_ylabel("food eaten")
         ax.set_title(f"{t['trail']}: each run's final front")
         ax.legend(loc="lower right", fontsize=8)
-    fig.tight_layout()
-    path = out / "pareto-fronts.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    made.append(path.name)
+    made.append(save_png(fig, out / "pareto-fronts.png").name)
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
     for t in result["trails"]:
         ax.plot(t["hypervolume"]["generation"], t["hypervolume"]["median"], label=t["trail"])
     ax.set_xlabel("generation")
     ax.set_ylabel("hypervolume (median over runs)")
     ax.legend()
-    fig.tight_layout()
-    path = out / "pareto-hypervolume.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    made.append(path.name)
+    made.append(save_png(fig, out / "pareto-hypervolume.png").name)
     return made
 
 

@@ -28,6 +28,8 @@ def curves_figure(gens, name: str, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from evorobo.stats.plots import save_png
+
     fig, ax = plt.subplots(figsize=(6, 3.6))
     groups = list(gens.groupby("run"))
     if len(groups) <= 6:
@@ -48,9 +50,7 @@ def curves_figure(gens, name: str, path: Path) -> None:
     ax.set_title(name)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_png(fig, path)
 
 
 def rate(k: int, n: int) -> dict:

@@ -165,6 +165,8 @@ def figure(result: dict, path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from evorobo.stats.plots import save_png
+
     arenas = sorted({g["arena"] for g in result["groups"]})
     fig, axes = plt.subplots(1, len(arenas), figsize=(5.2 * len(arenas), 4.6), squeeze=False)
     colours = {0.001: "#1f4e8c", 0.004: "#c2571a", 0.005: "#7a7a30"}
@@ -188,9 +190,7 @@ def figure(result: dict, path: Path) -> None:
         ax.set_title(f"{arena}: the same robots at other steps", fontsize=10)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=6)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_png(fig, path)
 
 
 def run_command(args) -> int:

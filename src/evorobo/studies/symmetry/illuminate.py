@@ -349,6 +349,8 @@ def figures(result: dict, plan, out: Path) -> list[str]:
     import matplotlib.pyplot as plt
     import numpy as np
 
+    from evorobo.stats.plots import save_png
+
     made = []
     n = len(result["cases"])
     fig, axes = plt.subplots(1, n, figsize=(5.6 * n, 4.8), squeeze=False)
@@ -379,9 +381,5 @@ def figures(result: dict, plan, out: Path) -> list[str]:
         ax.set_ylabel("axis R (deg, mirrored)")
         ax.set_title(f"Case {c['case']}: the archive, pooled over runs")
         ax.legend(loc="upper left", fontsize=7, framealpha=0.6)
-    fig.tight_layout()
-    path = out / "illuminate-map.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    made.append(path.name)
+    made.append(save_png(fig, out / "illuminate-map.png").name)
     return made

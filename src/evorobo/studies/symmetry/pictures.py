@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from evorobo.stats.plots import save_png
 from evorobo.studies.symmetry import robot as an
 from evorobo.tasks.pursuit.model import ACTIONS, Arena
 
@@ -71,10 +72,7 @@ def state_action_space(table, morph_deg, path, title: str = "", extent: float = 
               loc="lower left", fontsize=7)
     ax.set_title((title + "\n" if title else "") + f"Type {res.kind}", fontsize=8)
     if own:
-        fig.tight_layout()
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        return str(path)
+        return str(save_png(fig, path))
     return None
 
 
@@ -97,10 +95,7 @@ def trajectory(rows, arena: Arena, path, title: str = "") -> str:
     ax.set_aspect("equal")
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(title, fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return str(path)
+    return str(save_png(fig, path))
 
 
 def animation(rows, arena: Arena, path, every: int = 3, size: int = 320) -> str:
