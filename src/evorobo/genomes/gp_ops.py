@@ -132,6 +132,19 @@ def init_population(n, seed, root, min_depth, max_depth, max_size, arity, argt, 
                              pmin, tmin, by_type, n_by_type, slot_t, slot_d)
 
 
+@njit(cache=True, inline="always")
+def _after_leaf(rem, sp):
+    """A prefix walk's stack after a leaf: every open function whose last argument the leaf
+    completed is closed. `rem[k]` counts the arguments still owed at depth k; returns the new
+    stack height (the difference to `sp` is the number of functions closed)."""
+    while sp > 0:
+        rem[_U(sp - 1)] -= 1
+        if rem[_U(sp - 1)] > 0:
+            break
+        sp -= 1
+    return sp
+
+
 @njit(cache=True)
 def node_depths(code, n, arity, depth, rem):
     """depth[i] = depth of node i (root 0); returns the tree depth."""
@@ -146,11 +159,7 @@ def node_depths(code, n, arity, depth, rem):
             rem[sp] = a
             sp += 1
         else:
-            while sp > 0:
-                rem[sp - 1] -= 1
-                if rem[sp - 1] > 0:
-                    break
-                sp -= 1
+            sp = _after_leaf(rem, sp)
     return best
 
 
@@ -482,11 +491,9 @@ def render(code, n, arity, name_bytes, name_off, buf):
             rem[sp] = a
             sp += 1
         else:
-            while sp > 0:
-                rem[sp - 1] -= 1
-                if rem[sp - 1] > 0:
-                    break
-                sp -= 1
+            closed = sp
+            sp = _after_leaf(rem, sp)
+            for _ in range(closed - sp):
                 buf[k] = 41  # )
                 k += 1
     return k
