@@ -5,7 +5,9 @@ import platform
 import sqlite3
 
 from evorobo.cli import main
-from evorobo.runs.store import SCHEMA_VERSION, Store, config_hash
+from evorobo.runs.encoding import config_hash
+from evorobo.runs.schema import SCHEMA_VERSION
+from evorobo.runs.store import Store
 from tests.runs.test_runs_kill import CONFIG
 
 SMALL = ["--set", "experiment.runs=2", "--set", "evolution.generations=2",

@@ -12,7 +12,10 @@ import pytest
 from evorobo.errors import UserError
 from evorobo.runs import export as ex
 from evorobo.runs.batch import run_experiment
-from evorobo.runs.store import SCHEMA_VERSION, Store, arrays_from_bytes, arrays_to_bytes, holder_id
+from evorobo.runs.encoding import arrays_from_bytes, arrays_to_bytes
+from evorobo.runs.holders import holder_id
+from evorobo.runs.schema import SCHEMA_VERSION
+from evorobo.runs.store import Store
 from tests.runs.fakeseg import config, run_segment
 
 

@@ -168,7 +168,8 @@ class AskTell:
                  lease_seconds: float | None = None):
         from evorobo.evolve.api import evolution_params
         from evorobo.runs import batch, provenance
-        from evorobo.runs.store import Store, holder_id
+        from evorobo.runs.holders import holder_id
+        from evorobo.runs.store import Store
         from evorobo.tasks.resolve import check_run, resolve_config
 
         if segment < 1:

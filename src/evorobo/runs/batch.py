@@ -19,7 +19,8 @@ from evorobo.errors import UserError
 from evorobo.evolve.evaluation import EvaluationError
 from evorobo.options import status_console
 from evorobo.runs.executors import make_executor
-from evorobo.runs.store import Store, holder_id
+from evorobo.runs.holders import holder_id
+from evorobo.runs.store import Store
 
 SEGMENT_GENERATIONS = 10  # generations per checkpoint: little lost work, few transactions
 LEASE_SECONDS = 60.0  # a claim whose holder stops renewing it is free after this long

@@ -168,7 +168,7 @@ def _status(args: argparse.Namespace) -> int:
 
 def _damaged(db, damage: list[str]) -> int:
     """After everything readable is shown: one line naming what is damaged, exit 2."""
-    from evorobo.runs.store import damage_error
+    from evorobo.runs.reading import damage_error
 
     err = damage_error(db, damage)
     if err is not None:

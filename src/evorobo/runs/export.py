@@ -131,7 +131,7 @@ def status_rows(db: Path, damage: list | None = None) -> tuple[list[dict], int]:
     """One summary per experiment (run counts, successes, best fitness, compute time), and the
     number of claims held by dead processes on this host (resumable at once). Content that is
     damaged is left out and described in `damage` (when given)."""
-    from evorobo.runs.store import holder_dead
+    from evorobo.runs.holders import holder_dead
 
     with Store(db, readonly=True) as store:
         if damage is not None:

@@ -17,20 +17,11 @@ from pathlib import Path
 
 from evorobo import __version__
 from evorobo.errors import UserError
-from evorobo.runs.encoding import (  # noqa: F401  (the store's public names)
-    _first_difference,
-    _num,
-    arrays_from_bytes,
-    arrays_to_bytes,
-    canonical_json,
-    config_hash,
-)
-from evorobo.runs.holders import holder_dead, holder_id, proc_start  # noqa: F401
-from evorobo.runs.reading import StoreReading, damage_error  # noqa: F401
-from evorobo.runs.schema import (  # noqa: F401
+from evorobo.runs.encoding import _first_difference, canonical_json, config_hash
+from evorobo.runs.reading import StoreReading
+from evorobo.runs.schema import (
     APP,
     READABLE_VERSIONS,
-    SCHEMA,
     SCHEMA_VERSION,
     STRATEGY_SCHEMA,
     STRATEGY_TABLES,

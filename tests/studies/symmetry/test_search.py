@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from evorobo.runs.store import config_hash
+from evorobo.runs.encoding import config_hash
 from evorobo.studies import symmetry
 from evorobo.studies.symmetry import search as ss
 from evorobo.studies.symmetry import variants as sv

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 import pytest
 
-from evorobo.runs.store import config_hash
+from evorobo.runs.encoding import config_hash
 from evorobo.studies import symmetry
 from evorobo.studies.symmetry import variants as sv
 from evorobo.tasks.pursuit import draws, sim
