@@ -18,8 +18,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from evorobo.studies.jefferson.plan import config, overrides, raw_config  # noqa: F401
-from evorobo.studies.jefferson.presets import DEFAULT_OUT, FULL, QUICK, SEED  # noqa: F401
+from evorobo.studies.jefferson.plan import config
+from evorobo.studies.jefferson.presets import DEFAULT_OUT, SEED
 
 HELP = "Jefferson et al.'s Tracker: 65,536 FSM ants on John Muir, to the first perfect ant"
 
