@@ -4,7 +4,8 @@ import sqlite3
 import pytest
 
 from evorobo.cli import main
-from evorobo.runs.store import Store, holder_id
+from evorobo.runs.holders import holder_id
+from evorobo.runs.store import Store
 
 
 def make_db(path, experiments):
