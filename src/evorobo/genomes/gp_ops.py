@@ -132,19 +132,6 @@ def init_population(n, seed, root, min_depth, max_depth, max_size, arity, argt, 
                              pmin, tmin, by_type, n_by_type, slot_t, slot_d)
 
 
-@njit(cache=True, inline="always")
-def _after_leaf(rem, sp):
-    """A prefix walk's stack after a leaf: every open function whose last argument the leaf
-    completed is closed. `rem[k]` counts the arguments still owed at depth k; returns the new
-    stack height (the difference to `sp` is the number of functions closed)."""
-    while sp > 0:
-        rem[_U(sp - 1)] -= 1
-        if rem[_U(sp - 1)] > 0:
-            break
-        sp -= 1
-    return sp
-
-
 @njit(cache=True)
 def node_depths(code, n, arity, depth, rem):
     """depth[i] = depth of node i (root 0); returns the tree depth."""
@@ -159,7 +146,11 @@ def node_depths(code, n, arity, depth, rem):
             rem[sp] = a
             sp += 1
         else:
-            sp = _after_leaf(rem, sp)
+            while sp > 0:
+                rem[_U(sp - 1)] -= 1
+                if rem[_U(sp - 1)] > 0:
+                    break
+                sp -= 1
     return best
 
 
@@ -216,6 +207,10 @@ def _pick(code, n, arity, ret, want, internal_prob, st):
     return -1
 
 
+# The prefix walks here (`node_depths`, `_subtree`, `_depth_at`, `render`) each spell out the
+# loop that closes finished functions after a leaf. Through one shared helper (inlined by Numba
+# or not) the same output took 2.7x as long in `node_depths` and 1.45x in `vary_population`
+# (a Koza generation: 190 us instead of 130 us; side by side, medians).
 @njit(cache=True)
 def _subtree(code, p, arity, rem):
     """(end, height) of the subtree rooted at p, scanning only that subtree."""
@@ -491,9 +486,11 @@ def render(code, n, arity, name_bytes, name_off, buf):
             rem[sp] = a
             sp += 1
         else:
-            closed = sp
-            sp = _after_leaf(rem, sp)
-            for _ in range(closed - sp):
+            while sp > 0:
+                rem[_U(sp - 1)] -= 1
+                if rem[_U(sp - 1)] > 0:
+                    break
+                sp -= 1
                 buf[k] = 41  # )
                 k += 1
     return k
