@@ -7,7 +7,13 @@ from hypothesis import strategies as st
 
 from evorobo.tasks.ant.fsm_io import FSM, random_fsm, stack_fsms
 from evorobo.tasks.ant.kernel import run_programs, run_tables
-from evorobo.tasks.ant.programs import ACTIONS, KOZA_SANTAFE, compile_population, parse_program
+from evorobo.tasks.ant.programs import (
+    ACTIONS,
+    KOZA_SANTAFE,
+    compile_population,
+    compile_program,
+    parse_program,
+)
 from evorobo.tasks.ant.trails import Trail, load_trail
 from tests.tasks.ant.reference import executed, interpret, step_fsm, tree_of
 from tests.tasks.ant.test_programs import programs
@@ -141,6 +147,18 @@ def test_bad_batches_rejected_not_crashing():
     bad[0, 0] = 99
     with pytest.raises(ValueError, match="opcode"):
         run_programs(bad, lengths, TRAILS["santafe"], 10)
+    bad[0, 0] = -1  # negative opcodes too (the compiler reads them as unsigned)
+    with pytest.raises(ValueError, match="opcode"):
+        run_programs(bad, lengths, TRAILS["santafe"], 10)
+    with pytest.raises(ValueError, match="opcode"):
+        compile_population(bad, lengths)
+    with pytest.raises(ValueError, match="opcode"):
+        compile_program(np.array([1, 3, 6], np.int16))  # (progn2 move <7th primitive>)
+    # the parallel path (more than one chunk), the bad program in the last chunk
+    many = np.repeat(codes, 100, axis=0)
+    many[-1, 1] = 6
+    with pytest.raises(ValueError, match="opcode"):
+        run_programs(many, np.repeat(lengths, 100), TRAILS["santafe"], 10)
 
 
 def test_trace_agrees_with_kernel():

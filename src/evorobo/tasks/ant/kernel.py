@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from evorobo.tasks.ant.programs import _ARITY, _compile_into, check_batch
+from evorobo.tasks.ant.programs import _ARITY, _compile_into, check_batch, check_compiled
 from evorobo.tasks.ant.trails import Trail
 
 LANES = 4
@@ -243,9 +243,9 @@ def _programs_chunk(c, codes, lengths, food_cells, ahead, total, limit, stop_cyc
     for i in range(lo, hi):
         n_states[i - lo] = _compile_into(codes[i], lengths[i], flat, offsets[i - lo], scratch)
         if n_states[i - lo] < 0:
-            # not a complete tree: run a harmless one-state table, report it
+            # not a complete tree, or a bad opcode: run a harmless one-state table, report it
             flat[offsets[i - lo]] = flat[offsets[i - lo] + 1] = 4
-            invalid[i] = True
+            invalid[i] = n_states[i - lo]
     starts = np.zeros(hi - lo, np.int64)  # compiled programs start in state 0
     seen = np.zeros(size // 2 + codes.shape[1] + 2, np.uint8)
     _run_chunk(flat, offsets, starts, lo, hi, food_cells, ahead, total, limit, stop_cycles,
@@ -345,7 +345,7 @@ def run_programs(
         return out_food, out_steps
     cells, ahead = _trail_arrays(trail)
     work = np.zeros((n + CHUNK - 1) // CHUNK, np.int64)
-    invalid = np.zeros(n, np.bool_)
+    invalid = np.zeros(n, np.int64)  # a program's compile error (`_compile_into`), 0: none
     if marks is None:
         marks = np.zeros((0, codes.shape[1]), np.uint8)
     elif marks.shape != codes.shape or marks.dtype != np.uint8:
@@ -356,8 +356,7 @@ def run_programs(
         _run_programs(*args)
     else:
         _programs_chunk(0, *args)
-    if invalid.any():
-        raise ValueError(f"program {int(np.argmax(invalid))} is not a complete tree")
+    check_compiled(invalid)
     if stats is not None:
         stats["simulated_steps"] = int(work.sum())
     return out_food, out_steps

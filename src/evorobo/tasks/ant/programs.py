@@ -37,7 +37,10 @@ ANT_PSET = PrimitiveSet(
 OP_IF, OP_PROGN2, OP_PROGN3, OP_MOVE = 0, 1, 2, 3  # leaves are OP_MOVE + action
 _U = np.uint64  # an index that cannot be negative
 _ARITY = np.array([2, 2, 3, 0, 0, 0], dtype=np.int64)
+N_OPS = len(_ARITY)
+BAD_OPCODE = -2  # what the compiler returns for a program with an opcode outside ANT_PSET
 ENCODE = np.array([4, 3, 1], dtype=np.int32)  # action -> moves << 2 | turn
+OPCODE_ERROR = "opcode out of range for the ant's primitive set"
 DECODE = np.array([-1, 2, -1, 1, 0, -1, -1, -1], dtype=np.int8)  # code -> action
 
 # The published Santa Fe solution (Koza 1992; Fig. 2 of the memory chapter).
@@ -62,8 +65,10 @@ def program_text(code: np.ndarray) -> str:
 def _compile_into(code, n, table, base, scratch):
     """Write the packed Mealy table of `code[:n]` into `table[base:]` (row-major [state, bit]).
 
-    `scratch` is int32[5, >= n]. Two linear passes; returns the number of states (leaves), or
-    -1 if `code[:n]` is not one complete tree.
+    `scratch` is int32[5, >= n]. Two linear passes; returns the number of states (leaves), -1
+    if `code[:n]` is not one complete tree, or BAD_OPCODE if it holds an opcode outside the
+    primitive set (checked here, in the pass that reads every opcode anyway, so that no table
+    lookup reads past its end).
     """
     end = scratch[0]  # one past the subtree at i
     first0 = scratch[1]  # the leaf that runs first when the subtree at i starts, food bit 0
@@ -78,6 +83,8 @@ def _compile_into(code, n, table, base, scratch):
     for i in range(n - 1, -1, -1):
         ui = _U(i)
         op = code[ui]
+        if _U(op) >= _U(N_OPS):  # negative opcodes wrap round to large unsigned ones
+            return BAD_OPCODE
         a = _ARITY[_U(op)]
         if a == 0:
             end[ui] = i + 1
@@ -134,6 +141,8 @@ def compile_program(code: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     n = len(code)
     flat = np.zeros(2 * n, dtype=np.int32)
     s = _compile_into(code, n, flat, 0, np.empty((5, n), np.int32))
+    if s == BAD_OPCODE:
+        raise ValueError(OPCODE_ERROR)
     if s < 0:
         raise ValueError("not a complete program")
     return unpack_tables(flat[: 2 * s].reshape(s, 2))
@@ -158,35 +167,29 @@ def compile_population(codes: np.ndarray, lengths: np.ndarray) -> tuple[np.ndarr
     tables = np.zeros((codes.shape[0], width, 2), dtype=np.int32)
     n_states = np.zeros(codes.shape[0], dtype=np.int32)
     _compile_batch(codes, lengths, tables, n_states)
+    check_compiled(n_states)
+    return tables, n_states
+
+
+def check_compiled(n_states: np.ndarray) -> None:
+    """Raise the `ValueError` that a batch's compile results (`_compile_into`'s, per program)
+    call for: an opcode out of range first, then the first program that is not one tree."""
+    if (n_states == BAD_OPCODE).any():
+        raise ValueError(OPCODE_ERROR)
     if (n_states < 0).any():
         raise ValueError(f"program {int(np.argmax(n_states < 0))} is not a complete tree")
-    return tables, n_states
 
 
 def check_batch(codes: np.ndarray, lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Contiguous int16 codes and int64 lengths, checked so the Numba code cannot read past them:
-    opcodes in range, lengths in 1..width (completeness is checked while compiling)."""
+    lengths in 1..width (opcodes and completeness are checked while compiling)."""
     codes = np.ascontiguousarray(codes, dtype=CODE_DTYPE)
     lengths = np.ascontiguousarray(lengths, dtype=np.int64)
     if codes.ndim != 2 or lengths.shape != (codes.shape[0],):
         raise ValueError("codes must be [batch, width] with one length per program")
     if len(lengths) and (lengths.min() < 1 or lengths.max() > codes.shape[1]):
         raise ValueError("lengths must be in 1..codes.shape[1]")
-    if codes.size and _bad_opcode(codes, lengths, len(ANT_PSET)):
-        raise ValueError("opcode out of range for the ant's primitive set")
     return codes, lengths
-
-
-@njit(cache=True)
-def _bad_opcode(codes, lengths, n_prims):
-    """Whether a program holds an opcode outside 0..n_prims-1 (its padding is never read)."""
-    for i in range(codes.shape[0]):
-        row = codes[_U(i)]
-        for k in range(lengths[_U(i)]):
-            op = row[_U(k)]
-            if op < 0 or op >= n_prims:
-                return True
-    return False
 
 
 def pack_tables(actions: np.ndarray, nexts: np.ndarray) -> np.ndarray:

@@ -7,6 +7,7 @@ Text format (the one of `evorobo/data/trails/`): one line per row, row 0 at the 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from importlib import resources
 from pathlib import Path
 
@@ -36,8 +37,9 @@ class Trail:
     name: str
     grid: np.ndarray  # uint8[H, W], 1 = food
 
-    @property
+    @cached_property
     def food(self) -> int:
+        """The number of pellets (computed once: the kernel asks for it every batch)."""
         return int(self.grid.sum())
 
     @property
