@@ -8,16 +8,24 @@ from evorobo.tasks.modular.body import RIGID, BodyBuilder, ModuleSpec
 from evorobo.tasks.modular.sim import Episode
 
 
+def built(max_modules, *attachments):
+    """The body a BodyBuilder(max_modules) makes from `attachments`, each (parent, face, axis)
+    attached in the order given, at frequency 1."""
+    b = BodyBuilder(max_modules)
+    for parent, face, axis in attachments:
+        b.attach(parent, face, axis)
+    return b.build(1.0)
+
+
 def cross_body():
     """A chain of 3 along x with one leg of 2 cubes on +y and one of 2 on -y at the middle."""
-    b = BodyBuilder(10)
-    b.attach(0, 0, 1)  # 1 at (1,0,0)
-    b.attach(0, 1, 1)  # 2 at (-1,0,0)
-    b.attach(0, 2, 0)  # 3 at (0,1,0)
-    b.attach(3, 2, 0)  # 4 at (0,2,0)
-    b.attach(0, 3, 0)  # 5 at (0,-1,0)
-    b.attach(5, 3, 0)  # 6 at (0,-2,0)
-    return b.build(1.0)
+    return built(10,
+                 (0, 0, 1),  # 1 at (1,0,0)
+                 (0, 1, 1),  # 2 at (-1,0,0)
+                 (0, 2, 0),  # 3 at (0,1,0)
+                 (3, 2, 0),  # 4 at (0,2,0)
+                 (0, 3, 0),  # 5 at (0,-1,0)
+                 (5, 3, 0))  # 6 at (0,-2,0)
 
 
 def test_trunk_limbs_symmetry():
@@ -230,13 +238,19 @@ def _motion(body, sens, half=0.0235):
 
 def _trunk_with_leg():
     """A trunk of 5 modules along y with one leg of 1 on +x at its centre."""
-    b = BodyBuilder(8)
-    b.attach(0, 2, 0)
-    b.attach(1, 2, 0)
-    b.attach(0, 3, 0)
-    b.attach(3, 3, 0)
-    b.attach(0, 0, 1)
-    return b.build(1.0)
+    return built(8, (0, 2, 0), (1, 2, 0), (0, 3, 0), (3, 3, 0), (0, 0, 1))
+
+
+def _bend_then_roll(body, rest, bent):
+    """The motion of `body` going from the pose `rest` to `bent` over the first 100 rows, then
+    rolling twice about world y over 1900 more."""
+
+    def pose(k):
+        p = rest + min(k / 100, 1.0) * (bent - rest)
+        r = _rot([0, 1, 0], 4 * np.pi * max(k - 100, 0) / 1900)
+        return p @ r.T, r
+
+    return _motion(body, _sens_from_poses([pose(k) for k in range(2000)]))
 
 
 def test_a_leg_held_perpendicular_only_in_motion_is_seen():
@@ -277,13 +291,7 @@ def test_a_leg_held_perpendicular_only_in_motion_is_seen():
     rest = body.cells * s
     bent = rest.copy()
     bent[5] = rest[2] + [0.0, 0.0, s]  # A swung up about x: out of the axis' line
-
-    def pose(k):
-        p = rest + min(k / 100, 1.0) * (bent - rest)
-        r = _rot([0, 1, 0], 4 * np.pi * max(k - 100, 0) / 1900)
-        return p @ r.T, r
-
-    m = _motion(body, _sens_from_poses([pose(k) for k in range(2000)]))
+    m = _bend_then_roll(body, rest, bent)
     axis = np.asarray(m.rotation.roll_axis)
     # the body's frame took a third of A's swing (A, B, C weigh alike): the rest-frame axis is
     # y turned 30 degrees about x
@@ -303,13 +311,7 @@ def test_a_leg_folded_onto_the_axis_in_motion_is_not_a_leg():
     rest = body.cells * s
     folded = rest.copy()
     folded[5] = rest[0] + s * np.array([0.0, 0.9, 0.44])  # 26 degrees off the trunk's axis
-
-    def pose(k):
-        p = rest + min(k / 100, 1.0) * (folded - rest)
-        r = _rot([0, 1, 0], 4 * np.pi * max(k - 100, 0) / 1900)
-        return p @ r.T, r
-
-    m = _motion(body, _sens_from_poses([pose(k) for k in range(2000)]))
+    m = _bend_then_roll(body, rest, folded)
     axis = np.asarray(m.rotation.roll_axis)
     assert abs(axis[1]) > 0.98
     assert perpendicular_legs(body, axis)[0] == 1  # at rest: out along x
@@ -320,13 +322,7 @@ def test_a_leg_folded_onto_the_axis_in_motion_is_not_a_leg():
 def _tail_body():
     """Root at (0,0,0), a front part (1,0,0), (2,0,0), (2,0,1), and a tail up from the root:
     (0,0,1), (0,0,2); at rest the tail is a post."""
-    b = BodyBuilder(8)
-    b.attach(0, 0, 1)
-    b.attach(1, 0, 1)
-    b.attach(2, 4, 1)
-    b.attach(0, 4, 1)
-    b.attach(4, 4, 1)
-    return b.build(1.0)
+    return built(8, (0, 0, 1), (1, 0, 1), (2, 4, 1), (0, 4, 1), (4, 4, 1))
 
 
 def test_a_support_formed_only_in_motion_is_seen():
