@@ -92,12 +92,18 @@ def make_space(p):
     return GPSpace(pset, cfg)
 
 
+def random_start(p, n=40):
+    """The space of the drawn configuration `p`, the generator seeded from it, and a first
+    population of `n` drawn with that generator."""
+    space = make_space(p)
+    rng = np.random.default_rng(p["seed"])
+    return space, rng, space.init_population(n, rng)
+
+
 @settings(max_examples=60, deadline=None)
 @given(configs)
 def test_operators_keep_trees_valid_and_within_limits(p):
-    space = make_space(p)
-    rng = np.random.default_rng(p["seed"])
-    pop = space.init_population(40, rng)
+    space, rng, pop = random_start(p)
     assert_valid(space, pop)
     for _ in range(4):
         idx = rng.integers(0, len(pop), len(pop))
@@ -280,9 +286,7 @@ def test_vary_selected_equals_vary_ops_of_take():
 @settings(max_examples=30, deadline=None)
 @given(configs)
 def test_children_flagged_unchanged_equal_their_parents(p):
-    space = make_space(p)
-    rng = np.random.default_rng(p["seed"])
-    pop = space.init_population(40, rng)
+    space, rng, pop = random_start(p)
     idx = rng.integers(0, 40, 40)
     ops = draw_ops(40, rng, p["crossover"], (1 - p["crossover"]) * 0.5)
     kids = space.vary_selected(pop, idx, ops, rng)
