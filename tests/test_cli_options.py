@@ -250,11 +250,8 @@ def test_study_set_and_seed_reach_every_experiment(study, monkeypatch, tmp_path)
 def test_reproduce_json_is_the_only_stdout(tmp_path, monkeypatch, capsys):
     """`reproduce --json`: one JSON object on stdout; the studies' own tables go to stderr."""
     import sys
-    import types
 
-    from tests.report.small_db import make
-
-    mod = types.ModuleType("evorobo.studies.memory")
+    from tests.report.small_db import make, stand_in_study
 
     def add_arguments(p):
         options.add_db(p)
@@ -267,9 +264,8 @@ def test_reproduce_json_is_the_only_stdout(tmp_path, monkeypatch, capsys):
         make(Path(args.db), only=1)
         return 0
 
-    mod.HELP, mod.add_arguments, mod.run = "stand-in", add_arguments, run
-    mod.REPRODUCE = True
-    monkeypatch.setitem(sys.modules, "evorobo.studies.memory", mod)
+    monkeypatch.setitem(sys.modules, "evorobo.studies.memory",
+                        stand_in_study("memory", add_arguments, run))
     db, out = tmp_path / "r.db", tmp_path / "rep"
     assert main(["reproduce", "--quick", "--only", "memory", "--db", str(db), "--out", str(out),
                  "--json"]) == 0

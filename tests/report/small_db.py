@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import types
 from pathlib import Path
 
 HOSTILE = "<script>alert(1)</script>"
@@ -55,3 +56,12 @@ def make(db: Path, only: int | None = None) -> list[str]:
             store.ensure_experiment(resolve_config(raw))
         names.append(PENDING)
     return names
+
+
+def stand_in_study(name: str, add_arguments, run, help_text: str = "stand-in") -> types.ModuleType:
+    """A module `reproduce` takes for the study `name` (put it in sys.modules as
+    evorobo.studies.<name>): its options from `add_arguments(parser)`, its work `run(args)`."""
+    mod = types.ModuleType(f"evorobo.studies.{name}")
+    mod.HELP, mod.add_arguments, mod.run = help_text, add_arguments, run
+    mod.REPRODUCE = True
+    return mod

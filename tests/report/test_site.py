@@ -6,7 +6,6 @@ import json
 import re
 import sqlite3
 import sys
-import types
 from pathlib import Path
 
 import pytest
@@ -14,7 +13,7 @@ import pytest
 from evorobo.cli import main
 from evorobo.report import html
 from evorobo.report.svg import line_chart
-from tests.report.small_db import HOSTILE, make
+from tests.report.small_db import HOSTILE, make, stand_in_study
 
 
 @pytest.fixture
@@ -109,8 +108,6 @@ def test_reproduce_goes_on_when_a_study_fails(tmp_path, monkeypatch, capsys):
     calls = []
 
     def fake(name, fail):
-        mod = types.ModuleType(f"evorobo.studies.{name}")
-
         def add_arguments(p):
             p.add_argument("--quick", action="store_true")
             p.add_argument("--db")
@@ -124,9 +121,7 @@ def test_reproduce_goes_on_when_a_study_fails(tmp_path, monkeypatch, capsys):
                 make(tmp_path / "r.db", only=1)
             return 0
 
-        mod.HELP, mod.add_arguments, mod.run = "a stand-in study", add_arguments, run
-        mod.REPRODUCE = True
-        return mod
+        return stand_in_study(name, add_arguments, run, "a stand-in study")
 
     monkeypatch.setitem(sys.modules, "evorobo.studies.memory", fake("memory", False))
     monkeypatch.setitem(sys.modules, "evorobo.studies.symmetry", fake("symmetry", True))
@@ -155,8 +150,6 @@ def test_reproduce_resumes_what_is_done(tmp_path, monkeypatch, capsys):
     from evorobo.runs.store import Store
     from evorobo.studies import reproduce
 
-    mod = types.ModuleType("evorobo.studies.memory")
-
     def add_arguments(p):
         p.add_argument("--quick", action="store_true")
         p.add_argument("--db")
@@ -166,9 +159,8 @@ def test_reproduce_resumes_what_is_done(tmp_path, monkeypatch, capsys):
         make(Path(args.db), only=1)
         return 0
 
-    mod.HELP, mod.add_arguments, mod.run = "stand-in", add_arguments, run
-    mod.REPRODUCE = True
-    monkeypatch.setitem(sys.modules, "evorobo.studies.memory", mod)
+    monkeypatch.setitem(sys.modules, "evorobo.studies.memory",
+                        stand_in_study("memory", add_arguments, run))
     db, out = tmp_path / "r.db", tmp_path / "rep"
     assert reproduce.reproduce(db, out, quick=True, workers=1, only=["memory"]) == 0
     with Store(db) as s:
