@@ -23,6 +23,15 @@ def evorobo(*args, cwd=None, env=None):
                           cwd=cwd, env=env)
 
 
+def run_task(tmp_path, module, source, config, *args):
+    """`evorobo run` in tmp_path on the config `config` (TOML text), written to <module>.toml,
+    whose task lives in <module>.py (`source`); returns the config's path and the process."""
+    (tmp_path / f"{module}.py").write_text(source)
+    toml = tmp_path / f"{module}.toml"
+    toml.write_text(config)
+    return toml, evorobo("run", toml, *args, cwd=tmp_path)
+
+
 def test_bad_eval_workers_are_one_line_and_write_nothing(tmp_path):
     toml = tmp_path / "a.toml"
     toml.write_text('[task]\nkind = "ant"\n[evolution]\npopulation = 20\ngenerations = 2\n')
@@ -47,12 +56,12 @@ def test_bad_eval_workers_are_one_line_and_write_nothing(tmp_path):
 
 
 def test_a_task_that_cannot_be_split_is_refused_before_the_database(tmp_path):
-    (tmp_path / "noisy.py").write_text(
+    _, out = run_task(
+        tmp_path, "noisy",
         "import evorobo\n\ndef f(x, rng):\n    return float(x[0] + rng.random())\n\n"
-        "task = evorobo.function_task(f)\n")
-    toml = tmp_path / "n.toml"
-    toml.write_text('[task]\nkind = "noisy"\n[evolution]\npopulation = 10\ngenerations = 2\n')
-    out = evorobo("run", toml, "--db", tmp_path / "n.db", "--eval-workers", "2", cwd=tmp_path)
+        "task = evorobo.function_task(f)\n",
+        '[task]\nkind = "noisy"\n[evolution]\npopulation = 10\ngenerations = 2\n',
+        "--db", tmp_path / "n.db", "--eval-workers", "2")
     assert out.returncode == 2 and re.fullmatch(
         r"evorobo: error: experiment\.eval_workers: task 'noisy' scores a generation in one "
         r"call .*; use 1\n", out.stderr)
@@ -80,12 +89,11 @@ dies = evorobo.function_task(g, maximize=False, length=3)
 @pytest.mark.timeout(300)
 @pytest.mark.parametrize("extra", [[], ["--eval-workers", "2"]], ids=["in-process", "helpers"])
 def test_a_fitness_that_raises_is_one_line_with_a_log(tmp_path, extra):
-    (tmp_path / "boom.py").write_text(BOOM)
-    toml = tmp_path / "boom.toml"
-    toml.write_text('[experiment]\nname = "boom"\nruns = 2\n[task]\nkind = "boom"\n'
-                    '[evolution]\npopulation = 30\ngenerations = 5\nmutation = 0.1\n')
     db = tmp_path / "b.db"
-    out = evorobo("run", toml, "--db", db, "--quiet", *extra, cwd=tmp_path)
+    toml, out = run_task(tmp_path, "boom", BOOM,
+                         '[experiment]\nname = "boom"\nruns = 2\n[task]\nkind = "boom"\n'
+                         '[evolution]\npopulation = 30\ngenerations = 5\nmutation = 0.1\n',
+                         "--db", db, "--quiet", *extra)
     assert out.returncode == 2, out.stderr
     m = re.fullmatch(r"evorobo: error: experiment 'boom' \(task 'boom'\), run (\d), generation "
                      r"(\d+), genome \[(0\.\d+), [^\]]+\]: the fitness raised ZeroDivisionError: "
@@ -121,11 +129,10 @@ DIED = (r"generation 0: an evaluation worker died while scoring its chunk \(it e
                                    ["--workers", "2", "--eval-workers", "2"]],
                          ids=["helpers", "both"])
 def test_a_worker_that_exits_is_one_line(tmp_path, extra):
-    (tmp_path / "boom.py").write_text(BOOM)
-    toml = tmp_path / "boom.toml"
-    toml.write_text('[experiment]\nname = "boom"\nruns = 1\n[task]\nkind = "boom:dies"\n'
-                    '[evolution]\npopulation = 30\ngenerations = 5\nmutation = 0.1\n')
-    out = evorobo("run", toml, "--db", tmp_path / "b.db", "--quiet", *extra, cwd=tmp_path)
+    _, out = run_task(tmp_path, "boom", BOOM,
+                      '[experiment]\nname = "boom"\nruns = 1\n[task]\nkind = "boom:dies"\n'
+                      '[evolution]\npopulation = 30\ngenerations = 5\nmutation = 0.1\n',
+                      "--db", tmp_path / "b.db", "--quiet", *extra)
     assert out.returncode == 2, out.stderr
     assert re.fullmatch(r"evorobo: error: experiment 'boom' \(task 'boom:dies'\), run 0, "
                         + DIED + r"; traceback in \S+b-errors\.log; the run is resumable .*\n",
@@ -175,11 +182,10 @@ task = evorobo.function_task(f, maximize=False, length=4)
 def test_compile_time_is_reported_apart(tmp_path, extra):
     """A segment's seconds leave out the time under Numba's compiler lock; `run --json` and
     `status --json` report it as numba_seconds, and the summary line says it."""
-    (tmp_path / "jit.py").write_text(JIT)
-    toml = tmp_path / "j.toml"
-    toml.write_text('[experiment]\nname = "j"\nruns = 2\n[task]\nkind = "jit"\n'
-                    '[evolution]\npopulation = 20\ngenerations = 3\n')
-    out = evorobo("run", toml, "--db", tmp_path / "j.db", "--json", *extra, cwd=tmp_path)
+    _, out = run_task(tmp_path, "jit", JIT,
+                      '[experiment]\nname = "j"\nruns = 2\n[task]\nkind = "jit"\n'
+                      '[evolution]\npopulation = 20\ngenerations = 3\n',
+                      "--db", tmp_path / "j.db", "--json", *extra)
     assert out.returncode == 0, out.stderr
     summary = json.loads(out.stdout)
     assert summary["numba_seconds"] > 0.05  # compiling the kernel, once per process
