@@ -25,6 +25,15 @@ def _batch(texts):
     return out, lengths
 
 
+def on_program_batches(test):
+    """Runs `test(texts, trail_name, limit)` on 60 draws of 1 to 12 random programs (the texts),
+    one of the trails and one of the step limits."""
+    return given(st.lists(programs(max_leaves=30), min_size=1, max_size=12),
+                 st.sampled_from(sorted(TRAILS)), st.sampled_from(LIMITS))(
+        settings(max_examples=60, deadline=None,
+                 suppress_health_check=[HealthCheck.too_slow])(test))
+
+
 @pytest.mark.parametrize("limit, food, steps", [(600, 89, 545), (400, 79, 400)])
 def test_published_santafe_program(limit, food, steps):
     codes, lengths = _batch([KOZA_SANTAFE])
@@ -33,12 +42,7 @@ def test_published_santafe_program(limit, food, steps):
     assert interpret(tree_of(KOZA_SANTAFE), TRAILS["santafe"].grid.tolist(), limit) == (food, steps)
 
 
-@given(
-    st.lists(programs(max_leaves=30), min_size=1, max_size=12),
-    st.sampled_from(sorted(TRAILS)),
-    st.sampled_from(LIMITS),
-)
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@on_program_batches
 def test_programs_agree_with_tree_interpreter(texts, trail_name, limit):
     trail = TRAILS[trail_name]
     codes, lengths = _batch(texts)
@@ -170,12 +174,7 @@ def test_loop_detection_saves_work_and_changes_nothing():
     assert spin["simulated_steps"] <= 64
 
 
-@given(
-    st.lists(programs(max_leaves=30), min_size=1, max_size=12),
-    st.sampled_from(sorted(TRAILS)),
-    st.sampled_from(LIMITS),
-)
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@on_program_batches
 def test_marks_are_the_nodes_the_interpreter_runs(texts, trail_name, limit):
     """The nodes a run went through (the leaves that acted and every node above one): a child
     that differs from its parent only elsewhere runs the same (GPSpace reuses the score)."""
