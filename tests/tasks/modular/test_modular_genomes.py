@@ -14,22 +14,27 @@ PSET = encode_gp.MODULAR_PSET
 GP = GPSpace(PSET, BodyGPConfig(max_depth=8, max_size=200, init_max_depth=5))
 
 
+def every_genome(space, seed, pc, pm):
+    """(population, index) of each of 12 random genomes of `space` and of their 12 offspring
+    (crossover share pc, mutation share pm), all drawn from one generator seeded with `seed`."""
+    rng = np.random.default_rng(seed)
+    pop = space.init_population(12, rng)
+    kids = space.vary(pop, rng, pc, pm)
+    return [(p, i) for p in (pop, kids) for i in range(space.size(p))]
+
+
 @given(st.integers(0, 2**32 - 1), st.integers(1, 20), st.floats(0, 0.6), st.floats(0, 0.4))
 @settings(max_examples=25, deadline=None)
 def test_gp_offspring_are_valid_trees_and_bodies(seed, cap, pc, pm):
-    rng = np.random.default_rng(seed)
-    pop = GP.init_population(12, rng)
-    kids = GP.vary(pop, rng, pc, pm)
-    for p in (pop, kids):
-        for i in range(GP.size(p)):
-            tree = GP.tree(p, i)
-            PSET.check(tree)
-            assert PSET.depth(tree) <= 8
-            body = encode_gp.decode(tree, cap)
-            check_body(body)
-            assert body.n_modules <= cap
-            again = encode_gp.decode(tree.copy(), cap)
-            assert again.key() == body.key()  # development is deterministic
+    for p, i in every_genome(GP, seed, pc, pm):
+        tree = GP.tree(p, i)
+        PSET.check(tree)
+        assert PSET.depth(tree) <= 8
+        body = encode_gp.decode(tree, cap)
+        check_body(body)
+        assert body.n_modules <= cap
+        again = encode_gp.decode(tree.copy(), cap)
+        assert again.key() == body.key()  # development is deterministic
 
 
 def test_gp_primitives_build_the_expected_bodies():
@@ -54,16 +59,12 @@ def test_gp_primitives_build_the_expected_bodies():
 def test_messy_offspring_are_valid_bodies(seed, cap, pc, pm):
     task = TaskConfig(max_modules=cap)
     space = messy_space(task, MessyConfig())
-    rng = np.random.default_rng(seed)
-    pop = space.init_population(12, rng)
-    kids = space.vary(pop, rng, pc, pm)
-    for p in (pop, kids):
-        for i in range(space.size(p)):
-            v = space.expressed(p, i)
-            body = encode_messy.decode(v, cap)
-            check_body(body)
-            assert body.n_modules <= cap
-            assert encode_messy.decode(v.copy(), cap).key() == body.key()
+    for p, i in every_genome(space, seed, pc, pm):
+        v = space.expressed(p, i)
+        body = encode_messy.decode(v, cap)
+        check_body(body)
+        assert body.n_modules <= cap
+        assert encode_messy.decode(v.copy(), cap).key() == body.key()
 
 
 def test_messy_loci_mean_what_they_say():
