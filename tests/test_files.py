@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from evorobo.cli import main
-from tests.test_probes import CONFIG, SMALL, one_line_error
+from tests.test_probes import CONFIG, SMALL, one_line_error, read_only, tmpfs
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV = dict(os.environ, PYTHONPATH=str(ROOT / "src"))
@@ -210,22 +210,10 @@ def test_binary_to_a_terminal_is_refused(db):
 
 
 # -- full and read-only disks (root mounts; skipped where they cannot be made) ------------------
-def _mount(args) -> bool:
-    if os.geteuid() != 0:
-        return False
-    return subprocess.run(["mount", *args], capture_output=True).returncode == 0
-
-
 @pytest.fixture
 def tiny_disk(tmp_path):
-    mnt = tmp_path / "tiny"
-    mnt.mkdir()
-    if not _mount(["-t", "tmpfs", "-o", "size=64k", "tmpfs", str(mnt)]):
-        pytest.skip("cannot mount a tmpfs here (needs root)")
-    try:
+    with tmpfs(tmp_path / "tiny", "64k") as mnt:
         yield mnt
-    finally:
-        subprocess.run(["umount", str(mnt)], capture_output=True)
 
 
 def test_report_and_study_on_a_full_disk_leave_nothing_half_written(db, tiny_disk, capsys,
@@ -244,12 +232,6 @@ def test_report_and_study_on_a_full_disk_leave_nothing_half_written(db, tiny_dis
 def test_report_on_a_read_only_folder(db, tmp_path, capsys):
     ro = tmp_path / "ro"
     ro.mkdir()
-    if not _mount(["--bind", str(ro), str(ro)]):
-        pytest.skip("cannot bind-mount here (needs root)")
-    try:
-        if not _mount(["-o", "remount,bind,ro", str(ro)]):
-            pytest.skip("cannot remount read-only here")
+    with read_only(ro, ro):
         rc = main(["report", "--db", str(db), "--out", str(ro / "site")])
         one_line_error(capsys, rc, "--out", "not writable")
-    finally:
-        subprocess.run(["umount", str(ro)], capture_output=True)

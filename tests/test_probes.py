@@ -8,6 +8,7 @@ import json
 import os
 import subprocess
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -242,6 +243,33 @@ def _mount(args) -> bool:
     return subprocess.run(["mount", *args], capture_output=True).returncode == 0
 
 
+@contextmanager
+def tmpfs(mnt: Path, size: str):
+    """A tmpfs of `size` (as mount takes it: "64k") on the new folder `mnt` for the with-block;
+    the test is skipped where it cannot be mounted (it needs root)."""
+    mnt.mkdir()
+    if not _mount(["-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(mnt)]):
+        pytest.skip("cannot mount a tmpfs here (needs root)")
+    try:
+        yield mnt
+    finally:
+        subprocess.run(["umount", str(mnt)], capture_output=True)
+
+
+@contextmanager
+def read_only(src: Path, mnt: Path):
+    """The folder `src` bind-mounted read-only on the folder `mnt` for the with-block; the test
+    is skipped where it cannot be mounted (it needs root)."""
+    if not _mount(["--bind", str(src), str(mnt)]):
+        pytest.skip("cannot bind-mount here (needs root)")
+    try:
+        if not _mount(["-o", "remount,bind,ro", str(mnt)]):
+            pytest.skip("cannot remount read-only here")
+        yield mnt
+    finally:
+        subprocess.run(["umount", str(mnt)], capture_output=True)
+
+
 @pytest.fixture
 def readonly_copy(db, tmp_path):
     src = tmp_path / "media"
@@ -249,14 +277,8 @@ def readonly_copy(db, tmp_path):
     (src / "r.db").write_bytes(db.read_bytes())
     mnt = tmp_path / "ro"
     mnt.mkdir()
-    if not (_mount(["--bind", str(src), str(mnt)])):
-        pytest.skip("cannot bind-mount here")
-    try:
-        if not _mount(["-o", "remount,bind,ro", str(mnt)]):
-            pytest.skip("cannot remount read-only here")
+    with read_only(src, mnt):
         yield mnt / "r.db"
-    finally:
-        subprocess.run(["umount", str(mnt)], capture_output=True)
 
 
 def test_a_database_on_read_only_media_can_be_read(readonly_copy, tmp_path, capsys):
@@ -276,14 +298,8 @@ def test_a_database_on_read_only_media_can_be_read(readonly_copy, tmp_path, caps
 
 @pytest.fixture
 def full_disk(tmp_path):
-    mnt = tmp_path / "full"
-    mnt.mkdir()
-    if not _mount(["-t", "tmpfs", "-o", "size=96k", "tmpfs", str(mnt)]):
-        pytest.skip("cannot mount a tmpfs here")
-    try:
+    with tmpfs(tmp_path / "full", "96k") as mnt:
         yield mnt
-    finally:
-        subprocess.run(["umount", str(mnt)], capture_output=True)
 
 
 def test_a_full_disk_is_reported_as_a_full_disk(full_disk, db, capsys):
