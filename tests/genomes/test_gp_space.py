@@ -193,15 +193,22 @@ def _splices(pset, a, b):
     return out
 
 
+def children_by(op, name, seed, **config):
+    """The pset `name`, its GPSpace with GPConfig(**config), 16 random trees and their 16
+    children all made by the operator `op` (crossover pairs 0 with 1, 2 with 3...), drawn from
+    one generator seeded with `seed`."""
+    pset = PSETS[name]
+    space = GPSpace(pset, GPConfig(**config))
+    rng = np.random.default_rng(seed)
+    pop = space.init_population(16, rng)
+    return pset, space, pop, space.vary_ops(pop, np.full(16, op, np.int8), rng)
+
+
 @settings(max_examples=30, deadline=None)
 @given(st.sampled_from(sorted(PSETS)), st.integers(0, 2**32))
 def test_crossover_children_are_type_matched_splices_or_parent_copies(name, seed):
-    pset = PSETS[name]
-    space = GPSpace(pset, GPConfig(max_depth=6, max_size=40, init_min_depth=1,
-                                   init_max_depth=4))
-    rng = np.random.default_rng(seed)
-    pop = space.init_population(16, rng)
-    kids = space.vary_ops(pop, np.full(16, OP_CROSS, np.int8), rng)
+    pset, space, pop, kids = children_by(OP_CROSS, name, seed, max_depth=6, max_size=40,
+                                         init_min_depth=1, init_max_depth=4)
     for k in range(0, 16, 2):
         a, b = space.tree(pop, k), space.tree(pop, k + 1)
         c1, c2 = tuple(space.tree(kids, k).tolist()), tuple(space.tree(kids, k + 1).tolist())
@@ -212,12 +219,9 @@ def test_crossover_children_are_type_matched_splices_or_parent_copies(name, seed
 @settings(max_examples=30, deadline=None)
 @given(st.sampled_from(sorted(PSETS)), st.integers(0, 2**32), st.floats(0, 1))
 def test_mutation_replaces_one_subtree_or_one_node(name, seed, point):
-    pset = PSETS[name]
-    space = GPSpace(pset, GPConfig(max_depth=7, max_size=60, init_min_depth=1,
-                                   init_max_depth=4, point_mutation=point))
-    rng = np.random.default_rng(seed)
-    pop = space.init_population(16, rng)
-    kids = space.vary_ops(pop, np.full(16, OP_MUTATE, np.int8), rng)
+    pset, space, pop, kids = children_by(OP_MUTATE, name, seed, max_depth=7, max_size=60,
+                                         init_min_depth=1, init_max_depth=4,
+                                         point_mutation=point)
     for k in range(16):
         a, c = space.tree(pop, k).tolist(), space.tree(kids, k).tolist()
         ok = False
