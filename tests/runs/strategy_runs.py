@@ -1,4 +1,5 @@
-"""Configs and comparisons for the strategies' runner tests (test_strategies_*.py)."""
+"""Configs and comparisons for the strategies' runner tests (test_strategies_*.py); a test
+module that imports them is skipped where the optional extras the strategies use are missing."""
 
 import json
 import os
@@ -6,10 +7,15 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from evorobo.runs.batch import run_experiment
 from evorobo.runs.store import Store
 from evorobo.tasks.resolve import resolve_config
 from tests.runs.helpers import assert_same_results
+
+pytest.importorskip("cma")  # CMA-ES
+pytest.importorskip("ribs")  # MAP-Elites
 
 ROOT = Path(__file__).resolve().parents[2]
 TASKS = "tests.evolve.strategies.tasks"
@@ -62,10 +68,16 @@ def assert_same(db_a, db_b):
         assert a.equals(b)
 
 
+def run_configs(db, eval_workers=None, **options):
+    """Every strategy's experiment (CONFIGS) run into `db`, quietly, with run_experiment's
+    `options` (executor, workers, segment_generations)."""
+    for name in CONFIGS:
+        run_experiment(cfg(name, eval_workers), db, quiet=True, **options)
+
+
 def make_reference(tmp_path_factory):
     db = tmp_path_factory.mktemp("ref") / "ref.db"
-    for name in CONFIGS:
-        run_experiment(cfg(name), db, quiet=True, segment_generations=1000)
+    run_configs(db, segment_generations=1000)
     with Store(db, readonly=True) as s:
         assert len(s.archive("s-me")) and len(s.front("s-nsga2"))
         m = s.metrics()

@@ -9,13 +9,10 @@ import time
 
 import pytest
 
-pytest.importorskip("cma")
-pytest.importorskip("ribs")
-
-from evorobo.cli import main  # noqa: E402
-from tests.runs.strategy_runs import (  # noqa: E402
+from evorobo.cli import main
+from evorobo.runs.store import Store
+from tests.runs.strategy_runs import (
     TASKS,
-    Store,
     assert_each_segment_once,
     assert_same,
     committed,
