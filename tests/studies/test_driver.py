@@ -161,3 +161,52 @@ def test_report_section_per_preset_and_failed_analysis(tmp_path, monkeypatch):
     only_full = driver.report_section(STUB, section, tmp_path / "s.db", ["stub-a"], data,
                                       tmp_path, result=result)
     assert only_full["findings"] == [] and len(only_full["errors"]) == 1
+
+
+def test_study_page_one_table_figures_fallback_and_more(tmp_path):
+    figdir = tmp_path / "fig"
+    figdir.mkdir()
+
+    def analysis(n):
+        def run(folder, errors):
+            if n == "bad":
+                errors.append("bad: a part failed first")
+                raise ValueError("no runs")
+            (folder / f"{n}.png").write_bytes(b"png " + n.encode())
+            errors.append(f"{n}: no pictures of the rest")
+            return {"n": n}
+        return run
+
+    found = [driver.Found(n, [n], analysis(n), lambda k: f"p{k}") for n in ("a", "bad", "c")]
+    seen = []
+
+    def figures(res, label, folder):
+        seen.append(folder.is_dir())
+        return [folder / f"{label}.png"], {f"{label}.png": f"caption {label}"}
+
+    sec = driver.study_page(
+        found, lambda res, label: {"rows": [[label]], "findings": [f"found {res['n']}"]},
+        ["a", "bad", "c"], {}, figdir, figures=figures,
+        fallback=lambda f, exc, data: {"errors": [f"{f.label} failed: {exc}"],
+                                       "rows": [[f.label, "–"]]},
+        table=lambda rows: {"title": "all", "rows": rows},
+        replays=lambda names, data: [f"replay of {len(names)}"],
+        more=lambda names, data, fd: {"tables": [{"title": "stored"}], "replays": ["stored"]})
+    assert sec["tables"] == [{"title": "all", "rows": [["a"], ["bad", "–"], ["c"]]},
+                             {"title": "stored"}]
+    assert sec["errors"] == ["a: no pictures of the rest", "bad: a part failed first",
+                             "bad failed: no runs", "c: no pictures of the rest"]
+    assert sec["findings"] == ["found a", "found c"] and seen == [True, True]
+    # a callable prefix gets the number of figures so far; the files are copied
+    assert sec["figures"] == [{"file": "p0-a.png", "caption": "caption a"},
+                              {"file": "p1-c.png", "caption": "caption c"}]
+    assert (figdir / "p1-c.png").read_bytes() == b"png c"
+    assert sec["replays"] == ["replay of 3", "stored"]
+    # the default fallback: the error and the generic table; no table without rows
+    runs = pd.DataFrame({"experiment": ["bad"], "status": ["done"],
+                         "first_success_generation": [None], "best_fitness": [3.0]})
+    plain = driver.study_page([found[1]], lambda res, label: {}, ["bad"], {"runs": runs},
+                              figdir, table=lambda rows: None)
+    assert plain["errors"] == ["bad: a part failed first", "bad: no runs"]
+    assert [t["title"] for t in plain["tables"]] == ["Per experiment (bad)"]
+    assert plain["tables"][0]["rows"][0][:2] == ["bad", "1"]

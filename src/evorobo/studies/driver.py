@@ -38,7 +38,12 @@ analysis (a damaged database is a one-line error), the output files (written tog
 at all, next to the database in `NAME[-quick]/` unless `--out` says otherwise) and the study's
 lines on stdout, closed by the line naming the files. `report_section` gives a study its
 report page: the analysis of each preset found in the database, into a temporary folder, its
-figures copied into the report, its result turned into a section by `page.section`.
+figures copied into the report, its result turned into a section by `page.section`. It is
+`study_page`, the frame of every study page, on one `Found` per preset: a page that analyses
+something else (a group of settings, each experiment) lists its own `Found`s, and its module
+says only what a result is shown as (`section`, and `figures`, `table`, `more` where it has
+them); the frame owns the loop, the temporary folder, a failed analysis (`failed`: the error
+and the generic table) and the replays.
 
 A study whose command does more than one plan (several variants, a second mode) uses the
 pieces on their own: `add_options` (its own options placed among the shared ones with
@@ -62,7 +67,8 @@ from typing import Any
 from evorobo import options
 
 __all__ = ["Presets", "Ran", "Study", "add_options", "drive", "overridden", "run_plan",
-           "analysed", "write_files", "report_section", "preset", "preset_result"]
+           "analysed", "write_files", "Found", "failed", "study_page", "report_section", "preset",
+           "preset_result"]
 
 
 @dataclass(frozen=True)
@@ -327,41 +333,108 @@ def preset_result(study: Study, db: Path, out: Path, quick: bool) -> dict:
     return study.analyse(Path(db), specs, params, Path(out))
 
 
+@dataclass(frozen=True)
+class Found:
+    """One thing a report page found to analyse (`study_page`): a preset, a group of settings
+    or one experiment.
+
+    Args:
+        label: names it in the page (titles, captions, errors), e.g. "quick preset".
+        names: its experiments (the rows of the generic table when its analysis fails).
+        analyse: `(folder, errors) -> result`, its analysis (figures into the temporary
+            `folder`); a part that fails without failing it adds a line to `errors`.
+        prefix: what its figures' file names in the report start with; a callable gets the
+            number of figures the page holds so far.
+    """
+
+    label: str
+    names: list[str]
+    analyse: Callable[[Path, list[str]], dict]
+    prefix: str | Callable[[int], str]
+
+
+def failed(found: Found, exc: Exception, data: dict, what: str = "Per experiment") -> dict:
+    """What a page shows for `found` when its analysis raised `exc`: the error named, and the
+    generic table of its experiments (`evorobo.report.sections.generic_table`), titled
+    `what (label)`."""
+    from evorobo.report.sections import generic_table
+
+    return {"errors": [f"{found.label}: {exc}"],
+            "tables": [generic_table(found.names, data, f"{what} ({found.label})")]}
+
+
+def study_page(found: list[Found], section: Callable[[dict, str], dict], names: list[str],
+               data: dict, figdir: Path, *,
+               figures: Callable[[dict, str, Path], tuple[list, dict]] | None = None,
+               fallback: Callable[[Found, Exception, dict], dict] = failed,
+               table: Callable[[list], dict | None] | None = None,
+               replays: Callable[[list[str], dict], list] | None = None,
+               more: Callable[[list[str], dict, Path], dict] | None = None) -> dict:
+    """The frame of a study's report page (`evorobo.studies.protocol.Section`): each of
+    `found` in turn analysed in a temporary folder, `figures(result, label, folder) ->
+    (files, {file name: caption})` (default: the result's `figures`, no captions) copied into
+    `figdir`, then `section(result, label)` (its tables, findings, ...) added to the page; an
+    analysis that raises gets `fallback(found, exc, data)` instead (default `failed`). A
+    section's or fallback's `rows` are the rows of the page's one table across what was found,
+    `table(rows)`, put first (None: no table). Then `replays(names, data)` (the best runs
+    replayed) and `more(names, data, figdir)` (the page's own blocks, e.g. a stored summary)
+    are added."""
+    import tempfile
+
+    from evorobo.report.sections import copy_figures
+
+    sec: dict = {"tables": [], "errors": [], "findings": [], "figures": [], "replays": []}
+    rows: list = []
+
+    def add(part: dict) -> None:
+        for key, value in part.items():
+            (rows if key == "rows" else sec.setdefault(key, [])).extend(value)
+
+    for f in found:
+        with tempfile.TemporaryDirectory() as tmp:
+            try:
+                res = f.analyse(Path(tmp), sec["errors"])
+            except Exception as exc:
+                add(fallback(f, exc, data))
+                continue
+            files, captions = (figures(res, f.label, Path(tmp)) if figures is not None
+                               else (res.get("figures", []), {}))
+            prefix = f.prefix(len(sec["figures"])) if callable(f.prefix) else f.prefix
+            sec["figures"] += copy_figures(files, figdir, prefix, captions)
+        add(section(res, f.label))
+    if table is not None:
+        t = table(rows)
+        if t is not None:
+            sec["tables"].insert(0, t)
+    if replays is not None:
+        sec["replays"] += replays(names, data)
+    if more is not None:
+        add(more(names, data, figdir))
+    return sec
+
+
 def report_section(study: Study, section: Callable[[dict, str], dict], db: Path,
                    names: list[str], data: dict, figdir: Path, *,
                    result: Callable[[Path, Path, bool], dict] | None = None,
                    captions: Callable[[dict, str], dict] | None = None,
                    replays: Callable[[list[str], dict], list] | None = None) -> dict:
-    """A study's report page (`evorobo.studies.protocol.Study.report_section`), per preset
-    whose experiments are in `names`: the preset's analysis, `result(db, folder, quick)`
-    (default `preset_result`; figures into a temporary folder), its figures copied into
-    `figdir` (captions from `captions(result, label)`), `section(result, label)` merged in;
-    an analysis that fails is named in the page's errors, with the experiments' generic table
-    instead. `replays(names, data)` adds the page's replays."""
-    import tempfile
-
-    from evorobo.report.sections import copy_figures, generic_table
-
+    """A study's report page (`evorobo.studies.protocol.Study.report_section`) on `study_page`,
+    one `Found` per preset whose experiments are in `names`: the preset's analysis,
+    `result(db, folder, quick)` (default `preset_result`), its figures with captions from
+    `captions(result, label)`, `section(result, label)` merged in; an analysis that fails is
+    named in the page's errors, with the experiments' generic table instead.
+    `replays(names, data)` adds the page's replays."""
     analyse = result or (lambda db, out, quick: preset_result(study, db, out, quick))
-    sec: dict = {"tables": [], "errors": [], "findings": [], "figures": [], "replays": []}
+    found = []
     for quick in (True, False):
         prefix = study.experiment_prefix(quick) + "-"
         mine = [n for n in names if n.startswith(prefix) and (quick or "-quick-" not in n)]
-        if not mine:
-            continue
-        label = "quick preset" if quick else "full preset"
-        with tempfile.TemporaryDirectory() as tmp:
-            try:
-                res = analyse(db, Path(tmp), quick)
-            except Exception as exc:
-                sec["errors"].append(f"{label}: {exc}")
-                sec["tables"].append(generic_table(mine, data, f"Per experiment ({label})"))
-                continue
-            sec["figures"] += copy_figures(res.get("figures", []), figdir,
-                                           study.experiment_prefix(quick),
-                                           captions(res, label) if captions else {})
-        for key, value in section(res, label).items():
-            sec.setdefault(key, []).extend(value)
-    if replays is not None:
-        sec["replays"] += replays(names, data)
-    return sec
+        if mine:
+            found.append(Found("quick preset" if quick else "full preset", mine,
+                               lambda folder, errors, quick=quick: analyse(db, folder, quick),
+                               study.experiment_prefix(quick)))
+
+    def figures(res: dict, label: str, folder: Path) -> tuple[list, dict]:
+        return res.get("figures", []), captions(res, label) if captions else {}
+
+    return study_page(found, section, names, data, figdir, figures=figures, replays=replays)

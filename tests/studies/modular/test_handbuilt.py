@@ -50,9 +50,8 @@ def test_hand_built_runs_are_the_same_with_any_workers_and_resume(tmp_path, caps
     from evorobo.studies.modular.page import handbuilt_block
 
     monkeypatch.setattr(mh, "STORED", a / "handbuilt-stored.json")
-    sec = {"tables": [], "errors": [], "figures": [], "replays": []}
     (tmp_path / "fig").mkdir()
-    handbuilt_block(sec, tmp_path / "fig")
+    sec = handbuilt_block(tmp_path / "fig")
     assert not sec["errors"]
     rows = sec["tables"][0]["rows"]
     assert rows[0][1] == "hand-built: plane-leg1 (finding)" and rows[-1][1] == "random genomes"

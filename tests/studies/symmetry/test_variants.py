@@ -240,8 +240,7 @@ def test_the_report_shows_the_stored_full_study_beside_a_quick_run(tmp_path):
     from evorobo.studies.symmetry import search as symmetry_search
     from evorobo.studies.symmetry import stored as symmetry_stored
 
-    sec = {"tables": [], "findings": [], "figures": [], "errors": []}
-    symmetry_section.stored_block(sec, tmp_path)
+    sec = symmetry_section.stored_block(tmp_path)
     label = symmetry_stored.label(symmetry_stored.load())
     titles = [t["title"] for t in sec["tables"]]
     # every table is labelled stored: the full study's, or the landscape's

@@ -107,7 +107,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
-    """Its report page (`page.section`)."""
-    from evorobo.studies.jefferson.page import section
+    """Its report page (`page.report_section`)."""
+    from evorobo.studies.jefferson.page import report_section
 
-    return section(db, names, data, figdir)
+    return report_section(db, names, data, figdir)

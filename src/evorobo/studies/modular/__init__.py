@@ -36,10 +36,10 @@ REPRODUCE = True
 
 
 def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
-    """Its report page (`evorobo.studies.modular.page.section`)."""
-    from evorobo.studies.modular.page import section
+    """Its report page (`evorobo.studies.modular.page.report_section`)."""
+    from evorobo.studies.modular.page import report_section
 
-    return section(db, names, data, figdir)
+    return report_section(db, names, data, figdir)
 
 
 def scaling_base() -> dict:

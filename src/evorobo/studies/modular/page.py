@@ -16,56 +16,75 @@ from evorobo.report.sections import (
 )
 
 
-def section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
+def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
     """The study's report page for the experiments `names` of `db` (the study protocol's
-    `report_section`): each experiment analysed, the findings beside random genomes, replays and
-    the hand-built robots."""
-    from evorobo.report.html import fmt
+    `report_section`, on `evorobo.studies.driver.study_page`): each experiment analysed, the
+    findings beside random genomes, replays and the hand-built robots."""
+    from evorobo.studies.driver import Found, study_page
     from evorobo.studies.modular import analysis as rep
 
-    sec = {"tables": [], "errors": [], "findings": [], "figures": [], "replays": []}
     exps = data["experiments"].set_index("name")
-    rows = []
-    for n in names:
-        cfg = exps.loc[n, "config"]
-        with tempfile.TemporaryDirectory() as tmp:
+
+    def analyse(n: str, cfg: dict):
+        def run(folder: Path, errors: list[str]) -> dict:
             try:
-                try:
-                    res = rep.analyse_experiment(db, cfg, Path(tmp), media=True,
-                                                 progress=False)
-                except Exception as exc:  # pictures need a renderer: numbers without them
-                    sec["errors"].append(f"{n}: no pictures ({type(exc).__name__}: {exc})")
-                    res = rep.analyse_experiment(db, cfg, Path(tmp), media=False,
-                                                 progress=False)
-            except Exception as exc:
-                sec["errors"].append(f"{n}: analysis failed ({type(exc).__name__}: {exc})")
-                g = generic_table([n], data, "")["rows"][0]
-                rows.append(g[:2] + ["–", g[3], "–", "–", "–", modular_source(n)])
-                continue
-            # the fitness curves are on the experiment's own page (median and quartiles over
-            # runs); here: the bodies, and each run's best robot moving (the GIF, not also its
-            # still frame)
-            files = [Path(tmp) / f"{n}-bodies.png"]
-            captions = {f"{n}-bodies.png": f"{n}: rest pose of each run's best robot (blue: "
-                                           "root module, orange: hinged, grey: rigid)"}
-            for e in res.get("runs", [])[:3]:
-                if e.get("gif"):
-                    files.append(Path(tmp) / e["gif"])
-                    captions[e["gif"]] = (f"{n}, run {e['run']}: its best robot moving "
-                                          f"(fitness {fmt(e['best_fitness'])})")
-            sec["figures"] += copy_figures(files, figdir, f"modular-{len(sec['figures'])}",
-                                            captions)
-        key = "plane_finding" if res.get("arena") == "plane" else "stairs_finding"
-        runs = res.get("runs", [])
-        m, lo, hi = mean_ci([e["best_fitness"] for e in runs])
-        share = res.get("mean_elite_finding_share")
-        base = (res.get("random_baseline") or {}).get("finding_share")
-        rows.append([n, f"{len(runs)}", f"{res.get('genome')} on {res.get('arena')}",
-                     interval_text(m, lo, hi),
-                     f"{sum(bool(e['best'][key]) for e in runs)}/{len(runs)}",
-                     "–" if share is None else f"{100 * share:.0f} %",
-                     "–" if base is None else f"{100 * base:.0f} %", modular_source(n)])
-    sec["tables"].append({
+                return rep.analyse_experiment(db, cfg, folder, media=True, progress=False)
+            except Exception as exc:  # pictures need a renderer: numbers without them
+                errors.append(f"{n}: no pictures ({type(exc).__name__}: {exc})")
+                return rep.analyse_experiment(db, cfg, folder, media=False, progress=False)
+        return run
+
+    return study_page(
+        [Found(n, [n], analyse(n, exps.loc[n, "config"]), lambda k: f"modular-{k}")
+         for n in names],
+        section, names, data, figdir, figures=figures, fallback=failed, table=table,
+        replays=replays, more=lambda names, data, figdir: handbuilt_block(figdir))
+
+
+def section(res: dict, name: str) -> dict:
+    """One experiment's analysis (`analysis.analyse_experiment`) as its row of the page's
+    table (`table`)."""
+    key = "plane_finding" if res.get("arena") == "plane" else "stairs_finding"
+    runs = res.get("runs", [])
+    m, lo, hi = mean_ci([e["best_fitness"] for e in runs])
+    share = res.get("mean_elite_finding_share")
+    base = (res.get("random_baseline") or {}).get("finding_share")
+    return {"rows": [[name, f"{len(runs)}", f"{res.get('genome')} on {res.get('arena')}",
+                      interval_text(m, lo, hi),
+                      f"{sum(bool(e['best'][key]) for e in runs)}/{len(runs)}",
+                      "–" if share is None else f"{100 * share:.0f} %",
+                      "–" if base is None else f"{100 * base:.0f} %", modular_source(name)]]}
+
+
+def figures(res: dict, name: str, folder: Path) -> tuple[list, dict]:
+    """One experiment's figures: the bodies, and each run's best robot moving (the GIF, not
+    also its still frame); the fitness curves are on the experiment's own page (median and
+    quartiles over runs)."""
+    from evorobo.report.html import fmt
+
+    files = [folder / f"{name}-bodies.png"]
+    captions = {f"{name}-bodies.png": f"{name}: rest pose of each run's best robot (blue: "
+                                      "root module, orange: hinged, grey: rigid)"}
+    for e in res.get("runs", [])[:3]:
+        if e.get("gif"):
+            files.append(folder / e["gif"])
+            captions[e["gif"]] = (f"{name}, run {e['run']}: its best robot moving "
+                                  f"(fitness {fmt(e['best_fitness'])})")
+    return files, captions
+
+
+def failed(found, exc: Exception, data: dict) -> dict:
+    """An experiment whose analysis failed: named in the errors, its row from the generic
+    per-experiment statistics."""
+    n = found.label
+    g = generic_table([n], data, "")["rows"][0]
+    return {"errors": [f"{n}: analysis failed ({type(exc).__name__}: {exc})"],
+            "rows": [g[:2] + ["–", g[3], "–", "–", "–", modular_source(n)]]}
+
+
+def table(rows: list) -> dict:
+    """The page's table: the experiments' best robots and the chapter's findings."""
+    return {
         "title": "Best robots and the chapter's findings",
         "headers": ["experiment", "runs", "set-up", f"best fitness mean [{LEVEL:.0%} CI]",
                     "best robots showing the finding", "final elites showing it (mean)",
@@ -73,24 +92,27 @@ def section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
         "rows": rows,
         "note": "Fitness: plane, metres travelled by the centre of mass after settling; stairs, "
                 "height reached (weighted) plus forward progress. The finding is measured from "
-                "each body by evorobo.studies.modular.descriptors; the source gives no numbers."})
-    sec["replays"] = best_replays(names, data, ("messy", "gp"), 2,
-                                    lambda cfg: cfg["task"].get("arena"))
-    handbuilt_block(sec, figdir)
-    return sec
+                "each body by evorobo.studies.modular.descriptors; the source gives no numbers."}
 
 
-def handbuilt_block(sec: dict, figdir: Path) -> None:
-    """The hand-built robots (stored summary, evorobo.studies.modular.handbuilt): their best
-    fitness with intervals beside the evolved bests and random genomes, their bodies, and a
-    replay of each task's best hand-built robot, beside the evolved ones above."""
+def replays(names: list[str], data: dict) -> list:
+    """Replays of the best evolved robot of each task."""
+    return best_replays(names, data, ("messy", "gp"), 2, lambda cfg: cfg["task"].get("arena"))
+
+
+def handbuilt_block(figdir: Path) -> dict:
+    """The hand-built robots (stored summary, evorobo.studies.modular.handbuilt) as a part of
+    the page: their best fitness with intervals beside the evolved bests and random genomes,
+    their bodies, and a replay of each task's best hand-built robot, beside the evolved ones
+    above (empty without a stored summary)."""
     from evorobo.report.html import fmt
     from evorobo.report.sections import replay
     from evorobo.studies.modular import handbuilt as mh
 
     stored = mh.load_stored()
     if not stored:
-        return
+        return {}
+    sec: dict = {"tables": [], "errors": [], "figures": [], "replays": []}
     rows = []
 
     def rate(r):
@@ -158,6 +180,7 @@ def handbuilt_block(sec: dict, figdir: Path) -> None:
             rep["title"] = (f"hand-built {best} (CMA-ES run {b['best_run']}): fitness "
                             f"{fmt(b['fitness']['max'])} (higher is better)")
             sec["replays"].append(rep)
+    return sec
 
 
 def modular_source(name: str) -> str:

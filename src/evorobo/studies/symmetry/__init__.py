@@ -33,10 +33,10 @@ REPRODUCE = True
 
 
 def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
-    """Its report page (`evorobo.studies.symmetry.page.section`)."""
-    from evorobo.studies.symmetry.page import section
+    """Its report page (`evorobo.studies.symmetry.page.report_section`)."""
+    from evorobo.studies.symmetry.page import report_section
 
-    return section(db, names, data, figdir)
+    return report_section(db, names, data, figdir)
 
 
 def scaling_base() -> dict:

@@ -92,36 +92,49 @@ def _msd(v) -> str:
     return "–" if n == 0 or m != m else f"{m:.3f} ± {sd:.3f} (n={n})"
 
 
-def section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
+def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
     """The study's report page for the experiments `names` of `db` (the study protocol's
-    `report_section`): each preset found analysed, the stored full study beside it, replays."""
+    `report_section`, on `evorobo.studies.driver.study_page`): each preset found analysed, the
+    stored full study beside it, the experiments of no preset, replays."""
+    from evorobo.studies.driver import Found, study_page
     from evorobo.studies.symmetry.analysis import analyse
 
-    ch = CHAPTER
-    sec = {"tables": [], "errors": [], "findings": [], "figures": [], "replays": []}
     found = groups(names, data)
     rest = sorted(set(names) - {s["name"] for _, _, specs in found for s in specs})
-    for label, params, specs in found:
-        with tempfile.TemporaryDirectory() as tmp:
-            try:
-                res = analyse(db, specs, params, Path(tmp))
-            except Exception as exc:
-                sec["errors"].append(f"{label}: {exc}")
-                sec["tables"].append(generic_table([s["name"] for s in specs], data,
-                                                   f"Per experiment ({label})"))
-                continue
-            files, instead = figures_with_data(res)
-            sec["figures"] += copy_figures(files, figdir, "symmetry-" + label.replace(", ", "-"),
-                                            captions(files, label))
-            sec["figures"] += [{"file": None, "caption": f"{label}: {why}"} for why in instead]
-        sec["tables"] += result_tables(res, label, ch)
-    stored_block(sec, figdir)
-    if rest:
-        sec["tables"].append(generic_table(rest, data, "Other pursuit experiments",
-                                           symmetry_source))
-    sec["replays"] = best_replays(names, data, ("pursuit",), 2,
-                                    lambda cfg: cfg["task"].get("case"))
-    return sec
+
+    def more(names: list[str], data: dict, figdir: Path) -> dict:
+        part = stored_block(figdir)
+        if rest:
+            part.setdefault("tables", []).append(generic_table(
+                rest, data, "Other pursuit experiments", symmetry_source))
+        return part
+
+    def analysis(params, specs):
+        return lambda folder, errors: analyse(db, specs, params, folder)
+
+    return study_page([Found(label, [s["name"] for s in specs], analysis(params, specs),
+                             "symmetry-" + label.replace(", ", "-"))
+                       for label, params, specs in found],
+                      section, names, data, figdir, figures=figures, replays=replays, more=more)
+
+
+def section(res: dict, label: str) -> dict:
+    """One analysis result (`symmetry.analyse`'s dict) as report tables, and a sentence for
+    each figure left out (`figures_with_data`)."""
+    _, instead = figures_with_data(res)
+    return {"tables": result_tables(res, label, CHAPTER),
+            "figures": [{"file": None, "caption": f"{label}: {why}"} for why in instead]}
+
+
+def figures(res: dict, label: str, folder: Path) -> tuple[list, dict]:
+    """The figures of one analysis result that have something to show, with their captions."""
+    files, _ = figures_with_data(res)
+    return files, captions(files, label)
+
+
+def replays(names: list[str], data: dict) -> list:
+    """Replays of the best pursuit controller of each case."""
+    return best_replays(names, data, ("pursuit",), 2, lambda cfg: cfg["task"].get("case"))
 
 
 def result_tables(res: dict, label: str, ch: dict) -> list[dict]:
@@ -177,17 +190,19 @@ def result_tables(res: dict, label: str, ch: dict) -> list[dict]:
     return out
 
 
-def stored_block(sec: dict, figdir: Path) -> None:
+def stored_block(figdir: Path) -> dict:
     """The full study's stored summary (evorobo.studies.symmetry.stored), beside the runs of
-    this database: its tables, sensitivity and verdicts, and Figs. 9, 10 and Table 8 drawn
-    again from it. Clearly labelled: these are not this database's runs."""
+    this database, as a part of the page: its tables, sensitivity and verdicts, and Figs. 9, 10
+    and Table 8 drawn again from it (empty without a stored summary). Clearly labelled: these
+    are not this database's runs."""
     from evorobo.studies.symmetry import stored as symmetry_stored
     from evorobo.studies.symmetry.figures import result_figures
 
     stored = symmetry_stored.load()
     if stored is None:
-        return
+        return {}
     res, label = stored["result"], symmetry_stored.label(stored)
+    sec: dict = {"tables": [], "findings": [], "figures": []}
     sec["findings"].append(
         f"Beside this database's runs: the {label} ({symmetry_stored.settings(stored)}). "
         "Its numbers come from the summary kept in evorobo "
@@ -206,6 +221,7 @@ def stored_block(sec: dict, figdir: Path) -> None:
         sec["figures"] += copy_figures(files, figdir, "symmetry-full-stored",
                                        captions(files, label))
         sec["figures"] += [{"file": None, "caption": f"{label}: {why}"} for why in instead]
+    return sec
 
 
 def landscape_block(sec: dict, figdir: Path, res: dict) -> None:
