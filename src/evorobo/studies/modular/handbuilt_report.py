@@ -21,23 +21,22 @@ import numpy as np
 
 RANDOM_GENOMES = 50
 
+
+def _findings(arena: str, **more) -> dict:
+    """The tests of `arena`: its finding under each reading (either, at rest, in motion: the
+    descriptors `ARENA_finding...`), then `more`."""
+    readings = {k: (lambda d, key=f"{arena}_{k}": d[key])
+                for k in ("finding", "finding_rest", "finding_motion")}
+    return {**readings, **more}
+
+
 # What is counted per task on one robot's descriptors (name -> test); "finding" is either
 # reading, rest pose or motion.
 FINDINGS = {
-    "plane": {
-        "finding": lambda d: d["plane_finding"],
-        "finding_rest": lambda d: d["plane_finding_rest"],
-        "finding_motion": lambda d: d["plane_finding_motion"],
-        "rolls_once": lambda d: d["roll_turns"] >= 1.0,
-        "yaws_once": lambda d: d["yaw_turns"] >= 1.0,
-    },
-    "stairs": {
-        "finding": lambda d: d["stairs_finding"],
-        "finding_rest": lambda d: d["stairs_finding_rest"],
-        "finding_motion": lambda d: d["stairs_finding_motion"],
-        "climbs_first_step": lambda d: d["steps"] >= 1.0,
-        "climbs_second_step": lambda d: d["steps"] >= 2.0,
-    },
+    "plane": _findings("plane", rolls_once=lambda d: d["roll_turns"] >= 1.0,
+                       yaws_once=lambda d: d["yaw_turns"] >= 1.0),
+    "stairs": _findings("stairs", climbs_first_step=lambda d: d["steps"] >= 1.0,
+                        climbs_second_step=lambda d: d["steps"] >= 2.0),
 }
 
 

@@ -7,27 +7,25 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+
+def _full(arena: str, max_modules: int, kind: str, crossover: float, mutation: float) -> dict:
+    """One task's full set-up: what it sets itself, the rest shared by both tasks."""
+    return {
+        "task": {"arena": arena, "max_modules": max_modules, "duration": 10.0, "settle": 1.0},
+        "genome": {"kind": kind},
+        "evolution": {"population": 60, "generations": 60, "selection": "tournament",
+                      "tournament_size": 3, "crossover": crossover, "mutation": mutation,
+                      "elitism": 2, "top_k": 20},
+    }
+
+
 # Full set-ups: 10 s episodes, <= 8 modules on the plane, 12 on the stairs (so that a rear
 # support can exist). Population 60 and 60 generations (3 600 evaluations a run, against
 # 10 000 in the first version of this study) so that 10 runs per task fit the shared 2-core
 # machine; `--set evolution.population=100 --set evolution.generations=100` restores the old
 # size. Servo speed limit, stairs and fitness: `evorobo.tasks.modular.task.TaskConfig` defaults.
-FULL = {
-    "plane": {
-        "task": {"arena": "plane", "max_modules": 8, "duration": 10.0, "settle": 1.0},
-        "genome": {"kind": "messy"},
-        "evolution": {"population": 60, "generations": 60, "selection": "tournament",
-                      "tournament_size": 3, "crossover": 0.6, "mutation": 0.3, "elitism": 2,
-                      "top_k": 20},
-    },
-    "stairs": {
-        "task": {"arena": "stairs", "max_modules": 12, "duration": 10.0, "settle": 1.0},
-        "genome": {"kind": "gp"},
-        "evolution": {"population": 60, "generations": 60, "selection": "tournament",
-                      "tournament_size": 3, "crossover": 0.7, "mutation": 0.2, "elitism": 2,
-                      "top_k": 20},
-    },
-}
+FULL = {"plane": _full("plane", 8, "messy", crossover=0.6, mutation=0.3),
+        "stairs": _full("stairs", 12, "gp", crossover=0.7, mutation=0.2)}
 RUNS = 10
 SEED = 2026
 QUICK = {"population": 24, "generations": 8, "duration": 4.0}
