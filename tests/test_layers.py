@@ -177,7 +177,7 @@ def test_the_parser_sees_imports_inside_functions():
     # config imports only errors; sections imports the replays inside a function
     assert imports("evorobo.config") <= {"evorobo.errors", "dataclasses", "math", "tomllib",
                                          "types", "typing", "pathlib", "__future__"}
-    assert "evorobo.report.replays" in imports("evorobo.report.sections")
+    assert "evorobo.report.replays" in imports("evorobo.report.blocks")
     assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
 
 

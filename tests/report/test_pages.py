@@ -15,7 +15,7 @@ import pytest
 
 from evorobo.cli import main
 from evorobo.report import curves, html, svg
-from evorobo.report.sections import task_maximizes
+from evorobo.report.blocks import task_maximizes
 
 
 def _ant(name: str, states: int, seed: int, runs: int = 3, **evo) -> dict:

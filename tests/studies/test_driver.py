@@ -137,28 +137,28 @@ def test_a_damaged_database_is_one_line():
         driver.analysed(broken, Path("d.db"))
 
 
-def test_report_section_per_preset_and_failed_analysis(tmp_path, monkeypatch):
-    import evorobo.report.sections as sections
+def test_report_page_per_preset_and_failed_analysis(tmp_path, monkeypatch):
+    import evorobo.report.blocks as blocks
 
-    monkeypatch.setattr(sections, "generic_table", lambda names, data, title: {"title": title})
+    monkeypatch.setattr(blocks, "generic_table", lambda names, data, title: {"title": title})
 
     def result(db, out, quick):
         if not quick:
             raise UserError("full preset missing")
         return {"n": 1, "figures": []}
 
-    def section(res, label):
+    def content(res, label):
         return {"tables": [{"title": f"t {label}"}], "findings": [f"n = {res['n']}"]}
 
     names = ["stub-quick-a", "stub-a", "other-x"]
     data = {"experiments": pd.DataFrame({"name": names})}
-    sec = driver.report_section(STUB, section, tmp_path / "s.db", names, data, tmp_path,
+    sec = driver.report_page(STUB, content, tmp_path / "s.db", names, data, tmp_path,
                                 result=result, replays=lambda n, d: ["replay"])
     assert sec["tables"] == [{"title": "t quick preset"},
                              {"title": "Per experiment (full preset)"}]
     assert sec["findings"] == ["n = 1"] and sec["replays"] == ["replay"]
     assert sec["errors"] == ["full preset: full preset missing"]
-    only_full = driver.report_section(STUB, section, tmp_path / "s.db", ["stub-a"], data,
+    only_full = driver.report_page(STUB, content, tmp_path / "s.db", ["stub-a"], data,
                                       tmp_path, result=result)
     assert only_full["findings"] == [] and len(only_full["errors"]) == 1
 

@@ -46,8 +46,8 @@ def run(args):
     return 0
 
 
-def report_section(db, names, data, figdir):
-    from evorobo.report.sections import generic_table
+def report_page(db, names, data, figdir):
+    from evorobo.report.blocks import generic_table
 
     return {"tables": [generic_table(names, data, "My experiments")],
             "findings": ["MY-FINDING: the ants ate some food"]}
@@ -95,12 +95,17 @@ def test_check_study_names_what_is_wrong():
     bad.HELP, bad.add_arguments, bad.run = "x", lambda p: None, "not callable"
     with pytest.raises(TypeError, match="run is not callable"):
         protocol.check_study(bad, "bad")
-    bad.run, bad.report_section = (lambda a: 0), (lambda *a: {})
+    bad.run, bad.report_page = (lambda a: 0), (lambda *a: {})
     with pytest.raises(TypeError, match="needs a TITLE"):
         protocol.check_study(bad, "bad")
     bad.TITLE, bad.PREFIXES = "t", ["not", "a tuple"]
     with pytest.raises(TypeError, match="PREFIXES"):
         protocol.check_study(bad, "bad")
+    old = types.ModuleType("old")  # a study written for the member's former name
+    old.HELP, old.add_arguments, old.run = "x", lambda p: None, lambda a: 0
+    old.TITLE, old.report_section = "t", lambda *a: {}
+    with pytest.raises(TypeError, match="report_section is now called report_page"):
+        protocol.check_study(old, "old")
 
 
 def test_unknown_study_is_a_user_error():

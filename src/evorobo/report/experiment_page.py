@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import math
 
-from evorobo.report import sections as blocks
+from evorobo.report import blocks
 from evorobo.report.html import better_text, esc, fmt, robot_title
 from evorobo.report.page_parts import (
     ExperimentView,
@@ -59,9 +59,9 @@ def _experiment_body(e: ExperimentView, w: Writer, notes: list[str]) -> str:
                 if e.best is not None else "") + ".</p>"]
     parts.append("<h2>Fitness over generations</h2>" + _experiment_chart(e, w))
     if e.metrics is not None:
-        from evorobo.report.strategy_pages import section as strategy_section
+        from evorobo.report.strategy_pages import strategy_part
 
-        parts.append(strategy_section(e, w, notes, replay_html))
+        parts.append(strategy_part(e, w, notes, replay_html))
     parts.append(f'<p class="note"><a href="compare.html#{_group_anchor(e)}">Compare with the '
                  f"other {esc(e.kind)} experiments</a>.</p>")
     # runs
@@ -116,7 +116,7 @@ def _experiment_body(e: ExperimentView, w: Writer, notes: list[str]) -> str:
                                        e.maximize)
             e.replay = rep
             parts.append("<h2>Replay of the best run</h2>" + replay_html(f"r{e.slug}", rep))
-    parts.append(_reproduce_section(e, w))
+    parts.append(_reproduce_part(e, w))
     parts.append("<h2>Config</h2><pre class=\"config\">"
                  f"{esc(json.dumps(cfg, indent=2, sort_keys=True))}</pre>")
     return "".join(parts)
@@ -136,7 +136,7 @@ PROVENANCE_ROWS = (("evorobo version", "evorobo"), ("git commit", "git_commit"),
                    ("platform", "platform"), ("command line", "command"))
 
 
-def _reproduce_section(e: ExperimentView, w: Writer) -> str:
+def _reproduce_part(e: ExperimentView, w: Writer) -> str:
     """The software and command that created the experiment, its config hash, and a warning
     when a later command resumed it with other software (from `Store.provenance()`)."""
     from evorobo.runs.provenance import describe, describe_code, same_software

@@ -12,7 +12,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from evorobo.report import sections as blocks
+from evorobo.report import blocks
 from evorobo.report.compare_page import _compare_body
 from evorobo.report.curves import final_best, summarise
 from evorobo.report.experiment_page import _best_run, _experiment_body
@@ -48,21 +48,21 @@ def write(db: Path, data: dict, stage: Path, notes: list[str], studies=()) -> li
         (stage / e.page).write_text(page(f"Experiment {e.name}", body, nav, scripts=True))
         pages.append(e.page)
     by_name = {e.name: e for e in exps}
-    sections = []
+    shown = []  # (study, its page content, file, experiment names)
     for study in found:
         names = groups.get(study, [])
-        sec = _section(study, db, names, data, stage / "figures")
+        sec = _study_content(study, db, names, data, stage / "figures")
         notes.extend(f"{study.title}: {m}" for m in sec.get("errors", []))
         fname = f"study-{study.slug}.html"
         (stage / fname).write_text(page(study.title, _study_body(
             study, sec, [by_name[n] for n in names if n in by_name], w), scripts=True))
         pages.append(fname)
-        sections.append((study, sec, fname, names))
+        shown.append((study, sec, fname, names))
     (stage / "compare.html").write_text(page("Experiments compared", _compare_body(exps, w),
                                              [("index.html", "index")]))
     pages.append("compare.html")
     (stage / "index.html").write_text(page("evorobo report", _index_body(
-        db, sections, exps, notes, data, w), scripts=True))
+        db, shown, exps, notes, data, w), scripts=True))
     pages.insert(0, "index.html")
     pages += w.extra_pages
     return pages
@@ -78,13 +78,13 @@ def _group(exps, found: list) -> dict:
     return out
 
 
-def _section(study, db: Path, names: list[str], data: dict, figdir: Path) -> dict:
-    """The study's own section; if its analysis fails, the generic per-experiment table and why
-    (a failing study costs only its own section)."""
+def _study_content(study, db: Path, names: list[str], data: dict, figdir: Path) -> dict:
+    """The study's own page content; if its analysis fails, the generic per-experiment table and
+    why (a failing study costs only its own page)."""
     if not names:
         return {"tables": [], "errors": []}
     try:
-        return study.module.report_section(db, names, data, figdir)
+        return study.module.report_page(db, names, data, figdir)
     except Exception as exc:
         return {"tables": [blocks.generic_table(names, data, "Per experiment")],
                 "errors": [f"the study's analysis failed ({type(exc).__name__}: {exc}); "
@@ -193,7 +193,7 @@ def _experiments_table(exps: list[ExperimentView], w: Writer, base: str,
 # -- index ----------------------------------------------------------------------------------------
 
 
-def _index_body(db, sections, exps: list[ExperimentView], notes, data, w: Writer) -> str:
+def _index_body(db, shown, exps: list[ExperimentView], notes, data, w: Writer) -> str:
     runs = data["runs"]
     own = [e for e in exps if e.study is None]
     studied = [e for e in exps if e.study is not None]
@@ -223,7 +223,7 @@ def _index_body(db, sections, exps: list[ExperimentView], notes, data, w: Writer
                  f'{fmt(float(runs["seconds"].sum()), 3)} s of computing. Generated '
                  f'{esc(time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()))}.</p>')
     gallery = [e.replay for e in own if e.replay is not None][:GALLERY]
-    for _, sec, _, _ in sections:
+    for _, sec, _, _ in shown:
         if sec.get("replays") and len(gallery) < GALLERY:
             gallery.append(sec["replays"][0])
     if gallery:
@@ -237,8 +237,8 @@ def _index_body(db, sections, exps: list[ExperimentView], notes, data, w: Writer
             f"<li>{esc(n)}</li>" for n in notes) + "</ul></div>")
     if own:
         parts.append("<h2>Your experiments</h2>" + _experiments_table(own, w, "index-own"))
-    present = [(s, sec, f, n) for s, sec, f, n in sections if n]
-    absent = [s for s, _, _, n in sections if not n]
+    present = [(s, sec, f, n) for s, sec, f, n in shown if n]
+    absent = [s for s, _, _, n in shown if not n]
     if present:
         if own:
             parts.append("<h2>Built-in studies</h2>")

@@ -14,14 +14,14 @@ from __future__ import annotations
 import json
 import math
 
-from evorobo.report import sections as blocks
+from evorobo.report import blocks
 from evorobo.report.html import esc, fmt, page, slug
 
 MAX_ELITE_PAGES = 400  # cells of the shown archive that get a page of their own
 COLD, HOT = (239, 243, 255), (8, 48, 107)  # the heatmap's colour ramp: worst to best
 
 
-def section(e, w, notes: list[str], player) -> str:
+def strategy_part(e, w, notes: list[str], player) -> str:
     """The strategy's part of experiment `e`'s page; `player(id, replay)` draws a replay (the
     pages' own, handed over: this module is below them)."""
     strategy = (e.cfg.get("evolution") or {}).get("strategy", "ga")

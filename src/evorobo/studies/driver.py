@@ -12,10 +12,10 @@ entry-point group) made of small modules, each with one job:
 - `analysis.py`: `analyse(db, specs, params, out) -> result`, from the store to a JSON-able
   dict (its figures written into `out`, their paths in `result["figures"]`), and
   `files(result) -> {file name: text}`, what the result is written as;
-- `page.py` (optional): `section(result, label) -> Section`, a result as a report section
-  (`evorobo.studies.protocol.Section`);
+- `page.py` (optional): `content(result, label) -> PageContent`, a result as the contents of
+  a report page (`evorobo.studies.protocol.PageContent`);
 - `__init__.py`: the members of the study protocol (`evorobo.studies.protocol`: `HELP`,
-  `add_arguments`, `run`, and for a page `TITLE`, `PREFIXES`, `report_section`), built here from
+  `add_arguments`, `run`, and for a page `TITLE`, `PREFIXES`, `report_page`), built here from
   one `Study` (in `study.py` when the page module needs it too, which keeps imports acyclic):
 
       STUDY = driver.Study(name="tiny", title="tiny study", presets=presets.PRESETS,
@@ -27,8 +27,8 @@ entry-point group) made of small modules, each with one job:
       def run(args):
           return driver.drive(STUDY, args)
 
-      def report_section(db, names, data, figdir):
-          return driver.report_section(STUDY, page.section, db, names, data, figdir)
+      def report_page(db, names, data, figdir):
+          return driver.report_page(STUDY, page.content, db, names, data, figdir)
 
 `drive` is the whole command: the preset (`--quick`, `--runs`, the study's own options through
 `Study.configure`), the checks (`--workers`, `--seed`), the plan with `--set` and `--seed`
@@ -36,12 +36,12 @@ applied to every experiment (each renamed after them: `options.study_overrides`)
 runner (resuming what the database holds), an optional step after it (`Study.extra`), the
 analysis (a damaged database is a one-line error), the output files (written together or not
 at all, next to the database in `NAME[-quick]/` unless `--out` says otherwise) and the study's
-lines on stdout, closed by the line naming the files. `report_section` gives a study its
+lines on stdout, closed by the line naming the files. `report_page` gives a study its
 report page: the analysis of each preset found in the database, into a temporary folder, its
-figures copied into the report, its result turned into a section by `page.section`. It is
+figures copied into the report, its result turned into page content by `page.content`. It is
 `study_page`, the frame of every study page, on one `Found` per preset: a page that analyses
 something else (a group of settings, each experiment) lists its own `Found`s, and its module
-says only what a result is shown as (`section`, and `figures`, `table`, `more` where it has
+says only what a result is shown as (`content`, and `figures`, `table`, `more` where it has
 them); the frame owns the loop, the temporary folder, a failed analysis (`failed`: the error
 and the generic table) and the replays.
 
@@ -67,7 +67,7 @@ from typing import Any
 from evorobo import options
 
 __all__ = ["Presets", "Ran", "Study", "add_options", "drive", "overridden", "run_plan",
-           "analysed", "write_files", "Found", "failed", "study_page", "report_section", "preset",
+           "analysed", "write_files", "Found", "failed", "study_page", "report_page", "preset",
            "preset_result"]
 
 
@@ -355,25 +355,25 @@ class Found:
 
 def failed(found: Found, exc: Exception, data: dict, what: str = "Per experiment") -> dict:
     """What a page shows for `found` when its analysis raised `exc`: the error named, and the
-    generic table of its experiments (`evorobo.report.sections.generic_table`), titled
+    generic table of its experiments (`evorobo.report.blocks.generic_table`), titled
     `what (label)`."""
-    from evorobo.report.sections import generic_table
+    from evorobo.report.blocks import generic_table
 
     return {"errors": [f"{found.label}: {exc}"],
             "tables": [generic_table(found.names, data, f"{what} ({found.label})")]}
 
 
-def study_page(found: list[Found], section: Callable[[dict, str], dict], names: list[str],
+def study_page(found: list[Found], content: Callable[[dict, str], dict], names: list[str],
                data: dict, figdir: Path, *,
                figures: Callable[[dict, str, Path], tuple[list, dict]] | None = None,
                fallback: Callable[[Found, Exception, dict], dict] = failed,
                table: Callable[[list], dict | None] | None = None,
                replays: Callable[[list[str], dict], list] | None = None,
                more: Callable[[list[str], dict, Path], dict] | None = None) -> dict:
-    """The frame of a study's report page (`evorobo.studies.protocol.Section`): each of
+    """The frame of a study's report page (`evorobo.studies.protocol.PageContent`): each of
     `found` in turn analysed in a temporary folder, `figures(result, label, folder) ->
     (files, {file name: caption})` (default: the result's `figures`, no captions) copied into
-    `figdir`, then `section(result, label)` (its tables, findings, ...) added to the page; an
+    `figdir`, then `content(result, label)` (its tables, findings, ...) added to the page; an
     analysis that raises gets `fallback(found, exc, data)` instead (default `failed`). A
     section's or fallback's `rows` are the rows of the page's one table across what was found,
     `table(rows)`, put first (None: no table). Then `replays(names, data)` (the best runs
@@ -381,7 +381,7 @@ def study_page(found: list[Found], section: Callable[[dict, str], dict], names: 
     are added."""
     import tempfile
 
-    from evorobo.report.sections import copy_figures
+    from evorobo.report.blocks import copy_figures
 
     sec: dict = {"tables": [], "errors": [], "findings": [], "figures": [], "replays": []}
     rows: list = []
@@ -401,7 +401,7 @@ def study_page(found: list[Found], section: Callable[[dict, str], dict], names: 
                                else (res.get("figures", []), {}))
             prefix = f.prefix(len(sec["figures"])) if callable(f.prefix) else f.prefix
             sec["figures"] += copy_figures(files, figdir, prefix, captions)
-        add(section(res, f.label))
+        add(content(res, f.label))
     if table is not None:
         t = table(rows)
         if t is not None:
@@ -413,15 +413,15 @@ def study_page(found: list[Found], section: Callable[[dict, str], dict], names: 
     return sec
 
 
-def report_section(study: Study, section: Callable[[dict, str], dict], db: Path,
+def report_page(study: Study, content: Callable[[dict, str], dict], db: Path,
                    names: list[str], data: dict, figdir: Path, *,
                    result: Callable[[Path, Path, bool], dict] | None = None,
                    captions: Callable[[dict, str], dict] | None = None,
                    replays: Callable[[list[str], dict], list] | None = None) -> dict:
-    """A study's report page (`evorobo.studies.protocol.Study.report_section`) on `study_page`,
+    """A study's report page (`evorobo.studies.protocol.Study.report_page`) on `study_page`,
     one `Found` per preset whose experiments are in `names`: the preset's analysis,
     `result(db, folder, quick)` (default `preset_result`), its figures with captions from
-    `captions(result, label)`, `section(result, label)` merged in; an analysis that fails is
+    `captions(result, label)`, `content(result, label)` merged in; an analysis that fails is
     named in the page's errors, with the experiments' generic table instead.
     `replays(names, data)` adds the page's replays."""
     analyse = result or (lambda db, out, quick: preset_result(study, db, out, quick))
@@ -437,4 +437,4 @@ def report_section(study: Study, section: Callable[[dict, str], dict], db: Path,
     def figures(res: dict, label: str, folder: Path) -> tuple[list, dict]:
         return res.get("figures", []), captions(res, label) if captions else {}
 
-    return study_page(found, section, names, data, figdir, figures=figures, replays=replays)
+    return study_page(found, content, names, data, figdir, figures=figures, replays=replays)

@@ -16,14 +16,14 @@ import argparse
 from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
-__all__ = ["Study", "REQUIRED", "OPTIONAL", "check_study", "Section"]
+__all__ = ["Study", "REQUIRED", "OPTIONAL", "check_study", "PageContent"]
 
 REQUIRED = ("HELP", "add_arguments", "run")
-OPTIONAL = ("TITLE", "SUMMARY", "COMMAND", "PREFIXES", "REPRODUCE", "report_section",
+OPTIONAL = ("TITLE", "SUMMARY", "COMMAND", "PREFIXES", "REPRODUCE", "report_page",
             "scaling_base")
 
-Section = dict[str, Any]
-"""What `report_section` returns, all keys optional: `tables` (a list of `{"title", "headers",
+PageContent = dict[str, Any]
+"""What `report_page` returns, all keys optional: `tables` (a list of `{"title", "headers",
 "rows", "note"}`, rows of strings), `findings` (sentences), `figures` (`{"file", "caption"}`,
 files already copied into the report's figure folder; `file` None for a figure left out, the
 caption saying why), `replays` (what a task's `replay` returned, with a `title`), `errors`
@@ -50,7 +50,7 @@ class _Optional(Protocol):
     """The optional members of a study, documented (not checked by `isinstance`)."""
 
     TITLE: str
-    """The heading of its report page (a study without `report_section` gets no page)."""
+    """The heading of its report page (a study without `report_page` gets no page)."""
 
     SUMMARY: str
     """A paragraph for its report page and the report's index: what the study asks."""
@@ -64,11 +64,11 @@ class _Optional(Protocol):
     REPRODUCE: bool
     """Whether `evorobo reproduce` runs it (default False)."""
 
-    def report_section(self, db: Path, names: list[str], data: dict, figdir: Path) -> Section:
+    def report_page(self, db: Path, names: list[str], data: dict, figdir: Path) -> PageContent:
         """Its report page's contents for the experiments `names` of the database `db`;
         `data` holds the store's tables as pandas frames (`experiments`, `runs`, `generations`,
         `elites`, `provenance`), `figdir` is where its figures go. It may raise: the report
-        then shows per-experiment statistics (`evorobo.report.sections.generic_table`) and the
+        then shows per-experiment statistics (`evorobo.report.blocks.generic_table`) and the
         error."""
 
     def scaling_base(self) -> dict:
@@ -85,7 +85,10 @@ def check_study(obj, slug: str) -> None:
                         f"{', '.join(missing)}; see evorobo.studies.protocol)")
     if not isinstance(obj.HELP, str):
         raise TypeError(f"study {slug!r}: HELP must be a string")
-    for name in ("add_arguments", "run", "report_section", "scaling_base"):
+    if hasattr(obj, "report_section") and not hasattr(obj, "report_page"):
+        # the member's name before 2026-12-17: said, not silently ignored (no page)
+        raise TypeError(f"study {slug!r}: report_section is now called report_page")
+    for name in ("add_arguments", "run", "report_page", "scaling_base"):
         f = getattr(obj, name, None)
         if (f is not None or name in REQUIRED) and not callable(f):
             raise TypeError(f"study {slug!r}: {name} is not callable")
@@ -96,8 +99,8 @@ def check_study(obj, slug: str) -> None:
     p = getattr(obj, "PREFIXES", ())
     if not (isinstance(p, tuple) and all(isinstance(x, str) and x for x in p)):
         raise TypeError(f"study {slug!r}: PREFIXES must be a tuple of non-empty strings")
-    if getattr(obj, "report_section", None) is not None and getattr(obj, "TITLE", None) is None:
-        raise TypeError(f"study {slug!r}: a study with report_section needs a TITLE")
+    if getattr(obj, "report_page", None) is not None and getattr(obj, "TITLE", None) is None:
+        raise TypeError(f"study {slug!r}: a study with report_page needs a TITLE")
 
 
 def _name(obj) -> str:

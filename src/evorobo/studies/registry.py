@@ -52,7 +52,7 @@ class StudyEntry:
 
     @property
     def has_page(self) -> bool:
-        return getattr(self.module, "report_section", None) is not None
+        return getattr(self.module, "report_page", None) is not None
 
     def owns(self, experiment: str) -> bool:
         return any(str(experiment).startswith(p) for p in self.prefixes)
@@ -110,7 +110,7 @@ def study_of(experiment: str) -> StudyEntry | None:
 
 
 def report_pages(skipped: list[str] | None = None) -> list[StudyEntry]:
-    """The studies with a report page (`report_section`), in `studies()` order: the `pages` of
+    """The studies with a report page (`report_page`), in `studies()` order: the `pages` of
     `evorobo.report.site.build`. A study that cannot be loaded is left out and named in
     `skipped` (when given), as the report's notes say it."""
     broken: list = []

@@ -106,8 +106,8 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
-    """Its report page (`page.report_section`)."""
-    from evorobo.studies.jefferson.page import report_section
+def report_page(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
+    """Its report page (`page.report_page`)."""
+    from evorobo.studies.jefferson.page import report_page
 
-    return report_section(db, names, data, figdir)
+    return report_page(db, names, data, figdir)

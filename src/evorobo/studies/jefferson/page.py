@@ -6,10 +6,10 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from evorobo.report.sections import best_replays
+from evorobo.report.blocks import best_replays
 
 
-def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
+def report_page(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
     """The page's contents for the experiments `names` (see `evorobo.studies.protocol`), on
     `evorobo.studies.driver.study_page`: one table of every run, findings, a figure per
     experiment, replays; an experiment whose config is not JSON is left out (the report's notes
@@ -26,12 +26,12 @@ def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict
                                       lambda folder, errors, cfg=cfg: analysis.analyse(db, cfg),
                                       "jefferson"))
     return driver.study_page(
-        found, section, names, data, figdir, figures=figures, table=table,
+        found, content, names, data, figdir, figures=figures, table=table,
         fallback=lambda f, exc, data: driver.failed(f, exc, data, "Per run"),
         replays=lambda names, data: best_replays(names, data, ("bits",), 2))
 
 
-def section(res: dict, name: str) -> dict:
+def content(res: dict, name: str) -> dict:
     """One experiment's analysis (`analysis.analyse`): its runs as rows of the page's table
     (`table`), and a finding for each perfect ant."""
     rows, findings = [], []

@@ -18,13 +18,13 @@ from __future__ import annotations
 import argparse
 
 from evorobo.studies import driver
-from evorobo.studies.memory.page import report_section
+from evorobo.studies.memory.page import report_page
 from evorobo.studies.memory.plan import scaling_base
 from evorobo.studies.memory.presets import FULL, QUICK, MemoryParams
 from evorobo.studies.memory.study import STUDY
 
 __all__ = ["HELP", "TITLE", "SUMMARY", "COMMAND", "PREFIXES", "REPRODUCE", "STUDY",
-           "add_arguments", "run", "report_section", "scaling_base", "MemoryParams", "FULL",
+           "add_arguments", "run", "report_page", "scaling_base", "MemoryParams", "FULL",
            "QUICK"]
 
 HELP = "how many FSM states the ant needs; FSMs against Koza GP at equal budget"

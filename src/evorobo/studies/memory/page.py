@@ -6,10 +6,10 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from evorobo.report.sections import LEVEL, best_replays, interval_text, mean_ci
+from evorobo.report.blocks import LEVEL, best_replays, interval_text, mean_ci
 
 
-def section(res: dict, label: str) -> dict:
+def content(res: dict, label: str) -> dict:
     """One preset's result (`analysis.analyse`) as report tables and findings; `label` names
     the preset ("quick preset")."""
     tables = []
@@ -71,9 +71,9 @@ def _effort(x) -> str:
     return f"{x:,.0f}"
 
 
-def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
-    """The study's report page (`evorobo.studies.protocol.Study.report_section`)."""
-    from evorobo.studies.driver import report_section as frame
+def report_page(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
+    """The study's report page (`evorobo.studies.protocol.Study.report_page`)."""
+    from evorobo.studies.driver import report_page as frame
     from evorobo.studies.memory.study import STUDY
 
-    return frame(STUDY, section, db, names, data, figdir, captions=captions, replays=replays)
+    return frame(STUDY, content, db, names, data, figdir, captions=captions, replays=replays)

@@ -10,7 +10,7 @@ and a GIF of each run's best robot.
 
 The package: `presets` (the full and quick set-ups), `plan` (each task's experiment config),
 `analysis` (the store -> a JSON-ready summary of each experiment), `tables` (the summary as
-console and markdown tables), `page` (its report section), `study` (the study for the driver,
+console and markdown tables), `page` (its report page), `study` (the study for the driver,
 `evorobo.studies.driver`), `cli` (the command's options and entry point, on the driver's
 pieces); the body measures are `descriptors` (with `shape` and `motion`); the hand-built
 robots `handbuilt` (with `handbuilt_report`); the integration step study `steps`.
@@ -35,11 +35,11 @@ PREFIXES = ('modular-',)
 REPRODUCE = True
 
 
-def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
-    """Its report page (`evorobo.studies.modular.page.report_section`)."""
-    from evorobo.studies.modular.page import report_section
+def report_page(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
+    """Its report page (`evorobo.studies.modular.page.report_page`)."""
+    from evorobo.studies.modular.page import report_page
 
-    return report_section(db, names, data, figdir)
+    return report_page(db, names, data, figdir)
 
 
 def scaling_base() -> dict:
@@ -71,4 +71,4 @@ _NAMES = {
 }
 __getattr__, __dir__ = lazy(__name__, _NAMES)
 __all__ = ["HELP", "TITLE", "SUMMARY", "COMMAND", "PREFIXES", "REPRODUCE", "add_arguments",
-           "run", "report_section", "scaling_base", *_NAMES]
+           "run", "report_page", "scaling_base", *_NAMES]

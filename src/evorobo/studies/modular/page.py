@@ -6,7 +6,7 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
-from evorobo.report.sections import (
+from evorobo.report.blocks import (
     LEVEL,
     best_replays,
     copy_figures,
@@ -16,9 +16,9 @@ from evorobo.report.sections import (
 )
 
 
-def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
+def report_page(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
     """The study's report page for the experiments `names` of `db` (the study protocol's
-    `report_section`, on `evorobo.studies.driver.study_page`): each experiment analysed, the
+    `report_page`, on `evorobo.studies.driver.study_page`): each experiment analysed, the
     findings beside random genomes, replays and the hand-built robots."""
     from evorobo.studies.driver import Found, study_page
     from evorobo.studies.modular import analysis as rep
@@ -37,11 +37,11 @@ def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict
     return study_page(
         [Found(n, [n], analyse(n, exps.loc[n, "config"]), lambda k: f"modular-{k}")
          for n in names],
-        section, names, data, figdir, figures=figures, fallback=failed, table=table,
+        content, names, data, figdir, figures=figures, fallback=failed, table=table,
         replays=replays, more=lambda names, data, figdir: handbuilt_block(figdir))
 
 
-def section(res: dict, name: str) -> dict:
+def content(res: dict, name: str) -> dict:
     """One experiment's analysis (`analysis.analyse_experiment`) as its row of the page's
     table (`table`)."""
     key = "plane_finding" if res.get("arena") == "plane" else "stairs_finding"
@@ -105,8 +105,8 @@ def handbuilt_block(figdir: Path) -> dict:
     the page: their best fitness with intervals beside the evolved bests and random genomes,
     their bodies, and a replay of each task's best hand-built robot, beside the evolved ones
     above (empty without a stored summary)."""
+    from evorobo.report.blocks import replay
     from evorobo.report.html import fmt
-    from evorobo.report.sections import replay
     from evorobo.studies.modular import handbuilt as mh
 
     stored = mh.load_stored()

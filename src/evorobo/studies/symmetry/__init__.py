@@ -6,7 +6,7 @@ ratio, then analyses the final generation's elites beside the chapter's values.
 The package, in the order a reader follows a run: `presets` (parameters, sizes, the chapter's
 values), `plan` (the experiments and their configs), `analysis` (the store -> a JSON-ready
 result), `tables` and `figures` (what the result shows), `page` (the result -> its report
-section), `study` (the study for the driver, `evorobo.studies.driver`), `cli` (the command's
+page), `study` (the study for the driver, `evorobo.studies.driver`), `cli` (the command's
 options and entry point, on the driver). The readings the chapter leaves open
 are `variants`; the stored full study `stored`; the task's landscape against the GP runs
 `search`; MAP-Elites over the sensor axes (`--illuminate`) `illuminate`.
@@ -32,11 +32,11 @@ PREFIXES = ('symmetry-', 'pursuit-')
 REPRODUCE = True
 
 
-def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
-    """Its report page (`evorobo.studies.symmetry.page.report_section`)."""
-    from evorobo.studies.symmetry.page import report_section
+def report_page(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
+    """Its report page (`evorobo.studies.symmetry.page.report_page`)."""
+    from evorobo.studies.symmetry.page import report_page
 
-    return report_section(db, names, data, figdir)
+    return report_page(db, names, data, figdir)
 
 
 def scaling_base() -> dict:
@@ -79,4 +79,4 @@ _NAMES = {
 }
 __getattr__, __dir__ = lazy(__name__, _NAMES)
 __all__ = ["HELP", "TITLE", "SUMMARY", "COMMAND", "PREFIXES", "REPRODUCE", "add_arguments",
-           "run", "report_section", "scaling_base", *_NAMES]
+           "run", "report_page", "scaling_base", *_NAMES]

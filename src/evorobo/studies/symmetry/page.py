@@ -12,7 +12,7 @@ import re
 import tempfile
 from pathlib import Path
 
-from evorobo.report.sections import best_replays, copy_figures, generic_table
+from evorobo.report.blocks import best_replays, copy_figures, generic_table
 from evorobo.studies.symmetry.presets import CHAPTER, FULL, QUICK
 
 CAPTIONS = {
@@ -92,9 +92,9 @@ def _msd(v) -> str:
     return "–" if n == 0 or m != m else f"{m:.3f} ± {sd:.3f} (n={n})"
 
 
-def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
+def report_page(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
     """The study's report page for the experiments `names` of `db` (the study protocol's
-    `report_section`, on `evorobo.studies.driver.study_page`): each preset found analysed, the
+    `report_page`, on `evorobo.studies.driver.study_page`): each preset found analysed, the
     stored full study beside it, the experiments of no preset, replays."""
     from evorobo.studies.driver import Found, study_page
     from evorobo.studies.symmetry.analysis import analyse
@@ -115,10 +115,10 @@ def report_section(db: Path, names: list[str], data: dict, figdir: Path) -> dict
     return study_page([Found(label, [s["name"] for s in specs], analysis(params, specs),
                              "symmetry-" + label.replace(", ", "-"))
                        for label, params, specs in found],
-                      section, names, data, figdir, figures=figures, replays=replays, more=more)
+                      content, names, data, figdir, figures=figures, replays=replays, more=more)
 
 
-def section(res: dict, label: str) -> dict:
+def content(res: dict, label: str) -> dict:
     """One analysis result (`symmetry.analyse`'s dict) as report tables, and a sentence for
     each figure left out (`figures_with_data`)."""
     _, instead = figures_with_data(res)

@@ -1,7 +1,7 @@
-"""Building blocks for a study's report section (`evorobo.studies.protocol`): intervals as text,
+"""Building blocks for a study's report page (`evorobo.studies.protocol`): intervals as text,
 the generic per-experiment table, figures copied into the report, replays of the best runs.
 
-Generic: nothing here knows a task or a study by name. A study's `report_section` uses these,
+Generic: nothing here knows a task or a study by name. A study's `report_page` uses these,
 and the report falls back on `generic_table` when a study's own analysis fails.
 """
 
