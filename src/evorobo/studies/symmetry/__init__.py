@@ -66,7 +66,7 @@ _NAMES = {
     "OLD_TASK_DEFAULTS": "evorobo.studies.symmetry.analysis",
     "stored_task": "evorobo.studies.symmetry.analysis",
     "elite_rows": "evorobo.studies.symmetry.analysis",
-    "pick": "evorobo.studies.symmetry.analysis",
+    "by_reading": "evorobo.studies.symmetry.analysis",
     "analyse": "evorobo.studies.symmetry.analysis",
     "compare_variants": "evorobo.studies.symmetry.analysis",
     "model_or_search": "evorobo.studies.symmetry.analysis",

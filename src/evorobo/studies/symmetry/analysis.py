@@ -73,7 +73,7 @@ def elite_rows(store, spec, params: SymmetryParams, config: dict | None = None) 
     return rows
 
 
-def pick(rows: list[dict], reading: str) -> list[dict]:
+def by_reading(rows: list[dict], reading: str) -> list[dict]:
     """The rows with kind, symmetric and theta_cpa of one classification reading."""
     if reading not in ("met", "table"):
         raise ValueError(f"classify must be 'met' or 'table', got {reading!r}")
@@ -114,7 +114,7 @@ def analyse(db: Path, specs: list[dict], params: SymmetryParams, out: Path,
             cache[s["name"]] = elite_rows(store, s, params, stored[s["name"]])
             if s["noise"] == 0:
                 arenas[s["case"]] = stored_task(stored[s["name"]]).arena()
-            per[(s["case"], s["noise"])] = pick(cache[s["name"]], params.classify)
+            per[(s["case"], s["noise"])] = by_reading(cache[s["name"]], params.classify)
         gens = {s["name"]: store.generations(s["name"]) for s in specs if s["name"] in names}
         if compare is not None:
             comparison = compare_variants(store, stored, params, compare, cache)
@@ -247,7 +247,7 @@ def compare_variants(store, stored: dict, params: SymmetryParams, compare: tuple
                 continue
             if s["name"] not in cache:
                 cache[s["name"]] = elite_rows(store, s, vp, stored[s["name"]])
-            rows = pick(cache[s["name"]], vp.classify)
+            rows = by_reading(cache[s["name"]], vp.classify)
             if not rows:
                 continue
             noise.setdefault(s["case"], {})[s["noise"]] = rows
