@@ -81,6 +81,12 @@ T_MAX_LIMIT = 3600.0  # s: the longest trial accepted
 P_TORQUE = 22  # 10 slots: the robot's (left, right) torques of each action, in units of T0
 P_STOP_BRAKE = 32  # 1: STOP sets the robot's speeds to 0 at the start of the sample
 N_PARAMS = 33
+# The slots `Arena.pack` fills with an attribute as it is (the others it derives).
+_PLAIN_SLOTS = ((P_DT, "dt"), (P_MASS, "mass"), (P_INERTIA, "inertia"), (P_RADIUS, "radius"),
+                (P_WHEEL, "wheel_radius"), (P_CV, "c_v"), (P_VROBOT, "v_robot"),
+                (P_VTARGET, "v_target"), (P_D, "distance"), (P_H, "side"),
+                (P_SENSOR_R, "sensor_radius"), (P_SAMPLE, "sample"), (P_TURN_SD, "target_turn_sd"),
+                (P_WEIGHT_IN, "weight_inside"), (P_FLUSH, "flush"))
 
 # Morphology gene: (alpha_L, beta_L, gamma_L, alpha_R, beta_R, gamma_R) in degrees.
 MORPH_LOW = np.array([0.0, 0.0, -90.0, 0.0, 0.0, -90.0])
@@ -188,25 +194,12 @@ class Arena:
 
     def pack(self) -> np.ndarray:
         p = np.zeros(N_PARAMS)
-        p[P_DT] = self.dt
-        p[P_MASS] = self.mass
-        p[P_INERTIA] = self.inertia
-        p[P_RADIUS] = self.radius
-        p[P_WHEEL] = self.wheel_radius
-        p[P_CV] = self.c_v
+        for slot, name in _PLAIN_SLOTS:
+            p[slot] = getattr(self, name)
         p[P_CW] = self.c_v * self.radius**2
-        p[P_VROBOT] = self.v_robot
-        p[P_VTARGET] = self.v_target
-        p[P_D] = self.distance
-        p[P_H] = self.side
-        p[P_SENSOR_R] = self.sensor_radius
-        p[P_SAMPLE] = self.sample
         p[P_NOISE_SD] = math.radians(self.sensor_sd_deg)
         p[P_NOISE_CLIP] = math.radians(self.sensor_clip_deg)
-        p[P_TURN_SD] = self.target_turn_sd
-        p[P_WEIGHT_IN] = self.weight_inside
         p[P_NSUB] = round(self.sample / self.dt)
-        p[P_FLUSH] = self.flush
         p[P_AXIS_RADIAL] = 1.0 if self.sensor_axis == "radial" else 0.0
         p[P_TARGET_WHEELED] = 1.0 if self.target == "two-wheeled" else 0.0
         p[P_TARGET_HOLD] = self.target_hold
