@@ -10,7 +10,8 @@ genomes x 4 trials).
 
 The NumPy twin implements the RK4 kernel's model step for step with whole-array operations, the
 same counter-based hash in uint64 numpy arithmetic, and the same order of floating-point
-operations, so the two agree to rounding; the benchmark checks 1e-9 before it reports a speed.
+operations (its RK4 step is the kernel's own `rk4.rk4_step`, run on arrays of lanes), so the two
+agree to rounding; the benchmark checks 1e-9 before it reports a speed.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import numpy as np
 
 from evorobo.tasks.pursuit import accuracy, rk4, sim
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW, TARGET_ACTION_CDF, TORQUES, Arena
+from evorobo.tasks.pursuit.rk4 import rk4_step
 
 RK4_DT = {"A": 0.05, "B": 0.02}  # the steps chosen for the RK4 kernel (the first kernel built)
 
@@ -123,10 +125,10 @@ def numpy_lanes(tables, morphs_rad, arena: Arena, setups, seed, keys):
             phi = phi + arena.target_turn_sd * _normal(_hash(seed, 2, trial, k, 0))
             vtx, vty = vt * np.cos(phi), vt * np.sin(phi)
         for _ in range(nsub):
-            rx, ry, th, v, w = _rk4(rx, ry, th, v, w, force, torque, dt, mass, inertia, cv, cw)
+            rx, ry, th, v, w = rk4_step(rx, ry, th, v, w, force, torque, dt, mass, inertia, cv, cw)
             if wheeled:
-                tx, ty, phi, tv, tw = _rk4(tx, ty, phi, tv, tw, tforce, ttorque, dt, mass,
-                                           inertia, cv, cw)
+                tx, ty, phi, tv, tw = rk4_step(tx, ty, phi, tv, tw, tforce, ttorque, dt, mass,
+                                               inertia, cv, cw)
             else:
                 tx = tx + vtx * dt
                 ty = ty + vty * dt
@@ -149,31 +151,6 @@ def numpy_lanes(tables, morphs_rad, arena: Arena, setups, seed, keys):
 
 def _uniform(h):
     return (h >> np.uint64(11)).astype(np.float64) * (1.0 / 2.0**53)
-
-
-def _rk4(x, y, th, v, w, force, torque, dt, mass, inertia, cv, cw):
-    h2 = 0.5 * dt
-    c1, s1 = np.cos(th), np.sin(th)
-    dv1 = (force - cv * v) / mass
-    dw1 = (torque - cw * w) / inertia
-    th2, v2, w2 = th + h2 * w, v + h2 * dv1, w + h2 * dw1
-    c2, s2 = np.cos(th2), np.sin(th2)
-    dv2 = (force - cv * v2) / mass
-    dw2 = (torque - cw * w2) / inertia
-    th3, v3, w3 = th + h2 * w2, v + h2 * dv2, w + h2 * dw2
-    c3, s3 = np.cos(th3), np.sin(th3)
-    dv3 = (force - cv * v3) / mass
-    dw3 = (torque - cw * w3) / inertia
-    th4, v4, w4 = th + dt * w3, v + dt * dv3, w + dt * dw3
-    c4, s4 = np.cos(th4), np.sin(th4)
-    dv4 = (force - cv * v4) / mass
-    dw4 = (torque - cw * w4) / inertia
-    x = x + dt / 6.0 * (v * c1 + 2.0 * (v2 * c2) + 2.0 * (v3 * c3) + v4 * c4)
-    y = y + dt / 6.0 * (v * s1 + 2.0 * (v2 * s2) + 2.0 * (v3 * s3) + v4 * s4)
-    th = th + dt / 6.0 * (w + 2.0 * w2 + 2.0 * w3 + w4)
-    v = v + dt / 6.0 * (dv1 + 2.0 * dv2 + 2.0 * dv3 + dv4)
-    w = w + dt / 6.0 * (dw1 + 2.0 * dw2 + 2.0 * dw3 + dw4)
-    return x, y, th, v, w
 
 
 def _contacts(rx, ry, th, tx, ty, phi, r, half, mirror=True):

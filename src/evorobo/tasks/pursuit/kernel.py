@@ -288,14 +288,7 @@ def _steps(rx, ry, th, v, w, c, s, tx, ty, phi, tv, tw, tc, ts, vinf, winf, tvin
         acc_d += (h / 6.0) * (d0 + 4.0 * dm + d1)
         f0 = f1
         d0 = d1
-        if abs(v) < flush:
-            v = 0.0
-        if abs(w) < flush:
-            w = 0.0
-        if abs(tv) < flush:
-            tv = 0.0
-        if abs(tw) < flush:
-            tw = 0.0
+        v, w, tv, tw = flush_speeds(v, w, tv, tw, flush)
     return rx, ry, th, v, w, c, s, tx, ty, phi, tv, tw, tc, ts, acc_f, acc_d, True
 
 
@@ -327,29 +320,81 @@ def _inputs(act, vmax, r):
 def robot_inputs(P, act, vmax, r):
     """Terminal speed and turn rate of a robot action: its torques from the packed parameters
     (the arena's motor readings), in units of c_v vmax R_t / 2."""
-    q_l = P[P_TORQUE + 2 * act]
-    q_r = P[P_TORQUE + 2 * act + 1]
+    q_l, q_r = robot_torques(P, act)
     return vmax * 0.5 * (q_l + q_r), vmax * 0.5 * (q_r - q_l) / r
+
+
+@njit(cache=True, inline="always")
+def robot_torques(P, act):
+    """The robot's (left, right) wheel torques of an action in units of T0: the arena's motor
+    readings, from the packed parameters (model.Arena.torques)."""
+    return P[P_TORQUE + 2 * act], P[P_TORQUE + 2 * act + 1]
+
+
+@njit(cache=True, inline="always")
+def lane_params(P):
+    """The lane constants both kernels read from the packed parameters: (radius, target speed,
+    D, half side less the radius, sensor radius, sensor period, recognition error sd and clip,
+    heading-walk turn sd, Eq. 1's inside weight, steps per period, flush threshold, two-wheeled
+    target, target hold, STOP brakes)."""
+    r = P[P_RADIUS]
+    return (r, P[P_VTARGET], P[P_D], 0.5 * P[P_H] - r, P[P_SENSOR_R], P[P_SAMPLE], P[P_NOISE_SD],
+            P[P_NOISE_CLIP], P[P_TURN_SD], P[P_WEIGHT_IN], int(P[P_NSUB]), P[P_FLUSH],
+            P[P_TARGET_WHEELED] != 0.0, int(P[P_TARGET_HOLD]), P[P_STOP_BRAKE] != 0.0)
+
+
+@njit(cache=True, inline="always")
+def lane_start(setup):
+    """A trial's start (robot x, y, heading, target x, y, heading) and its number of samples."""
+    return setup[0], setup[1], setup[2], setup[3], setup[4], setup[5], int(setup[6])
+
+
+@njit(cache=True, inline="always")
+def record_row(row, t, rx, ry, th, v, tx, ty, s_l, s_r, act):
+    """One trace row (columns TRACE_COLS)."""
+    row[0] = t
+    row[1], row[2], row[3], row[4] = rx, ry, th, v
+    row[5], row[6] = tx, ty
+    row[7], row[8], row[9] = s_l, s_r, act
+
+
+@njit(cache=True, inline="always")
+def sensor_error(seed, key, trial, ctr, nsd, nclip):
+    """The recognition error of sensor reading `ctr` (2 * sample + sensor), clipped."""
+    return min(max(nsd * normal(key_hash(seed, STREAM_SENSOR, key, trial, ctr)), -nclip), nclip)
+
+
+@njit(cache=True, inline="always")
+def target_draw(seed, trial, block):
+    """The two-wheeled target's random action for a block of `hold` samples."""
+    return target_action(uniform(key_hash(seed, STREAM_TARGET, trial, block, 1)))
+
+
+@njit(cache=True, inline="always")
+def heading_step(seed, trial, k):
+    """The heading-walk target's standard normal heading step at sample k."""
+    return normal(key_hash(seed, STREAM_TARGET, trial, k, 0))
+
+
+@njit(cache=True, inline="always")
+def flush_speeds(v, w, tv, tw, flush):
+    """Speeds and turn rates below `flush` set to 0 (no subnormal floats)."""
+    if abs(v) < flush:
+        v = 0.0
+    if abs(w) < flush:
+        w = 0.0
+    if abs(tv) < flush:
+        tv = 0.0
+    if abs(tw) < flush:
+        tw = 0.0
+    return v, w, tv, tw
 
 
 @njit(cache=True)
 def _lane(table, morph, P, setup, seed, ind, trial, trace, rec):
-    r = P[P_RADIUS]
+    (r, vt, dd, half, sr, sample, nsd, nclip, turn_sd, w_in, nsub, flush, wheeled, hold,
+     brake) = lane_params(P)
     vr = P[P_VROBOT]
-    vt = P[P_VTARGET]
-    dd = P[P_D]
-    half = 0.5 * P[P_H] - r
-    sr = P[P_SENSOR_R]
-    sample = P[P_SAMPLE]
-    nsd = P[P_NOISE_SD]
-    nclip = P[P_NOISE_CLIP]
-    turn_sd = P[P_TURN_SD]
-    w_in = P[P_WEIGHT_IN]
-    nsub = int(P[P_NSUB])
-    flush = P[P_FLUSH]
-    wheeled = P[P_TARGET_WHEELED] != 0.0
-    hold = int(P[P_TARGET_HOLD])
-    brake = P[P_STOP_BRAKE] != 0.0
     C = flow_constants(P, P[P_DT])
     Cc = flow_constants(P, sample)
     pos_l, ax_l, pos_r, ax_r = sensor_axes(morph, P[P_AXIS_RADIAL] != 0.0)
@@ -362,9 +407,7 @@ def _lane(table, morph, P, setup, seed, ind, trial, trace, rec):
     tir, tor = sensor_thresholds(0.5 * b_r, nclip)
     hsens = key_prefix(seed, STREAM_SENSOR, ind, trial)
 
-    rx, ry, th = setup[0], setup[1], setup[2]
-    tx, ty, phi = setup[3], setup[4], setup[5]
-    n_samples = int(setup[6])
+    rx, ry, th, tx, ty, phi, n_samples = lane_start(setup)
     v = w = tv = tw = 0.0
     c, s = math.cos(th), math.sin(th)
     tc, ts = math.cos(phi), math.sin(phi)
@@ -382,21 +425,16 @@ def _lane(table, morph, P, setup, seed, ind, trial, trace, rec):
                         ty, nsd, nclip, hsens, 2 * k + 1, sr)
         act = table[2 * s_l + s_r]
         if rec:
-            row = trace[k]
-            row[0] = k * sample
-            row[1], row[2], row[3], row[4] = rx, ry, th, v
-            row[5], row[6] = tx, ty
-            row[7], row[8], row[9] = s_l, s_r, act
+            record_row(trace[k], k * sample, rx, ry, th, v, tx, ty, s_l, s_r, act)
         vinf, winf = robot_inputs(P, act, vr, r)
         if brake and act == STOP_ACTION:
             v = 0.0
             w = 0.0
         if wheeled:
             if k % hold == 0:
-                u = uniform(key_hash(seed, STREAM_TARGET, trial, k // hold, 1))
-                tvinf, twinf = _inputs(target_action(u), vt, r)
+                tvinf, twinf = _inputs(target_draw(seed, trial, k // hold), vt, r)
         else:
-            phi += turn_sd * normal(key_hash(seed, STREAM_TARGET, trial, k, 0))
+            phi += turn_sd * heading_step(seed, trial, k)
             tc, ts = math.cos(phi), math.sin(phi)
         (rx, ry, th, v, w, c, s, tx, ty, phi, tv, tw, tc, ts, f, d) = _period(
             rx, ry, th, v, w, c, s, tx, ty, phi, tv, tw, tc, ts, vinf, winf, tvinf, twinf,
@@ -441,28 +479,24 @@ def advance(state, act, P, seed, trial, k):
     """Sensor period k for step-wise users (the Gymnasium env): the same physics as `_lane`,
     the target's random input drawn as there. Returns the period's integrals of Eq. 1's
     integrand and of the distance."""
-    r = P[P_RADIUS]
-    vt = P[P_VTARGET]
-    half = 0.5 * P[P_H] - r
-    wheeled = P[P_TARGET_WHEELED] != 0.0
-    hold = int(P[P_TARGET_HOLD])
+    (r, vt, dd, half, _, sample, _, _, turn_sd, w_in, nsub, flush, wheeled, hold,
+     brake) = lane_params(P)
     C = flow_constants(P, P[P_DT])
-    Cc = flow_constants(P, P[P_SAMPLE])
+    Cc = flow_constants(P, sample)
     rx, ry, th, v, w = state[0], state[1], state[2], state[3], state[4]
     tx, ty, phi, tv, tw = state[5], state[6], state[7], state[8], state[9]
     vinf, winf = robot_inputs(P, act, P[P_VROBOT], r)
-    if P[P_STOP_BRAKE] != 0.0 and act == STOP_ACTION:
+    if brake and act == STOP_ACTION:
         v = w = 0.0
     if wheeled:
-        u = uniform(key_hash(seed, STREAM_TARGET, trial, k // hold, 1))
-        tvinf, twinf = _inputs(target_action(u), vt, r)
+        tvinf, twinf = _inputs(target_draw(seed, trial, k // hold), vt, r)
     else:
         tvinf = twinf = 0.0
-        phi += P[P_TURN_SD] * normal(key_hash(seed, STREAM_TARGET, trial, k, 0))
+        phi += turn_sd * heading_step(seed, trial, k)
     (rx, ry, th, v, w, c, s, tx, ty, phi, tv, tw, tc, ts, f, d) = _period(
         rx, ry, th, v, w, math.cos(th), math.sin(th), tx, ty, phi, tv, tw, math.cos(phi),
-        math.sin(phi), vinf, winf, tvinf, twinf, wheeled, vt, int(P[P_NSUB]), C, Cc, r, half,
-        P[P_D], P[P_WEIGHT_IN], P[P_FLUSH])
+        math.sin(phi), vinf, winf, tvinf, twinf, wheeled, vt, nsub, C, Cc, r, half, dd, w_in,
+        flush)
     state[0], state[1], state[2], state[3], state[4] = rx, ry, th, v, w
     state[5], state[6], state[7], state[8], state[9] = tx, ty, phi, tv, tw
     return f, d
@@ -475,9 +509,8 @@ def sense(state, morph, P, seed, key, trial, k):
     nclip = P[P_NOISE_CLIP]
     sr = P[P_SENSOR_R]
     pos_l, ax_l, pos_r, ax_r = sensor_axes(morph, P[P_AXIS_RADIAL] != 0.0)
-    e_l = min(max(nsd * normal(key_hash(seed, STREAM_SENSOR, key, trial, 2 * k)), -nclip), nclip)
-    e_r = min(max(nsd * normal(key_hash(seed, STREAM_SENSOR, key, trial, 2 * k + 1)), -nclip),
-              nclip)
+    e_l = sensor_error(seed, key, trial, 2 * k, nsd, nclip)
+    e_r = sensor_error(seed, key, trial, 2 * k + 1, nsd, nclip)
     s_l = sensor_on(state[0], state[1], state[2], pos_l, ax_l, morph[1], state[5], state[6], e_l,
                     sr)
     s_r = sensor_on(state[0], state[1], state[2], pos_r, ax_r, morph[4], state[5], state[6], e_r,

@@ -14,68 +14,58 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from evorobo.tasks.pursuit.draws import (
-    STREAM_SENSOR,
-    STREAM_TARGET,
-    key_hash,
-    normal,
-    target_action,
-    uniform,
+from evorobo.tasks.pursuit.kernel import (
+    _TORQ,
+    STOP_ACTION,
+    _weight,
+    flush_speeds,
+    heading_step,
+    lane_params,
+    lane_start,
+    record_row,
+    resolve_contacts,
+    robot_torques,
+    sensor_axes,
+    sensor_error,
+    sensor_on,
+    target_draw,
 )
-from evorobo.tasks.pursuit.kernel import _TORQ, _weight, resolve_contacts, sensor_axes, sensor_on
 from evorobo.tasks.pursuit.model import (
     P_AXIS_RADIAL,
     P_CV,
     P_CW,
-    P_D,
     P_DT,
-    P_FLUSH,
-    P_H,
     P_INERTIA,
     P_MASS,
-    P_NOISE_CLIP,
-    P_NOISE_SD,
-    P_NSUB,
-    P_RADIUS,
-    P_SAMPLE,
-    P_SENSOR_R,
-    P_STOP_BRAKE,
-    P_TARGET_HOLD,
-    P_TARGET_WHEELED,
-    P_TORQUE,
-    P_TURN_SD,
     P_VROBOT,
-    P_VTARGET,
-    P_WEIGHT_IN,
     P_WHEEL,
 )
 
 
-@njit(cache=True, inline="always")
-def _rk4(x, y, th, v, w, force, torque, dt, m, inertia, cv, cw):
-    """One classic RK4 step of Eq. 2 in body coordinates with the torques held."""
+def rk4_step(x, y, th, v, w, force, torque, dt, m, inertia, cv, cw):
+    """One classic RK4 step of Eq. 2 in body coordinates with the torques held, on floats or on
+    NumPy arrays of lanes (the bench's NumPy twin runs it so); `_rk4` is its Numba build."""
+    def rates(heading, speed, turn):  # the heading's direction and Eq. 2's accelerations
+        return (np.cos(heading), np.sin(heading), (force - cv * speed) / m,
+                (torque - cw * turn) / inertia)
+
     h2 = 0.5 * dt
-    c1, s1 = math.cos(th), math.sin(th)
-    dv1 = (force - cv * v) / m
-    dw1 = (torque - cw * w) / inertia
+    c1, s1, dv1, dw1 = rates(th, v, w)
     th2, v2, w2 = th + h2 * w, v + h2 * dv1, w + h2 * dw1
-    c2, s2 = math.cos(th2), math.sin(th2)
-    dv2 = (force - cv * v2) / m
-    dw2 = (torque - cw * w2) / inertia
+    c2, s2, dv2, dw2 = rates(th2, v2, w2)
     th3, v3, w3 = th + h2 * w2, v + h2 * dv2, w + h2 * dw2
-    c3, s3 = math.cos(th3), math.sin(th3)
-    dv3 = (force - cv * v3) / m
-    dw3 = (torque - cw * w3) / inertia
+    c3, s3, dv3, dw3 = rates(th3, v3, w3)
     th4, v4, w4 = th + dt * w3, v + dt * dv3, w + dt * dw3
-    c4, s4 = math.cos(th4), math.sin(th4)
-    dv4 = (force - cv * v4) / m
-    dw4 = (torque - cw * w4) / inertia
-    x += dt / 6.0 * (v * c1 + 2.0 * (v2 * c2) + 2.0 * (v3 * c3) + v4 * c4)
-    y += dt / 6.0 * (v * s1 + 2.0 * (v2 * s2) + 2.0 * (v3 * s3) + v4 * s4)
-    th += dt / 6.0 * (w + 2.0 * w2 + 2.0 * w3 + w4)
-    v += dt / 6.0 * (dv1 + 2.0 * dv2 + 2.0 * dv3 + dv4)
-    w += dt / 6.0 * (dw1 + 2.0 * dw2 + 2.0 * dw3 + dw4)
+    c4, s4, dv4, dw4 = rates(th4, v4, w4)
+    x = x + dt / 6.0 * (v * c1 + 2.0 * (v2 * c2) + 2.0 * (v3 * c3) + v4 * c4)
+    y = y + dt / 6.0 * (v * s1 + 2.0 * (v2 * s2) + 2.0 * (v3 * s3) + v4 * s4)
+    th = th + dt / 6.0 * (w + 2.0 * w2 + 2.0 * w3 + w4)
+    v = v + dt / 6.0 * (dv1 + 2.0 * dv2 + 2.0 * dv3 + dv4)
+    w = w + dt / 6.0 * (dw1 + 2.0 * dw2 + 2.0 * dw3 + dw4)
     return x, y, th, v, w
+
+
+_rk4 = njit(cache=True, inline="always")(rk4_step)
 
 
 @njit(cache=True, inline="always")
@@ -97,48 +87,26 @@ def _substep(rx, ry, th, v, w, tx, ty, phi, tv, tw, vtx, vty, force, torque, tfo
             phi = phi2
             vtx = vt * math.cos(phi)
             vty = vt * math.sin(phi)
-    if abs(v) < flush:
-        v = 0.0
-    if abs(w) < flush:
-        w = 0.0
-    if abs(tv) < flush:
-        tv = 0.0
-    if abs(tw) < flush:
-        tw = 0.0
+    v, w, tv, tw = flush_speeds(v, w, tv, tw, flush)
     return rx, ry, th, v, w, tx, ty, phi, tv, tw, vtx, vty
 
 
 @njit(cache=True)
 def _lane(table, morph, P, setup, seed, ind, trial, trace, rec):
+    (r, vt, dd, half, sr, sample, nsd, nclip, turn_sd, w_in, nsub, flush, wheeled, hold,
+     brake) = lane_params(P)
     dt = P[P_DT]
     m = P[P_MASS]
     inertia = P[P_INERTIA]
-    r = P[P_RADIUS]
     rw = P[P_WHEEL]
     cv = P[P_CV]
     cw = P[P_CW]
-    vt = P[P_VTARGET]
-    dd = P[P_D]
-    half = 0.5 * P[P_H] - r
-    sr = P[P_SENSOR_R]
-    sample = P[P_SAMPLE]
-    nsd = P[P_NOISE_SD]
-    nclip = P[P_NOISE_CLIP]
-    turn_sd = P[P_TURN_SD]
-    w_in = P[P_WEIGHT_IN]
-    nsub = int(P[P_NSUB])
-    flush = P[P_FLUSH]
-    wheeled = P[P_TARGET_WHEELED] != 0.0
-    hold = int(P[P_TARGET_HOLD])
-    brake = P[P_STOP_BRAKE] != 0.0
     t0 = cv * P[P_VROBOT] * rw / 2.0
     tt0 = cv * vt * rw / 2.0
     pos_l, ax_l, pos_r, ax_r = sensor_axes(morph, P[P_AXIS_RADIAL] != 0.0)
     b_l, b_r = morph[1], morph[4]
 
-    rx, ry, th = setup[0], setup[1], setup[2]
-    tx, ty, phi = setup[3], setup[4], setup[5]
-    n_samples = int(setup[6])
+    rx, ry, th, tx, ty, phi, n_samples = lane_start(setup)
     v = w = tv = tw = 0.0
     tforce = ttorque = vtx = vty = 0.0
     d = math.sqrt((rx - tx) * (rx - tx) + (ry - ty) * (ry - ty))
@@ -148,33 +116,26 @@ def _lane(table, morph, P, setup, seed, ind, trial, trace, rec):
     acc_d = 0.0
     h2 = 0.5 * dt
     for k in range(n_samples):
-        e_l = nsd * normal(key_hash(seed, STREAM_SENSOR, ind, trial, 2 * k))
-        e_r = nsd * normal(key_hash(seed, STREAM_SENSOR, ind, trial, 2 * k + 1))
-        e_l = min(max(e_l, -nclip), nclip)
-        e_r = min(max(e_r, -nclip), nclip)
+        e_l = sensor_error(seed, ind, trial, 2 * k, nsd, nclip)
+        e_r = sensor_error(seed, ind, trial, 2 * k + 1, nsd, nclip)
         s_l = sensor_on(rx, ry, th, pos_l, ax_l, b_l, tx, ty, e_l, sr)
         s_r = sensor_on(rx, ry, th, pos_r, ax_r, b_r, tx, ty, e_r, sr)
         act = table[2 * s_l + s_r]
         if rec:
-            row = trace[k]
-            row[0] = k * sample
-            row[1], row[2], row[3], row[4] = rx, ry, th, v
-            row[5], row[6] = tx, ty
-            row[7], row[8], row[9] = s_l, s_r, act
-        q_l = P[P_TORQUE + 2 * act]  # the robot's motor readings (model.Arena.torques)
-        q_r = P[P_TORQUE + 2 * act + 1]
+            record_row(trace[k], k * sample, rx, ry, th, v, tx, ty, s_l, s_r, act)
+        q_l, q_r = robot_torques(P, act)
         force = t0 * (q_l + q_r) / rw
         torque = t0 * (q_r - q_l) * r / rw
-        if brake and act == 4:  # STOP read as "brake": the robot stops at once
+        if brake and act == STOP_ACTION:  # STOP read as "brake": the robot stops at once
             v = 0.0
             w = 0.0
         if wheeled:
             if k % hold == 0:
-                ta = target_action(uniform(key_hash(seed, STREAM_TARGET, trial, k // hold, 1)))
+                ta = target_draw(seed, trial, k // hold)
                 tforce = tt0 * (_TORQ[ta, 0] + _TORQ[ta, 1]) / rw
                 ttorque = tt0 * (_TORQ[ta, 1] - _TORQ[ta, 0]) * r / rw
         else:
-            phi += turn_sd * normal(key_hash(seed, STREAM_TARGET, trial, k, 0))
+            phi += turn_sd * heading_step(seed, trial, k)
             vtx = vt * math.cos(phi)
             vty = vt * math.sin(phi)
         for _ in range(nsub):
