@@ -317,6 +317,13 @@ def _inputs(act, vmax, r):
 
 
 @njit(cache=True, inline="always")
+def robot_torques(P, act):
+    """The robot's (left, right) wheel torques of an action in units of T0: the arena's motor
+    readings, from the packed parameters (model.Arena.torques)."""
+    return P[P_TORQUE + 2 * act], P[P_TORQUE + 2 * act + 1]
+
+
+@njit(cache=True, inline="always")
 def robot_inputs(P, act, vmax, r):
     """Terminal speed and turn rate of a robot action: its torques from the packed parameters
     (the arena's motor readings), in units of c_v vmax R_t / 2."""
@@ -324,13 +331,7 @@ def robot_inputs(P, act, vmax, r):
     return vmax * 0.5 * (q_l + q_r), vmax * 0.5 * (q_r - q_l) / r
 
 
-@njit(cache=True, inline="always")
-def robot_torques(P, act):
-    """The robot's (left, right) wheel torques of an action in units of T0: the arena's motor
-    readings, from the packed parameters (model.Arena.torques)."""
-    return P[P_TORQUE + 2 * act], P[P_TORQUE + 2 * act + 1]
-
-
+# The lane pieces that do not depend on the integrator (the RK4 kernel, rk4.py, shares them).
 @njit(cache=True, inline="always")
 def lane_params(P):
     """The lane constants both kernels read from the packed parameters: (radius, target speed,

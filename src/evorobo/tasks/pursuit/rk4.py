@@ -3,8 +3,10 @@ the reference of the step study (1 ms) and of `evorobo bench pursuit`.
 
 Classic RK4 on (x, y, theta, v, w) of each body with the torques held, impacts resolved after
 every step, Eq. 1 by the trapezoid rule on the step grid. The model (sensor geometry, target
-process, random keys) is the one of kernel.py and model.py; only the integration differs. Its
-hash is computed in full for every draw and every recognition error is drawn, as before.
+process, random keys) is the one of kernel.py and model.py, and so is the code of what does not
+depend on the integrator (lane set-up, trace rows, random inputs: kernel.py's inline helpers); only
+the integration differs. Its hash is computed in full for every draw and every recognition error is
+drawn, as before.
 """
 
 from __future__ import annotations
