@@ -42,38 +42,31 @@ from numba import njit, prange
 
 from evorobo.tasks.pursuit.draws import (
     STREAM_SENSOR,
-    STREAM_TARGET,
-    key_hash,
     key_last,
     key_prefix,
     normal,
-    target_action,
-    uniform,
+)
+from evorobo.tasks.pursuit.lane import (
+    flush_speeds,
+    heading_step,
+    lane_params,
+    lane_start,
+    record_row,
+    robot_inputs,
+    sensor_error,
+    target_draw,
 )
 from evorobo.tasks.pursuit.model import (
     P_AXIS_RADIAL,
     P_CV,
     P_CW,
-    P_D,
     P_DT,
-    P_FLUSH,
-    P_H,
     P_INERTIA,
     P_MASS,
     P_NOISE_CLIP,
     P_NOISE_SD,
-    P_NSUB,
-    P_RADIUS,
-    P_SAMPLE,
     P_SENSOR_R,
-    P_STOP_BRAKE,
-    P_TARGET_HOLD,
-    P_TARGET_WHEELED,
-    P_TORQUE,
-    P_TURN_SD,
     P_VROBOT,
-    P_VTARGET,
-    P_WEIGHT_IN,
     TORQUES,
 )
 
@@ -314,81 +307,6 @@ def _inputs(act, vmax, r):
     """Terminal speed and turn rate of a target action (torques in units of c_v vmax R_t / 2)."""
     return (vmax * 0.5 * (_TORQ[act, 0] + _TORQ[act, 1]),
             vmax * 0.5 * (_TORQ[act, 1] - _TORQ[act, 0]) / r)
-
-
-@njit(cache=True, inline="always")
-def robot_torques(P, act):
-    """The robot's (left, right) wheel torques of an action in units of T0: the arena's motor
-    readings, from the packed parameters (model.Arena.torques)."""
-    return P[P_TORQUE + 2 * act], P[P_TORQUE + 2 * act + 1]
-
-
-@njit(cache=True, inline="always")
-def robot_inputs(P, act, vmax, r):
-    """Terminal speed and turn rate of a robot action: its torques from the packed parameters
-    (the arena's motor readings), in units of c_v vmax R_t / 2."""
-    q_l, q_r = robot_torques(P, act)
-    return vmax * 0.5 * (q_l + q_r), vmax * 0.5 * (q_r - q_l) / r
-
-
-# The lane pieces that do not depend on the integrator (the RK4 kernel, rk4.py, shares them).
-@njit(cache=True, inline="always")
-def lane_params(P):
-    """The lane constants both kernels read from the packed parameters: (radius, target speed,
-    D, half side less the radius, sensor radius, sensor period, recognition error sd and clip,
-    heading-walk turn sd, Eq. 1's inside weight, steps per period, flush threshold, two-wheeled
-    target, target hold, STOP brakes)."""
-    r = P[P_RADIUS]
-    return (r, P[P_VTARGET], P[P_D], 0.5 * P[P_H] - r, P[P_SENSOR_R], P[P_SAMPLE], P[P_NOISE_SD],
-            P[P_NOISE_CLIP], P[P_TURN_SD], P[P_WEIGHT_IN], int(P[P_NSUB]), P[P_FLUSH],
-            P[P_TARGET_WHEELED] != 0.0, int(P[P_TARGET_HOLD]), P[P_STOP_BRAKE] != 0.0)
-
-
-@njit(cache=True, inline="always")
-def lane_start(setup):
-    """A trial's start (robot x, y, heading, target x, y, heading) and its number of samples."""
-    return setup[0], setup[1], setup[2], setup[3], setup[4], setup[5], int(setup[6])
-
-
-@njit(cache=True, inline="always")
-def record_row(row, t, rx, ry, th, v, tx, ty, s_l, s_r, act):
-    """One trace row (columns TRACE_COLS)."""
-    row[0] = t
-    row[1], row[2], row[3], row[4] = rx, ry, th, v
-    row[5], row[6] = tx, ty
-    row[7], row[8], row[9] = s_l, s_r, act
-
-
-@njit(cache=True, inline="always")
-def sensor_error(seed, key, trial, ctr, nsd, nclip):
-    """The recognition error of sensor reading `ctr` (2 * sample + sensor), clipped."""
-    return min(max(nsd * normal(key_hash(seed, STREAM_SENSOR, key, trial, ctr)), -nclip), nclip)
-
-
-@njit(cache=True, inline="always")
-def target_draw(seed, trial, block):
-    """The two-wheeled target's random action for a block of `hold` samples."""
-    return target_action(uniform(key_hash(seed, STREAM_TARGET, trial, block, 1)))
-
-
-@njit(cache=True, inline="always")
-def heading_step(seed, trial, k):
-    """The heading-walk target's standard normal heading step at sample k."""
-    return normal(key_hash(seed, STREAM_TARGET, trial, k, 0))
-
-
-@njit(cache=True, inline="always")
-def flush_speeds(v, w, tv, tw, flush):
-    """Speeds and turn rates below `flush` set to 0 (no subnormal floats)."""
-    if abs(v) < flush:
-        v = 0.0
-    if abs(w) < flush:
-        w = 0.0
-    if abs(tv) < flush:
-        tv = 0.0
-    if abs(tw) < flush:
-        tw = 0.0
-    return v, w, tv, tw
 
 
 @njit(cache=True)

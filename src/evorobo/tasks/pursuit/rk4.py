@@ -4,7 +4,7 @@ the reference of the step study (1 ms) and of `evorobo bench pursuit`.
 Classic RK4 on (x, y, theta, v, w) of each body with the torques held, impacts resolved after
 every step, Eq. 1 by the trapezoid rule on the step grid. The model (sensor geometry, target
 process, random keys) is the one of kernel.py and model.py, and so is the code of what does not
-depend on the integrator (lane set-up, trace rows, random inputs: kernel.py's inline helpers); only
+depend on the integrator (lane set-up, trace rows, random inputs: lane.py's inline helpers); only
 the integration differs. Its hash is computed in full for every draw and every recognition error is
 drawn, as before.
 """
@@ -20,16 +20,18 @@ from evorobo.tasks.pursuit.kernel import (
     _TORQ,
     STOP_ACTION,
     _weight,
+    resolve_contacts,
+    sensor_axes,
+    sensor_on,
+)
+from evorobo.tasks.pursuit.lane import (
     flush_speeds,
     heading_step,
     lane_params,
     lane_start,
     record_row,
-    resolve_contacts,
     robot_torques,
-    sensor_axes,
     sensor_error,
-    sensor_on,
     target_draw,
 )
 from evorobo.tasks.pursuit.model import (
