@@ -1,4 +1,6 @@
-"""What every strategy other than the GA shares: its state, its records, named measures.
+"""What every strategy other than the GA shares: its state, its records, named measures, the
+common part of its checkpoints; and, for those that drive a library object only pickle could
+store (CMA-ES, pyribs' emitters), `Replayed`: the told history, its replay and the live objects.
 
 A strategy is an object with the loop's functions and signatures (`start`, `ask`, `tell`,
 `init`, `step`, `evaluate_asked`, `to_checkpoint`, `from_checkpoint`, `final_summary`) plus
@@ -12,19 +14,16 @@ coverage, QD score, hypervolume...), stored per generation.
 
 from __future__ import annotations
 
+import hashlib
 import importlib
+import json
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from evorobo.errors import UserError
 from evorobo.evolve.evaluation import evaluate
-from evorobo.evolve.loop import (  # noqa: F401 (clean_scores: re-exported)
-    Asked,
-    clean_scores,
-    direction,
-    summarise,
-)
+from evorobo.evolve.loop import Asked, direction, summarise
 
 __all__ = ["StrategyAsked", "StrategyBase", "StrategyState", "direction", "library",
            "measure_values"]
@@ -174,6 +173,25 @@ class StrategyBase:
     def check(self, problem, params) -> None:
         """Checks against the task's Problem before anything runs (UserError)."""
 
+    def _checkpoint(self, problem, state: StrategyState, version: int) -> tuple[dict, dict]:
+        """(meta, arrays) that every strategy's checkpoint holds: `base_meta`'s fields, and the
+        genomes of `state.pop` (`pop.*`) with their scores and successes."""
+        arrays = {f"pop.{k}": v for k, v in problem.space.to_arrays(state.pop).items()}
+        arrays["fitness"] = state.fitness.copy()
+        arrays["success"] = state.success.copy()
+        return base_meta(state, version, self.name), arrays
+
+    def _restored(self, problem, checkpoint: dict, version: int) -> StrategyState:
+        """The state `_checkpoint` wrote (`base_state`, with `pop`, `fitness`, `success`); the
+        strategy fills its own `data`."""
+        meta, arrays = checkpoint["meta"], checkpoint["arrays"]
+        state = base_state(meta, version, self.name)
+        state.pop = problem.space.from_arrays(
+            {k[4:]: v for k, v in arrays.items() if k.startswith("pop.")})
+        state.fitness = np.asarray(arrays["fitness"], np.float64)
+        state.success = np.asarray(arrays["success"], bool)
+        return state
+
 
 # -- live objects of libraries whose state is rebuilt by replay (pycma, pyribs' emitters) -------
 class Handle:
@@ -221,3 +239,50 @@ def live_take(key: str, told: int):
 def clear_live() -> None:
     """Forget every live object (tests: resume by replay)."""
     _LIVE.clear()
+
+
+class Replayed(StrategyBase):
+    """A strategy that drives a library object only pickle could store (pycma's ES, pyribs'
+    scheduler). `data["told"]` lists the float64 arrays told to it, one a generation, and
+    `data["handle"]` holds it live; a checkpoint stores the told arrays (`told`, `told_counts`)
+    and a resume replays them, unless this process kept the live object of exactly that history
+    (keyed by a digest of the config's `strategy`, `genome` and `evolution` tables and the
+    arrays of `_history`)."""
+
+    def __init__(self, cfg, config: dict | None = None):
+        self.cfg = cfg
+        self.digest = hashlib.sha256(json.dumps(
+            [config.get(k) for k in ("strategy", "genome", "evolution")] if config else repr(cfg),
+            sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+    def _history(self, d: dict) -> list:
+        """The arrays that fix the live object's state (with what it was told)."""
+        raise NotImplementedError
+
+    def _put_told(self, d: dict, arrays: dict, empty: np.ndarray) -> None:
+        """Store what was told in `arrays` (`empty`: `told` when nothing was) and keep the live
+        object for a resume in this process."""
+        told = d["told"]
+        arrays["told"] = np.concatenate(told) if told else empty
+        arrays["told_counts"] = np.array([len(t) for t in told], np.int64)
+        live_put(told_key(self.digest, self._history(d)), d["handle"], len(told))
+
+    @staticmethod
+    def _told(arrays: dict) -> list:
+        """The told arrays `_put_told` stored, one a generation."""
+        counts = np.asarray(arrays["told_counts"], np.int64)
+        flat = np.asarray(arrays["told"], np.float64)
+        return np.split(flat, np.cumsum(counts)[:-1]) if len(counts) else []
+
+    @staticmethod
+    def _same_version(what: str, lib, stored: str, why: str = "") -> None:
+        """Refuse (UserError) to resume a checkpoint that version `stored` of the library `lib`
+        (a module) wrote under another installed version (`why`: what the difference risks)."""
+        name, installed = lib.__name__, lib.__version__
+        if stored != installed:
+            raise UserError(f"this {what} run was checkpointed with {name} {stored}; {name} "
+                            f"{installed} is installed{why}: install {name}=={stored}")
+
+    def _live_handle(self, d: dict) -> Handle:
+        """The live object kept for exactly `d`'s history (`_put_told`), or an empty handle."""
+        return Handle(live_take(told_key(self.digest, self._history(d)), len(d["told"])))

@@ -32,8 +32,6 @@ is refused, since its replay could differ.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -42,20 +40,8 @@ import numpy as np
 
 from evorobo.config import param
 from evorobo.errors import UserError
-from evorobo.evolve.strategies.base import (
-    Handle,
-    StrategyAsked,
-    StrategyBase,
-    advance,
-    base_meta,
-    base_state,
-    clean_scores,
-    direction,
-    library,
-    live_put,
-    live_take,
-    told_key,
-)
+from evorobo.evolve.loop import clean_scores, direction
+from evorobo.evolve.strategies.base import Handle, Replayed, StrategyAsked, advance, library
 from evorobo.genomes.rand import draw_seed
 
 VERSION = 1
@@ -220,16 +206,10 @@ class _Runner:
         return False
 
 
-class CMAES(StrategyBase):
+class CMAES(Replayed):
     """CMA-ES (pycma's `CMAEvolutionStrategy`) on a vector genome, with pycma's bounds and
     IPOP/BIPOP restarts, behind ask/tell."""
     name = "cmaes"
-
-    def __init__(self, cfg: CMAESConfig, config: dict | None = None):
-        self.cfg = cfg
-        self.digest = hashlib.sha256(json.dumps(
-            [config.get("strategy"), config.get("genome"), config.get("evolution")]
-            if config else repr(cfg), sort_keys=True, default=str).encode()).hexdigest()[:16]
 
     # -- checks ---------------------------------------------------------------------------------
     def check(self, problem, params) -> None:
@@ -315,50 +295,33 @@ class CMAES(StrategyBase):
                        evaluations, asked.rng, n_bad, done=over, data=data, metrics=metrics)
 
     # -- checkpoints ----------------------------------------------------------------------------
-    def _key(self, d: dict) -> str:
+    def _history(self, d: dict) -> list:
         counts = np.array([len(f) for f in d["told"]], np.int64)
         flat = np.concatenate(d["told"]) if d["told"] else np.zeros(0)
-        return told_key(self.digest, [np.array([d["seed"]]), np.array(d["x0s"]), counts, flat])
+        return [np.array([d["seed"]]), np.array(d["x0s"]), counts, flat]
 
     def to_checkpoint(self, problem, state) -> dict:
         cma = library("cma", "cmaes", "CMA-ES")
         d = state.data
-        meta = base_meta(state, VERSION, self.name)
+        meta, arrays = self._checkpoint(problem, state, VERSION)
         meta["cma"] = {"seed": d["seed"], "version": cma.__version__,
                        "over": bool(d.get("over", False))}
-        told = d["told"]
-        dim = problem.space.dim
-        arrays = {f"pop.{k}": v for k, v in problem.space.to_arrays(state.pop).items()}
-        arrays["fitness"] = state.fitness.copy()
-        arrays["success"] = state.success.copy()
-        arrays["x0s"] = np.array(d["x0s"], np.float64).reshape(-1, dim)
-        arrays["told"] = np.concatenate(told) if told else np.zeros(0)
-        arrays["told_counts"] = np.array([len(f) for f in told], np.int64)
-        live_put(self._key(d), d["handle"], len(told))
+        arrays["x0s"] = np.array(d["x0s"], np.float64).reshape(-1, problem.space.dim)
+        self._put_told(d, arrays, np.zeros(0))
         return {"meta": meta, "arrays": arrays}
 
     def from_checkpoint(self, problem, checkpoint) -> object:
         cma = library("cma", "cmaes", "CMA-ES")
+        state = self._restored(problem, checkpoint, VERSION)
         meta, arrays = checkpoint["meta"], checkpoint["arrays"]
-        state = base_state(meta, VERSION, self.name)
         info = meta["cma"]
-        if info["version"] != cma.__version__:
-            raise UserError(f"this CMA-ES run was checkpointed with cma {info['version']}; "
-                            f"cma {cma.__version__} is installed (a resume replays pycma, "
-                            f"which another version may compute differently): install "
-                            f"cma=={info['version']}")
-        counts = np.asarray(arrays["told_counts"], np.int64)
-        flat = np.asarray(arrays["told"], np.float64)
-        told = np.split(flat, np.cumsum(counts)[:-1]) if len(counts) else []
+        self._same_version("CMA-ES", cma, info["version"], " (a resume replays pycma, which "
+                           "another version may compute differently)")
         x0s = [np.array(x, np.float64) for x in np.asarray(arrays["x0s"], np.float64)]
-        data = {"seed": int(info["seed"]), "x0s": x0s, "told": told,
+        data = {"seed": int(info["seed"]), "x0s": x0s, "told": self._told(arrays),
                 "over": bool(info.get("over", False))}
-        data["handle"] = Handle(live_take(self._key(data), len(told)))
+        data["handle"] = self._live_handle(data)
         state.data = data
-        state.pop = problem.space.from_arrays(
-            {k[4:]: v for k, v in arrays.items() if k.startswith("pop.")})
-        state.fitness = np.asarray(arrays["fitness"], np.float64)
-        state.success = np.asarray(arrays["success"], bool)
         return state
 
 

@@ -30,14 +30,13 @@ mean elite, and how many entered.
 
 from __future__ import annotations
 
-import hashlib
-import json
 from dataclasses import dataclass
 
 import numpy as np
 
 from evorobo.config import param
 from evorobo.errors import UserError
+from evorobo.evolve.loop import clean_scores, direction
 from evorobo.evolve.strategies.archive import (
     _elites_in_cell_order,
     _rows_of,
@@ -47,18 +46,11 @@ from evorobo.evolve.strategies.archive import (
 )
 from evorobo.evolve.strategies.base import (
     Handle,
+    Replayed,
     StrategyAsked,
-    StrategyBase,
     advance,
-    base_meta,
-    base_state,
-    clean_scores,
-    direction,
     library,
-    live_put,
-    live_take,
     measure_values,
-    told_key,
 )
 from evorobo.genomes.rand import draw_seed
 from evorobo.genomes.space import draw_ops
@@ -114,7 +106,7 @@ class MapElitesConfig:
                                     f"found [{lo}, {hi}]")
 
 
-class MapElites(StrategyBase):
+class MapElites(Replayed):
     """MAP-Elites or CMA-ME over the task's descriptors (pyribs' grid archive, emitters and
     scheduler), behind ask/tell."""
     name = "map-elites"
@@ -123,12 +115,9 @@ class MapElites(StrategyBase):
         from evorobo.config import section
         from evorobo.evolve.loop import EvolutionParams
 
-        self.cfg = cfg
+        super().__init__(cfg, config)
         self._params = (section(EvolutionParams, config["evolution"], "evolution") if config
                         else EvolutionParams())
-        self.digest = hashlib.sha256(json.dumps(
-            [config.get(k) for k in ("strategy", "genome", "evolution")] if config else repr(cfg),
-            sort_keys=True, default=str).encode()).hexdigest()[:16]
 
     # -- checks and set-up ----------------------------------------------------------------------
     def _vector(self, problem) -> bool:
@@ -420,17 +409,14 @@ class MapElites(StrategyBase):
         return out
 
     # -- checkpoints ----------------------------------------------------------------------------
-    def _key(self, d) -> str:
-        return told_key(self.digest, [np.array([d["seed"]]), d["init"], *d["told"]])
+    def _history(self, d: dict) -> list:
+        return [np.array([d["seed"]]), d["init"], *d["told"]]
 
     def to_checkpoint(self, problem, state) -> dict:
         ribs = library("ribs", "qd", "MAP-Elites")
         d = state.data
-        meta = base_meta(state, VERSION, self.name)
+        meta, arrays = self._checkpoint(problem, state, VERSION)
         meta["qd"] = {"kind": d["kind"], "seed": d["seed"], "version": ribs.__version__}
-        arrays = {f"pop.{k}": v for k, v in problem.space.to_arrays(state.pop).items()}
-        arrays["fitness"] = state.fitness.copy()
-        arrays["success"] = state.success.copy()
         if d["kind"] == "genome":
             el = d["archive"].data()
             order = np.argsort(el["index"], kind="stable")
@@ -442,26 +428,15 @@ class MapElites(StrategyBase):
             meta["qd"]["next_uid"] = d["next_uid"]
         else:
             arrays["init"] = d["init"].copy()
-            told = d["told"]
-            arrays["told"] = (np.concatenate(told) if told
-                              else np.zeros((0, 1 + len(self.cfg.descriptors))))
-            arrays["told_counts"] = np.array([len(t) for t in told], np.int64)
-            live_put(self._key(d), d["handle"], len(told))
+            self._put_told(d, arrays, np.zeros((0, 1 + len(self.cfg.descriptors))))
         return {"meta": meta, "arrays": arrays}
 
     def from_checkpoint(self, problem, checkpoint):
         ribs = library("ribs", "qd", "MAP-Elites")
+        state = self._restored(problem, checkpoint, VERSION)
         meta, arrays = checkpoint["meta"], checkpoint["arrays"]
-        state = base_state(meta, VERSION, self.name)
         info = meta["qd"]
-        if info["version"] != ribs.__version__:
-            raise UserError(f"this MAP-Elites run was checkpointed with ribs {info['version']}; "
-                            f"ribs {ribs.__version__} is installed: install "
-                            f"ribs=={info['version']}")
-        state.pop = problem.space.from_arrays(
-            {k[4:]: v for k, v in arrays.items() if k.startswith("pop.")})
-        state.fitness = np.asarray(arrays["fitness"], np.float64)
-        state.success = np.asarray(arrays["success"], bool)
+        self._same_version("MAP-Elites", ribs, info["version"])
         d = {"kind": info["kind"], "seed": int(info["seed"])}
         if d["kind"] == "genome":
             archive = self._archive(problem, self._params, 1, d["seed"])
@@ -473,10 +448,8 @@ class MapElites(StrategyBase):
                      elites=problem.space.from_arrays(
                          {k[7:]: v for k, v in arrays.items() if k.startswith("elites.")}))
         else:
-            counts = np.asarray(arrays["told_counts"], np.int64)
-            flat = np.asarray(arrays["told"], np.float64)
             d["init"] = np.asarray(arrays["init"], np.float64)
-            d["told"] = np.split(flat, np.cumsum(counts)[:-1]) if len(counts) else []
-            d["handle"] = Handle(live_take(self._key(d), len(d["told"])))
+            d["told"] = self._told(arrays)
+            d["handle"] = self._live_handle(d)
         state.data = d
         return state

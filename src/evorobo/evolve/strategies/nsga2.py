@@ -25,16 +25,9 @@ import numpy as np
 
 from evorobo.config import param
 from evorobo.errors import UserError
+from evorobo.evolve.loop import clean_scores
 from evorobo.evolve.strategies import pareto
-from evorobo.evolve.strategies.base import (
-    StrategyAsked,
-    StrategyBase,
-    advance,
-    base_meta,
-    base_state,
-    clean_scores,
-    measure_values,
-)
+from evorobo.evolve.strategies.base import StrategyAsked, StrategyBase, advance, measure_values
 from evorobo.genomes.rand import draw_seed
 from evorobo.genomes.space import draw_ops
 
@@ -175,21 +168,14 @@ class NSGA2(StrategyBase):
 
     # -- checkpoints ----------------------------------------------------------------------------
     def to_checkpoint(self, problem, state) -> dict:
-        meta = base_meta(state, VERSION, self.name)
-        arrays = {f"pop.{k}": v for k, v in problem.space.to_arrays(state.pop).items()}
-        arrays["fitness"] = state.fitness.copy()
-        arrays["success"] = state.success.copy()
+        meta, arrays = self._checkpoint(problem, state, VERSION)
         arrays["objectives"] = state.data["objectives"].copy()
         arrays["reference"] = np.asarray(state.data["reference"], np.float64)
         return {"meta": meta, "arrays": arrays}
 
     def from_checkpoint(self, problem, checkpoint):
-        meta, arrays = checkpoint["meta"], checkpoint["arrays"]
-        state = base_state(meta, VERSION, self.name)
-        state.pop = problem.space.from_arrays(
-            {k[4:]: v for k, v in arrays.items() if k.startswith("pop.")})
-        state.fitness = np.asarray(arrays["fitness"], np.float64)
-        state.success = np.asarray(arrays["success"], bool)
+        state = self._restored(problem, checkpoint, VERSION)
+        arrays = checkpoint["arrays"]
         obj = np.asarray(arrays["objectives"], np.float64)
         ref = np.asarray(arrays["reference"], np.float64)
         state.data, _ = self._front_data(obj, self.signs, ref)
