@@ -208,6 +208,14 @@ def plot(ours: dict, theirs: dict | None, path) -> None:
         plt.close(fig)
 
 
+def _outcome(batch: dict, prefix: str = "") -> dict:
+    """What a batch of runs (`_batch`) found, as `bench_run` reports it for either side."""
+    return {f"{prefix}success_rate": batch["success_rate"],
+            f"{prefix}mean_best_fitness": batch["mean_best"],
+            f"{prefix}evaluations_per_run": batch["evaluations_per_run"],
+            f"{prefix}final_mean_size": round(batch["final_mean_size"], 1)}
+
+
 def bench_run(runs: int = 20, deap_runs: int | None = None, workers: int = 2,
               seed: int = 2024, quiet: bool = False, plot_path=None) -> dict:
     """`evorobo bench run`: whole Santa Fe GP runs at Koza's settings, evorobo against DEAP in
@@ -236,10 +244,7 @@ def bench_run(runs: int = 20, deap_runs: int | None = None, workers: int = 2,
         "median_cpu_seconds_per_run": round(ours["median_cpu_seconds_per_run"], 4),
         "evaluation_cpu_seconds_per_run": round(ours["eval_cpu"], 4),
         "seconds_per_run": round(ours["seconds_per_run"], 4),
-        "success_rate": ours["success_rate"],
-        "mean_best_fitness": ours["mean_best"],
-        "evaluations_per_run": ours["evaluations_per_run"],
-        "final_mean_size": round(ours["final_mean_size"], 1),
+        **_outcome(ours),
         "warmup_seconds": round(ours["warmup_seconds"], 2),
         "deap_runs": deap_runs,
     }
@@ -247,10 +252,7 @@ def bench_run(runs: int = 20, deap_runs: int | None = None, workers: int = 2,
         out.update({
             "deap_seconds_per_run": round(theirs["cpu_seconds_per_run"], 3),
             "deap_wall_seconds_per_run": round(theirs["seconds_per_run"], 3),
-            "deap_success_rate": theirs["success_rate"],
-            "deap_mean_best_fitness": theirs["mean_best"],
-            "deap_evaluations_per_run": theirs["evaluations_per_run"],
-            "deap_final_mean_size": round(theirs["final_mean_size"], 1),
+            **_outcome(theirs, "deap_"),
             "speedup_vs_deap": round(theirs["cpu_seconds_per_run"]
                                      / ours["cpu_seconds_per_run"], 1),
         })
