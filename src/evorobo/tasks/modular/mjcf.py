@@ -42,6 +42,19 @@ def _fmt(x: float) -> str:
     return repr(float(x))
 
 
+def _tag(indent: str, tag: str, **attrs) -> str:
+    """One empty MJCF element, `<tag key="value" .../>`, its attributes in the order given: a
+    string as it is, a number by `_fmt`, a sequence of numbers by `_fmt` joined by spaces."""
+    def text(v) -> str:
+        if isinstance(v, str):
+            return v
+        if isinstance(v, (tuple, list, np.ndarray)):
+            return " ".join(_fmt(x) for x in v)
+        return _fmt(v)
+
+    return f'{indent}<{tag} ' + " ".join(f'{k}="{text(v)}"' for k, v in attrs.items()) + "/>"
+
+
 def placement(body: Body, spec: ModuleSpec, shift=(0.0, 0.0, 0.0)) -> np.ndarray:
     """World position of the root cube's centre (plus `shift`, for hand-placed test bodies)."""
     s = spec.size
@@ -70,17 +83,13 @@ def body_xml(body: Body, spec: ModuleSpec, shift=(0.0, 0.0, 0.0)) -> str:
             pos = FACES[body.face[i]] * s
         lines.append(f'{indent}<body name="m{i}" pos="{" ".join(_fmt(p) for p in pos)}">')
         if i == 0:
-            lines.append(f'{indent}  <freejoint name="root"/>')
+            lines.append(_tag(indent + "  ", "freejoint", name="root"))
         elif body.axis[i] >= 0:
-            jpos = -FACES[body.face[i]] * s / 2
-            lines.append(
-                f'{indent}  <joint name="j{i}" type="hinge" axis="{AXES[body.axis[i]]}" '
-                f'pos="{" ".join(_fmt(p) for p in jpos)}" range="{_fmt(-rng)} {_fmt(rng)}"/>'
-            )
-        lines.append(
-            f'{indent}  <geom name="g{i}" type="box" size="{_fmt(h)} {_fmt(h)} {_fmt(h)}" '
-            f'mass="{_fmt(spec.mass)}" material="{"root" if i == 0 else "cube"}"/>'
-        )
+            lines.append(_tag(indent + "  ", "joint", name=f"j{i}", type="hinge",
+                              axis=AXES[body.axis[i]], pos=-FACES[body.face[i]] * s / 2,
+                              range=(-rng, rng)))
+        lines.append(_tag(indent + "  ", "geom", name=f"g{i}", type="box", size=(h, h, h),
+                          mass=spec.mass, material="root" if i == 0 else "cube"))
         for c in children[i]:
             emit(c, indent + "  ")
         lines.append(f"{indent}</body>")
@@ -92,14 +101,9 @@ def body_xml(body: Body, spec: ModuleSpec, shift=(0.0, 0.0, 0.0)) -> str:
 def actuators_xml(body: Body, spec: ModuleSpec) -> str:
     """The MJCF position servos of a body's joints (gains, ranges and torque limits of `spec`)."""
     rng = np.deg2rad(spec.joint_range)
-    out = []
-    for i in body.joints.tolist():
-        out.append(
-            f'    <position name="a{i}" joint="j{i}" kp="{_fmt(spec.kp)}" kv="{_fmt(spec.kv)}" '
-            f'ctrlrange="{_fmt(-rng)} {_fmt(rng)}" forcerange="{_fmt(-spec.torque)} '
-            f'{_fmt(spec.torque)}"/>'
-        )
-    return "\n".join(out)
+    return "\n".join(_tag("    ", "position", name=f"a{i}", joint=f"j{i}", kp=spec.kp, kv=spec.kv,
+                          ctrlrange=(-rng, rng), forcerange=(-spec.torque, spec.torque))
+                     for i in body.joints.tolist())
 
 
 def stairs_xml(stairs: Stairs) -> str:
@@ -109,21 +113,19 @@ def stairs_xml(stairs: Stairs) -> str:
         x0 = stairs.start + (k - 1) * stairs.depth
         length = stairs.top if k == stairs.count else stairs.depth
         hz = k * stairs.rise / 2
-        out.append(
-            f'    <geom name="step{k}" type="box" material="step" '
-            f'pos="{_fmt(x0 + length / 2)} 0 {_fmt(hz)}" '
-            f'size="{_fmt(length / 2)} {_fmt(stairs.width / 2)} {_fmt(hz)}"/>'
-        )
+        out.append(_tag("    ", "geom", name=f"step{k}", type="box", material="step",
+                        pos=f"{_fmt(x0 + length / 2)} 0 {_fmt(hz)}",
+                        size=(length / 2, stairs.width / 2, hz)))
     return "\n".join(out)
 
 
 def sensors_xml(body: Body) -> str:
     """The centre of mass, then each module's centre and orientation (world frame)."""
-    out = ['    <subtreecom name="com" body="m0"/>']
+    out = [_tag("    ", "subtreecom", name="com", body="m0")]
     for i in range(body.n_modules):
-        out.append(f'    <framepos name="p{i}" objtype="xbody" objname="m{i}"/>')
+        out.append(_tag("    ", "framepos", name=f"p{i}", objtype="xbody", objname=f"m{i}"))
     for i in range(body.n_modules):
-        out.append(f'    <framequat name="q{i}" objtype="xbody" objname="m{i}"/>')
+        out.append(_tag("    ", "framequat", name=f"q{i}", objtype="xbody", objname=f"m{i}"))
     return "\n".join(out)
 
 
