@@ -129,67 +129,41 @@ class StoreReading:
     def metrics(self, experiment=None):
         """Per-generation numbers of strategies (long form: one row per run, generation, name):
         CMA-ES's sigma, MAP-Elites' coverage and QD score, NSGA-II's hypervolume."""
-        import pandas as pd
-
-        if not self.has_strategy_tables():
-            return pd.DataFrame(columns=["experiment", "run", "generation", "name", "value"])
-        sql = ("SELECT e.name AS experiment, r.idx AS run, m.generation, m.name, m.value "
-               "FROM metrics m JOIN runs r ON r.id = m.run "
-               "JOIN experiments e ON e.id = r.experiment")
-        return self._query(sql, experiment, "e.id, r.idx, m.generation, m.name")
+        return self._strategy_table("metrics", ("generation", "name", "value"),
+                                    ("generation", "name"), (), experiment)
 
     def archive(self, experiment=None):
         """MAP-Elites archives: one row per elite (position, descriptors, genome parsed)."""
-        import pandas as pd
-
-        cols = ["experiment", "run", "cell", "position", "descriptors", "fitness", "generation",
-                "text", "genome"]
-        if not self.has_strategy_tables():
-            return pd.DataFrame(columns=cols)
-        sql = ("SELECT e.name AS experiment, r.idx AS run, a.cell, a.position, a.descriptors, "
-               "a.fitness, a.generation, a.text, a.genome FROM archive a "
-               "JOIN runs r ON r.id = a.run JOIN experiments e ON e.id = r.experiment")
-        df = self._query(sql, experiment, "e.id, r.idx, a.cell")
-        for c in ("position", "descriptors", "genome"):
-            df[c] = [self._parse(v, f"experiment {n!r}, run {r}, table archive: {c}")
-                     for n, r, v in zip(df["experiment"], df["run"], df[c])]
-        return df
+        return self._strategy_table(
+            "archive", ("cell", "position", "descriptors", "fitness", "generation", "text",
+                        "genome"), ("cell",), ("position", "descriptors", "genome"), experiment)
 
     def front(self, experiment=None):
         """NSGA-II fronts: one row per member of each run's first front (objectives parsed)."""
-        import pandas as pd
-
-        cols = ["experiment", "run", "rank", "objectives", "fitness", "text", "genome"]
-        if not self.has_strategy_tables():
-            return pd.DataFrame(columns=cols)
-        sql = ("SELECT e.name AS experiment, r.idx AS run, f.rank, f.objectives, f.fitness, "
-               "f.text, f.genome FROM front f JOIN runs r ON r.id = f.run "
-               "JOIN experiments e ON e.id = r.experiment")
-        df = self._query(sql, experiment, "e.id, r.idx, f.rank")
-        for c in ("objectives", "genome"):
-            df[c] = [self._parse(v, f"experiment {n!r}, run {r}, table front: {c}")
-                     for n, r, v in zip(df["experiment"], df["run"], df[c])]
-        return df
+        return self._strategy_table(
+            "front", ("rank", "objectives", "fitness", "text", "genome"), ("rank",),
+            ("objectives", "genome"), experiment)
 
     def layouts(self, experiment=None):
         """Each run's archive grid or front objectives (`data` parsed)."""
+        return self._strategy_table("layouts", ("kind", "data"), (), ("data",), experiment)
+
+    def _strategy_table(self, table: str, cols, order, parsed, experiment):
+        """The rows of a strategy table (`cols`) by experiment and run (then `order`), with the
+        experiment's name and the run's index first and the JSON columns `parsed`; empty (with
+        those columns) in a store made before strategies had tables."""
         import pandas as pd
 
         if not self.has_strategy_tables():
-            return pd.DataFrame(columns=["experiment", "run", "kind", "data"])
-        sql = ("SELECT e.name AS experiment, r.idx AS run, l.kind, l.data FROM layouts l "
-               "JOIN runs r ON r.id = l.run JOIN experiments e ON e.id = r.experiment")
-        df = self._query(sql, experiment, "e.id, r.idx")
-        df["data"] = [self._parse(v, f"experiment {n!r}, run {r}, table layouts: data")
-                      for n, r, v in zip(df["experiment"], df["run"], df["data"])]
+            return pd.DataFrame(columns=["experiment", "run", *cols])
+        sql = (f"SELECT e.name AS experiment, r.idx AS run, "
+               f"{', '.join(f't.{c}' for c in cols)} FROM {table} t "
+               f"JOIN runs r ON r.id = t.run JOIN experiments e ON e.id = r.experiment")
+        df = self._query(sql, experiment, ", ".join(["e.id", "r.idx", *(f"t.{c}" for c in order)]))
+        for c in parsed:
+            df[c] = [self._parse(v, f"experiment {n!r}, run {r}, table {table}: {c}")
+                     for n, r, v in zip(df["experiment"], df["run"], df[c])]
         return df
-
-    def segments(self, experiment=None):
-        sql = ("SELECT e.name AS experiment, r.idx AS run, s.first_generation, "
-               "s.last_generation, s.holder, s.seconds, s.cpu_seconds, s.committed "
-               "FROM segments s "
-               "JOIN runs r ON r.id = s.run JOIN experiments e ON e.id = r.experiment")
-        return self._query(sql, experiment, "e.id, r.idx, s.first_generation")
 
     def _query(self, sql: str, experiment, order: str):
         import pandas as pd
