@@ -148,6 +148,13 @@ class StoreReading:
         """Each run's archive grid or front objectives (`data` parsed)."""
         return self._strategy_table("layouts", ("kind", "data"), (), ("data",), experiment)
 
+    def segments(self, experiment=None):
+        sql = ("SELECT e.name AS experiment, r.idx AS run, s.first_generation, "
+               "s.last_generation, s.holder, s.seconds, s.cpu_seconds, s.committed "
+               "FROM segments s "
+               "JOIN runs r ON r.id = s.run JOIN experiments e ON e.id = r.experiment")
+        return self._query(sql, experiment, "e.id, r.idx, s.first_generation")
+
     def _strategy_table(self, table: str, cols, order, parsed, experiment):
         """The rows of a strategy table (`cols`) by experiment and run (then `order`), with the
         experiment's name and the run's index first and the JSON columns `parsed`; empty (with
