@@ -116,35 +116,13 @@ def visited_states(action, nxt, start: int, trail, steps: int) -> int:
 
 def _run(action, nxt, start: int, trail, steps: int):
     """(food eaten, steps used, states entered, (state, bit) entries used) on the trail, with
-    Tracker's actions (0 move, 1 right, 2 left, 3 no-op)."""
-    grid = trail.grid.astype(bool).copy()
-    h, w = grid.shape
-    dr, dc = (0, 1, 0, -1), (1, 0, -1, 0)
-    r = c = d = eaten = used = 0
-    s = int(start)
-    seen = {s}
-    entries = set()
-    total = int(grid.sum())
-    for _ in range(steps):
-        if eaten >= total:
-            break
-        used += 1
-        ar, ac = (r + dr[d]) % h, (c + dc[d]) % w
-        bit = int(grid[ar, ac])
-        entries.add((s, bit))
-        a = int(action[s, bit])
-        s = int(nxt[s, bit])
-        seen.add(s)
-        if a == 0:
-            r, c = ar, ac
-            if grid[r, c]:
-                grid[r, c] = False
-                eaten += 1
-        elif a == 1:
-            d = (d + 1) % 4  # right
-        elif a == 2:
-            d = (d + 3) % 4  # left
-    return eaten, used, seen, entries
+    Tracker's actions (0 move, 1 right, 2 left, 3 no-op), stepped by the ant task's `walk`."""
+    from evorobo.tasks.ant.trace import TRACKER_CODES, walk
+
+    run = walk(TRACKER_CODES[np.asarray(action)], nxt, start, trail, steps)
+    eaten = run["eaten"][-1] if run["eaten"] else 0
+    return (eaten, len(run["state"]), {int(start), *run["next"]},
+            set(zip(run["state"], run["bit"])))
 
 
 def shrink_on_trail(action, nxt, start: int, trail, steps: int) -> dict:
