@@ -13,7 +13,7 @@ def replay(task, genome) -> dict:
     """`genome` (an FSM table or a GP program, JSON) run again on the trail of `task` (the
     ant's TaskConfig)."""
     from evorobo.tasks.ant.programs import ANT_PSET, parse_program
-    from evorobo.tasks.ant.trace import trace_program, trace_table
+    from evorobo.tasks.ant.trace import TRACKER_CODES, trace_program, trace_table
     from evorobo.tasks.ant.trails import load_trail
 
     trail = load_trail(task.trail)
@@ -21,7 +21,7 @@ def replay(task, genome) -> dict:
         act = np.asarray(genome["action"], dtype=np.int64)
         nxt = np.asarray(genome["next"], dtype=np.int64)
         if genome.get("tracker"):  # Tracker's actions (move, right, left, noop) as trace's
-            act = np.array([0, 2, 1, 3])[act]
+            act = TRACKER_CODES[act]
         tr = trace_table(act, nxt, int(genome.get("start", 0)), trail, task.steps)
         label = f"FSM, {len(act)} states"
     else:
