@@ -22,7 +22,8 @@ import time
 import numba
 import numpy as np
 
-from evorobo.tasks.pursuit import accuracy, rk4, sim
+from evorobo.tasks.pursuit import accuracy, drivers, sim
+from evorobo.tasks.pursuit.drivers import RK4
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW, TARGET_ACTION_CDF, TORQUES, Arena
 from evorobo.tasks.pursuit.rk4 import rk4_step
 
@@ -207,11 +208,11 @@ def numpy_twin(lanes: int = 600, seconds: float = 20.0, dt: float = 0.05, repeat
     keys = np.arange(n, dtype=np.int64)
     P = arena.pack()
     steps = n * trials * int(st[0, 6]) * round(arena.sample / dt)
-    rk4.evaluate_lanes(tables[:2], morphs[:2], P, st, np.uint64(seed), keys[:2])  # compile
+    drivers.evaluate_lanes(RK4, tables[:2], morphs[:2], P, st, np.uint64(seed), keys[:2])  # jit
     tk, tn = [], []
     for _ in range(repeats):  # interleaved so both see the same machine load
         t = time.perf_counter()
-        fk, dk = rk4.evaluate_lanes(tables, morphs, P, st, np.uint64(seed), keys)
+        fk, dk = drivers.evaluate_lanes(RK4, tables, morphs, P, st, np.uint64(seed), keys)
         tk.append(time.perf_counter() - t)
         t = time.perf_counter()
         fn, dn = numpy_lanes(tables, morphs, arena, st, seed, keys)

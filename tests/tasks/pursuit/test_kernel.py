@@ -11,7 +11,7 @@ import numba
 import numpy as np
 import pytest
 
-from evorobo.tasks.pursuit import draws, kernel, rk4, sim
+from evorobo.tasks.pursuit import draws, drivers, kernel, sim
 from evorobo.tasks.pursuit.genome import parse_tree, table_of
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW, Arena
 
@@ -109,9 +109,9 @@ def test_results_do_not_depend_on_threads_or_layout(extra):
 def _custom(arena, table, morph, start, seconds):
     st = np.array([[*start, round(seconds / arena.sample)]], dtype=float)
     P = arena.pack()
-    k = rk4 if arena.integrator == "rk4" else kernel
-    return k.trace_lane(np.array(table, dtype=np.int8), np.radians(morph), P, st[0],
-                        np.uint64(1), 0, 0)
+    return drivers.trace_lane(drivers.INTEGRATORS[arena.integrator],
+                              np.array(table, dtype=np.int8), np.radians(morph), P, st[0],
+                              np.uint64(1), 0, 0)
 
 
 BOTH = [{}, {"integrator": "rk4", "dt": 0.01}, {"target": "heading-walk"}]
@@ -166,12 +166,12 @@ def test_motor_readings_pivot_backward_speed_and_brake(extra):
         assert rows[-1, 4] == pytest.approx(-0.5 * vmax, rel=1e-3)
         # spin until sensor L (straight ahead, 50 deg wide) sees the still target, then STOP:
         # braked, the heading no longer changes; coasting, the turn rate decays over tau_w
-        k = rk4 if arena.integrator == "rk4" else kernel
         st = np.array([0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 40.0])  # target 1 m to the left
         for a, braked in ((arena, True), (arena.with_(stop="coast"), False)):
-            _, _, rows = k.trace_lane(np.array([1, 1, 4, 4], dtype=np.int8),
-                                      np.radians([0, 50, 0, 0, 0, 0]), a.pack(), st,
-                                      np.uint64(1), 0, 0)
+            _, _, rows = drivers.trace_lane(drivers.INTEGRATORS[a.integrator],
+                                            np.array([1, 1, 4, 4], dtype=np.int8),
+                                            np.radians([0, 50, 0, 0, 0, 0]), a.pack(), st,
+                                            np.uint64(1), 0, 0)
             seen = int(np.flatnonzero(rows[:, 7] == 1)[0])
             assert seen > 2
             turn = rows[seen + 1, 3] - rows[seen, 3]
@@ -219,9 +219,9 @@ def test_stop_decays_without_subnormals(extra):
     # after a push the speed decays to exactly 0, never through subnormal floats
     P = arena.pack()
     st = np.array([0.0, 0.0, 0.0, 1.5, 1.5, 0.0, 800.0])
-    k = rk4 if arena.integrator == "rk4" else kernel
-    _, _, rows = k.trace_lane(np.array([0, 4, 4, 4], dtype=np.int8),
-                              np.radians([0, 50, 45, 0, 0, 0]), P, st, np.uint64(1), 0, 0)
+    _, _, rows = drivers.trace_lane(drivers.INTEGRATORS[arena.integrator],
+                                    np.array([0, 4, 4, 4], dtype=np.int8),
+                                    np.radians([0, 50, 45, 0, 0, 0]), P, st, np.uint64(1), 0, 0)
     speeds = np.abs(rows[:, 4])
     assert not np.any((speeds > 0) & (speeds < np.finfo(float).tiny))
 

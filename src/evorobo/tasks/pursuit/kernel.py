@@ -1,9 +1,9 @@
 """Numba kernel: a whole population x trials of the pursuit arena in one parallel call.
 
 One lane = one (individual, trial). `_lane` runs the whole trial (every sensor sample, every
-sub-interval) as scalar code; `evaluate_lanes` is the `prange` driver. This module is the "exact"
-integrator (model.py): between two sensor samples the torques are constant, so the speed v, the
-turn rate w and the heading theta of each body have closed forms,
+sub-interval) as scalar code; `drivers.evaluate_lanes` is the `prange` driver. This module is the
+"exact" integrator (model.py): between two sensor samples the torques are constant, so the speed
+v, the turn rate w and the heading theta of each body have closed forms,
 
     v(t) = v_inf + (v0 - v_inf) exp(-t / tau_v),          tau_v = M / c_v
     w(t) = w_inf + (w0 - w_inf) exp(-t / tau_w),          tau_w = I / c_w
@@ -38,7 +38,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from evorobo.tasks.pursuit.draws import (
     STREAM_SENSOR,
@@ -362,32 +362,6 @@ def _lane(table, morph, P, setup, seed, ind, trial, trace, rec):
         acc_d += d
     total = n_samples * sample
     return acc_f / total, acc_d / total
-
-
-@njit(cache=True, parallel=True)
-def evaluate_lanes(tables, morphs, P, setups, seed, keys):
-    """tables int8[n, 4] (index 2L+R), morphs float64[n, 6] radians, setups float64[m, 7];
-    returns (fitness, mean distance), each float64[n, m]."""
-    n = tables.shape[0]
-    m = setups.shape[0]
-    fit = np.empty((n, m))
-    dist = np.empty((n, m))
-    dummy = np.zeros((1, 10))
-    for lane in prange(n * m):
-        i = lane // m
-        j = lane - i * m
-        f, d = _lane(tables[i], morphs[i], P, setups[j], seed, keys[i], j, dummy, False)
-        fit[i, j] = f
-        dist[i, j] = d
-    return fit, dist
-
-
-@njit(cache=True)
-def trace_lane(table, morph, P, setup, seed, key, trial):
-    """One lane with a row per sensor sample (columns TRACE_COLS)."""
-    trace = np.zeros((int(setup[6]), 10))
-    f, d = _lane(table, morph, P, setup, seed, key, trial, trace, True)
-    return f, d, trace
 
 
 STATE_SIZE = 10  # (rx, ry, th, v, w, tx, ty, phi, target speed, target turn rate)

@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from evorobo.tasks.pursuit.kernel import (
     _TORQ,
@@ -154,28 +154,3 @@ def _lane(table, morph, P, setup, seed, ind, trial, trace, rec):
             d_prev = d
     total = n_samples * sample
     return acc_f / total, acc_d / total
-
-
-@njit(cache=True, parallel=True)
-def evaluate_lanes(tables, morphs, P, setups, seed, keys):
-    """As kernel.evaluate_lanes, with RK4 steps of P[P_DT]."""
-    n = tables.shape[0]
-    m = setups.shape[0]
-    fit = np.empty((n, m))
-    dist = np.empty((n, m))
-    dummy = np.zeros((1, 10))
-    for lane in prange(n * m):
-        i = lane // m
-        j = lane - i * m
-        f, d = _lane(tables[i], morphs[i], P, setups[j], seed, keys[i], j, dummy, False)
-        fit[i, j] = f
-        dist[i, j] = d
-    return fit, dist
-
-
-@njit(cache=True)
-def trace_lane(table, morph, P, setup, seed, key, trial):
-    """One trial of the RK4 kernel with its trace (one row per sensor sample)."""
-    trace = np.zeros((int(setup[6]), 10))
-    f, d = _lane(table, morph, P, setup, seed, key, trial, trace, True)
-    return f, d, trace

@@ -14,15 +14,15 @@ import math
 
 import numpy as np
 
-from evorobo.tasks.pursuit import draws, kernel, rk4
+from evorobo.tasks.pursuit import draws, drivers
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW, Arena
 
 GP_NOISE_SD = 1.0 / 3.0  # deg; G-P disturbance is normal, clipped to +-1 deg (source: +-1 deg)
 GP_NOISE_CLIP = 1.0
 
 
-def _kernel(arena: Arena):
-    return rk4 if arena.integrator == "rk4" else kernel
+def _integrator(arena: Arena) -> int:
+    return drivers.INTEGRATORS[arena.integrator]
 
 
 def setups(arena: Arena, seed: int, n_trials: int) -> np.ndarray:
@@ -62,17 +62,18 @@ def evaluate(tables, morphs_deg, arena: Arena, seed: int, n_trials: int, keys=No
     n = len(tables)
     keys = np.arange(n, dtype=np.int64) if keys is None else np.asarray(keys, dtype=np.int64)
     pheno = develop(morphs_deg, seed, gp_ratio, keys, gp_sd, gp_clip, gp_mode)
-    fit, dist = _kernel(arena).evaluate_lanes(tables, np.radians(pheno), arena.pack(),
-                                              setups(arena, seed, n_trials), np.uint64(seed),
-                                              keys)
+    fit, dist = drivers.evaluate_lanes(_integrator(arena), tables, np.radians(pheno),
+                                       arena.pack(), setups(arena, seed, n_trials),
+                                       np.uint64(seed), keys)
     return fit.mean(axis=1), fit, dist
 
 
 def trace(table, morph_deg, arena: Arena, seed: int, trial: int = 0, key: int = 0):
     """One trial of one individual -> (fitness, mean distance, rows[n_samples, 10])."""
     st = setups(arena, seed, trial + 1)
-    return _kernel(arena).trace_lane(np.asarray(table, dtype=np.int8), np.radians(np.asarray(
-        morph_deg, dtype=np.float64)), arena.pack(), st[trial], np.uint64(seed), key, trial)
+    return drivers.trace_lane(_integrator(arena), np.asarray(table, dtype=np.int8), np.radians(
+        np.asarray(morph_deg, dtype=np.float64)), arena.pack(), st[trial], np.uint64(seed), key,
+        trial)
 
 
 def contact_fitness(arena: Arena) -> float:

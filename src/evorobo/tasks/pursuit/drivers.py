@@ -1,0 +1,51 @@
+"""The `prange` drivers of the pursuit arena: a population x trials of lanes in one parallel call,
+and one lane with its trace, for either integrator (`EXACT`: `kernel._lane`, `RK4`:
+`rk4._lane`; `Arena.integrator` names it, `INTEGRATORS` maps the name).
+
+One driver serves both lanes: Numba cannot cache a driver that is handed its lane function, and
+the branch on the integrator is taken once per lane (a lane is a whole trial)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from evorobo.tasks.pursuit.kernel import _lane as _exact_lane
+from evorobo.tasks.pursuit.rk4 import _lane as _rk4_lane
+
+EXACT, RK4 = 0, 1
+INTEGRATORS = {"exact": EXACT, "rk4": RK4}
+
+
+@njit(cache=True)
+def _one(integrator, table, morph, P, setup, seed, key, trial, trace, rec):
+    if integrator == RK4:
+        return _rk4_lane(table, morph, P, setup, seed, key, trial, trace, rec)
+    return _exact_lane(table, morph, P, setup, seed, key, trial, trace, rec)
+
+
+@njit(cache=True, parallel=True)
+def evaluate_lanes(integrator, tables, morphs, P, setups, seed, keys):
+    """tables int8[n, 4] (index 2L+R), morphs float64[n, 6] radians, setups float64[m, 7];
+    returns (fitness, mean distance), each float64[n, m]. The RK4 lanes step by P[P_DT]."""
+    n = tables.shape[0]
+    m = setups.shape[0]
+    fit = np.empty((n, m))
+    dist = np.empty((n, m))
+    dummy = np.zeros((1, 10))
+    for lane in prange(n * m):
+        i = lane // m
+        j = lane - i * m
+        f, d = _one(integrator, tables[i], morphs[i], P, setups[j], seed, keys[i], j, dummy,
+                    False)
+        fit[i, j] = f
+        dist[i, j] = d
+    return fit, dist
+
+
+@njit(cache=True)
+def trace_lane(integrator, table, morph, P, setup, seed, key, trial):
+    """One lane with a row per sensor sample (columns `kernel.TRACE_COLS`)."""
+    trace = np.zeros((int(setup[6]), 10))
+    f, d = _one(integrator, table, morph, P, setup, seed, key, trial, trace, True)
+    return f, d, trace
