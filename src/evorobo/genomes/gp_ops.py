@@ -6,8 +6,8 @@ the hard limits `max_depth` (edges from root to deepest leaf, terminal = 0) and 
 (nodes).
 
 Generation never fails: `pmin[p, d]`, the smallest tree rooted at primitive p within depth d, is
-precomputed, and a primitive is only chosen when the open slots can still be completed within both
-limits.
+precomputed (`gp_tables`), and a primitive is only chosen when the open slots can still be
+completed within both limits.
 """
 
 from __future__ import annotations
@@ -17,49 +17,10 @@ from numba import njit
 
 from evorobo.genomes.rand import below, reseed, uniform
 
-BIG = 1 << 40
 _U = np.uint64  # an index that cannot be negative: Numba then adds no wraparound to it
 
 # Operators per offspring (see `evorobo.genomes.space.draw_ops`).
 OP_COPY, OP_CROSS, OP_MUTATE = 0, 1, 2
-
-
-def tables(pset, max_depth: int):
-    """Arrays the kernels need: arity, ret, arg_types, pmin[P, D+1], tmin[T, D+1], by_type[T, P],
-    n_by_type[T], alt[P, P] (same-signature alternatives), n_alt[P]."""
-    P, T = len(pset), len(pset.types)
-    arity, ret, argt = pset.arity, pset.ret, pset.arg_types
-    D = max_depth
-    pmin = np.full((P, D + 1), BIG, np.int64)
-    tmin = np.full((T, D + 1), BIG, np.int64)
-    for d in range(D + 1):
-        for p in range(P):
-            a = int(arity[p])
-            if a == 0:
-                pmin[p, d] = 1
-            elif d > 0:
-                s = 1
-                for k in range(a):
-                    s += int(tmin[argt[p, k], d - 1])
-                pmin[p, d] = min(s, BIG)
-            t = ret[p]
-            tmin[t, d] = min(tmin[t, d], pmin[p, d])
-    by_type = np.full((T, P), -1, np.int64)
-    n_by_type = np.zeros(T, np.int64)
-    for p in range(P):
-        t = ret[p]
-        by_type[t, n_by_type[t]] = p
-        n_by_type[t] += 1
-    alt = np.full((P, P), -1, np.int64)
-    n_alt = np.zeros(P, np.int64)
-    for p in range(P):
-        for q in range(P):
-            if q != p and ret[q] == ret[p] and arity[q] == arity[p] and np.array_equal(
-                argt[q, : arity[p]], argt[p, : arity[p]]
-            ):
-                alt[p, n_alt[p]] = q
-                n_alt[p] += 1
-    return arity, ret, argt, pmin, tmin, by_type, n_by_type, alt, n_alt
 
 
 @njit(cache=True)
@@ -207,10 +168,9 @@ def _pick(code, n, arity, ret, want, internal_prob, st):
     return -1
 
 
-# The prefix walks here (`node_depths`, `_subtree`, `_depth_at`, `render`) each spell out the
-# loop that closes finished functions after a leaf. Through one shared helper (inlined by Numba
-# or not) the same output took 2.7x as long in `node_depths` and 1.45x in `vary_population`
-# (a Koza generation: 190 us instead of 130 us; side by side, medians).
+# The prefix walks (`node_depths`, `_subtree`, `_depth_at`, `render`) each spell out the loop
+# closing finished functions: through one helper (inlined or not) the same output took 2.7x
+# as long in `node_depths` and 1.45x in `vary_population` (side by side, medians).
 @njit(cache=True)
 def _subtree(code, p, arity, rem):
     """(end, height) of the subtree rooted at p, scanning only that subtree."""
@@ -255,13 +215,17 @@ def _depth_at(code, p, arity, rem):
 
 @njit(cache=True)
 def splice(dst, a, na, lo, hi, b, blo, bhi):
-    """dst = a[:lo] + b[blo:bhi] + a[hi:na]; returns the new length."""
-    dst[:lo] = a[:lo]
-    m = lo + bhi - blo
-    dst[lo:m] = b[blo:bhi]
-    k = m + na - hi
-    dst[m:k] = a[hi:na]
-    return k
+    """dst = a[:lo] + b[blo:bhi] + a[hi:na]; returns the new length. (Loops: Numba's slice
+    copies made a Koza generation's variation 117 us instead of 81.)"""
+    for k in range(lo):
+        dst[_U(k)] = a[_U(k)]
+    d = lo - blo
+    for k in range(blo, bhi):
+        dst[_U(k + d)] = b[_U(k)]
+    d = lo + bhi - blo - hi
+    for k in range(hi, na):
+        dst[_U(k + d)] = a[_U(k)]
+    return na + d
 
 
 @njit(cache=True)
@@ -276,7 +240,8 @@ def _equal(a, lo, hi, b, blo, bhi):
 
 @njit(cache=True)
 def _copy(dst, a, na):
-    dst[:na] = a[:na]
+    for k in range(na):
+        dst[_U(k)] = a[_U(k)]
     return na
 
 
@@ -434,19 +399,24 @@ def compact(out, out_len, same, out_marks):
     w = 1
     for i in range(n):
         w = max(w, out_len[i])
-    code = np.zeros((n, w), out.dtype)
+    code = np.empty((n, w), out.dtype)
     for i in range(n):
         dst, src = code[_U(i)], out[_U(i)]
-        for k in range(out_len[i]):
+        m = out_len[i]
+        for k in range(m):
             dst[_U(k)] = src[_U(k)]
+        for k in range(m, w):
+            dst[_U(k)] = 0
     have = out_marks.shape[0] > 0
-    marks = np.zeros((n if have else 0, w), np.uint8)
+    marks = np.empty((n if have else 0, w), np.uint8)
     if have:
         for i in range(n):
-            if same[i]:
-                dst, src = marks[_U(i)], out_marks[_U(i)]
-                for k in range(out_len[i]):
-                    dst[_U(k)] = src[_U(k)]
+            dst, src = marks[_U(i)], out_marks[_U(i)]
+            m = out_len[i] if same[i] else 0
+            for k in range(m):
+                dst[_U(k)] = src[_U(k)]
+            for k in range(m, w):
+                dst[_U(k)] = 0
     return code, marks
 
 

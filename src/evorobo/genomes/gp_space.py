@@ -8,7 +8,7 @@ import numpy as np
 
 from evorobo.config import param
 from evorobo.errors import UserError
-from evorobo.genomes import gp_ops
+from evorobo.genomes import gp_ops, gp_tables
 from evorobo.genomes.gp import CODE_DTYPE, PrimitiveSet
 from evorobo.genomes.rand import draw_seed
 from evorobo.genomes.space import OP_MUTATE, SpaceBase
@@ -86,7 +86,7 @@ class GPSpace(SpaceBase):
         self.root = pset.type_id[root_type or pset.root_type]
         c = self.cfg
         (self.arity, self.ret, self.argt, self.pmin, self.tmin, self.by_type, self.n_by_type,
-         self.alt, self.n_alt) = gp_ops.tables(pset, c.max_depth)
+         self.alt, self.n_alt) = gp_tables.tables(pset, c.max_depth)
         self.minh = np.asarray(pset.min_height, np.int64)
         names = [p.name.encode() for p in pset.primitives]
         self._name_bytes = np.frombuffer(b"".join(names), np.uint8).copy()

@@ -85,11 +85,15 @@ def _step_fast(pd, s, food, bs, bp, cyc, g, ahead, flat, off, seen, soff):
 
 @njit(cache=True)
 def _load(k, j, st, g, off, soff, cells, offsets, starts):
-    """Put local ant j into lane k: a fresh grid, its table offset, its start state."""
-    g[k, :] = cells
+    """Put local ant j into lane k: a fresh grid, its table offset, its start state. (Element
+    loops: Numba's slice copies here cost 16 % of a Koza run's ant kernel.)"""
+    row = g[k]
+    for c in range(cells.shape[0]):
+        row[_U(c)] = cells[_U(c)]
     off[k] = offsets[j]
     soff[k] = 1 + ((offsets[j] - offsets[0]) >> 1)  # its states in `seen` (0: a dump slot)
-    st[k, :] = 0
+    for c in range(st.shape[1]):
+        st[k, c] = 0
     st[k, 1] = starts[j]  # state
     st[k, 4] = starts[j]  # Brent's saved state (cell 0, heading east, no food: all zeros)
     st[k, 8] = 1  # Brent's window, in blocks
