@@ -10,10 +10,14 @@ from evorobo.genomes.rand import below, reseed
 
 
 @njit(cache=True)
-def tournament(key, n, size, seed):
-    """n tournaments of `size` entrants drawn with replacement; larger key wins, ties go to the
-    first drawn. Tournament i uses stream (seed, i)."""
-    m = key.shape[0]
+def tournament(fit, maximize, n, size, seed):
+    """n tournaments of `size` entrants drawn with replacement; the better fitness wins (NaN is
+    worst), ties go to the first drawn. Tournament i uses stream (seed, i)."""
+    m = fit.shape[0]
+    key = np.empty(m)  # larger is better (`selection.rank_key`, here without its temporaries)
+    for j in range(m):
+        f = fit[j]
+        key[j] = -np.inf if f != f else (f if maximize else -f)
     out = np.empty(n, np.int64)
     st = np.empty(1, np.uint64)
     for i in range(n):

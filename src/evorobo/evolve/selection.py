@@ -21,7 +21,7 @@ def tournament(fit, n, size, maximize, rng):
     from evorobo.evolve.kernels import tournament as kernel
     from evorobo.genomes.rand import draw_seed
 
-    return kernel(_key(fit, maximize), n, size, draw_seed(rng))
+    return kernel(np.asarray(fit, np.float64), bool(maximize), n, size, draw_seed(rng))
 
 
 def truncation(fit, n, ratio, maximize, rng):

@@ -11,6 +11,7 @@ from evorobo.errors import UserError
 from evorobo.genomes import gp_ops, gp_tables
 from evorobo.genomes.gp import CODE_DTYPE, PrimitiveSet
 from evorobo.genomes.rand import draw_seed
+from evorobo.genomes.rows import put_rows, take_rows
 from evorobo.genomes.space import OP_MUTATE, SpaceBase
 
 _NO_MARKS = np.zeros((0, 1), np.uint8)
@@ -170,17 +171,23 @@ class GPSpace(SpaceBase):
             marks[:, :min(w, m.shape[1])] = m[:, :w]
             pop.marks = marks
         elif pop.marks is not None:
-            pop.marks[rows] = 0
-            pop.marks[rows, :min(w, m.shape[1])] = m[:, :w]
+            rows = np.asarray(rows, np.int64)
+            if m.shape[0] != len(rows):
+                raise ValueError(f"absorb: {m.shape[0]} rows of marks for {len(rows)} genomes")
+            put_rows(pop.marks, rows, m)
 
     # -- bookkeeping ----------------------------------------------------------------------
     def take(self, pop: GPPop, idx) -> GPPop:
         """Genomes idx, the padding cut to the longest of them (one contiguous copy)."""
         idx = np.asarray(idx, np.int64)
-        length = pop.length[idx]
-        w = max(int(length.max()), 1) if len(idx) else 1
-        return GPPop(pop.code[idx, :w], length,
-                     marks=None if pop.marks is None else pop.marks[idx, :w])
+        marks = pop.marks
+        if marks is not None and marks.shape != pop.code.shape:  # not from this population
+            length = pop.length[idx]
+            w = max(int(length.max()), 1) if len(idx) else 1
+            return GPPop(pop.code[idx, :w], length, marks=marks[idx, :w])
+        code, length, kept = take_rows(pop.code, pop.length, _NO_MARKS if marks is None else
+                                       marks, idx)
+        return GPPop(code, length, marks=None if marks is None else kept)
 
     def size(self, pop: GPPop) -> int:
         return len(pop.length)

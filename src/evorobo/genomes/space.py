@@ -99,11 +99,12 @@ def draw_ops(n: int, rng: np.random.Generator, crossover: float, mutation: float
         raise ValueError("crossover and mutation must be >= 0 with crossover + mutation <= 1")
     ops = np.zeros(n, np.int8)
     pair = rng.random(n // 2) < crossover
-    ops[: 2 * (n // 2)] = np.repeat(pair, 2).astype(np.int8) * OP_CROSS
+    ops[: 2 * (n // 2)].reshape(-1, 2)[pair] = OP_CROSS
     rest = 1.0 - crossover
     pm = 0.0 if rest <= 0 else min(1.0, mutation / rest)
-    mut = rng.random(n) < pm
-    ops[(ops != OP_CROSS) & mut] = OP_MUTATE
+    mut = rng.random(n) < pm  # drawn even when pm is 0: the stream stays the same
+    if pm > 0:
+        ops[(ops != OP_CROSS) & mut] = OP_MUTATE
     return ops
 
 

@@ -360,7 +360,8 @@ def run_programs(
         _run_programs(*args)
     else:
         _programs_chunk(0, *args)
-    check_compiled(invalid)
+    if invalid.any():
+        check_compiled(invalid)
     if stats is not None:
         stats["simulated_steps"] = int(work.sum())
     return out_food, out_steps
