@@ -246,6 +246,15 @@ def _copy(dst, a, na):
 
 
 @njit(cache=True)
+def _unmarked(row, p, e):
+    """No marked node in row[p:e] (a subtree none of whose leaves the evaluation ran)."""
+    for k in range(p, e):
+        if row[_U(k)]:
+            return False
+    return True
+
+
+@njit(cache=True)
 def _keep_marks(dst, marks, a, na, p, e, m):
     """The marks of a child that is parent a with a[p:e] replaced by m nodes: a's marks
     outside, none on the new nodes."""
@@ -268,12 +277,12 @@ def vary_population(code, length, idx, ops, seed, max_depth, max_size, internal_
     (Koza; DEAP's staticLimit). same[i] is set when child i is certainly identical to its
     parent (a copy, a refused crossover, a swap of equal subtrees).
 
-    `marks` (uint8[parents, W], or no rows: none known) says which nodes of each parent its
-    score depended on (an evaluator's by-product, e.g. the nodes an ant's run went through;
-    a node above a marked one is marked). A child whose change starts at an unmarked node
-    scores as its parent: inherit[i] is set for it, and out_marks[i] gets its marks (its
-    parent's, none on the new nodes; a copy's are its parent's). Other children's out_marks
-    rows are left unwritten: their evaluation gives them."""
+    `marks` (uint8[parents, W], or no rows: none known) says which leaves of each parent its
+    score depended on (an evaluator's by-product, e.g. the leaves an ant ran). A child whose
+    changed subtree holds no marked leaf scores as its parent: inherit[i] is set for it, and
+    out_marks[i] gets its marks (its parent's, none on the new nodes; a copy's are its
+    parent's). Other children's out_marks rows are left unwritten: their evaluation gives
+    them."""
     have = marks.shape[0] > 0
     n = idx.shape[0]
     W = max_size + 1
@@ -318,7 +327,7 @@ def vary_population(code, length, idx, ops, seed, max_depth, max_size, internal_
                         same[i] = equal
                         if have and equal:
                             _copy(out_marks[i], marks[idx[i]], na)
-                        elif have and marks[idx[i], p1] == 0:
+                        elif have and _unmarked(marks[idx[i]], p1, e1):
                             inherit[i] = True
                             _keep_marks(out_marks[i], marks, idx[i], na, p1, e1, e2 - p2)
                     if ok2:
@@ -327,7 +336,7 @@ def vary_population(code, length, idx, ops, seed, max_depth, max_size, internal_
                         same[i + 1] = equal
                         if have and equal:
                             _copy(out_marks[i + 1], marks[idx[i + 1]], nb)
-                        elif have and marks[idx[i + 1], p2] == 0:
+                        elif have and _unmarked(marks[idx[i + 1]], p2, e2):
                             inherit[i + 1] = True
                             _keep_marks(out_marks[i + 1], marks, idx[i + 1], nb, p2, e2,
                                         e1 - p1)
@@ -355,7 +364,8 @@ def vary_population(code, length, idx, ops, seed, max_depth, max_size, internal_
             q = a[p]
             if n_alt[q] > 0:
                 out[i, p] = alt[q, below(st, n_alt[q])]
-                if have and marks[idx[i], p] == 0:
+                e = p + 1 if arity[q] == 0 else _subtree(a, p, arity, scratch)[0]
+                if have and _unmarked(marks[idx[i]], p, e):
                     inherit[i] = True
                     _copy(out_marks[i], marks[idx[i]], na)
             else:
@@ -384,7 +394,7 @@ def vary_population(code, length, idx, ops, seed, max_depth, max_size, internal_
                 dst[pos] = a[k]
                 pos += 1
             out_len[i] = pos
-            if have and marks[idx[i], p] == 0:
+            if have and _unmarked(marks[idx[i]], p, e):
                 inherit[i] = True
                 _keep_marks(out_marks[i], marks, idx[i], na, p, e, m)
         i += 1

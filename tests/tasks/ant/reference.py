@@ -97,7 +97,7 @@ def step_fsm(action, nxt, start, grid, limit):
 
 def executed(tree, grid, limit):
     """The prefix positions of the nodes a run went through: each leaf that acted and each node
-    above one (what `run_programs(..., marks=)` marks)."""
+    above one (`run_programs(..., marks=)` marks the leaves among them)."""
     ant = Ant(grid, limit)
     nodes = []  # (node, position) in prefix order
 

@@ -10,6 +10,7 @@ from evorobo.tasks.ant.kernel import run_programs, run_tables
 from evorobo.tasks.ant.programs import (
     ACTIONS,
     KOZA_SANTAFE,
+    OP_MOVE,
     compile_population,
     compile_program,
     parse_program,
@@ -193,16 +194,17 @@ def test_loop_detection_saves_work_and_changes_nothing():
 
 
 @on_program_batches
-def test_marks_are_the_nodes_the_interpreter_runs(texts, trail_name, limit):
-    """The nodes a run went through (the leaves that acted and every node above one): a child
-    that differs from its parent only elsewhere runs the same (GPSpace reuses the score)."""
+def test_marks_are_the_leaves_the_interpreter_runs(texts, trail_name, limit):
+    """The leaves that acted: a child that differs from its parent only in a subtree with no
+    marked leaf runs the same (GPSpace reuses the score)."""
     trail = TRAILS[trail_name]
     codes, lengths = _batch(texts)
     for stop in (True, False):  # loops stopped early mark what the whole run would
         marks = np.zeros(codes.shape, np.uint8)
         food, _ = run_programs(codes, lengths, trail, limit, stop_cycles=stop, marks=marks)
         for i, t in enumerate(texts):
-            want = executed(tree_of(t), trail.grid.tolist(), limit)
+            leaves = {k for k in range(lengths[i]) if codes[i, k] >= OP_MOVE}
+            want = executed(tree_of(t), trail.grid.tolist(), limit) & leaves
             assert set(np.flatnonzero(marks[i]).tolist()) == want, (t, limit)
     assert np.array_equal(food, run_programs(codes, lengths, trail, limit)[0])
 

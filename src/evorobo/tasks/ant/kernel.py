@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from evorobo.tasks.ant.programs import _ARITY, _compile_into, check_batch, check_compiled
+from evorobo.tasks.ant.programs import _compile_into, check_batch, check_compiled
 from evorobo.tasks.ant.trails import Trail
 
 LANES = 4
@@ -243,51 +243,30 @@ def _programs_chunk(c, codes, lengths, food_cells, ahead, total, limit, stop_cyc
         size += 2 * lengths[i]
     flat = np.empty(max(size, 1), np.int32)
     scratch = np.empty((5, codes.shape[1]), np.int32)
-    n_states = np.zeros(hi - lo, np.int64)
+    # states numbered by node (a leaf's state is its position): the states an ant entered
+    # (`seen`) are then the positions of the leaves it ran, its marks without another pass
+    starts = np.empty(hi - lo, np.int64)
+    ok = np.zeros(hi - lo, np.bool_)
     for i in range(lo, hi):
-        n_states[i - lo] = _compile_into(codes[i], lengths[i], flat, offsets[i - lo], scratch)
-        if n_states[i - lo] < 0:
+        k = _compile_into(codes[i], lengths[i], flat, offsets[i - lo], scratch, True)
+        starts[i - lo] = lengths[i] - 1  # the last leaf: its program has just ended
+        ok[i - lo] = k > 0
+        if k < 0:
             # not a complete tree, or a bad opcode: run a harmless one-state table, report it
             flat[offsets[i - lo]] = flat[offsets[i - lo] + 1] = 4
-            invalid[i] = n_states[i - lo]
-    starts = np.zeros(hi - lo, np.int64)  # compiled programs start in state 0
+            starts[i - lo] = 0
+            invalid[i] = k
     seen = np.zeros(size // 2 + codes.shape[1] + 2, np.uint8)
     _run_chunk(flat, offsets, starts, lo, hi, food_cells, ahead, total, limit, stop_cycles,
                out_food, out_steps, out_work[c:c + 1], seen, 1 + size // 2)
     if marks.shape[0] == 0:
         return
-    stack = scratch[0]
     for i in range(lo, hi):
-        if n_states[i - lo] > 0:
-            _mark_program(codes[i], lengths[i], n_states[i - lo], seen,
-                          1 + (offsets[i - lo] >> 1), marks[i], stack)
-
-
-@njit(cache=True)
-def _mark_program(code, n, n_leaves, seen, base, mark, stack):
-    """mark[i] = 1 for each leaf the ant ran and each node above one (one reverse pass).
-
-    A leaf's state is its prefix number, the last leaf being state 0 (see `_compile_into`). A
-    node no ant step went through can change without changing the run: the marks say which
-    parts of a program its score depends on (`GPSpace` reuses a child's parent's score when
-    the child differs only in unmarked nodes)."""
-    sp = 0
-    rank = 0
-    for i in range(n - 1, -1, -1):
-        a = _ARITY[_U(code[_U(i)])]
-        if a == 0:
-            rank += 1
-            s = n_leaves - rank + 1
-            s = 0 if s == n_leaves else s
-            m = seen[_U(base + s)]
-        else:
-            m = 0
-            for _ in range(a):
-                sp -= 1
-                m |= stack[_U(sp)]
-        mark[_U(i)] = m
-        stack[_U(sp)] = m
-        sp += 1
+        if ok[i - lo]:
+            base = 1 + (offsets[i - lo] >> 1)
+            row = marks[i]
+            for k in range(lengths[i]):
+                row[_U(k)] = seen[_U(base + k)]
 
 
 @njit(cache=True, parallel=True)
@@ -337,7 +316,7 @@ def run_programs(
     With `stop_cycles` an ant caught in a loop that eats nothing is stopped early (its results are
     what it would have reached at the step limit). `stats["simulated_steps"]`, if given, gets
     the number of steps actually simulated. `marks` (uint8[B, L], zeros, if given) gets 1 at each
-    node the ant's run went through: the leaves it ran and the nodes above them.
+    leaf the ant ran (a change below a node with no marked leaf cannot change the run).
     """
     codes, lengths = check_batch(codes, lengths)
     n = codes.shape[0]

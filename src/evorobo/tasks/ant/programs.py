@@ -62,13 +62,17 @@ def program_text(code: np.ndarray) -> str:
 
 
 @njit(cache=True)
-def _compile_into(code, n, table, base, scratch):
+def _compile_into(code, n, table, base, scratch, by_node=False):
     """Write the packed Mealy table of `code[:n]` into `table[base:]` (row-major [state, bit]).
 
     `scratch` is int32[5, >= n]. Two linear passes; returns the number of states (leaves), -1
     if `code[:n]` is not one complete tree, or BAD_OPCODE if it holds an opcode outside the
     primitive set (checked here, in the pass that reads every opcode anyway, so that no table
     lookup reads past its end).
+
+    `by_node`: a leaf's state is its position in `code` instead (the table then has n rows, the
+    functions' rows unwritten, and the machine starts in state n - 1, the last leaf): the
+    kernel's numbering, so that the states an ant entered are the positions of the leaves it ran.
     """
     end = scratch[0]  # one past the subtree at i
     first0 = scratch[1]  # the leaf that runs first when the subtree at i starts, food bit 0
@@ -122,14 +126,17 @@ def _compile_into(code, n, table, base, scratch):
                 c = nxt
             continue
         t = _U(cont[ui])
-        s = n_leaves - rank[ui] + 1
-        s = 0 if s == n_leaves else s
         l0 = _U(first0[t])
         l1 = _U(first1[t])
-        s0 = n_leaves - rank[l0] + 1
-        s1 = n_leaves - rank[l1] + 1
-        s0 = 0 if s0 == n_leaves else s0
-        s1 = 0 if s1 == n_leaves else s1
+        if by_node:
+            s, s0, s1 = i, first0[t], first1[t]  # (not l0, l1: unsigned)
+        else:
+            s = n_leaves - rank[ui] + 1
+            s = 0 if s == n_leaves else s
+            s0 = n_leaves - rank[l0] + 1
+            s1 = n_leaves - rank[l1] + 1
+            s0 = 0 if s0 == n_leaves else s0
+            s1 = 0 if s1 == n_leaves else s1
         table[_U(base + s * 2)] = (s0 << 3) | ENCODE[_U(code[l0] - OP_MOVE)]
         table[_U(base + s * 2 + 1)] = (s1 << 3) | ENCODE[_U(code[l1] - OP_MOVE)]
     return n_leaves
