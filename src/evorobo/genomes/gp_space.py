@@ -60,10 +60,11 @@ class GPPop:
     # evaluation: it is a new genome, scored by that inference instead of a simulation).
     unchanged: np.ndarray | None = None
     inherits: np.ndarray | None = None
-    # uint8[n, W] or None: the nodes each genome's score depends on, an evaluator's by-product
-    # (`Evaluation.extra["gp_marks"]`: the ant marks the nodes its run went through, and every
-    # node above one). Kept with the population, never in checkpoints: without it (after a
-    # resume) every changed child is evaluated, with the same results.
+    # uint8[n, W] or None: the leaves each genome's score depends on, an evaluator's by-product
+    # (`Evaluation.extra["gp_marks"]`: the ant marks the leaves it ran; a subtree with none of
+    # them can change without changing the score). Kept with the population, never in
+    # checkpoints: without it (after a resume) every changed child is evaluated, with the same
+    # results.
     marks: np.ndarray | None = None
 
     def __len__(self) -> int:

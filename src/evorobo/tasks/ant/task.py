@@ -94,8 +94,8 @@ def build(task: TaskConfig, genome: dict) -> Problem:
         space = GPSpace(ANT_PSET, cfg)
 
         def evaluate(pop, generation, rng_seed):
-            # compiles, then runs; marks: the nodes each ant's run went through, so that a
-            # child changed only elsewhere keeps its parent's score (GPSpace; results unchanged)
+            # compiles, then runs; marks: the leaves each ant ran, so that a child changed only
+            # in a subtree none of them is in keeps its parent's score (GPSpace; same results)
             marks = np.zeros(pop.code.shape, np.uint8)
             food, _ = run_programs(pop.code, pop.length, trail, steps, marks=marks)
             return Evaluation(food.astype(np.float64), food >= total, {"gp_marks": marks})
