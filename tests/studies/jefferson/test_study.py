@@ -44,10 +44,11 @@ def test_small_run_writes_the_store_outputs_and_a_report_page(tmp_path, capsys):
     assert (out / "jefferson_fitness.png").stat().st_size > 1000
     assert "Run 0" in (out / "jefferson.md").read_text()
     assert "jefferson.json" in capsys.readouterr().out
-    # --analyse reads the same experiment back without running anything
-    assert main(["study", "jefferson", "--quick", *SMALL, "--db", str(db), "--out",
-                 str(tmp_path / "again"), "--analyse"]) == 0
-    assert json.loads((tmp_path / "again" / "jefferson.json").read_text())["runs"] == res["runs"]
+    # --analyse reads the same experiment back without running anything; without --out the
+    # files go next to the database, as every study's do
+    assert main(["study", "jefferson", "--quick", *SMALL, "--db", str(db), "--analyse"]) == 0
+    again = tmp_path / "jefferson-quick" / "jefferson.json"
+    assert json.loads(again.read_text())["runs"] == res["runs"]
     from evorobo.studies.pages import build_report
 
     rep = build_report(db, tmp_path / "report", quiet=True)

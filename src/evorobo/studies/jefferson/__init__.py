@@ -19,7 +19,7 @@ import argparse
 from pathlib import Path
 
 from evorobo.studies.jefferson.plan import config
-from evorobo.studies.jefferson.presets import DEFAULT_OUT, SEED
+from evorobo.studies.jefferson.presets import SEED
 
 HELP = "Jefferson et al.'s Tracker: 65,536 FSM ants on John Muir, to the first perfect ant"
 
@@ -66,8 +66,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--analyse", action="store_true",
                    help="run nothing: analyse the experiment already in --db")
     p.add_argument("--out", type=Path, default=None,
-                   help=f"folder for jefferson.json, jefferson.md and the figure (default "
-                        f"{DEFAULT_OUT}[-quick])")
+                   help="folder for jefferson.json, jefferson.md and the figure (default: "
+                        "jefferson[-quick]/ next to --db)")
     options.add_quiet(p)
 
 
@@ -84,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
     check_seed(args.seed)
     check_eval_workers(args.eval_workers)
     cfg = config(args)
-    out = args.out or (DEFAULT_OUT.with_name("jefferson-quick") if args.quick else DEFAULT_OUT)
+    out = args.out or Path(args.db).parent / ("jefferson-quick" if args.quick else "jefferson")
     check_output_dir(out)
     if args.analyse:
         cfg = analysis.stored_config(args.db, cfg["experiment"]["name"])

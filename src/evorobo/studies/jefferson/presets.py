@@ -4,10 +4,7 @@ that map to config keys."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 SEED = 1991
-DEFAULT_OUT = Path("results") / "jefferson"
 
 # Ours where the record is silent (selection, elitism, rates): docs/memory-study.md.
 FULL = {

@@ -28,7 +28,7 @@ def add_arguments(p) -> None:
     options.add_seed(p, SEED, f"the study's, {SEED}; another seed names the experiments after "
                               "it")
     p.add_argument("--out", type=Path, default=None,
-                   help="figures and summary (default results/modular[-quick]/)")
+                   help="figures and summary (default: modular[-quick]/ next to --db)")
     p.add_argument("--no-media", action="store_true", help="skip the pictures and GIFs")
     p.add_argument("--gifs", type=int, default=3, help="GIFs of the N best runs per task")
     p.add_argument("--analyse", action="store_true",
@@ -98,7 +98,7 @@ def run(args) -> int:
     runs = args.runs if args.runs is not None else preset.runs
     if runs < STUDY.min_runs:
         raise UserError(f"--runs: must be at least {STUDY.min_runs}")
-    out = args.out or Path("results") / ("modular-quick" if args.quick else "modular")
+    out = args.out or Path(args.db).parent / ("modular-quick" if args.quick else "modular")
     params = dataclasses.replace(preset, runs=runs, seed=args.seed, tasks=tasks_of(args.task),
                                  sets=tuple(args.set))
     # every config is resolved before anything is run or written
