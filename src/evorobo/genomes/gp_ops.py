@@ -94,17 +94,26 @@ def init_population(n, seed, root, min_depth, max_depth, max_size, arity, argt, 
 
 
 @njit(cache=True)
-def node_depths(code, n, arity, depth, rem):
-    """depth[i] = depth of node i (root 0); returns the tree depth."""
+def prefix_walk(code, lo, hi, arity, depth, rem, one_tree):
+    """Walk code[lo:hi] in prefix order with node lo at depth 0: depth[i - lo] = the depth of
+    node i. `one_tree`: stop where the subtree rooted at lo ends. Returns (end, height, open):
+    one past the last node walked, the deepest depth met, and the depth the next node would
+    have. `rem` (>= the depth) is scratch: the arguments each open function still owes.
+
+    The one walk of every kernel here (depths, subtree ends and heights, a node's depth, the
+    S-expression's parentheses). Its loop must stay in one function: through a small helper
+    called per node (inlined or not) the same output took 2.7x as long."""
     sp = 0
-    best = 0
-    for i in range(n):
-        depth[i] = sp
-        if sp > best:
-            best = sp
-        a = arity[code[i]]
+    h = 0
+    i = lo
+    while i < hi:
+        depth[_U(i - lo)] = sp
+        if sp > h:
+            h = sp
+        a = arity[_U(code[_U(i)])]
+        i += 1
         if a > 0:
-            rem[sp] = a
+            rem[_U(sp)] = a
             sp += 1
         else:
             while sp > 0:
@@ -112,7 +121,15 @@ def node_depths(code, n, arity, depth, rem):
                 if rem[_U(sp - 1)] > 0:
                     break
                 sp -= 1
-    return best
+            if sp == 0 and one_tree:
+                return i, h, 0
+    return i, h, sp
+
+
+@njit(cache=True)
+def node_depths(code, n, arity, depth, rem):
+    """depth[i] = depth of node i (root 0); returns the tree depth."""
+    return prefix_walk(code, 0, n, arity, depth, rem, False)[1]
 
 
 @njit(cache=True)
@@ -168,49 +185,17 @@ def _pick(code, n, arity, ret, want, internal_prob, st):
     return -1
 
 
-# The prefix walks (`node_depths`, `_subtree`, `_depth_at`, `render`) each spell out the loop
-# closing finished functions: through one helper (inlined or not) the same output took 2.7x
-# as long in `node_depths` and 1.45x in `vary_population` (side by side, medians).
 @njit(cache=True)
-def _subtree(code, p, arity, rem):
+def _subtree(code, p, arity, depth, rem):
     """(end, height) of the subtree rooted at p, scanning only that subtree."""
-    sp = 0
-    h = 0
-    i = p
-    while True:
-        if sp > h:
-            h = sp
-        a = arity[_U(code[_U(i)])]
-        i += 1
-        if a > 0:
-            rem[_U(sp)] = a
-            sp += 1
-        else:
-            while sp > 0:
-                rem[_U(sp - 1)] -= 1
-                if rem[_U(sp - 1)] > 0:
-                    break
-                sp -= 1
-            if sp == 0:
-                return i, h
+    end, h, _ = prefix_walk(code, p, code.shape[0], arity, depth, rem, True)
+    return end, h
 
 
 @njit(cache=True)
-def _depth_at(code, p, arity, rem):
+def _depth_at(code, p, arity, depth, rem):
     """Depth of node p (root 0), scanning code[:p]."""
-    sp = 0
-    for i in range(p):
-        a = arity[_U(code[_U(i)])]
-        if a > 0:
-            rem[_U(sp)] = a
-            sp += 1
-        else:
-            while sp > 0:
-                rem[_U(sp - 1)] -= 1
-                if rem[_U(sp - 1)] > 0:
-                    break
-                sp -= 1
-    return sp
+    return prefix_walk(code, 0, p, arity, depth, rem, False)[2]
 
 
 @njit(cache=True)
@@ -286,7 +271,7 @@ def vary_population(code, length, idx, ops, seed, max_depth, max_size, internal_
     have = marks.shape[0] > 0
     n = idx.shape[0]
     W = max_size + 1
-    dA = np.empty(W, np.int64)
+    dA = np.empty(W, np.int64)  # node depths (a mutation's); the crossover's walks write here too
     eA = np.empty(W, np.int64)
     scratch = np.empty(W, np.int64)
     slot_t = np.empty(W + 64, np.int64)
@@ -308,16 +293,16 @@ def vary_population(code, length, idx, ops, seed, max_depth, max_size, internal_
                 p2 = _pick(b, nb, arity, ret, ret[a[p1]], internal_prob, st)
                 if p2 < 0:
                     continue
-                e1, h1 = _subtree(a, p1, arity, scratch)
-                e2, h2 = _subtree(b, p2, arity, scratch)
+                e1, h1 = _subtree(a, p1, arity, dA, scratch)
+                e2, h2 = _subtree(b, p2, arity, dA, scratch)
                 # A child's depth is max(depth outside the swapped subtree, depth at the point +
                 # height of the new subtree); the first is <= its parent's depth <= max_depth,
                 # and so is the second when the new subtree is no taller than the old one (the
                 # depth at the point is then not needed: a scan saved, the same answer).
                 ok1 = (na - (e1 - p1) + (e2 - p2) <= max_size and
-                       (h2 <= h1 or _depth_at(a, p1, arity, scratch) + h2 <= max_depth))
+                       (h2 <= h1 or _depth_at(a, p1, arity, dA, scratch) + h2 <= max_depth))
                 ok2 = (nb - (e2 - p2) + (e1 - p1) <= max_size and
-                       (h1 <= h2 or _depth_at(b, p2, arity, scratch) + h1 <= max_depth))
+                       (h1 <= h2 or _depth_at(b, p2, arity, dA, scratch) + h1 <= max_depth))
                 last = attempt == tries - 1
                 if (ok1 and ok2) or last:
                     equal = _equal(a, p1, e1, b, p2, e2)
@@ -364,7 +349,7 @@ def vary_population(code, length, idx, ops, seed, max_depth, max_size, internal_
             q = a[p]
             if n_alt[q] > 0:
                 out[i, p] = alt[q, below(st, n_alt[q])]
-                e = p + 1 if arity[q] == 0 else _subtree(a, p, arity, scratch)[0]
+                e = p + 1 if arity[q] == 0 else _subtree(a, p, arity, dA, scratch)[0]
                 if have and _unmarked(marks[idx[i]], p, e):
                     inherit[i] = True
                     _copy(out_marks[i], marks[idx[i]], na)
@@ -447,9 +432,10 @@ def batch_depths(code, length, arity):
 def render(code, n, arity, name_bytes, name_off, buf):
     """The S-expression of `code[:n]` as bytes in buf (same text as PrimitiveSet.to_text);
     returns the byte length. buf must hold sum of name lengths + 3 * n bytes."""
+    depth = np.empty(n + 1, np.int64)
+    node_depths(code, n, arity, depth, np.empty(n + 1, np.int64))
+    depth[n] = 0
     k = 0
-    rem = np.empty(n + 1, np.int64)
-    sp = 0
     for i in range(n):
         op = code[i]
         if i > 0:
@@ -462,15 +448,8 @@ def render(code, n, arity, name_bytes, name_off, buf):
         for j in range(name_off[op], name_off[op + 1]):
             buf[k] = name_bytes[j]
             k += 1
-        if a > 0:
-            rem[sp] = a
-            sp += 1
-        else:
-            while sp > 0:
-                rem[_U(sp - 1)] -= 1
-                if rem[_U(sp - 1)] > 0:
-                    break
-                sp -= 1
+        if a == 0:  # a leaf closes the functions it completes: as many as the depth drops
+            for _ in range(depth[i] - depth[i + 1]):
                 buf[k] = 41  # )
                 k += 1
     return k
