@@ -153,13 +153,13 @@ def test_report_page_per_preset_and_failed_analysis(tmp_path, monkeypatch):
     names = ["stub-quick-a", "stub-a", "other-x"]
     data = {"experiments": pd.DataFrame({"name": names})}
     sec = driver.report_page(STUB, content, tmp_path / "s.db", names, data, tmp_path,
-                                result=result, replays=lambda n, d: ["replay"])
+                             result=result, replays=lambda n, d: ["replay"])
     assert sec["tables"] == [{"title": "t quick preset"},
                              {"title": "Per experiment (full preset)"}]
     assert sec["findings"] == ["n = 1"] and sec["replays"] == ["replay"]
     assert sec["errors"] == ["full preset: full preset missing"]
     only_full = driver.report_page(STUB, content, tmp_path / "s.db", ["stub-a"], data,
-                                      tmp_path, result=result)
+                                   tmp_path, result=result)
     assert only_full["findings"] == [] and len(only_full["errors"]) == 1
 
 

@@ -374,8 +374,8 @@ def study_page(found: list[Found], content: Callable[[dict, str], dict], names: 
     `found` in turn analysed in a temporary folder, `figures(result, label, folder) ->
     (files, {file name: caption})` (default: the result's `figures`, no captions) copied into
     `figdir`, then `content(result, label)` (its tables, findings, ...) added to the page; an
-    analysis that raises gets `fallback(found, exc, data)` instead (default `failed`). A
-    section's or fallback's `rows` are the rows of the page's one table across what was found,
+    analysis that raises gets `fallback(found, exc, data)` instead (default `failed`). The
+    `rows` of a content or fallback are the rows of the page's one table across what was found,
     `table(rows)`, put first (None: no table). Then `replays(names, data)` (the best runs
     replayed) and `more(names, data, figdir)` (the page's own blocks, e.g. a stored summary)
     are added."""
@@ -414,10 +414,10 @@ def study_page(found: list[Found], content: Callable[[dict, str], dict], names: 
 
 
 def report_page(study: Study, content: Callable[[dict, str], dict], db: Path,
-                   names: list[str], data: dict, figdir: Path, *,
-                   result: Callable[[Path, Path, bool], dict] | None = None,
-                   captions: Callable[[dict, str], dict] | None = None,
-                   replays: Callable[[list[str], dict], list] | None = None) -> dict:
+                names: list[str], data: dict, figdir: Path, *,
+                result: Callable[[Path, Path, bool], dict] | None = None,
+                captions: Callable[[dict, str], dict] | None = None,
+                replays: Callable[[list[str], dict], list] | None = None) -> dict:
     """A study's report page (`evorobo.studies.protocol.Study.report_page`) on `study_page`,
     one `Found` per preset whose experiments are in `names`: the preset's analysis,
     `result(db, folder, quick)` (default `preset_result`), its figures with captions from
