@@ -35,9 +35,20 @@ nice -n 15 .venv/bin/evorobo pursuit census --case A,B --gp-db "$DB" --out "$CEN
 $E --variant baseline,seeded-II,seeded-I --noise 0 --analyse-only --out "$OUT/all"
 .venv/bin/python -m evorobo.studies.symmetry.stored --merge-causes "$OUT/all/summary.json" "$DB"
 
-# 5. The census under the readings that reorder B (no stored landscape for
-#    sd3 and target-drive: random robots only, or pass --landscape a folder of that reading).
-for r in "--turn pivot" "--sensor-sd-deg 3" "--target-drive 1"; do
+# 5. The GP under the readings that reorder B, 20 runs per case each (about 14 CPU-s a run),
+#    into the same database; then the verdicts and causes again with them (their claims and
+#    sensitivity rows replace the stored 10-run ones) and the test of docs/symmetry-study.md,
+#    "The GP under the readings that reorder B".
+for v in pivot sd3 walk-target heading-axis target-drive; do
+    $E --variant $v --runs 20 --out "$OUT/gp-$v"
+done
+$E --variant baseline,pivot,sd3,walk-target,heading-axis,target-drive --runs 20 --analyse-only \
+    --out "$OUT/readings"
+.venv/bin/python -m evorobo.studies.symmetry.stored --merge-causes "$OUT/readings/summary.json" "$DB"
+
+# 6. The census under the readings that reorder B (no stored landscape for sd3, target-drive
+#    and the heading walk: random robots only, or pass --landscape a folder of that reading).
+for r in "--turn pivot" "--sensor-sd-deg 3" "--target-drive 1" "--target heading-walk"; do
     nice -n 15 .venv/bin/evorobo pursuit census --case A,B $r \
         --out "results/h30/census-$(echo "$r" | tr -d ' -')"
 done

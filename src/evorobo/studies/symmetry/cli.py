@@ -142,6 +142,7 @@ def stored_verdicts() -> str:
     out = (f"\nFor comparison, not this run: the {symmetry_stored.label(stored)} "
            f"({symmetry_stored.settings(stored)}):\n\n" + "\n".join(table) + "\n")
     for title, key in (("the seeded test", "seeded_md"),
+                       ("the GP under the readings that reorder B", "reading_test_md"),
                        ("the structure census at the chapter's fitness", "census_md")):
         blocks, cur = [], []
         for ln in (res.get(key) or "").splitlines() + [""]:

@@ -209,10 +209,13 @@ def stored_block(figdir: Path) -> dict:
         "(evorobo/studies/data/symmetry_full.json), not from this database; "
         "docs/symmetry-study.md explains them.")
     sec["tables"] += result_tables(res, label, CHAPTER)
-    for key in ("sensitivity_md", "verdicts_md", "seeded_md"):
+    for key in ("sensitivity_md", "verdicts_md", "seeded_md", "reading_test_md"):
         md = res.get(key) or ""
         if key == "seeded_md" and md:
             md = "The seeded test: generation 0 holds the chapter's robot\n\n" + md
+        if key == "reading_test_md" and md:
+            md = ("The GP under the readings that reorder B: evidence to move a default\n\n"
+                  + md)
         table = md_table(md)
         if table is not None:
             table["title"] += f" ({label})"

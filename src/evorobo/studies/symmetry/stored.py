@@ -184,6 +184,14 @@ def merge_causes(stored: dict, result: dict | None, commits: list[str], command:
     result = result or {}
     new = (result.get("claims") or {}).get("baseline") or {}
     claims.setdefault("baseline", {}).update({k: tuple(v) for k, v in new.items()})
+    # Other variants the summary analysed (the GP under the readings that reorder B, at 20 runs
+    # per case): their measured claims and sensitivity rows replace the stored ones.
+    sens = dict(sens)
+    rerun = [n for n in (result.get("claims") or {}) if n != "baseline"
+             and n not in ("seeded-II", "seeded-I") and (result.get("sensitivity") or {}).get(n)]
+    for n in rerun:
+        claims[n] = {k: tuple(v) for k, v in result["claims"][n].items()}
+        sens[n] = result["sensitivity"][n]
     rows = sv.verdicts(claims, "baseline")
     land = ss.load()
     seeded = result.get("seeded") or res.get("seeded") or {}
@@ -198,13 +206,24 @@ def merge_causes(stored: dict, result: dict | None, commits: list[str], command:
     res["seeded_md"] = seeded_md(seeded, chapter)
     census = ((land or {}).get("readings", {}).get("default") or {}).get("census") or {}
     res["census_md"] = ss.census_md(census)
+    if rerun:
+        from evorobo.studies.symmetry import reading_test as rt
+
+        p0 = res["params"]
+        res["sensitivity"] = sens
+        res["sensitivity_md"] = sv.sensitivity_md(
+            sens, chapter, f"Sensitivity: each reading at noise 0 ({p0['population']} x "
+                           f"{p0['generations']} generations, top {p0['top_k']} of each run)")
+        test = rt.judge_all(sens, claims, chapter, ["baseline", *rerun])
+        res["reading_test"] = test
+        res["reading_test_md"] = rt.md(test, chapter)
     base_new = (result.get("sensitivity") or {}).get("baseline")
     base_old = sens.get("baseline")
     same = json.loads(json.dumps(base_new, default=float)) == json.loads(
         json.dumps(base_old, default=float)) if base_new and base_old else None
     out = dict(stored)
     out["result"] = res
-    out["causes"] = {"run_by_commits": commits, "command": command,
+    out["causes"] = {"run_by_commits": commits, "command": command, "rerun_variants": rerun,
                      "baseline_rerun_equals_stored": same, "summarised_at_commit": _commit(),
                      "date": time.strftime("%Y-%m-%d", time.gmtime())}
     return out
@@ -336,7 +355,8 @@ def _merge_causes_main(argv: list[str]) -> int:
             print(f"symmetry_stored: {exc}", file=sys.stderr)
             return 2
     rerun = bool(((result or {}).get("claims") or {}).get("baseline"))
-    command = ("evorobo study symmetry --variant baseline,seeded-II,seeded-I --noise 0 "
+    analysed = ",".join((result or {}).get("claims") or {})
+    command = (f"evorobo study symmetry --variant {analysed} --noise 0 --runs 20 "
                "--analyse-only (docs/figures/symmetry/scripts/causes.sh)" if rerun else
                "evorobo study symmetry --variant seeded-II,seeded-I --noise 0 (its summary; "
                "every other claim from the stored texts)" if result else
