@@ -540,3 +540,39 @@ def make_executor(kind: str, workers: int, scheduler: str | None = None, quiet: 
     if kind == "dask":
         return DaskExecutor(workers, scheduler, quiet, eval_workers=eval_workers)
     raise UserError(f"--executor: unknown executor {kind!r} (choose local or dask)")
+
+
+def run_each(todo: list[tuple[int, object]], fn, workers: int, report) -> None:
+    """`report(i, fn(a))` for each (i, a) of `todo`: here, or as each finishes on a pool of
+    `workers` spawned processes (a module-level `fn`): Ctrl-C, SIGTERM or an error cancels
+    the queued calls and stops the running ones at once (`_in_processes`)."""
+    if workers <= 1 or len(todo) <= 1:
+        for i, a in todo:
+            report(i, fn(a))
+        return
+    _in_processes(todo, fn, workers, report)
+
+
+def _in_processes(todo: list, fn, workers: int, report) -> None:
+    """`fn` of each job on `workers` processes (one Numba thread each), `report`ed as
+    each finishes. Ctrl-C, SIGTERM or an error: the queued jobs are cancelled and the running
+    ones stopped at once (their results would be lost anyway; the finished ones are on disk).
+    The workers die with this process, even when it is killed (SIGKILL): none goes on writing
+    results for a command that is gone."""
+    pool = worker_pool(workers, 1)
+    finished = False
+    try:
+        with signals.deferred(), signals.blocked_in_children():  # workers start here
+            futs = {pool.submit(fn, a): i for i, a in todo}
+        pending = set(futs)
+        while pending:
+            with signals.deferred():  # never between two of the futures' locks
+                done, pending = cf_wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
+            for f in done:
+                report(futs[f], f.result())
+        finished = True
+    finally:
+        with signals.deferred():
+            if not finished:
+                stop_processes(pool)
+            pool.shutdown(wait=True, cancel_futures=True)

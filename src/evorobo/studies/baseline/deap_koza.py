@@ -151,17 +151,19 @@ def run_batch(trail_name: str, steps: int, seed: int, runs: int, workers: int = 
               done: dict | None = None, on_result=None, params: dict | None = None,
               init: str = "deap", evaluator: str = "deap") -> list[dict]:
     """Runs 0..runs-1 in a process pool (skipping those in `done`, {index: result}); `params`,
-    `init` and `evaluator` as in `run`."""
-    from concurrent.futures import ProcessPoolExecutor
-    from multiprocessing import get_context
+    `init` and `evaluator` as in `run`. `on_result` sees each run as it finishes; a stop
+    (Ctrl-C, SIGTERM) cancels the queued runs and stops the running ones at once
+    (`executors.run_each`), so what `on_result` kept is all that is lost or kept."""
+    from evorobo.runs.executors import run_each
 
     done = dict(done or {})
-    todo = [(trail_name, steps, seed, i, params, init, evaluator)
+    todo = [(i, (trail_name, steps, seed, i, params, init, evaluator))
             for i in range(runs) if i not in done]
-    if todo:
-        with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
-            for r in pool.map(_worker, todo):
-                done[r["index"]] = r
-                if on_result is not None:
-                    on_result(r)
+
+    def report(i, r):
+        done[i] = r
+        if on_result is not None:
+            on_result(r)
+
+    run_each(todo, _worker, workers, report)
     return [done[i] for i in range(runs)]

@@ -32,6 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
+from evorobo.runs.executors import run_each
+
 STORED = Path(__file__).parents[1] / "data" / "modular_handbuilt.json"
 BUDGET = 3600  # the study's evaluations per evolutionary run (population 60 x 60 generations)
 RUNS = 3  # CMA-ES runs (seeds) per body
@@ -169,46 +171,6 @@ def run_jobs(jobs: list[dict], folder: Path, workers: int = 1, quiet: bool = Fal
 
     run_each(todo, _run_one, workers, report)
     return results
-
-
-def run_each(todo: list[tuple[int, object]], fn, workers: int, report) -> None:
-    """`report(i, fn(a))` for each (i, a) of `todo`: here, or as each finishes on a pool of
-    `workers` spawned processes (a module-level `fn`)."""
-    if workers <= 1 or len(todo) <= 1:
-        for i, a in todo:
-            report(i, fn(a))
-        return
-    _in_processes(todo, fn, workers, report)
-
-
-def _in_processes(todo: list, fn, workers: int, report) -> None:
-    """`fn` of each job on `workers` processes (one Numba thread each), `report`ed as
-    each finishes. Ctrl-C, SIGTERM or an error: the queued jobs are cancelled and the running
-    ones stopped at once (their results would be lost anyway; the finished ones are on disk).
-    The workers die with this process, even when it is killed (SIGKILL): none goes on writing
-    results for a command that is gone."""
-    from concurrent.futures import FIRST_COMPLETED, wait
-
-    from evorobo import signals
-    from evorobo.runs.executors import stop_processes, worker_pool
-
-    pool = worker_pool(workers, 1)
-    finished = False
-    try:
-        with signals.deferred(), signals.blocked_in_children():  # workers start here
-            futs = {pool.submit(fn, a): i for i, a in todo}
-        pending = set(futs)
-        while pending:
-            with signals.deferred():  # never between two of the futures' locks
-                done, pending = wait(pending, timeout=0.5, return_when=FIRST_COMPLETED)
-            for f in done:
-                report(futs[f], f.result())
-        finished = True
-    finally:
-        with signals.deferred():
-            if not finished:
-                stop_processes(pool)
-            pool.shutdown(wait=True, cancel_futures=True)
 
 
 QUICK = {"budget": 96, "runs": 1, "duration": 4.0}

@@ -231,7 +231,7 @@ def run_all(robots: list[dict], grid, out: Path, workers: int = 1,
         say(f"{res['group']} {res['label']}: mean {res['mean']:.3f}, worst {res['worst']:.3f}"
             f" (nominal {res['nominal_fitness']}), {res['cpu_seconds']:.1f} s CPU")
 
-    from evorobo.studies.modular.handbuilt import run_each
+    from evorobo.runs.executors import run_each
 
     run_each(todo, _one, workers, report)
     return results
