@@ -61,7 +61,9 @@ def test_merge_causes_takes_the_rerun_readings_from_the_summary():
     base = res["sensitivity"]["baseline"]
     pivot = dict(base, runs_A=20, runs_B=20, incidence_B=[0.3, [0.1, 0.5]])
     claims_base = {r["key"]: r["by_variant"]["baseline"] for r in res["verdicts"]}
-    result = {"claims": {"baseline": claims_base, "pivot": dict(claims_base)},
+    no_data = ("1 noise ratio(s) stored", "no data", {})
+    result = {"claims": {"baseline": dict(claims_base, a_falls=no_data),
+                         "pivot": dict(claims_base, a_falls=no_data)},
               "sensitivity": {"baseline": base, "pivot": pivot}}
     out = st.merge_causes(stored, result, [], "test")
     assert out["causes"]["rerun_variants"] == ["pivot"]
@@ -72,6 +74,9 @@ def test_merge_causes_takes_the_rerun_readings_from_the_summary():
     assert test["nearest"] == "pivot" and "pivot" in out["result"]["reading_test_md"]
     rows = {r["key"]: r for r in out["result"]["verdicts"]}
     assert "pivot" in rows["b_symmetry"]["by_variant"]
+    # a summary at noise 0 alone has no data for the noise trends: the stored claims stay
+    assert rows["a_falls"]["by_variant"]["baseline"][1] == "untestable"
+    assert "pivot" not in rows["a_falls"]["by_variant"]  # nothing stored, nothing measured
     # without rerun readings nothing of the kind is added
     again = st.merge_causes(stored, None, [], "t")
     assert again["result"].get("reading_test") == stored["result"].get("reading_test")

@@ -159,8 +159,11 @@ def merge_causes(stored: dict, result: dict | None, commits: list[str], command:
     database holding the baseline's runs again and the seeded runs; the noise claims from the
     stored texts), every other variant's from its stored texts and sensitivity row
     (`verdicts_stored`), the seeded runs' summaries, the stored landscape's census. Whether the
-    re-run baseline equals the stored one is recorded, as `merge_search` does. `result` None:
-    every claim from the stored texts, the stored seeded runs kept."""
+    re-run baseline equals the stored one is recorded, as `merge_search` does. Other variants
+    the summary analysed (the GP under the readings that reorder B) replace their stored claims
+    and sensitivity rows and are judged by `reading_test`. A claim the summary has no data for
+    (the noise trends of a summary at noise 0) keeps its stored value. `result` None: every
+    claim from the stored texts, the stored seeded runs kept."""
     from evorobo.studies.symmetry import causes
     from evorobo.studies.symmetry import search as ss
     from evorobo.studies.symmetry import variants as sv
@@ -182,15 +185,18 @@ def merge_causes(stored: dict, result: dict | None, commits: list[str], command:
             if got is not None:
                 claims[n][key] = got
     result = result or {}
+    def measured(got: dict) -> dict:  # a summary at noise 0 alone has "no data" for the noise
+        return {k: tuple(v) for k, v in got.items() if v[1] != "no data"}  # trends: kept
+
     new = (result.get("claims") or {}).get("baseline") or {}
-    claims.setdefault("baseline", {}).update({k: tuple(v) for k, v in new.items()})
+    claims.setdefault("baseline", {}).update(measured(new))
     # Other variants the summary analysed (the GP under the readings that reorder B, at 20 runs
     # per case): their measured claims and sensitivity rows replace the stored ones.
     sens = dict(sens)
     rerun = [n for n in (result.get("claims") or {}) if n != "baseline"
              and n not in ("seeded-II", "seeded-I") and (result.get("sensitivity") or {}).get(n)]
     for n in rerun:
-        claims[n] = {k: tuple(v) for k, v in result["claims"][n].items()}
+        claims[n] = {**claims.get(n, {}), **measured(result["claims"][n])}
         sens[n] = result["sensitivity"][n]
     rows = sv.verdicts(claims, "baseline")
     land = ss.load()
