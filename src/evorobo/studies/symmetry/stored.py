@@ -141,8 +141,10 @@ def merge_search(stored: dict, result: dict, commits: list[str], command: str) -
     res["search_md"] = result.get("search_md") or ""
     base_new = (result.get("sensitivity") or {}).get("baseline")
     base_old = (stored["result"].get("sensitivity") or {}).get("baseline")
-    same = json.loads(json.dumps(base_new, default=float)) == json.loads(
-        json.dumps(base_old, default=float)) if base_new and base_old else None
+    def text(v) -> str:  # NaN (stored) and null (summary.json) alike
+        return json.dumps(v, default=float).replace("NaN", "null")
+
+    same = text(base_new) == text(base_old) if base_new and base_old else None
     out = dict(stored)
     out["result"] = res
     out["search_readings"] = {"run_by_commits": commits, "command": command,
@@ -197,7 +199,7 @@ def merge_causes(stored: dict, result: dict | None, commits: list[str], command:
              and n not in ("seeded-II", "seeded-I") and (result.get("sensitivity") or {}).get(n)]
     for n in rerun:
         claims[n] = {**claims.get(n, {}), **measured(result["claims"][n])}
-        sens[n] = result["sensitivity"][n]
+        sens[n] = _nan(result["sensitivity"][n])  # summary.json writes NaN as null
     rows = sv.verdicts(claims, "baseline")
     land = ss.load()
     seeded = result.get("seeded") or res.get("seeded") or {}
@@ -213,26 +215,41 @@ def merge_causes(stored: dict, result: dict | None, commits: list[str], command:
     census = ((land or {}).get("readings", {}).get("default") or {}).get("census") or {}
     res["census_md"] = ss.census_md(census)
     if rerun:
-        from evorobo.studies.symmetry import reading_test as rt
-
         p0 = res["params"]
         res["sensitivity"] = sens
         res["sensitivity_md"] = sv.sensitivity_md(
             sens, chapter, f"Sensitivity: each reading at noise 0 ({p0['population']} x "
                            f"{p0['generations']} generations, top {p0['top_k']} of each run)")
-        test = rt.judge_all(sens, claims, chapter, ["baseline", *rerun])
+    tested = [n for n in rerun if n != "table-class"]  # the baseline's runs classified again
+    if tested:
+        from evorobo.studies.symmetry import reading_test as rt
+
+        test = rt.judge_all(sens, claims, chapter, ["baseline", *tested])
         res["reading_test"] = test
         res["reading_test_md"] = rt.md(test, chapter)
     base_new = (result.get("sensitivity") or {}).get("baseline")
     base_old = sens.get("baseline")
-    same = json.loads(json.dumps(base_new, default=float)) == json.loads(
-        json.dumps(base_old, default=float)) if base_new and base_old else None
+    def text(v) -> str:  # NaN (stored) and null (summary.json) alike
+        return json.dumps(v, default=float).replace("NaN", "null")
+
+    same = text(base_new) == text(base_old) if base_new and base_old else None
     out = dict(stored)
     out["result"] = res
     out["causes"] = {"run_by_commits": commits, "command": command, "rerun_variants": rerun,
                      "baseline_rerun_equals_stored": same, "summarised_at_commit": _commit(),
                      "date": time.strftime("%Y-%m-%d", time.gmtime())}
     return out
+
+
+def _nan(v):
+    """`v` with every None inside replaced by NaN (the stored summary's reading of null)."""
+    if v is None:
+        return float("nan")
+    if isinstance(v, list | tuple):
+        return [_nan(x) for x in v]
+    if isinstance(v, dict):
+        return {k: _nan(x) for k, x in v.items()}
+    return v
 
 
 def seeded_md(seeded: dict, chapter: dict) -> str:
