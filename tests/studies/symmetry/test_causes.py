@@ -231,11 +231,40 @@ def test_c_the_correlation_is_taken_over_runs(r, verdict):
     assert v[1] == verdict
 
 
-def test_merge_causes_recomputes_every_stored_verdict_by_the_new_rules():
+def _unmeasured(stored: dict) -> dict:
+    """The stored summary as if no merge had measured a claim from the elites (every claim then
+    read back from its stored text)."""
+    import copy
+
+    assert stored is not None
+    out = copy.deepcopy(stored)
+    for row in out["result"]["verdicts"]:
+        for v in row["by_variant"].values():
+            if len(v) > 2 and isinstance(v[2], dict):
+                v[2].pop("measured", None)
+    return out
+
+
+def test_a_claim_measured_by_an_earlier_merge_is_kept_by_the_next():
     from evorobo.studies.symmetry import stored as st
 
     stored = st.load()
-    assert stored is not None
+    rows = {r["key"]: r for r in stored["result"]["verdicts"]}
+    fwd = rows["type_i_forward"]["by_variant"]["baseline"]
+    measured = rows["type_i_forward"]["by_variant"]["baseline"][:2]
+    again = {r["key"]: r for r in st.merge_causes(stored, None, [], "t")["result"]["verdicts"]}
+    assert fwd[2].get("measured")  # the stored summary measured it (causes.sh, step 4)
+    assert list(again["type_i_forward"]["by_variant"]["baseline"][:2]) == list(measured)
+    # and an unmeasured claim of the same kind is read from its text: no data
+    plain = {r["key"]: r for r in st.merge_causes(_unmeasured(stored), None, [], "t")[
+        "result"]["verdicts"]}
+    assert plain["type_i_forward"]["base_verdict"] == "no data"
+
+
+def test_merge_causes_recomputes_every_stored_verdict_by_the_new_rules():
+    from evorobo.studies.symmetry import stored as st
+
+    stored = _unmeasured(st.load())
     seeded = {"seeded-II": {"B": {"kind": "II", "runs": 20, "kept_runs": 17, "share": 0.6,
                                   "share_ci": [0.45, 0.75], "fitness": 0.121,
                                   "fitness_ci": [0.11, 0.13], "fitness_elites": 0.15,

@@ -176,19 +176,25 @@ def merge_causes(stored: dict, result: dict | None, commits: list[str], command:
     old: dict[str, dict] = {}
     for row in res.get("verdicts") or []:
         for n, v in (row.get("by_variant") or {}).items():
-            old.setdefault(n, {})[row["key"]] = tuple(v[:2])
+            old.setdefault(n, {})[row["key"]] = tuple(v)
     sens = res.get("sensitivity") or {}
     b0 = ((res.get("noise") or {}).get("B") or {}).get(0, {}).get("incidence")
     claims: dict[str, dict] = {}
     for n, by in old.items():
         claims[n] = {}
         for key in sv.CLAIMS:
-            got = from_stored(key, by.get(key, ("not measured", "no data")), sens.get(n), b0)
+            was = by.get(key, ("not measured", "no data"))
+            if len(was) > 2 and isinstance(was[2], dict) and was[2].get("measured"):
+                claims[n][key] = was  # measured from the elites by an earlier merge: kept
+                continue
+            got = from_stored(key, was[:2], sens.get(n), b0)
             if got is not None:
                 claims[n][key] = got
     result = result or {}
+
     def measured(got: dict) -> dict:  # a summary at noise 0 alone has "no data" for the noise
-        return {k: tuple(v) for k, v in got.items() if v[1] != "no data"}  # trends: kept
+        return {k: (v[0], v[1], {**(v[2] if len(v) > 2 else {}), "measured": True})
+                for k, v in got.items() if v[1] != "no data"}  # trends: the stored ones kept
 
     new = (result.get("claims") or {}).get("baseline") or {}
     claims.setdefault("baseline", {}).update(measured(new))
