@@ -12,7 +12,7 @@ UV_VERSION := 0.13.15
 LOCKVENV := .venv-lock
 LATEST := .venv-latest
 
-.PHONY: install demo test test-latest lock bench lint clean browser
+.PHONY: install demo test test-latest lock bench lint clean browser docs
 
 install: $(STAMP)
 
@@ -71,8 +71,13 @@ bench: install
 browser:
 	@bash tools/ensure-chromium.sh
 
+# The docs site (mkdocs.yml: the guides of docs/ and the API reference from the docstrings) into
+# site/; open site/index.html. --strict: a broken link, anchor or docstring reference fails.
+docs: install
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
+
 lint: install
 	$(BIN)/ruff check src tests bench
 
 clean:
-	rm -rf $(VENV) $(LATEST) $(LOCKVENV) build results report .pytest_cache .ruff_cache
+	rm -rf $(VENV) $(LATEST) $(LOCKVENV) build dist site results report .pytest_cache .ruff_cache
