@@ -16,7 +16,7 @@ nav:
   - Install: install.md
   - Tutorial: tutorial.md
   - Strategies:
-      - strategies.md
+      - Overview: strategies.md
       - CMA-ES: cmaes.md
       - MAP-Elites: map-elites.md
       - NSGA-II: nsga2.md
@@ -30,7 +30,7 @@ nav:
   - Scaling: scaling.md
   - Config keys: config-keys.md
   - API reference:
-      - api/index.md
+      - Overview: api/index.md
       - Tasks: api/tasks.md
       - Configs and runs: api/runs.md
       - Evolution and strategies: api/evolve.md
@@ -65,8 +65,8 @@ plugins:
             separate_signature: true
             show_signature_annotations: true
             filters: ["!^_"]
-            show_if_no_docstring: true
-            heading_level: 2
+            show_if_no_docstring: false
+            heading_level: 3
 # Every link and anchor must lead somewhere (`mkdocs build --strict` fails on these warnings).
 validation:
   links:
