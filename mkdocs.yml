@@ -6,6 +6,9 @@ docs_dir: docs
 site_dir: site
 # plain file links (page.html), so that the built site also opens from the file system
 use_directory_urls: false
+# the studies' stored tables (docs/figures/**/*.md): pages the guides link to, not in the nav
+not_in_nav: |
+  /figures/
 theme:
   name: material
   features:
