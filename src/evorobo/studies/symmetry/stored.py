@@ -141,8 +141,10 @@ def merge_search(stored: dict, result: dict, commits: list[str], command: str) -
     res["search_md"] = result.get("search_md") or ""
     base_new = (result.get("sensitivity") or {}).get("baseline")
     base_old = (stored["result"].get("sensitivity") or {}).get("baseline")
-    same = json.loads(json.dumps(base_new, default=float)) == json.loads(
-        json.dumps(base_old, default=float)) if base_new and base_old else None
+    def text(v) -> str:  # NaN (stored) and null (summary.json) alike
+        return json.dumps(v, default=float).replace("NaN", "null")
+
+    same = text(base_new) == text(base_old) if base_new and base_old else None
     out = dict(stored)
     out["result"] = res
     out["search_readings"] = {"run_by_commits": commits, "command": command,
@@ -159,8 +161,11 @@ def merge_causes(stored: dict, result: dict | None, commits: list[str], command:
     database holding the baseline's runs again and the seeded runs; the noise claims from the
     stored texts), every other variant's from its stored texts and sensitivity row
     (`verdicts_stored`), the seeded runs' summaries, the stored landscape's census. Whether the
-    re-run baseline equals the stored one is recorded, as `merge_search` does. `result` None:
-    every claim from the stored texts, the stored seeded runs kept."""
+    re-run baseline equals the stored one is recorded, as `merge_search` does. Other variants
+    the summary analysed (the GP under the readings that reorder B) replace their stored claims
+    and sensitivity rows and are judged by `reading_test`. A claim the summary has no data for
+    (the noise trends of a summary at noise 0) keeps its stored value. `result` None: every
+    claim from the stored texts, the stored seeded runs kept."""
     from evorobo.studies.symmetry import causes
     from evorobo.studies.symmetry import search as ss
     from evorobo.studies.symmetry import variants as sv
@@ -171,19 +176,36 @@ def merge_causes(stored: dict, result: dict | None, commits: list[str], command:
     old: dict[str, dict] = {}
     for row in res.get("verdicts") or []:
         for n, v in (row.get("by_variant") or {}).items():
-            old.setdefault(n, {})[row["key"]] = tuple(v[:2])
+            old.setdefault(n, {})[row["key"]] = tuple(v)
     sens = res.get("sensitivity") or {}
     b0 = ((res.get("noise") or {}).get("B") or {}).get(0, {}).get("incidence")
     claims: dict[str, dict] = {}
     for n, by in old.items():
         claims[n] = {}
         for key in sv.CLAIMS:
-            got = from_stored(key, by.get(key, ("not measured", "no data")), sens.get(n), b0)
+            was = by.get(key, ("not measured", "no data"))
+            if len(was) > 2 and isinstance(was[2], dict) and was[2].get("measured"):
+                claims[n][key] = was  # measured from the elites by an earlier merge: kept
+                continue
+            got = from_stored(key, was[:2], sens.get(n), b0)
             if got is not None:
                 claims[n][key] = got
     result = result or {}
+
+    def measured(got: dict) -> dict:  # a summary at noise 0 alone has "no data" for the noise
+        return {k: (v[0], v[1], {**(v[2] if len(v) > 2 else {}), "measured": True})
+                for k, v in got.items() if v[1] != "no data"}  # trends: the stored ones kept
+
     new = (result.get("claims") or {}).get("baseline") or {}
-    claims.setdefault("baseline", {}).update({k: tuple(v) for k, v in new.items()})
+    claims.setdefault("baseline", {}).update(measured(new))
+    # Other variants the summary analysed (the GP under the readings that reorder B, at 20 runs
+    # per case): their measured claims and sensitivity rows replace the stored ones.
+    sens = dict(sens)
+    rerun = [n for n in (result.get("claims") or {}) if n != "baseline"
+             and n not in ("seeded-II", "seeded-I") and (result.get("sensitivity") or {}).get(n)]
+    for n in rerun:
+        claims[n] = {**claims.get(n, {}), **measured(result["claims"][n])}
+        sens[n] = _nan(result["sensitivity"][n])  # summary.json writes NaN as null
     rows = sv.verdicts(claims, "baseline")
     land = ss.load()
     seeded = result.get("seeded") or res.get("seeded") or {}
@@ -198,16 +220,42 @@ def merge_causes(stored: dict, result: dict | None, commits: list[str], command:
     res["seeded_md"] = seeded_md(seeded, chapter)
     census = ((land or {}).get("readings", {}).get("default") or {}).get("census") or {}
     res["census_md"] = ss.census_md(census)
+    if rerun:
+        p0 = res["params"]
+        res["sensitivity"] = sens
+        res["sensitivity_md"] = sv.sensitivity_md(
+            sens, chapter, f"Sensitivity: each reading at noise 0 ({p0['population']} x "
+                           f"{p0['generations']} generations, top {p0['top_k']} of each run)")
+    tested = [n for n in rerun if n != "table-class"]  # the baseline's runs classified again
+    if tested:
+        from evorobo.studies.symmetry import reading_test as rt
+
+        test = rt.judge_all(sens, claims, chapter, ["baseline", *tested])
+        res["reading_test"] = test
+        res["reading_test_md"] = rt.md(test, chapter)
     base_new = (result.get("sensitivity") or {}).get("baseline")
     base_old = sens.get("baseline")
-    same = json.loads(json.dumps(base_new, default=float)) == json.loads(
-        json.dumps(base_old, default=float)) if base_new and base_old else None
+    def text(v) -> str:  # NaN (stored) and null (summary.json) alike
+        return json.dumps(v, default=float).replace("NaN", "null")
+
+    same = text(base_new) == text(base_old) if base_new and base_old else None
     out = dict(stored)
     out["result"] = res
-    out["causes"] = {"run_by_commits": commits, "command": command,
+    out["causes"] = {"run_by_commits": commits, "command": command, "rerun_variants": rerun,
                      "baseline_rerun_equals_stored": same, "summarised_at_commit": _commit(),
                      "date": time.strftime("%Y-%m-%d", time.gmtime())}
     return out
+
+
+def _nan(v):
+    """`v` with every None inside replaced by NaN (the stored summary's reading of null)."""
+    if v is None:
+        return float("nan")
+    if isinstance(v, list | tuple):
+        return [_nan(x) for x in v]
+    if isinstance(v, dict):
+        return {k: _nan(x) for k, x in v.items()}
+    return v
 
 
 def seeded_md(seeded: dict, chapter: dict) -> str:
@@ -336,7 +384,8 @@ def _merge_causes_main(argv: list[str]) -> int:
             print(f"symmetry_stored: {exc}", file=sys.stderr)
             return 2
     rerun = bool(((result or {}).get("claims") or {}).get("baseline"))
-    command = ("evorobo study symmetry --variant baseline,seeded-II,seeded-I --noise 0 "
+    analysed = ",".join((result or {}).get("claims") or {})
+    command = (f"evorobo study symmetry --variant {analysed} --noise 0 --runs 20 "
                "--analyse-only (docs/figures/symmetry/scripts/causes.sh)" if rerun else
                "evorobo study symmetry --variant seeded-II,seeded-I --noise 0 (its summary; "
                "every other claim from the stored texts)" if result else
