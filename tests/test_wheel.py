@@ -26,7 +26,8 @@ Design (no network, and short enough for the suite):
   ant's trails and player and the report's static files, into a database and a report in the
   temporary folder). The whole `reproduce --quick` (three studies) takes minutes in a fresh
   environment, as the Numba kernels compile there for the first time (the cache lives beside
-  the installed sources); one study keeps this at about a minute and a half.
+  the installed sources); one study takes 70-150 s, so that run is marked slow: `make bench`
+  runs it, `make test` runs the rest (the install, the data, the metadata, `--version`).
 """
 
 from __future__ import annotations
@@ -138,6 +139,7 @@ def test_the_wheel_metadata_names_the_dependencies(wheel):
     assert "No broken requirements" in out.stdout
 
 
+@pytest.mark.slow  # 70-150 s (the kernels compile afresh in the clean venv): `make bench` runs it
 @pytest.mark.timeout(900)
 def test_reproduce_quick_runs_from_the_wheel(wheel):
     tmp = wheel["tmp"]
