@@ -7,6 +7,8 @@ The names a user needs, importable from here (each is loaded on first use):
 - configs and runs: `load_config`, `resolve_config`, `run_experiment`, `run_segment`, `Store`,
   `EvolutionParams`, `build_report`;
 - your own evaluator (ask/tell): `AskTell`;
+- per-generation callbacks and trackers: `Stop`, `RunInfo`, `loggers` (TensorBoard, MLflow,
+  W&B; docs/loggers.md);
 - genomes: `Primitive`, `PrimitiveSet`, `GPSpace`, `FSMSpace`, `VectorSpace`.
 
 See docs/tutorial.md and docs/architecture.md.
@@ -32,6 +34,9 @@ _NAMES = {
     "UserError": "evorobo.errors",
     "run_experiment": "evorobo.runs.batch",
     "AskTell": "evorobo.runs.asktell",
+    "Stop": "evorobo.evolve.callbacks",
+    "RunInfo": "evorobo.evolve.callbacks",
+    "loggers": "evorobo.loggers",
     "Store": "evorobo.runs.store",
     "build_report": "evorobo.studies.pages",
     "Primitive": "evorobo.genomes.gp",

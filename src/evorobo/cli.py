@@ -26,6 +26,7 @@ AREAS = [
     "evorobo.tasks.cli",
     "evorobo.studies.cli",
     "evorobo.studies.pages",
+    "evorobo.loggers.cli",
 ]
 
 

@@ -73,21 +73,41 @@ def run_rng(experiment_seed: int, run_index: int) -> np.random.Generator:
 
 
 def advance(config: dict, problem: Problem, run_index: int, checkpoint: dict | None,
-            max_generations: int, chunks=None) -> dict:
+            max_generations: int, chunks=None, *, callbacks=(), stop_at: int | None = None
+            ) -> dict:
     """Run up to `max_generations` (>= 1) more generations of run `run_index` of `problem` (the
     resolved `config`'s; generation 0, the initial population, counts as one), from `checkpoint`
     or from the start when it is None. Returns generations (records), checkpoint, finished,
-    final (`evorobo.tasks.resolve.run_segment` builds the Problem and calls this)."""
+    final (`evorobo.tasks.resolve.run_segment` builds the Problem and calls this).
+    `callbacks` (`evorobo.evolve.callbacks`) are called after each generation; `stop_at`: end
+    the run after that generation with the reason "callback" (how the batch runner replays a
+    callback's stop in a worker)."""
+    from evorobo.evolve import callbacks as cbs
     from evorobo.evolve import stops, strategy
 
     params = evolution_params(config)
     drv = strategy.get(params.strategy, config)  # the loop module itself for "ga"
     records = []
+    maximize = loop.direction(problem, params) if callbacks else None
+
+    def after(state, rec):
+        if stop_at is not None and int(rec["generation"]) >= stop_at:
+            stops.by_callback(state)
+        if callbacks:
+            info = cbs.RunInfo(str(config["experiment"]["name"]), int(run_index),
+                               int(rec["generation"]), int(state.evaluations),
+                               cbs.better(None, state.best_fitness, maximize), maximize)
+            if cbs.call(callbacks, cbs.stored_record(rec), info) is not None:
+                stops.by_callback(state)
+            if state.finished:
+                cbs.run_ended(callbacks, info)
+
     if checkpoint is None:
         rng = run_rng(config["experiment"]["seed"], run_index)
         t = time.perf_counter()
         state, rec = drv.init(problem, params, rng, chunks)
         stops.after(params, None, state, time.perf_counter() - t, rec)
+        after(state, rec)
         records.append(rec)
     else:
         state = drv.from_checkpoint(problem, checkpoint)
@@ -96,6 +116,7 @@ def advance(config: dict, problem: Problem, run_index: int, checkpoint: dict | N
         new, rec = drv.step(problem, params, state, chunks)
         stops.after(params, state, new, time.perf_counter() - t, rec)
         state = new
+        after(state, rec)
         records.append(rec)
     return segment_result(problem, params, state, records, drv)
 

@@ -8,7 +8,9 @@ stops where an uninterrupted one does: `stale`, generations in a row without pro
 `seconds`, the wall seconds computed (only with `max_seconds`), and `reason`, the stop that ended
 the run. Without these keys `state.stops` stays None and checkpoints are as they were. The
 evaluation budget and stagnation are deterministic; a wall-time stop is not (it depends on the
-machine), which is why the reason is stored: a run stopped by time is marked so.
+machine), which is why the reason is stored: a run stopped by time is marked so. A run ended by
+a per-generation callback (`evorobo.Stop`, see `evorobo.evolve.callbacks`) has the reason
+"callback" (`by_callback`), stored and shown the same way.
 
 Progress, for stagnation, is what each strategy improves: the best fitness so far (GA, CMA-ES);
 a hypervolume of the front larger than any before (NSGA-II, whose best single fitness means
@@ -22,6 +24,7 @@ from __future__ import annotations
 import math
 
 REASONS = ("max_evaluations", "stagnation", "max_seconds")
+CALLBACK = "callback"  # the reason of a run a callback ended (evorobo.evolve.callbacks)
 
 
 def active(params) -> bool:
@@ -75,6 +78,15 @@ def after(params, prev, state, seconds: float, record: dict | None = None) -> No
             state.finished = True
             s["reason"] = reason
     state.stops = s or None
+
+
+def by_callback(state) -> None:
+    """End the run after this generation because a callback said so (`evorobo.Stop`), unless it
+    has finished by itself: `state.finished`, and the reason "callback" in `state.stops`."""
+    if state.finished:
+        return
+    state.finished = True
+    state.stops = {**(state.stops or {}), "reason": CALLBACK}
 
 
 def reason(state) -> str | None:

@@ -148,7 +148,8 @@ def _runs_part(e: ExperimentView, w: Writer) -> str:
         notes_runs.append(f"{e.non_finite:,} NaN or infinite scores ({rule}; "
                           f"<code>evolution.non_finite</code>).")
     if e.stopped:  # evorobo.evolve.stops: the reason each such run ended
-        said = ", ".join(f"{n} by <code>evolution.{why}</code>" for why, n in e.stopped.items())
+        said = ", ".join(f"{n} by a callback" if why == "callback" else
+                         f"{n} by <code>evolution.{why}</code>" for why, n in e.stopped.items())
         timed = (" (a wall-time limit: those results depend on the machine)"
                  if "max_seconds" in e.stopped else "")
         notes_runs.append(f"Runs ended before their last generation: {said}{timed}.")

@@ -138,13 +138,50 @@ class AskTellRun:
 
         now = time.perf_counter()
         stops.after(self._owner.params, self.state, state, now - self._tick, record)
+        failed = self._callbacks(state, record)
         self._tick = now
         self.state, self._asked, self._given = state, None, False
         self._records.append(record)
-        if (state.finished or len(self._records) >= self._owner.segment
+        if (state.finished or failed is not None or len(self._records) >= self._owner.segment
                 or now - self._clock[0] >= self._owner.commit_seconds):
             self.commit()
+        if failed is not None:
+            from evorobo.display import shown
+
+            raise type(failed)(
+                f"experiment {shown(self._owner.config['experiment']['name'])!r}, run "
+                f"{self.index}, generation {state.generation}: {failed}; the generation told "
+                f"is stored and the run is resumable (open the experiment again without the "
+                f"callback, or with it fixed)") from failed.__cause__
+        if state.finished and self._owner.callbacks:
+            from evorobo.evolve import callbacks as cbs
+
+            cbs.run_ended(self._owner.callbacks, self._info(state))
         return record
+
+    def _info(self, state):
+        from evorobo.evolve import callbacks as cbs
+
+        o = self._owner
+        return cbs.RunInfo(str(o.config["experiment"]["name"]), self.index, int(state.generation),
+                           int(state.evaluations), cbs.better(None, state.best_fitness,
+                                                              o.maximize), o.maximize)
+
+    def _callbacks(self, state, record):
+        """Call the experiment's callbacks for the generation just told (a `Stop` ends the
+        run there); their error, or None."""
+        if not self._owner.callbacks:
+            return None
+        from evorobo.evolve import callbacks as cbs
+        from evorobo.evolve import stops
+
+        try:
+            stop = cbs.call(self._owner.callbacks, cbs.stored_record(record), self._info(state))
+        except cbs.CallbackError as exc:
+            return exc
+        if stop is not None:
+            stops.by_callback(state)
+        return None
 
     def commit(self) -> None:
         """Store what was told since the last commit (records, elites, the checkpoint)."""
@@ -197,17 +234,23 @@ class AskTell:
     resuming with other code is refused unless `allow_changed_code` (recorded). The runs are
     recorded as scored by your own evaluator: `evorobo run` refuses to add runs to the
     experiment, and an AskTell refuses to add runs to one `evorobo run` scored.
+    `callbacks`: called after each generation told, with its record and the run
+    (`evorobo.evolve.callbacks`; `evorobo.Stop` ends the run, stored as the reason "callback");
+    one that raises makes `tell` raise one line, the generation told being stored; their
+    `close()` is called by `close`.
     """
 
     def __init__(self, config: dict, db=STANDARD_DB, segment: int = SEGMENT_GENERATIONS,
                  lease_seconds: float | None = None, allow_changed_code: bool = False,
-                 commit_seconds: float = COMMIT_SECONDS):
+                 commit_seconds: float = COMMIT_SECONDS, callbacks=None):
+        from evorobo.evolve import callbacks as cbs
         from evorobo.evolve.api import evolution_params
         from evorobo.runs import batch, provenance
         from evorobo.runs.holders import holder_id
         from evorobo.runs.store import Store
         from evorobo.tasks.resolve import check_run, resolve_config
 
+        self.callbacks = cbs.check(callbacks)
         if segment < 1:
             raise UserError(f"segment: must be at least 1, got {segment}")
         if not commit_seconds >= 0:
@@ -216,6 +259,9 @@ class AskTell:
         self.config = resolve_config(config)
         self.problem = check_run(self.config, own_evaluator=True)
         self.params = evolution_params(self.config)
+        from evorobo.evolve.loop import direction
+
+        self.maximize = direction(self.problem, self.params)
         from evorobo.runs import memory  # before the store: a run that cannot fit changes nothing
 
         memory.check_config(self.config, self.problem)
@@ -286,6 +332,10 @@ class AskTell:
             finally:
                 self.store.close()
                 self.store = None
+                if self.callbacks:
+                    from evorobo.evolve import callbacks as cbs
+
+                    cbs.close(self.callbacks)
 
     def __enter__(self):
         return self

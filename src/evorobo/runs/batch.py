@@ -187,6 +187,7 @@ def run_experiment(
     lease_seconds: float = LEASE_SECONDS,
     segment=None,
     allow_changed_code: bool = False,
+    callbacks=None,
 ) -> int:
     """Run (or resume) every run of the experiment described by the resolved ``config``.
 
@@ -194,7 +195,16 @@ def run_experiment(
     ``segment`` replaces ``evorobo.tasks.resolve.run_segment`` (tests); it must be importable by
     the workers. The task's code is recorded with the experiment; resuming it with other code
     is refused unless ``allow_changed_code`` (`Store.ensure_experiment`).
+
+    ``callbacks``: called after each generation with its record and the run
+    (`evorobo.evolve.callbacks`): they may end a run (`evorobo.Stop`, stored as the reason
+    "callback"); one that raises ends the call with one line and the run resumable. They are
+    not part of the experiment. Their optional `close()` is called when this call returns or
+    fails; a `segment` replacement must take ``stop_at=`` for a callback to stop a run.
     """
+    from evorobo.evolve import callbacks as cbs
+
+    callbacks = cbs.check(callbacks)
     if segment_generations < 1:
         raise UserError(f"--segment: must be at least 1, got {segment_generations}")
     kind = (config.get("task") or {}).get("kind")
@@ -242,7 +252,9 @@ def run_experiment(
     holder = holder_id()
     heartbeat = progress = exp_id = None
     aborted = False
-    inflight: dict = {}  # future -> (run index, checkpoint, tries)
+    inflight: dict = {}  # future -> (run index, checkpoint, tries, stop_at)
+    hooks = None  # the callbacks' side (callback_runs.RunnerCallbacks)
+    closing = None  # an error of a callback's close()
     numba = [0.0]  # seconds the workers spent compiling (or loading) Numba kernels
     try:
         from evorobo.runs import provenance
@@ -283,17 +295,32 @@ def run_experiment(
         planned = _planned_generations(config) or 0
         gens_done = max(gens_done, done * planned)
         progress.initial(done, gens_done, successes, lo, hi)
+        if callbacks:
+            from evorobo.runs.callback_runs import RunnerCallbacks
 
-        def submit(idx, checkpoint, tries=0):
-            fut = ex.submit(fn, config, idx, checkpoint, segment_generations)
-            inflight[fut] = (idx, checkpoint, tries)
+            hooks = RunnerCallbacks(callbacks, config, maximize if problem is not None
+                                    else _direction(config), db)
+
+        def submit(idx, checkpoint, tries=0, stop_at=None):
+            if stop_at is None:
+                fut = ex.submit(fn, config, idx, checkpoint, segment_generations)
+            else:  # a callback's stop, replayed: up to that generation, then finished
+                import functools
+
+                first = int(checkpoint["meta"]["generation"]) + 1 if checkpoint else 0
+                fut = ex.submit(functools.partial(fn, stop_at=stop_at), config, idx, checkpoint,
+                                stop_at - first + 1)
+            inflight[fut] = (idx, checkpoint, tries, stop_at)
 
         while True:
             while len(inflight) < ex.slots:
                 idx = store.claim(exp_id, holder, lease_seconds, n_runs)
                 if idx is None:
                     break
-                submit(idx, _resumable(store, exp_id, idx, problem, config, checked))
+                ckpt = _resumable(store, exp_id, idx, problem, config, checked)
+                if hooks is not None:
+                    hooks.start(idx, ckpt)
+                submit(idx, ckpt)
             if not inflight:
                 counts = store.run_counts(exp_id, below=n_runs)
                 progress.others(counts["done"])
@@ -302,7 +329,7 @@ def run_experiment(
                 time.sleep(POLL_SECONDS)  # other commands hold the rest: wait, take over
                 continue
             for fut in ex.wait(list(inflight), POLL_SECONDS):
-                idx, checkpoint, tries = inflight.pop(fut)
+                idx, checkpoint, tries, stop_at = inflight.pop(fut)
                 try:
                     result, wall, cpu = fut.result()
                 except Exception as exc:
@@ -315,13 +342,20 @@ def run_experiment(
                     if gone is not None:
                         raise gone from None
                     if ex.retryable(exc) and tries < MAX_RETRIES:
-                        submit(idx, checkpoint, tries + 1)
+                        submit(idx, checkpoint, tries + 1, stop_at)
                         continue
                     if isinstance(exc, UserError) and not isinstance(exc, EvaluationError):
                         raise
                     raise segment_failed(exc, db, config, idx, checkpoint,
                                          ex.died(exc, tries)) from None
                 numba[0] += float(result.get("numba_seconds", 0.0) or 0.0)
+                if hooks is not None and stop_at is None:  # before anything is stored
+                    k = hooks.segment(idx, result)
+                    gens = result["generations"]
+                    if k is not None and not (result["finished"]
+                                              and k == int(gens[-1]["generation"])):
+                        submit(idx, checkpoint, 0, k)
+                        continue
                 if not store.commit_segment(exp_id, idx, holder, result, wall, lease_seconds,
                                             cpu):
                     continue  # lost the claim (lease expired): the new holder redoes it
@@ -330,6 +364,8 @@ def run_experiment(
                 if result["finished"]:
                     final = result["final"]
                     progress.run_done(int(final["generations_run"]), final)
+                    if hooks is not None:
+                        hooks.ended(idx)
                 else:
                     submit(idx, store.load_checkpoint(exp_id, idx))
     except BaseException:
@@ -352,6 +388,11 @@ def run_experiment(
                 pass
         if progress is not None:
             progress.close()
+        if callbacks:
+            try:
+                cbs.close(callbacks)
+            except UserError as exc:  # raised once everything is released (not over an error)
+                closing = exc
         try:
             if exp_id is not None:
                 store.release(exp_id, holder)
@@ -363,6 +404,8 @@ def run_experiment(
                 from evorobo.runs.evalpool import close_pools
 
                 close_pools(abort=aborted)  # this process's evaluation helpers (--workers 1)
+    if closing is not None:
+        raise closing
     if not quiet:
         _summary(db, exp_id, numba[0])
     return exp_id

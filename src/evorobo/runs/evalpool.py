@@ -47,18 +47,21 @@ HELPER_RETRIES = 2  # a chunk whose helper died is scored again this often, then
 
 
 # -- the segment function ----------------------------------------------------------------------
-def segment(config: dict, run_index: int, checkpoint, max_generations: int) -> dict:
+def segment(config: dict, run_index: int, checkpoint, max_generations: int,
+            stop_at: int | None = None) -> dict:
     """`evorobo.tasks.resolve.run_segment`, each generation scored on `experiment.eval_workers`
     processes. The result carries `helper_cpu_seconds` (the helpers' CPU time, compilation
     excluded), `numba_seconds` (compilation in the helpers) and `wait_seconds` (wall time this
-    process waited for helpers that were compiling)."""
+    process waited for helpers that were compiling). `stop_at`: end the run after that
+    generation, as a callback's `evorobo.Stop` did (`run_segment`)."""
     from evorobo.tasks.resolve import run_segment
 
     n = int(config["experiment"].get("eval_workers", 1))
     if n <= 1:
-        return run_segment(config, run_index, checkpoint, max_generations)
+        return run_segment(config, run_index, checkpoint, max_generations, stop_at=stop_at)
     chunks = DaskChunks(config, n) if _on_dask_worker() else LocalChunks(config, n)
-    result = run_segment(config, run_index, checkpoint, max_generations, chunks)
+    result = run_segment(config, run_index, checkpoint, max_generations, chunks,
+                         stop_at=stop_at)
     result["helper_cpu_seconds"] = chunks.cpu
     result["numba_seconds"] = chunks.numba
     result["wait_seconds"] = chunks.wait

@@ -148,15 +148,20 @@ def check_run(config: dict, problem: Problem | None = None, own_evaluator: bool 
 
 
 def run_segment(config: dict, run_index: int, checkpoint: dict | None,
-                max_generations: int, chunks=None) -> dict:
+                max_generations: int, chunks=None, *, callbacks=None,
+                stop_at: int | None = None) -> dict:
     """Run up to `max_generations` more generations of run `run_index` (generation 0, the initial
     population, counts as one). Returns generations (records), checkpoint, finished, final.
     `chunks` (a `evorobo.evolve.evaluation.ChunkMap`): score each generation in chunks on other
-    processes (the same results)."""
+    processes (the same results). `callbacks`: called after each generation with its record
+    and the run (`evorobo.evolve.callbacks`; `evorobo.Stop` ends the run there); `stop_at`: end
+    the run after that generation as a callback would."""
     if max_generations < 1:
         raise ValueError("max_generations must be >= 1")
+    from evorobo.evolve.callbacks import check
+
     return api.advance(config, build_problem(config), run_index, checkpoint, max_generations,
-                       chunks)
+                       chunks, callbacks=check(callbacks), stop_at=stop_at)
 
 
 def evaluate_chunk(config: dict, pop, generation: int, seed: int, index):

@@ -1,0 +1,31 @@
+"""Loggers: callbacks that write each generation's numbers to an experiment tracker.
+
+    import evorobo
+    from evorobo.loggers import TensorBoardLogger
+
+    with TensorBoardLogger("runs/tb") as tb:
+        evorobo.run_experiment(config, "results/x.db", callbacks=[tb])
+
+A logger (`Logger`) is a per-generation callback (`evorobo.evolve.callbacks`) that writes the
+generation's scalars (best, mean, median, worst, evaluations and each of the strategy's metrics:
+CMA-ES's sigma, NSGA-II's hypervolume, MAP-Elites' coverage and QD score) at the generation as
+the step, one tracker run per evorobo run, keyed by the experiment's name and the run's index.
+`evorobo log --db X --to tensorboard|mlflow|wandb DIR` writes the same for runs already stored
+(`replay`). Each adapter imports its library when it is made; a missing library is a one-line
+error naming the extra to install (`pip install 'evorobo[tensorboard]'`). See docs/loggers.md.
+"""
+
+from evorobo._lazy import lazy
+
+_NAMES = {
+    "Logger": "evorobo.loggers.base",
+    "scalars": "evorobo.loggers.base",
+    "TensorBoardLogger": "evorobo.loggers.tensorboard_logger",
+    "MLflowLogger": "evorobo.loggers.mlflow_logger",
+    "WandbLogger": "evorobo.loggers.wandb_logger",
+    "TRACKERS": "evorobo.loggers.base",
+    "make_logger": "evorobo.loggers.base",
+    "replay": "evorobo.loggers.replay",
+}
+__all__ = list(_NAMES)
+__getattr__, __dir__ = lazy(__name__, _NAMES)

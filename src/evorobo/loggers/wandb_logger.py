@@ -1,0 +1,55 @@
+"""Weights & Biases, offline: one W&B run per evorobo run (`project`, grouped by the experiment,
+named `EXPERIMENT/run-INDEX`, its config the experiment's name and the run's index), each
+generation logged at its step. Offline only (`mode="offline"`, nothing sent): the runs are files
+under `DIR/wandb/offline-run-*`; `wandb sync DIR/wandb/offline-run-*` uploads them later if you
+want."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from evorobo.loggers.base import Logger, require
+
+
+class WandbLogger(Logger):
+    """Writes each generation's scalars to offline W&B runs under `folder`."""
+
+    tracker = "wandb"
+
+    def __init__(self, folder, project: str = "evorobo"):
+        require("wandb")
+        self.folder = Path(folder)
+        self.project = str(project)
+        self._runs: dict = {}
+
+    def _run(self, experiment: str, run: int):
+        key = (experiment, int(run))
+        r = self._runs.get(key)
+        if r is None:
+            import wandb
+
+            self.folder.mkdir(parents=True, exist_ok=True)
+            settings = wandb.Settings(mode="offline", silent=True, console="off",
+                                      x_disable_stats=True, disable_git=True, save_code=False)
+            r = self._runs[key] = wandb.init(
+                project=self.project, dir=str(self.folder), group=experiment,
+                name=f"{experiment}/run-{int(run)}", job_type="evorobo",
+                config={"experiment": experiment, "run": int(run)}, settings=settings,
+                reinit="create_new", mode="offline")
+        return r
+
+    def write(self, experiment: str, run: int, step: int, values: dict[str, float]) -> None:
+        self._run(experiment, run).log(dict(values), step=int(step))
+
+    def end(self, experiment: str, run: int) -> None:
+        r = self._runs.pop((experiment, int(run)), None)
+        if r is not None:
+            r.finish()
+
+    def close(self) -> None:
+        for key in list(self._runs):
+            self.end(*key)
+        if "wandb" in __import__("sys").modules:
+            import wandb
+
+            wandb.teardown()  # the wandb-core service this process started ends with it
