@@ -24,6 +24,7 @@ FLOORS = [
     ("evolve", ["evorobo.evolve"]),
     ("tasks", ["evorobo.tasks"]),
     ("runs", ["evorobo.runs"]),
+    ("loggers", ["evorobo.loggers"]),
     ("stats", ["evorobo.stats"]),
     ("bench", ["evorobo.bench"]),
     ("report", ["evorobo.report"]),
@@ -218,7 +219,7 @@ def test_no_special_cases_left():
     # each package is one floor, whole (no module of one package sits on another's floor), and
     # the allow-lists are empty
     packages = [(n, p) for n, p in FLOORS if modules().get(f"evorobo.{n}", (None, False))[1]]
-    assert len(packages) == 8 and all(p == [f"evorobo.{n}"] for n, p in packages)
+    assert len(packages) == 9 and all(p == [f"evorobo.{n}"] for n, p in packages)
     assert KNOWN_UPWARD == set() and REPORT_TASK_IMPORTS == set()
 
 

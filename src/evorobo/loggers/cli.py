@@ -25,6 +25,7 @@ def register(commands, bench, study) -> None:
     p.add_argument("--experiment", action="append", default=None, metavar="NAME",
                    help="only this experiment (repeat for more; default: all)")
     options.add_quiet(p)
+    options.add_json(p, "what was written: runs, generations, experiments")
     p.set_defaults(func=_log)
 
 
@@ -48,7 +49,9 @@ def _log(args: argparse.Namespace) -> int:
         from evorobo.runs.store import describe_db_error
 
         raise UserError(f"{args.db}: {describe_db_error(exc)}") from None
-    if not args.quiet:
+    if args.json:
+        print(options.dumps({"tracker": tracker, "dir": str(where), **out}))
+    elif not args.quiet:
         print(f"wrote {out['runs']} runs ({out['generations']} generations) of "
               f"{out['experiments']} experiments to {tracker} {where}", file=sys.stderr)
     return 0

@@ -299,7 +299,7 @@ def run_experiment(
             from evorobo.runs.callback_runs import RunnerCallbacks
 
             hooks = RunnerCallbacks(callbacks, config, maximize if problem is not None
-                                    else _direction(config), db)
+                                    else _direction(config), errors_log(db))
 
         def submit(idx, checkpoint, tries=0, stop_at=None):
             if stop_at is None:

@@ -21,8 +21,8 @@ from evorobo.evolve import callbacks as cbs
 class RunnerCallbacks:
     """The runner's side of the callbacks of one `run_experiment` call."""
 
-    def __init__(self, callbacks: tuple, config: dict, maximize: bool | None, db: Path):
-        self.callbacks, self.maximize, self.db = callbacks, maximize, Path(db)
+    def __init__(self, callbacks: tuple, config: dict, maximize: bool | None, log: Path):
+        self.callbacks, self.maximize, self.log = callbacks, maximize, Path(log)
         self.name = str(config["experiment"]["name"])
         self.best: dict[int, float | None] = {}
         self.last: dict[int, cbs.RunInfo] = {}
@@ -61,10 +61,9 @@ class RunnerCallbacks:
         import traceback
 
         from evorobo.display import shown
-        from evorobo.runs.batch import errors_log
 
         first, last = int(gens[0]["generation"]), int(gens[-1]["generation"])
-        log = errors_log(self.db)
+        log = self.log
         head = (f"== {time.strftime('%Y-%m-%d %H:%M:%S')} experiment {self.name!r}, run {idx}, "
                 f"generation {g}: {exc}\n")
         cause = exc.__cause__ if exc.__cause__ is not None else exc
