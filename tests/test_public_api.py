@@ -13,7 +13,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = [*sorted((ROOT / "docs").glob("*.md")), ROOT / "README.md"]
 PACKAGES = ["evorobo", "evorobo.genomes", "evorobo.evolve", "evorobo.tasks", "evorobo.runs",
-            "evorobo.stats", "evorobo.report", "evorobo.studies"]
+            "evorobo.stats", "evorobo.report", "evorobo.studies", "evorobo.loggers"]
 FENCE = re.compile(r"^```.*?^```", re.S | re.M)
 
 

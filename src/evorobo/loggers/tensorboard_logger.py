@@ -17,7 +17,7 @@ class TensorBoardLogger(Logger):
 
     def __init__(self, logdir):
         require("tensorboard")
-        self.logdir = Path(logdir)
+        self.logdir = Path(logdir).resolve()
         self._writers: dict = {}
 
     def folder(self, experiment: str, run: int) -> Path:

@@ -18,7 +18,7 @@ class WandbLogger(Logger):
 
     def __init__(self, folder, project: str = "evorobo"):
         require("wandb")
-        self.folder = Path(folder)
+        self.folder = Path(folder).resolve()  # absolute: W&B's service has a cwd of its own
         self.project = str(project)
         self._runs: dict = {}
 
@@ -47,9 +47,7 @@ class WandbLogger(Logger):
             r.finish()
 
     def close(self) -> None:
+        # W&B's service process ends with this process (wandb's own exit hook); it is not torn
+        # down here, where it may serve W&B runs of the caller's own
         for key in list(self._runs):
             self.end(*key)
-        if "wandb" in __import__("sys").modules:
-            import wandb
-
-            wandb.teardown()  # the wandb-core service this process started ends with it
