@@ -26,6 +26,18 @@ RAW = {"experiment": {"name": "cb", "runs": 2, "seed": 3}, "task": {"kind": TASK
        "evolution": {"population": 12, "generations": 7, "mutation": 0.6, "crossover": 0.3}}
 
 
+@pytest.fixture(scope="module", autouse=True)
+def installed_once():
+    """The installed distributions read once for the module, not at each run_experiment (the
+    provenance's scan of the environment; the same answer, a second less per call)."""
+    import importlib.metadata
+
+    found = importlib.metadata.packages_distributions()
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(importlib.metadata, "packages_distributions", lambda: found)
+        yield
+
+
 class Recorder:
     def __init__(self, stop_at=None, raise_at=None):
         self.calls, self.ended, self.closed = [], [], 0
