@@ -11,8 +11,9 @@ generation's scalars (best, mean, median, worst, evaluations and each of the str
 CMA-ES's sigma, NSGA-II's hypervolume, MAP-Elites' coverage and QD score) at the generation as
 the step, one tracker run per evorobo run, keyed by the experiment's name and the run's index.
 `evorobo log --db X --to tensorboard|mlflow|wandb DIR` writes the same for runs already stored
-(`replay`). Each adapter imports its library when it is made; a missing library is a one-line
-error naming the extra to install (`pip install 'evorobo[tensorboard]'`). See docs/loggers.md.
+(`evorobo.loggers.replay`). Each adapter imports its library when it is made; a missing
+library is a one-line error naming the extra to install (`pip install 'evorobo[tensorboard]'`).
+See docs/loggers.md.
 """
 
 from evorobo._lazy import lazy
@@ -25,7 +26,6 @@ _NAMES = {
     "WandbLogger": "evorobo.loggers.wandb_logger",
     "TRACKERS": "evorobo.loggers.base",
     "make_logger": "evorobo.loggers.base",
-    "replay": "evorobo.loggers.replay",
 }
 __all__ = list(_NAMES)
 __getattr__, __dir__ = lazy(__name__, _NAMES)

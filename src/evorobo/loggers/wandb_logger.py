@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from evorobo.errors import UserError
 from evorobo.loggers.base import Logger, require
 
 
@@ -17,7 +18,11 @@ class WandbLogger(Logger):
     tracker = "wandb"
 
     def __init__(self, folder, project: str = "evorobo"):
-        require("wandb")
+        wandb = require("wandb")
+        found = tuple(int(p) for p in wandb.__version__.split(".")[:3] if p.isdigit())
+        if found < (0, 19, 10):  # several runs open at once: reinit="create_new"
+            raise UserError(f"the W&B logger needs wandb 0.19.10 or later (found "
+                            f"{wandb.__version__}): pip install -U 'wandb>=0.19.10'")
         self.folder = Path(folder).resolve()  # absolute: W&B's service has a cwd of its own
         self.project = str(project)
         self._runs: dict = {}
