@@ -64,15 +64,32 @@ def blocks(kind: str) -> list[str]:
                                              re.S | re.M) if m.group(1) == kind]
 
 
-@pytest.mark.timeout(240)
-def test_loggers_page_examples(tmp_path, capsys, monkeypatch):
+@pytest.fixture
+def in_folder(tmp_path, monkeypatch):
+    """The tutorial's reach task in an empty folder, run from it in this process (as in a
+    notebook); its module forgotten after."""
+    import importlib.metadata
+
+    from evorobo.tasks import resolve
+
     folder(tmp_path)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    found = importlib.metadata.packages_distributions()  # read once, not at each run
+    monkeypatch.setattr(importlib.metadata, "packages_distributions", lambda: found)
+    yield tmp_path
+    sys.modules.pop("reach", None)
+    resolve._PROBLEMS.clear()
+
+
+@pytest.mark.timeout(240)
+def test_loggers_page_examples(in_folder, capsys):
     code = blocks("python")
     assert len(code) == 3
-    (tmp_path / "examples.py").write_text("\n\n".join(code))
-    printed = run_script(tmp_path, "examples.py")
+    for k, text in enumerate(code):
+        exec(compile(text, f"{LOGGERS}:block{k}", "exec"), {"__name__": "__snippet__"})
+    printed = capsys.readouterr().out
     assert printed.count("reach-watched run 0 generation ") == 6  # 0..5, then Stop
-    monkeypatch.chdir(tmp_path)
     import evorobo
 
     with evorobo.Store("results/watched.db", readonly=True) as s:
