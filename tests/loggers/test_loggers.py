@@ -106,6 +106,8 @@ def test_evorobo_log_picks_experiments_and_bad_input_is_one_line(logged, tmp_pat
     fails("log", "--db", str(bad), "--to", "tensorboard", out, match=str(bad))
     fails("log", "--db", str(db), "--to", "mlflow", out, "--experiment", "nope",
           match="no experiment named 'nope'")
+    fails("log", "--db", str(db), "--to", "mlflow", "nosuch://x", match="--to mlflow "
+          "nosuch://x: mlflow failed: Unsupported")  # the tracker's own error, in one line
     for tracker, lib in (("tensorboard", "tensorboard"), ("mlflow", "mlflow"),
                          ("wandb", "wandb")):
         monkeypatch.setitem(sys.modules, lib, None)  # as if not installed

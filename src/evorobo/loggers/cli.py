@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from evorobo import options
 
@@ -44,7 +43,7 @@ def _log(args: argparse.Namespace) -> int:
     import sqlite3
 
     try:
-        out = replay(args.db, tracker, Path(where), args.experiment, quiet=args.quiet)
+        out = replay(args.db, tracker, where, args.experiment, quiet=args.quiet)
     except sqlite3.DatabaseError as exc:  # damage met past the integrity check
         from evorobo.runs.store import describe_db_error
 

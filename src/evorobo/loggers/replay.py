@@ -52,18 +52,18 @@ def stored_runs(db, experiments=None) -> list[tuple[str, int, bool, list[dict]]]
 
 def replay(db, tracker: str, where, experiments=None, quiet: bool = False, **options) -> dict:
     """Write the stored runs of `db` to `tracker` ("tensorboard", "mlflow", "wandb") at
-    `where`, as the live logger would have. Returns {"runs": n, "generations": m,
-    "experiments": k}."""
+    `where` (a folder, or for MLflow a tracking URI), as the live logger would have. Returns
+    {"runs": n, "generations": m, "experiments": k}."""
     from evorobo.loggers.base import TRACKERS, make_logger
 
     if tracker not in TRACKERS:
         raise UserError(f"--to: unknown tracker {tracker!r} (one of {', '.join(TRACKERS)})")
-    where = Path(where)
-    if where.exists() and not where.is_dir():
-        raise UserError(f"{where}: exists and is not a folder")
+    folder = None if "://" in str(where) else Path(where)  # a URI is the tracker's business
+    if folder is not None and folder.exists() and not folder.is_dir():
+        raise UserError(f"{folder}: exists and is not a folder")
     runs = stored_runs(db, experiments)
-    logger = make_logger(tracker, where, **options)  # its library, or one line naming the extra
-    made = not where.exists()
+    logger = make_logger(tracker, where if folder is None else folder, **options)
+    made = folder is not None and not folder.exists()  # removed again if the writing fails
     try:
         for k, (name, run, done, recs) in enumerate(runs, 1):
             for rec in recs:
@@ -74,13 +74,17 @@ def replay(db, tracker: str, where, experiments=None, quiet: bool = False, **opt
                 print(f"evorobo log: {k}/{len(runs)} runs ({name!r} run {run}, "
                       f"{len(recs)} generations)", file=sys.stderr)
         logger.close()
-    except BaseException:
+    except BaseException as exc:
         try:
             logger.close()
         except Exception:
             pass
         if made:
-            shutil.rmtree(where, ignore_errors=True)
+            shutil.rmtree(folder, ignore_errors=True)
+        if isinstance(exc, Exception) and not isinstance(exc, UserError | OSError):
+            text = " ".join(str(exc).split())[:300]  # the tracker's own error, in one line
+            raise UserError(f"--to {tracker} {where}: {tracker} failed: {type(exc).__name__}: "
+                            f"{text}") from None
         raise
     return {"runs": len(runs), "generations": sum(len(r[3]) for r in runs),
             "experiments": len({r[0] for r in runs})}
