@@ -23,6 +23,7 @@ nav:
       - CMA-ES: cmaes.md
       - MAP-Elites: map-elites.md
       - NSGA-II: nsga2.md
+  - Callbacks and loggers: loggers.md
   - Architecture: architecture.md
   - Studies:
       - Memory: memory-study.md
@@ -38,6 +39,7 @@ nav:
       - Configs and runs: api/runs.md
       - Evolution and strategies: api/evolve.md
       - AskTell: api/asktell.md
+      - Callbacks and loggers: api/callbacks.md
       - Store: api/store.md
       - Report: api/report.md
       - Genomes: api/genomes.md

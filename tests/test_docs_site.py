@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import os
 import re
+import types
 import subprocess
 import sys
 from pathlib import Path
@@ -61,8 +62,15 @@ def test_the_api_reference_has_every_public_name_of_evorobo(site):
         if name == "__version__":
             continue
         obj = getattr(evorobo, name)
-        if f"{obj.__module__}.{obj.__qualname__}" not in ids:
-            missing.append(f"evorobo.{name} ({obj.__module__}.{obj.__qualname__})")
+        if isinstance(obj, types.ModuleType):  # a public subpackage: each of its names
+            subs = [(f"evorobo.{name}.{n}", getattr(obj, n)) for n in obj.__all__]
+        else:
+            subs = [(f"evorobo.{name}", obj)]
+        for shown, o in subs:
+            if not callable(o):
+                continue
+            if f"{o.__module__}.{o.__qualname__}" not in ids:
+                missing.append(f"{shown} ({o.__module__}.{o.__qualname__})")
     assert missing == []
     # and the pages carry the docstrings, not only headings
     tasks = (out / "api" / "tasks.html").read_text()

@@ -118,9 +118,22 @@ def _module_of(obj):
     return mod
 
 
+_DISTRIBUTIONS: dict[tuple, dict] = {}
+
+
+def _packages_distributions() -> dict:
+    """importlib.metadata.packages_distributions(), read once per `sys.path` (it scans every
+    installed distribution's file list: seconds with a few hundred installed)."""
+    key = tuple(sys.path)
+    if key not in _DISTRIBUTIONS:
+        _DISTRIBUTIONS.clear()
+        _DISTRIBUTIONS[key] = importlib.metadata.packages_distributions()
+    return _DISTRIBUTIONS[key]
+
+
 def _distribution(top: str) -> tuple[str | None, str | None]:
     try:
-        names = importlib.metadata.packages_distributions().get(top) or []
+        names = _packages_distributions().get(top) or []
     except Exception:  # a broken installed package's metadata
         names = []
     for name in names:
