@@ -7,9 +7,9 @@ from __future__ import annotations
 
 import os
 import re
-import types
 import subprocess
 import sys
+import types
 from pathlib import Path
 
 import pytest
