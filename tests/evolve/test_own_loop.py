@@ -370,6 +370,9 @@ def test_the_report_says_why_runs_ended(tmp_path):
     evorobo.build_report(db, tmp_path / "rep", quiet=True)
     page = (tmp_path / "rep" / "exp-own.html").read_text()
     assert "Runs ended before their last generation: 2 by <code>evolution.max_evaluations" in page
+    # and each run's row says which stop ended it
+    assert "<th>stopped by</th>" in page or ">stopped by<" in page
+    assert page.count("evolution.max_evaluations") >= 3  # the note and both runs' rows
 
 
 def test_ask_tell_wall_time_counts_the_users_evaluation(tmp_path, monkeypatch):

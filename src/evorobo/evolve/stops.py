@@ -94,6 +94,18 @@ def reason(state) -> str | None:
     return (state.stops or {}).get("reason")
 
 
+def reasons_by_run(con) -> dict[str, dict[int, str]]:
+    """{experiment name: {run index: reason}} of the runs a stop ended (the per-run reading of
+    `reasons_by_experiment`: the report's runs table shows it)."""
+    out: dict = {}
+    for name, idx, why in con.execute(
+            "SELECT e.name, r.idx, json_extract(c.meta, '$.stops.reason') AS why "
+            "FROM checkpoints c JOIN runs r ON r.id = c.run JOIN experiments e "
+            "ON e.id = r.experiment WHERE json_valid(c.meta) AND why IS NOT NULL"):
+        out.setdefault(str(name), {})[int(idx)] = str(why)
+    return out
+
+
 def reasons_by_experiment(con) -> dict[str, dict[str, int]]:
     """{experiment name: {reason: runs}} of the runs a stop ended, from the runs' checkpoints in
     a results store's connection (what `status` and the report show)."""

@@ -114,15 +114,15 @@ def _headline_table(e: ExperimentView, w: Writer) -> str:
             .replace('<table class="data">', '<table class="data headline">', 1))
 
 
-def _stop_reason(r) -> str | None:
-    """Why a run ended, where the store records it (a column `stop_reason` of the runs table:
-    the generations, a success, a stop by evaluations, time, stagnation or a callback)."""
-    v = r.get("stop_reason") if hasattr(r, "get") else None
-    return None if _missing(v) or v == "" else str(v)
+def _stop_reason(e: ExperimentView, r) -> str | None:
+    """Why a run ended before its last generation, where a stop recorded it in the run's
+    checkpoint (`evolve.stops`: evaluations, time, stagnation or a callback); None otherwise."""
+    why = e.stop_reasons.get(int(r["index"]))
+    return None if why is None else ("a callback" if why == "callback" else f"evolution.{why}")
 
 
 def _runs_part(e: ExperimentView, w: Writer) -> str:
-    reasons = [_stop_reason(r) for _, r in e.runs.iterrows()]
+    reasons = [_stop_reason(e, r) for _, r in e.runs.iterrows()]
     show_reason = any(x is not None for x in reasons)
     show_success = e.success_test is not False
     rows, csv_rows = [], []

@@ -35,6 +35,7 @@ class ExperimentView:
     cfg_hash: str | None = None
     non_finite: int = 0  # NaN or infinite scores over its runs
     stopped: dict = field(default_factory=dict)  # {evolution's stop: runs it ended}
+    stop_reasons: dict = field(default_factory=dict)  # {run index: the stop that ended it}
     metrics: object = None  # a strategy's numbers per generation (CMA-ES, MAP-Elites, NSGA-II)
     archive: object = None
     front: object = None

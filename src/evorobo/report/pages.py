@@ -114,6 +114,7 @@ def _experiments(data: dict) -> list[ExperimentView]:
                 setattr(e, key, t[t["experiment"] == name])
         e.non_finite = int((data.get("non_finite") or {}).get(name) or 0)
         e.stopped = (data.get("stopped") or {}).get(name) or {}
+        e.stop_reasons = (data.get("stop_reasons") or {}).get(name) or {}
         prov = data.get("provenance")
         if prov is not None and len(prov):
             e.provenance = prov[prov["experiment"] == name]

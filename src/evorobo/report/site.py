@@ -37,7 +37,7 @@ def build(db: Path, out: Path, notes: list[str] | None = None, quiet: bool = Fal
             experiments' pages only.
         skipped: notes on study pages that could not be gathered (after the database's own).
     """
-    from evorobo.evolve.stops import reasons_by_experiment
+    from evorobo.evolve.stops import reasons_by_experiment, reasons_by_run
     from evorobo.runs.store import Store
 
     db, out = Path(db), Path(out)
@@ -56,7 +56,8 @@ def build(db: Path, out: Path, notes: list[str] | None = None, quiet: bool = Fal
                         "SELECT e.name, SUM(COALESCE(json_extract(c.meta, '$.non_finite'), 0)) "
                         "FROM checkpoints c JOIN runs r ON r.id = c.run JOIN experiments e "
                         "ON e.id = r.experiment WHERE json_valid(c.meta) GROUP BY e.name")),
-                    "stopped": reasons_by_experiment(store.con)}  # evorobo.evolve.stops
+                    "stopped": reasons_by_experiment(store.con),  # evorobo.evolve.stops
+                    "stop_reasons": reasons_by_run(store.con)}
         except Exception as exc:  # e.g. a schema this version does not read
             first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
             raise UserError(f"{db}: cannot read the database ({first[:160]})") from None
