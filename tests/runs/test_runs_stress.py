@@ -28,11 +28,12 @@ from tests.waiting import wait_for
 
 ROOT = Path(__file__).resolve().parents[2]
 CONFIG = Path(__file__).with_name("ant.toml")
-LONG = ["experiment.name=long", "experiment.runs=10", "evolution.generations=40",
+# The long writer's runs: `make bench` (the slow test) has 6 rounds of 40 generations of its
+# 10 x 40, the default suite 3 rounds of its 5 x 40 (the same share of it within the rounds).
+LONG = ["experiment.name=long", "evolution.generations=40",
         "evolution.population=200", "evolution.stop_at_success=false",
         "task.kind=tests.runs.gated_ant"]
-ROUNDS = 6
-GATE_STEP = 40  # generations the long writer may score per round: 6 x 40 of its 10 x 40
+GATE_STEP = 40  # generations the long writer may score per round
 SHORT = ["experiment.runs=2", "evolution.generations=4", "evolution.population=60"]
 
 
@@ -103,21 +104,35 @@ def _pause_outside_a_transaction(proc, db) -> bool:
     return wait_for(stopped_outside, "the long writer stopped outside a transaction", proc=proc)
 
 
-@pytest.mark.timeout(900)  # a guard against hangs (the work takes a minute or two idle)
+@pytest.mark.timeout(900)  # a guard against hangs (the work takes a minute idle)
 def test_concurrent_commands_lose_nothing(tmp_path):
+    _concurrent_commands(tmp_path, rounds_total=3, long_runs=5)
+
+
+@pytest.mark.slow  # `make bench`: twice the rounds (twice the readers and short writers)
+@pytest.mark.timeout(900)  # a guard against hangs (the work takes a minute or two idle)
+def test_concurrent_commands_lose_nothing_over_six_rounds(tmp_path):
+    _concurrent_commands(tmp_path, rounds_total=6, long_runs=10)
+
+
+def _concurrent_commands(tmp_path, rounds_total: int, long_runs: int):
+    """`rounds_total` rounds of short writers and readers beside the long writer (of
+    `long_runs` runs), which is paused in the first; a report is built in the second (and
+    fifth)."""
+    long_sets = [f"experiment.runs={long_runs}", *LONG]
     ref = tmp_path / "ref.db"
-    run_experiment(load_config(CONFIG, LONG), ref, quiet=True, segment_generations=1000)
+    run_experiment(load_config(CONFIG, long_sets), ref, quiet=True, segment_generations=1000)
     db = tmp_path / "shared.db"
     gate = tmp_path / "gate"
     _set_gate(gate, 0)
-    long = _popen(_run_cmd(db, LONG, segment=3), EVOROBO_TEST_GATE=str(gate))
+    long = _popen(_run_cmd(db, long_sets, segment=3), EVOROBO_TEST_GATE=str(gate))
     short_ok: list[str] = []
     k = 0
     procs = []
     paused = False
     try:
         wait_for(db.exists, "the long writer created the database", proc=long)
-        for rounds in range(1, ROUNDS + 1):
+        for rounds in range(1, rounds_total + 1):
             _set_gate(gate, rounds * GATE_STEP)  # the long writer works on during the round
             batch = []
             for _ in range(2):

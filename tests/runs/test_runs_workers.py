@@ -16,9 +16,11 @@ from tests.runs.test_runs_kill import CONFIG, _progress, kill_group, start
 from tests.waiting import GENEROUS, wait_for
 
 # Long enough for a dozen kills; checkpoints of a population of 300 programs are large, so a
-# kill often lands while one is in a pipe.
+# kill often lands while one is in a pipe. `make bench` runs the dozen (the slow test below);
+# the default suite 6 of them on half the runs (each kill costs a worker's start-up).
 LONG = ["experiment.runs=8", "evolution.generations=80", "evolution.population=300",
         "evolution.stop_at_success=false"]
+HALF = ["experiment.runs=4", *LONG[1:]]
 
 
 def _children(pid: int) -> list[int]:
@@ -88,16 +90,18 @@ def test_workers_die_with_a_killed_runner(tmp_path):
         kill_group(proc)
 
 
-@pytest.mark.timeout(1200)  # a guard against hangs
-def test_runner_survives_workers_killed_at_random_moments(tmp_path):
+def _survives_random_kills(tmp_path, sets, most: int):
+    """Kill one or both pool workers at up to `most` random moments (at least 6 before the
+    batch ends); the runner recovers every time and ends with an undisturbed batch's
+    results."""
     reference = tmp_path / "ref.db"
-    run_experiment(load_config(CONFIG, LONG), reference, quiet=True, segment_generations=1000)
+    run_experiment(load_config(CONFIG, sets), reference, quiet=True, segment_generations=1000)
     db = tmp_path / "w.db"
     rnd = random.Random(5)
-    proc = start(db, workers=2, sets=LONG)
+    proc = start(db, workers=2, sets=sets)
     kills = 0
     try:
-        while proc.poll() is None and kills < 12:
+        while proc.poll() is None and kills < most:
             before = (_progress(db) or (0, 0))[0]
             # wait for progress since the last kill: the runner must recover every time
             wait_for(lambda n=before: proc.poll() is not None or (_progress(db) or (0,))[0] > n,
@@ -117,3 +121,14 @@ def test_runner_survives_workers_killed_at_random_moments(tmp_path):
         kill_group(proc)
     assert kills >= 6, f"the batch ended after only {kills} kills"
     assert_same_results(reference, db)
+
+
+@pytest.mark.timeout(1200)  # a guard against hangs
+def test_runner_survives_workers_killed_at_random_moments(tmp_path):
+    _survives_random_kills(tmp_path, HALF, most=6)
+
+
+@pytest.mark.slow  # `make bench`: the dozen kills on the whole batch
+@pytest.mark.timeout(1200)  # a guard against hangs
+def test_runner_survives_a_dozen_workers_kills(tmp_path):
+    _survives_random_kills(tmp_path, LONG, most=12)

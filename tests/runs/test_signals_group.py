@@ -15,15 +15,26 @@ import pytest
 
 from tests.runs.test_signals import CONFIG, WORK, _family_gone, claims_held, finish, popen
 
-TRIALS = 8
+TRIALS = 4  # the default suite; `make bench` runs 12 (the slow test below)
 
 
 @pytest.mark.timeout(900)  # a guard against hangs
 def test_ctrl_c_to_the_process_group_of_a_pool(tmp_path):
+    _ctrl_c_trials(tmp_path, TRIALS)
+
+
+@pytest.mark.slow  # `make bench`: more random moments
+@pytest.mark.timeout(1800)  # a guard against hangs
+def test_ctrl_c_to_the_process_group_of_a_pool_at_more_moments(tmp_path):
+    _ctrl_c_trials(tmp_path, 12)
+
+
+def _ctrl_c_trials(tmp_path, trials: int):
+    """`trials` random moments, the first ones the same in every suite (seeded)."""
     import sys
 
     rnd = random.Random(350)
-    for k in range(TRIALS):
+    for k in range(trials):
         db = tmp_path / f"g{k}.db"
         proc = popen([sys.executable, "-m", "evorobo", "run", CONFIG, "--db", db, "--quiet",
                       "--workers", "2", "--segment", "2", *WORK])

@@ -91,9 +91,10 @@ def test_one_and_two_workers_give_the_same_runs(tmp_path):
 
 
 def test_sigkill_then_resume_equals_an_uninterrupted_run(tmp_path):
-    # long enough (about 1 s a segment of 10 generations on a quiet machine) to be killed
-    # between its first segment and its last
-    args = ["--population", "20000", "--generations", "100", "--no-stop", "--quiet"]
+    # long enough (about 0.5 s a segment of 10 generations on a quiet machine, 5 segments) to
+    # be killed between its first segment and its last (the kill follows the first segment's
+    # commit within a poll of 0.01 s; the assert below fails if the run got to its end)
+    args = ["--population", "10000", "--generations", "50", "--no-stop", "--quiet"]
     assert main(["study", "jefferson", *args, "--db", str(tmp_path / "ref.db"), "--out",
                  str(tmp_path / "ref")]) == 0
     db = tmp_path / "k.db"

@@ -22,10 +22,13 @@ from tests.waiting import wait_for
 
 pytest.importorskip("cma")
 
-# Jobs that never end on their own within any timeout of these tests.
+# Jobs that never end on their own within any timeout of these tests (a million evaluations
+# each). Short episodes (as in QUIET below), so a worker reaches its first progress line (50
+# CMA-ES generations) in a few seconds: the signal then lands on jobs that are computing, with
+# queued jobs behind them, as before with the former 1.2 s episodes.
 LONG = ["study", "modular", "--hand-built", "--bodies", "plane-leg1", "--budget", "1000000",
-        "--runs", "4", "--workers", "2", "--set", "task.duration=1.0", "--set",
-        "task.settle=0.2", "--no-media"]
+        "--runs", "4", "--workers", "2", "--set", "task.duration=0.3", "--set",
+        "task.settle=0.1", "--no-media"]
 
 
 def _start(tmp_path: Path):
