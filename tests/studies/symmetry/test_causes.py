@@ -180,6 +180,11 @@ def test_g_each_cases_motor_evidence_stands_on_its_own():
     c = causes.cause(row("b_symmetry", "not reproduced"),
                      ctx(motor={"pivot": {"A": A, "B": pivot_b}}))
     assert c[0] == "model" and "the GP under pivot" in c[2]
+    # once the GP has run under the reading, what it gave is said instead
+    ran = row("b_symmetry", "not reproduced",
+              pivot=("B 10.0 % [0, 18]", "not reproduced", vd.stat(0.1, (0, .18), 20, None)))
+    c = causes.cause(ran, ctx(motor={"pivot": {"A": A, "B": pivot_b}}))
+    assert c[2] == "the GP ran under pivot: B 10.0 % [0, 18], not reproduced"
     c = causes.cause(row("type_i_forward", "not reproduced"),
                      ctx(motor={"pivot": {"A": A, "B": pivot_b}}))
     assert "no reading tried" in c[2]

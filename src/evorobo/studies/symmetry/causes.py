@@ -222,7 +222,7 @@ def _cause(row: dict, ctx: dict) -> tuple[str, str, str]:
     if not best:
         return "open", f"no landscape of case {case}", "the landscape of the case"
     rw = rewarded(kind, case, best, chapter, (ctx.get("still") or {}).get(case, math.nan))
-    change = _readings(kind, case, ctx)
+    change = _readings(kind, case, ctx, row.get("by_variant") or {})
     seeded = seeded_outcome((ctx.get("seeded") or {}).get(case), case, chapter) \
         if kind in ("II", "I-forward") else None
     if not rw["rewarded"]:
@@ -249,21 +249,32 @@ def _cause(row: dict, ctx: dict) -> tuple[str, str, str]:
         "seeded runs, a search reading that reproduces it, or runs that keep it once found"
 
 
-def _readings(kind: str, case: str, ctx: dict) -> str:
+def _readings(kind: str, case: str, ctx: dict, by_variant: dict | None = None) -> str:
     """Rule (g), each case on its own: the stored motor readings under which the kind would be
-    rewarded in this case (what to run the GP under)."""
-    ok = []
+    rewarded in this case (what to run the GP under); a reading whose GP has run (a variant of
+    `by_variant`, the claim's values by variant) is said with what its GP gave."""
+    ok, ran = [], []
     for name, cases in (ctx.get("motor") or {}).items():
         best = cases.get(case)
         if name == "default" or not best:
             continue
         rw = rewarded(kind, case, best, ctx["chapter"],
                       (ctx.get("still") or {}).get(case, math.nan))
-        if rw["rewarded"]:
+        if not rw["rewarded"]:
+            continue
+        got = (by_variant or {}).get(name)
+        if got:
+            ran.append(f"{name}: {got[0]}, {got[1]}")
+        else:
             ok.append(f"{name} ({100 * rw['margin']:+.0f} %)")
+    out = []
+    if ran:
+        out.append("the GP ran under " + "; ".join(ran))
     if ok:
-        return (f"the GP under {', '.join(ok)}: {KIND_NAMES[kind]} is rewarded in case {case} "
-                "there")
+        out.append(f"the GP under {', '.join(ok)}: {KIND_NAMES[kind]} is rewarded in case "
+                   f"{case} there")
+    if out:
+        return "; ".join(out)
     return f"no reading tried rewards {KIND_NAMES[kind]} in case {case}: a model change"
 
 
