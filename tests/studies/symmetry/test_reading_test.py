@@ -70,7 +70,11 @@ def test_merge_causes_takes_the_rerun_readings_from_the_summary():
     assert out["result"]["sensitivity"]["pivot"] == pivot
     assert "| pivot | 20/20 |" in out["result"]["sensitivity_md"]
     test = out["result"]["reading_test"]
-    assert [r["variant"] for r in test["rows"]] == ["baseline", "pivot"]
+    names = [r["variant"] for r in test["rows"]]
+    assert names[:2] == ["baseline", "pivot"]
+    # the stored readings of fewer runs beside them, with their own runs
+    assert "heading-axis" in names and {r["variant"]: r["runs"] for r in test["rows"]}[
+        "heading-axis"] == (10, 10)
     assert test["nearest"] == "pivot" and "pivot" in out["result"]["reading_test_md"]
     rows = {r["key"]: r for r in out["result"]["verdicts"]}
     assert "pivot" in rows["b_symmetry"]["by_variant"]

@@ -13,6 +13,10 @@ from __future__ import annotations
 import math
 
 FITNESS_TOLERANCE = 0.25  # within 25 % of Table 2's fitness
+# the model readings of the study's variants that reorder case B (or were the first model's),
+# judged with whatever runs the stored summary holds for them
+READINGS = ("pivot", "sd3", "sd5", "walk-target", "heading-axis", "target-drive", "old-model",
+            "disc", "range1", "arc50", "back50", "pivot-back50")
 TARGETS = {"incidence_B": 0.575, "type_i_forward_A": 0.525}
 
 

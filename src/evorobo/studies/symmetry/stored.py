@@ -230,7 +230,8 @@ def merge_causes(stored: dict, result: dict | None, commits: list[str], command:
     if tested:
         from evorobo.studies.symmetry import reading_test as rt
 
-        test = rt.judge_all(sens, claims, chapter, ["baseline", *tested])
+        stored_only = [n for n in rt.READINGS if n in sens and n not in tested]  # fewer runs
+        test = rt.judge_all(sens, claims, chapter, ["baseline", *tested, *stored_only])
         res["reading_test"] = test
         res["reading_test_md"] = rt.md(test, chapter)
     base_new = (result.get("sensitivity") or {}).get("baseline")
