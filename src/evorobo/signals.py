@@ -223,6 +223,9 @@ def deferred():
                 os.kill(os.getpid(), s)
 
 
+TRACKER_QUIET = "ignore:resource_tracker:UserWarning"  # a -W option (see blocked_in_children)
+
+
 @contextmanager
 def blocked_in_children():
     """Processes started inside the block begin with SIGINT blocked (the mask is inherited
@@ -234,6 +237,12 @@ def blocked_in_children():
         return
     # multiprocessing unblocks SIGINT in this thread when it starts its resource tracker, and
     # with it every thread started after (Dask's, which spawn its workers): start it first.
+    # The tracker inherits this interpreter's -W options: when a stopped or failed command's
+    # workers are terminated, it still unlinks the semaphores they held, but without printing
+    # "resource_tracker: There appear to be N leaked semaphore objects" after the command's
+    # one-line error.
+    if TRACKER_QUIET not in sys.warnoptions:
+        sys.warnoptions.append(TRACKER_QUIET)
     try:
         from multiprocessing import resource_tracker
 
