@@ -62,8 +62,13 @@ def test_merge_causes_takes_the_rerun_readings_from_the_summary():
     pivot = dict(base, runs_A=20, runs_B=20, incidence_B=[0.3, [0.1, 0.5]])
     claims_base = {r["key"]: r["by_variant"]["baseline"] for r in res["verdicts"]}
     no_data = ("1 noise ratio(s) stored", "no data", {})
+    pivot_claims = dict(claims_base, a_falls=no_data,
+                        b_symmetry=("B 30 %", "undecided",
+                                    {"value": 0.3, "ci": [0.1, 0.6], "runs": 20}),
+                        type_i_forward=("50 % forward", "undecided",
+                                        {"value": 0.5, "ci": [0.3, 0.6], "runs": 20}))
     result = {"claims": {"baseline": dict(claims_base, a_falls=no_data),
-                         "pivot": dict(claims_base, a_falls=no_data)},
+                         "pivot": pivot_claims},
               "sensitivity": {"baseline": base, "pivot": pivot}}
     out = st.merge_causes(stored, result, [], "test")
     assert out["causes"]["rerun_variants"] == ["pivot"]
@@ -75,12 +80,18 @@ def test_merge_causes_takes_the_rerun_readings_from_the_summary():
     # the stored readings of fewer runs beside them, with their own runs
     assert "heading-axis" in names and {r["variant"]: r["runs"] for r in test["rows"]}[
         "heading-axis"] == (10, 10)
-    assert test["nearest"] == "pivot" and "pivot" in out["result"]["reading_test_md"]
+    # B's incidence from the claim's interval (reaching 57.5 %), A's forward Type I likewise,
+    # the baseline's fitness: every criterion met
+    assert test["nearest"] == "pivot" and test["meets"] == ["pivot"]
+    assert "Meeting every criterion: pivot." in out["result"]["reading_test_md"]
     rows = {r["key"]: r for r in out["result"]["verdicts"]}
     assert "pivot" in rows["b_symmetry"]["by_variant"]
     # a summary at noise 0 alone has no data for the noise trends: the stored claims stay
     assert rows["a_falls"]["by_variant"]["baseline"][1] == "untestable"
-    assert "pivot" not in rows["a_falls"]["by_variant"]  # nothing stored, nothing measured
+    was = {r["key"]: r for r in res["verdicts"]}["a_falls"]["by_variant"].get("pivot")
+    got = rows["a_falls"]["by_variant"].get("pivot")
+    # what was stored (if anything), never the summary's no-data claim
+    assert (got is None and was is None) or list(got[:2]) == list(was[:2])
     # without rerun readings nothing of the kind is added
     again = st.merge_causes(stored, None, [], "t")
     assert again["result"].get("reading_test") == stored["result"].get("reading_test")

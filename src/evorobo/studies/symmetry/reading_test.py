@@ -54,7 +54,11 @@ def fitness_miss(value: float, table2: float) -> float:
 
 def judge(name: str, sens: dict, claims: dict, chapter: dict) -> dict:
     """One reading's row: its measures, each criterion met or not, and its worst shortfall."""
-    inc, inc_ci = _pair(sens.get("incidence_B"))
+    # B's incidence as the verdicts take it (the claim's run-resampled interval), else the
+    # sensitivity row's (a stored reading whose claim kept no interval)
+    inc, inc_ci = _claim_stat(claims, "b_symmetry")
+    if not math.isfinite(inc_ci[1]):
+        inc, inc_ci = _pair(sens.get("incidence_B"))
     fwd, fwd_ci = _claim_stat(claims, "type_i_forward")
     fit = {c: _pair(sens.get(f"fit_{c}")) for c in ("A", "B")}
     miss = {
