@@ -38,7 +38,9 @@ $E --variant baseline,seeded-II,seeded-I --noise 0 --analyse-only --out "$OUT/al
 # 5. The GP under the readings that reorder B, 20 runs per case each (about 14 CPU-s a run),
 #    into the same database; then the verdicts and causes again with them (their claims and
 #    sensitivity rows replace the stored 10-run ones) and the test of docs/symmetry-study.md,
-#    "The GP under the readings that reorder B".
+#    "The GP under the readings that reorder B". Run on 2026-12-24: pivot, sd3, walk-target
+#    (heading-axis and target-drive left for time); their three summaries were taken together
+#    instead of the --analyse-only below (the same claims: each variant's from its own runs).
 for v in pivot sd3 walk-target heading-axis target-drive; do
     $E --variant $v --runs 20 --out "$OUT/gp-$v"
 done
