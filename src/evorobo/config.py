@@ -24,11 +24,13 @@ _MISSING = dataclasses.MISSING
 
 def param(default=_MISSING, *, min=None, max=None, min_open=False, max_open=False,
           choices=None, help: str = "", omit_default: bool = False):
-    """A dataclass field with a range (`min`/`max`, inclusive unless `*_open`) or `choices`.
+    """A dataclass field with a range (`min`/`max`, inclusive unless `*_open`) or `choices` (a
+    sequence, or a function returning one when asked: names that a registry may extend).
     `omit_default`: the resolved config records the key only when it differs from its default
     (a key added later then leaves the configs, and hashes, of older experiments unchanged)."""
     meta = {"min": min, "max": max, "min_open": min_open, "max_open": max_open,
-            "choices": tuple(choices) if choices is not None else None, "help": help,
+            "choices": choices if choices is None or callable(choices) else tuple(choices),
+            "help": help,
             "omit_default": omit_default}
     if isinstance(default, list | dict):
         raise TypeError("use a tuple default, not a mutable one")
@@ -251,7 +253,7 @@ def _check(value, tp, meta, where: str):
         return value
     else:
         raise TypeError(f"{where}: unsupported field type {tp!r}")
-    choices = meta.get("choices") if meta else None
+    choices = choices_of(meta)
     if choices is not None and value not in choices:
         raise UserError(f"{where}: must be one of {', '.join(map(str, choices))}; found "
                         f"{_show(value)}")
@@ -311,9 +313,15 @@ def _num(v) -> str:
     return str(v) if isinstance(v, int) else f"{v:.12g}"
 
 
+def choices_of(meta) -> tuple | None:
+    """The choices of a `param(...)` field's metadata `meta` (None: any value in its range)."""
+    choices = meta.get("choices") if meta else None
+    return tuple(choices()) if callable(choices) else choices
+
+
 def _range(meta) -> str:
-    if meta.get("choices") is not None:
-        return "one of " + ", ".join(map(str, meta["choices"]))
+    if choices_of(meta) is not None:
+        return "one of " + ", ".join(map(str, choices_of(meta)))
     lo, hi = meta.get("min"), meta.get("max")
     if lo is not None and hi is not None:
         return (f"{'(' if meta['min_open'] else '['}{_num(lo)}, {_num(hi)}"

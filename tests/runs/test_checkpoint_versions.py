@@ -1,11 +1,12 @@
 """Each strategy reads its own checkpoints on resume (`registry.check_checkpoint`): a checkpoint
 of another version is refused with one line naming the strategy, nothing written; a strategy
-whose own version changed resumes, as do the others, bit for bit."""
+whose own version changed resumes, as do the others, bit for bit. Parametrised over the
+registry: a strategy that comes with evorobo and has no small config here fails
+`test_every_registered_strategy_is_tested`."""
 
 from __future__ import annotations
 
 import hashlib
-import importlib
 import json
 import shutil
 
@@ -39,11 +40,7 @@ RAW = {
               "evolution": {"strategy": "nsga2", "population": 8, "generations": 5},
               "strategy": {"objectives": ["fitness", "f2"], "senses": ["min", "min"]}},
 }
-NAMES = list(RAW)
-VERSION_OF = {"ga": ("evorobo.evolve.loop", "CHECKPOINT_VERSION"),
-              "cmaes": ("evorobo.evolve.strategies.cmaes", "VERSION"),
-              "map-elites": ("evorobo.evolve.strategies.map_elites", "VERSION"),
-              "nsga2": ("evorobo.evolve.strategies.nsga2", "VERSION")}
+NAMES = list(registry.BUILTIN)  # every strategy of the registry
 
 
 def toml(name) -> str:
@@ -83,9 +80,9 @@ def _resolved(name):
 
 
 def bump(monkeypatch, name, by=1):
-    mod, attr = VERSION_OF[name]
-    m = importlib.import_module(mod)
-    monkeypatch.setattr(m, attr, getattr(m, attr) + by)
+    """Strategy `name` now writes and reads checkpoints of another version (its class's)."""
+    cls = registry.get(name)
+    monkeypatch.setattr(cls, "VERSION", cls.VERSION + by)
 
 
 def digest(path) -> str:
@@ -116,10 +113,20 @@ def interrupted(tmp_path_factory):
     return db
 
 
-def test_each_strategy_has_its_own_checkpoint_version():
+def test_every_registered_strategy_is_tested():
+    assert set(RAW) == set(registry.BUILTIN)
+
+
+def test_each_strategy_has_its_own_checkpoint_version(monkeypatch):
+    from evorobo.evolve import loop
+
+    assert registry.get("ga").VERSION == loop.CHECKPOINT_VERSION
     for name in NAMES:
-        mod, attr = VERSION_OF[name]
-        assert registry.checkpoint_version(name) == getattr(importlib.import_module(mod), attr)
+        cls = registry.get(name)
+        assert cls.name == name and registry.checkpoint_version(name) == cls.VERSION
+        bump(monkeypatch, name, by=3)
+        assert registry.checkpoint_version(name) == cls.VERSION
+        assert all(registry.checkpoint_version(n) == registry.get(n).VERSION for n in NAMES)
 
 
 def _each_table(db):

@@ -434,14 +434,16 @@ def final_summary(problem: Problem, params: EvolutionParams, state: RunState) ->
 
 
 # -- checkpoints ----------------------------------------------------------------------------------
-def to_checkpoint(problem: Problem, state: RunState) -> dict:
+def to_checkpoint(problem: Problem, state: RunState, version: int | None = None) -> dict:
     """A run's state as {"meta": JSON, "arrays": numpy arrays} (the population, scores and the
-    Generator's state; no pickle)."""
+    Generator's state; no pickle). `version`: the checkpoint version it carries (default
+    `CHECKPOINT_VERSION`; the GA strategy class passes its own `VERSION`)."""
+    version = CHECKPOINT_VERSION if version is None else version
     arrays = {f"pop.{k}": v for k, v in problem.space.to_arrays(state.pop).items()}
     arrays["fitness"] = state.fitness.copy()
     arrays["success"] = state.success.copy()
     meta = {
-        "version": CHECKPOINT_VERSION,
+        "version": version,
         "generation": state.generation,
         "evaluations": state.evaluations,
         "best_fitness": state.best_fitness,
@@ -458,13 +460,14 @@ def to_checkpoint(problem: Problem, state: RunState) -> dict:
     return {"meta": meta, "arrays": arrays}
 
 
-def from_checkpoint(problem: Problem, checkpoint: dict) -> RunState:
-    """The `RunState` of a checkpoint made by `to_checkpoint`; an unknown version is a
-    `UserError`."""
+def from_checkpoint(problem: Problem, checkpoint: dict, version: int | None = None) -> RunState:
+    """The `RunState` of a checkpoint made by `to_checkpoint`; another version than `version`
+    (default `CHECKPOINT_VERSION`) is a `UserError`."""
+    version = CHECKPOINT_VERSION if version is None else version
     meta, arrays = checkpoint["meta"], checkpoint["arrays"]
-    if meta.get("version") != CHECKPOINT_VERSION:
+    if meta.get("version") != version:
         raise UserError(f"checkpoint version {meta.get('version')!r} is not supported "
-                        f"(expected {CHECKPOINT_VERSION})")
+                        f"(expected {version})")
     rs = meta["rng"]
     bitgen = getattr(np.random, rs["bit_generator"])()
     bitgen.state = rs

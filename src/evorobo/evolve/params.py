@@ -9,8 +9,9 @@ from evorobo.config import param
 from evorobo.errors import UserError
 from evorobo.evolve import operators
 from evorobo.evolve.selection import SELECTIONS
+from evorobo.evolve.strategies.registry import BUILTIN as STRATEGIES  # noqa: F401 (the old name)
+from evorobo.evolve.strategies.registry import names as strategy_names
 
-STRATEGIES = ("ga", "cmaes", "map-elites", "nsga2")  # evorobo.evolve.strategies
 REPLACEMENTS = ("generational", "plus", "comma", "steady-state")
 VARIATIONS = ("or", "and")
 NON_FINITE = ("worst", "error")
@@ -37,7 +38,7 @@ class EvolutionParams:
     maximize: bool | None = param(None)
     stop_at_success: bool = param(True)
     top_k: int = param(10, min=0, help="final genomes reported")
-    strategy: str = param("ga", choices=STRATEGIES, omit_default=True,
+    strategy: str = param("ga", choices=strategy_names, omit_default=True,
                           help="the algorithm: ga (this loop), cmaes, map-elites or nsga2 "
                                "(their keys: [strategy]; docs/strategies.md)")
     replacement: str = param("generational", choices=REPLACEMENTS, omit_default=True,

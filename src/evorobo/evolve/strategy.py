@@ -1,9 +1,12 @@
-"""The algorithm behind ask/tell, by `evolution.strategy` ("ga": `evorobo.evolve.loop`).
+"""The algorithm behind ask/tell, by `evolution.strategy` (see `evorobo.evolve.strategies`).
 
-A strategy is a module (or object) with these functions; the run contract
+Every strategy is a `evorobo.evolve.strategies.base.Strategy` subclass, the GA (the loop of
+`evorobo.evolve.loop`, `evorobo.evolve.strategies.ga.GA`) like the others, found in the one
+registry `evorobo.evolve.strategies.registry.STRATEGIES`. The run contract
 (`evorobo.evolve.api.advance`), the parallel generations (`evorobo.runs.evalpool`) and
-`evorobo.AskTell` use nothing else, so a new algorithm gets the results store, checkpoints,
-bit-for-bit resume, worker and Dask invariance and the report by providing them:
+`evorobo.AskTell` call only these methods of the object made from a resolved config, so a new
+algorithm gets the results store, checkpoints, bit-for-bit resume, worker and Dask invariance
+and the report by providing them:
 
 - `start(problem, params, rng) -> asked`: the first batch to score (`asked.pop`, a population
   of `problem.space`; `asked.generation`; `asked.seed`, the evaluation seed);
@@ -13,31 +16,26 @@ bit-for-bit resume, worker and Dask invariance and the report by providing them:
   scores of `asked.pop`; `state.finished`, `state.generation`; the record as in
   docs/architecture.md ("The run contract");
 - `to_checkpoint(problem, state) -> {"meta": JSON, "arrays": {name: ndarray}}` and
-  `from_checkpoint(problem, checkpoint) -> state` (the Generator's state in the meta; a
-  `version` key of the strategy's own);
-- `final_summary(problem, params, state) -> dict`.
-
-"ga" is the loop module; "cmaes", "map-elites" and "nsga2" (`evorobo.evolve.strategies`) are
-objects made from a resolved config (their keys are its `[strategy]` table), with `init`,
-`step` and `store_rows` (what the store keeps beside the generations) besides.
+  `from_checkpoint(problem, checkpoint) -> state` (the Generator's state in the meta; the
+  class's `VERSION`);
+- `final_summary(problem, params, state) -> dict`;
+- `init`, `step` (start or ask, evaluate, tell: the base class's) and `store_rows` (what the
+  store keeps beside the generations).
 """
 
 from __future__ import annotations
 
-import importlib
-
-STRATEGIES = {"ga": "evorobo.evolve.loop", "cmaes": "evorobo.evolve.strategies.cmaes",
-              "map-elites": "evorobo.evolve.strategies.map_elites",
-              "nsga2": "evorobo.evolve.strategies.nsga2"}
+from evorobo.evolve.strategies.registry import STRATEGIES  # noqa: F401  (name -> class)
 
 
 def get(name: str, config: dict | None = None):
-    """The strategy `evolution.strategy` names (a strategy with `[strategy]` keys needs the
-    resolved `config` it runs)."""
-    if name == "ga":
-        return importlib.import_module(STRATEGIES[name])
-    if config is None:
-        raise ValueError(f"strategy {name!r} is made from its config: get({name!r}, config)")
-    from evorobo.evolve.strategies.registry import driver
+    """The strategy object `evolution.strategy = name` runs with (made from the resolved
+    `config`; without one, only a strategy that has no `[strategy]` keys, such as "ga")."""
+    from evorobo.evolve.strategies import registry
 
-    return driver(config)
+    if config is None:
+        cls = registry.get(name)
+        if cls.config_class is not None:
+            raise ValueError(f"strategy {name!r} is made from its config: get({name!r}, config)")
+        return cls(None, None)
+    return registry.driver(config)

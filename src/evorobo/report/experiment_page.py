@@ -95,7 +95,7 @@ def _success_text(e: ExperimentView) -> str:
 
 
 def _headline_table(e: ExperimentView, w: Writer) -> str:
-    """The strategy's headline numbers over the finished runs (strategy_info.HEADLINES)."""
+    """The strategy's headline numbers over the finished runs (its class's `headlines`)."""
     rows = e.headline or []
     n = max((r["n"] for r in rows), default=0)
     if not n:

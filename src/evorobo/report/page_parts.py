@@ -47,7 +47,9 @@ class ExperimentView:
 
     @property
     def strategy(self) -> str:
-        return str((self.cfg.get("evolution") or {}).get("strategy", "ga"))
+        from evorobo.evolve.strategies.registry import name_of
+
+        return name_of(self.cfg)
 
     @property
     def kind(self) -> str:

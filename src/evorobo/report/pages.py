@@ -173,10 +173,13 @@ def _study_body(study, sec, exps: list[ExperimentView], w: Writer) -> str:
 
 def _experiments_table(exps: list[ExperimentView], w: Writer, base: str,
                        study_col: bool = False, strategy_col: bool | None = None) -> str:
-    """One row per experiment; `strategy_col` (None: where one is not a GA) adds its strategy,
-    and the result column is each strategy's headline where one is not a GA or CMA-ES."""
+    """One row per experiment; `strategy_col` (None: where one is not of the default strategy,
+    the GA) adds its strategy, and the result column is each strategy's headline where one is
+    not a GA or CMA-ES."""
     if strategy_col is None:
-        strategy_col = any(e.strategy != "ga" for e in exps)
+        from evorobo.evolve.strategies.registry import DEFAULT
+
+        strategy_col = any(e.strategy != DEFAULT for e in exps)
     best_only = strategy_info.names_best(exps)
     result = "final best, median [IQR]" if best_only else "final result, median [IQR]"
     headers = ["experiment"] + (["study"] if study_col else []) + [

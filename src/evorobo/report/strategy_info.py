@@ -1,102 +1,75 @@
 """What the report knows of each search strategy (`evolution.strategy` of the stored resolved
-config): its name, the numbers that head its page and its row in the tables (the final best;
-NSGA-II's hypervolume; MAP-Elites' coverage, QD score and best; CMA-ES's step size), which
+config), read from the strategy's class (`evorobo.evolve.strategies.base.Strategy`, found in
+the registry): its label, the numbers that head its page and its row in the tables, which
 config keys it reads (the comparison lists no other), and whether its curves are read against
-evaluations rather than generations.
+evaluations rather than generations. A strategy not installed here is shown by its name with
+the final best fitness.
 
-The one place of the report with a table per strategy (the pages of each strategy's own
-figures are `evorobo.report.strategy_pages` and `evorobo.report.archive_page`), so that it can
-move into a strategy's own class later.
+The pages of each strategy's own figures are named by its class (`Strategy.page`:
+`evorobo.report.strategy_pages`, `evorobo.report.archive_page`).
 """
 
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
 
+from evorobo.evolve.strategies.base import OPERATOR_KEYS as VARIATION
+from evorobo.evolve.strategies.base import SELECTION_KEYS as SELECTION  # noqa: F401
+from evorobo.evolve.strategies.base import Measure, Strategy  # noqa: F401  (Measure: public)
 from evorobo.report.curves import quartiles
 
-LABELS = {"ga": "GA", "cmaes": "CMA-ES", "map-elites": "MAP-Elites", "nsga2": "NSGA-II"}
+# SELECTION, VARIATION: [evolution] keys that only some strategies read (the GA's selection and
+# replacement; the genome operators' rates, unused where a library makes the genomes). Any
+# other key (those every strategy reads, and keys a strategy's `ignored_keys` does not name) is
+# listed for every strategy.
 
-# [evolution] keys that only some strategies read: the GA's selection and replacement, and the
-# genome operators' rates (unused where a library makes the genomes). Any other key (those
-# every strategy reads, and keys this table does not know) is listed for every strategy.
-SELECTION = ("selection", "tournament_size", "selection_ratio", "reproduction", "elitism",
-             "replacement", "offspring")
-VARIATION = ("crossover", "mutation", "crossover_op", "mutation_op")
-IGNORED = {
-    "ga": (),
-    "cmaes": SELECTION + VARIATION,
-    "nsga2": SELECTION,  # parents by binary tournament on (front, crowding)
-    "map-elites": SELECTION,  # and VARIATION with pyribs' emitters (`evolution_keys`)
-}
 # a vector genome's own variation, unused where a library makes the vectors
 VECTOR_VARIATION = ("sigma", "gene_rate", "crossover", "alpha")
 
 
-@dataclass(frozen=True)
-class Measure:
-    """One headline number of a strategy: `source` is "best_fitness" (the runs table) or the name
-    of a per-generation metric (`Store.metrics`), read at each finished run's last generation;
-    `better`: "task" (the task's direction), "higher", or None (no run is the best at it)."""
-
-    label: str
-    source: str
-    better: str | None = "task"
-
-
-HEADLINES = {
-    "ga": (Measure("final best fitness", "best_fitness"),),
-    "cmaes": (Measure("final best fitness", "best_fitness"),
-              Measure("final step size (sigma)", "sigma", None),
-              Measure("restarts", "restart", None)),
-    "nsga2": (Measure("final hypervolume", "hypervolume", "higher"),
-              Measure("front size", "front_size", None)),
-    "map-elites": (Measure("coverage", "coverage", "higher"),
-                   Measure("QD score", "qd_score", "higher"),
-                   Measure("best elite", "archive_best")),
-}
-
-
 def strategy_of(cfg: dict) -> str:
     """The strategy of a resolved config ("ga" when it names none)."""
-    return str((cfg.get("evolution") or {}).get("strategy", "ga"))
+    from evorobo.evolve.strategies.registry import name_of
+
+    return name_of(cfg)
+
+
+def strategy_class(cfg: dict) -> type[Strategy]:
+    """The class of the config's strategy (the base class, for a strategy not known here)."""
+    from evorobo.evolve.strategies.registry import find
+
+    try:
+        cls = find(strategy_of(cfg))
+    except Exception:  # an entry point that fails to load: the report still shows the rest
+        cls = None
+    return Strategy if cls is None else cls
 
 
 def label(cfg: dict) -> str:
     """The strategy's name as pages show it (e.g. "CMA-ES")."""
-    name = strategy_of(cfg)
-    return LABELS.get(name, name)
+    return strategy_class(cfg).label or strategy_of(cfg)
 
 
 def best_is_fitness(cfg: dict) -> bool:
     """Whether the run with the best fitness is the experiment's best run (not under NSGA-II,
     whose objectives trade against each other: its headline names the run with the largest
     hypervolume instead)."""
-    return strategy_of(cfg) != "nsga2"
+    return strategy_class(cfg).best_is_fitness
 
 
 def uses_library_variation(cfg: dict) -> bool:
     """Whether a library, not the genome's own operators, makes the genomes (CMA-ES; pyribs'
     emitters)."""
-    name = strategy_of(cfg)
-    if name == "cmaes":
-        return True
-    if name != "map-elites":
-        return False
-    emitter = (cfg.get("strategy") or {}).get("emitter", "auto")
-    if emitter == "auto":
-        return (cfg.get("genome") or {}).get("kind") == "vector"
-    return emitter != "genome"
+    return strategy_class(cfg).uses_library_variation(cfg)
 
 
 def ignored_keys(cfg: dict) -> tuple[str, ...]:
-    """The [evolution] keys the experiment's strategy does not read (IGNORED; a strategy the
-    report does not know: none)."""
-    name = strategy_of(cfg)
-    out = IGNORED.get(name, ())
-    if name == "map-elites" and uses_library_variation(cfg):
-        out = out + VARIATION
+    """The [evolution] keys the experiment's strategy does not read (its `ignored_keys`, and the
+    genome operators' where a library makes the genomes; a strategy not known here: none)."""
+    cls = strategy_class(cfg)
+    out = tuple(cls.ignored_keys)
+    if cls.uses_library_variation(cfg):
+        out = out + tuple(k for k in VARIATION if k not in out)
     return out
 
 
@@ -144,9 +117,7 @@ def differing(all_settings: list[dict[str, str]]) -> list[list[str]]:
 def population_varies(cfg: dict) -> bool:
     """Whether a run's population changes from generation to generation (CMA-ES restarts with a
     larger or smaller population)."""
-    s = cfg.get("strategy") or {}
-    return strategy_of(cfg) == "cmaes" and int(s.get("restarts") or 0) > 0 and (
-        bool(s.get("bipop")) or int(s.get("incpopsize") or 1) != 1)
+    return strategy_class(cfg).population_varies(cfg)
 
 
 def by_evaluations(cfgs: list[dict]) -> bool:
@@ -166,7 +137,7 @@ def headline(e) -> list[dict]:
     done = e.runs[e.runs["status"] == "done"]
     runs = [int(r) for r in done["index"]]
     out = []
-    for m in HEADLINES.get(strategy_of(e.cfg), HEADLINES["ga"]):
+    for m in strategy_class(e.cfg).headlines:
         if m.source == "best_fitness":
             values = dict(zip(runs, done["best_fitness"].astype(float)))
         else:
@@ -195,20 +166,17 @@ def last_metric(metrics, name: str) -> dict:
     return {int(r): float(v) for r, v in zip(last["run"], last["value"])}
 
 
-# the headline numbers a table row shows (GA and CMA-ES: the final best, without a name)
-IN_TABLES = {"nsga2": ("final hypervolume",), "map-elites": ("QD score", "coverage")}
-
-
 def names_best(exps) -> bool:
     """Whether the tables' result column of these experiments is their final best fitness
-    (every one a GA or CMA-ES), rather than each strategy's own headline."""
-    return all(strategy_of(e.cfg) not in IN_TABLES for e in exps)
+    (every one a GA or CMA-ES: no `table_headlines`), rather than each strategy's own
+    headline."""
+    return all(not strategy_class(e.cfg).table_headlines for e in exps)
 
 
 def result_text(e, iqr) -> str:
     """The experiment's result in a table row: the final best fitness (`iqr(e.final)`), or the
     strategy's headline numbers, each named."""
-    wanted = IN_TABLES.get(strategy_of(e.cfg))
+    wanted = strategy_class(e.cfg).table_headlines
     if not wanted:
         return iqr(e.final)
     rows = {r["label"]: r for r in (e.headline or []) if r["n"]}

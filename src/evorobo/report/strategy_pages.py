@@ -1,21 +1,26 @@
 """What an experiment page shows of a strategy other than the GA (`evolution.strategy`), as three
 parts the page places: `top` (under the headline: the strategy's own figure), `after` (under the
 fitness curves: its numbers over generations and per run) and `elites` (in place of the final
-population's elites, where the strategy keeps better ones; None: the page's own):
+population's elites, where the strategy keeps better ones; None: the page's own). The strategy's
+class names the function that makes them (`Strategy.page`, "module:function" called with
+(e, w, notes)); those of the built-in strategies:
 
-- CMA-ES: pycma's settings; the step size over generations and each run's restarts;
+- CMA-ES (`cmaes_part`): pycma's settings; the step size over generations and each run's
+  restarts;
 - MAP-Elites: the archive as a map with a viewer of every cell (`evorobo.report.archive_page`);
-- NSGA-II: every run's final front (the first two objectives, each run its colour and marker),
-  the hypervolume over generations, each run's numbers, the best run's front as a table.
+- NSGA-II (`nsga2_part`): every run's final front (the first two objectives, each run its
+  colour and marker), the hypervolume over generations, each run's numbers, the best run's
+  front as a table.
 """
 
 from __future__ import annotations
 
+import importlib
 import json
 
 from evorobo.report.html import esc, fmt
 from evorobo.report.page_parts import _table_with_csv_headers, metric_chart
-from evorobo.report.strategy_info import last_metric, strategy_of
+from evorobo.report.strategy_info import last_metric, strategy_class
 from evorobo.report.svg import scatter_chart
 
 EMPTY = {"top": "", "after": "", "elites": None}
@@ -23,17 +28,18 @@ EMPTY = {"top": "", "after": "", "elites": None}
 
 def strategy_part(e, w, notes: list[str]) -> dict:
     """The strategy's parts of experiment `e`'s page: {"top", "after", "elites"}."""
-    name = strategy_of(e.cfg)
-    if name == "map-elites":
-        from evorobo.report.archive_page import archive_part
-
-        return archive_part(e, w, notes)
-    fn = {"cmaes": _cmaes, "nsga2": _nsga2}.get(name)
-    return dict(EMPTY) if fn is None or e.metrics is None else fn(e, w)
+    page = strategy_class(e.cfg).page
+    if not page:
+        return dict(EMPTY)
+    module, _, attr = page.partition(":")
+    return getattr(importlib.import_module(module), attr)(e, w, notes)
 
 
 # -- CMA-ES -------------------------------------------------------------------------------------
-def _cmaes(e, w) -> dict:
+def cmaes_part(e, w, notes: list[str]) -> dict:
+    """CMA-ES's parts of experiment `e`'s page (nothing without stored metrics)."""
+    if e.metrics is None:
+        return dict(EMPTY)
     s = e.cfg.get("strategy") or {}
     top = (f"<p>pycma with population {esc(e.cfg['evolution']['population'])}, initial step "
            f"{esc(s.get('sigma'))} of each gene's range, up to {esc(s.get('restarts'))} "
@@ -59,7 +65,10 @@ def _objective_labels(e, names: list[str]) -> list[str]:
     return [f"{n} ({senses[k]})" if k < len(senses) else n for k, n in enumerate(names)]
 
 
-def _nsga2(e, w) -> dict:
+def nsga2_part(e, w, notes: list[str]) -> dict:
+    """NSGA-II's parts of experiment `e`'s page (nothing without stored metrics)."""
+    if e.metrics is None:
+        return dict(EMPTY)
     front, lay = e.front, e.layouts
     if front is None or not len(front) or lay is None or not len(lay):
         return {"top": "<h2>Pareto front</h2><p>No front stored yet.</p>", "after": "",

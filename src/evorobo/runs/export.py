@@ -10,10 +10,6 @@ from evorobo.errors import UserError
 from evorobo.runs.store import Store
 
 FORMATS = ("csv", "json", "parquet")
-# What `status` says of a strategy's runs: the median over runs of their last generation's value.
-STRATEGY_STATUS = {"cmaes": ("sigma", "restart"), "map-elites": ("coverage", "qd_score",
-                                                                  "elites"),
-                   "nsga2": ("hypervolume", "front_size")}
 TABLES = ("runs", "generations", "elites", "experiments", "metrics", "archive", "front")
 # The file name endings of each format: a name ending in another format's is refused unless
 # forced (CSV inside a .json file is a mistake, not a choice); other endings are the user's.
@@ -219,15 +215,22 @@ def _last_metrics(store: Store):
 
 
 def _strategy_status(config: dict, last, name: str) -> dict:
-    """`strategy` (the GA's "ga" too) and, for another, the medians over runs of its numbers."""
+    """`strategy` (the GA's "ga" too) and, for another, the medians over runs of its numbers
+    (the last generation's value of each of its class's `status_metrics`)."""
     if not isinstance(config, dict):  # a damaged config (reported apart): nothing to read here
         return {"strategy": None}
-    strategy = (config.get("evolution") or {}).get("strategy", "ga")
-    if strategy == "ga":
-        return {"strategy": "ga"}
+    from evorobo.evolve.strategies.registry import DEFAULT, find, name_of
+
+    strategy = name_of(config)
+    if strategy == DEFAULT:
+        return {"strategy": strategy}
+    try:
+        cls = find(strategy)
+    except Exception:  # an entry point that fails to load: its name, no numbers
+        cls = None
     mine = last[last["experiment"] == name] if len(last) else last
     out = {}
-    for key in STRATEGY_STATUS.get(strategy, ()):
+    for key in (cls.status_metrics if cls is not None else ()):
         v = mine[mine["name"] == key]["value"] if len(mine) else []
         out[key] = _clean(float(v.median())) if len(v) else None
     return {"strategy": strategy, "strategy_status": out}

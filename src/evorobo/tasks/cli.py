@@ -9,7 +9,6 @@ from evorobo.errors import UserError
 
 SECTIONS = ("experiment", "evolution")
 BUILTIN_ORDER = ("ant", "pursuit", "modular", "external")
-STRATEGIES = ("cmaes", "map-elites", "nsga2")  # their [strategy] keys (evolve/strategies)
 
 
 def register(commands, bench, study) -> None:
@@ -53,19 +52,28 @@ def section_text(name: str) -> str:
     return _block(f"[{name}]", cls)
 
 
+def strategies_with_keys(builtin: bool = False) -> tuple[str, ...]:
+    """The strategies that have `[strategy]` keys (`builtin`: only those that come with
+    evorobo, as docs/config-keys.md lists them)."""
+    from evorobo.evolve.strategies import registry
+
+    return tuple(n for n in (registry.BUILTIN if builtin else registry.names())
+                 if registry.config_class(n) is not None)
+
+
 def strategy_text(name: str) -> str:
     """The `[strategy]` keys of strategy `name` as Markdown."""
     from evorobo.evolve.strategies import registry
 
-    cls = registry.config_class(name)
+    strategy = registry.get(name)
+    cls = strategy.config_class
     shared = ", ".join(f"`{k}`" for k in registry.SHARED_KEYS)
     variation = ", ".join(f"`{k}`" for k in registry.VARIATION_KEYS)
     uses = getattr(cls, "uses_variation", None)
     if not callable(uses):
         also = ""
-    elif name == "map-elites":
-        also = (f", and with `emitter = \"genome\"` (or `\"auto\"` for genomes other than "
-                f"vectors) {variation}")
+    elif strategy.config_note:
+        also = strategy.config_note.format(variation=variation)
     else:
         also = f", {variation}"
     reads = (f"It reads these `[evolution]` keys, shared with the GA by design: {shared}"
@@ -109,7 +117,7 @@ def describe_kind(kind: str) -> str:
 
     if kind in SECTIONS:
         return section_text(kind)
-    if kind in STRATEGIES:
+    if kind in strategies_with_keys():
         return strategy_text(kind)
     if kind in GENOME_KINDS:
         return genome_text(kind, GENOME_KINDS[kind])
@@ -139,7 +147,7 @@ def reference() -> str:
            "`evorobo config show KIND` prints one task (yours too), genome kind or section. A "
            "test checks that this page is the command's output.\n\n",
            "## Sections\n\n", section_text("experiment"), section_text("evolution"),
-           *(strategy_text(k) for k in STRATEGIES),
+           *(strategy_text(k) for k in strategies_with_keys(builtin=True)),
            "## Generic genome kinds\n\n"]
     out += [genome_text(k, cls) for k, cls in GENOME_KINDS.items()]
     out += [task_text(k) for k in BUILTIN_ORDER]

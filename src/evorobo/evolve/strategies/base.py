@@ -10,6 +10,12 @@ generations call nothing else, so a strategy inherits them. A record is the GA's
 best, mean, median, worst, mean_size, success, successes, evaluations, non_finite, best_genome,
 best_text) over the genomes scored in that generation, plus `metrics` ({name: number}: sigma,
 coverage, QD score, hypervolume...), stored per generation.
+
+Every strategy, the GA included (`evorobo.evolve.strategies.ga`), is a subclass of `Strategy`:
+the class carries what the rest of evorobo needs to know of it (its name and label, its
+`[strategy]` dataclass, its checkpoint `VERSION`, the numbers the report and `evorobo status`
+show, the `[evolution]` keys it does not read, the report's page part), so that no floor above
+`evolve/` names a strategy. The one registry of them is `evorobo.evolve.strategies.registry`.
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ import hashlib
 import importlib
 import json
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 
@@ -27,8 +34,25 @@ from evorobo.errors import UserError
 from evorobo.evolve.evaluation import evaluate
 from evorobo.evolve.loop import Asked, direction, summarise
 
-__all__ = ["StrategyAsked", "StrategyBase", "StrategyState", "direction", "library",
-           "measure_values"]
+__all__ = ["OPERATOR_KEYS", "SELECTION_KEYS", "Measure", "Strategy", "StrategyAsked",
+           "StrategyState", "direction", "library", "measure_values"]
+
+# [evolution] keys that only some strategies read (what the report's comparison leaves out for
+# the others): the GA's selection and replacement, and the genome operators' rates and paths.
+SELECTION_KEYS = ("selection", "tournament_size", "selection_ratio", "reproduction", "elitism",
+                  "replacement", "offspring")
+OPERATOR_KEYS = ("crossover", "mutation", "crossover_op", "mutation_op")
+
+
+@dataclass(frozen=True)
+class Measure:
+    """One headline number of a strategy: `source` is "best_fitness" (the runs table) or the name
+    of a per-generation metric (`Store.metrics`), read at each finished run's last generation;
+    `better`: "task" (the task's direction), "higher", or None (no run is the best at it)."""
+
+    label: str
+    source: str
+    better: str | None = "task"
 
 
 @dataclass
@@ -140,10 +164,79 @@ def base_state(meta: dict, version: int, strategy: str) -> StrategyState:
                          stops=meta.get("stops"))
 
 
-class StrategyBase:
-    """The loop's one-call helpers on top of a strategy's start/ask/tell."""
+class Strategy:
+    """A search strategy (`evolution.strategy = name`): what the runner calls (`start`, `ask`,
+    `tell`, `init`, `step`, `evaluate_asked`, `to_checkpoint`, `from_checkpoint`,
+    `final_summary`, `store_rows`, `check`) and what the rest of evorobo reads from the class.
 
-    name = ""
+    Made as `cls(cfg, config)`: `cfg` the `[strategy]` dataclass (`config_class`; None when the
+    strategy has none), `config` the resolved config it runs. `init` and `step` are here (start
+    or ask, evaluate, tell); `final_summary` reports the `top_k` best of `state.pop`.
+
+    Class attributes (the report and `evorobo status` read them; the defaults fit a strategy
+    that only has a best fitness to show):
+
+    - `name`: the `evolution.strategy` value; `label`: how pages name it ("CMA-ES");
+    - `config_class`: the dataclass of its `[strategy]` keys (None: no `[strategy]` table, the
+      resolved config then has none, as with the GA);
+    - `VERSION`: the version its checkpoints carry; a checkpoint of another is refused;
+    - `headlines`: the numbers that head its report page (`Measure`), `table_headlines`: the
+      labels of those a table row shows (empty: the final best fitness, unnamed);
+    - `status_metrics`: the per-generation metrics `evorobo status` gives (median over runs);
+    - `ignored_keys`: the `[evolution]` keys it does not read (left out of the comparison);
+    - `best_is_fitness`: whether the run with the best fitness is the best run;
+    - `page`: "module:function" of its part of an experiment page (`function(e, w, notes)` ->
+      {"top", "after", "elites"}), or None;
+    - `config_note`: what `evorobo config show` adds to the list of `[evolution]` keys it reads
+      (`{variation}` stands for the variation keys);
+    - `reads_all_evolution_keys`: it reads every `[evolution]` key (the GA); otherwise those
+      of `registry.SHARED_KEYS`, and `registry.VARIATION_KEYS` where its config class's
+      `uses_variation(cfg, genome_kind)` says so; a config giving another is refused.
+    """
+
+    name: ClassVar[str] = ""
+    label: ClassVar[str] = ""
+    config_class: ClassVar[type | None] = None
+    VERSION: ClassVar[int] = 1
+    headlines: ClassVar[tuple[Measure, ...]] = (Measure("final best fitness", "best_fitness"),)
+    table_headlines: ClassVar[tuple[str, ...]] = ()
+    status_metrics: ClassVar[tuple[str, ...]] = ()
+    ignored_keys: ClassVar[tuple[str, ...]] = ()
+    best_is_fitness: ClassVar[bool] = True
+    page: ClassVar[str | None] = None
+    config_note: ClassVar[str] = ""
+    reads_all_evolution_keys: ClassVar[bool] = False
+
+    def __init__(self, cfg=None, config: dict | None = None):
+        self.cfg = cfg
+
+    @classmethod
+    def uses_library_variation(cls, config: dict) -> bool:
+        """Whether a library, not the genome's own operators, makes the genomes of a run of the
+        resolved `config` (then the genome operators' keys are not read)."""
+        return False
+
+    @classmethod
+    def population_varies(cls, config: dict) -> bool:
+        """Whether a run's population changes from generation to generation (its curves are then
+        drawn against evaluations)."""
+        return False
+
+    # -- what the runner calls --------------------------------------------------------------------
+    def start(self, problem, params, rng):
+        raise NotImplementedError
+
+    def ask(self, problem, params, state):
+        raise NotImplementedError
+
+    def tell(self, problem, params, asked, fitness, success=None, extra=None):
+        raise NotImplementedError
+
+    def to_checkpoint(self, problem, state) -> dict:
+        raise NotImplementedError
+
+    def from_checkpoint(self, problem, checkpoint: dict):
+        raise NotImplementedError
 
     def init(self, problem, params, rng, chunks=None):
         asked = self.start(problem, params, rng)
@@ -179,17 +272,22 @@ class StrategyBase:
     def check(self, problem, params) -> None:
         """Checks against the task's Problem before anything runs (UserError)."""
 
-    def _checkpoint(self, problem, state: StrategyState, version: int) -> tuple[dict, dict]:
-        """(meta, arrays) that every strategy's checkpoint holds: `base_meta`'s fields, and the
-        genomes of `state.pop` (`pop.*`) with their scores and successes."""
+    def _checkpoint(self, problem, state: StrategyState, version: int | None = None
+                    ) -> tuple[dict, dict]:
+        """(meta, arrays) that every strategy's checkpoint holds: `base_meta`'s fields (at the
+        class's `VERSION`), and the genomes of `state.pop` (`pop.*`) with their scores and
+        successes."""
+        version = self.VERSION if version is None else version
         arrays = {f"pop.{k}": v for k, v in problem.space.to_arrays(state.pop).items()}
         arrays["fitness"] = state.fitness.copy()
         arrays["success"] = state.success.copy()
         return base_meta(state, version, self.name), arrays
 
-    def _restored(self, problem, checkpoint: dict, version: int) -> StrategyState:
+    def _restored(self, problem, checkpoint: dict, version: int | None = None
+                  ) -> StrategyState:
         """The state `_checkpoint` wrote (`base_state`, with `pop`, `fitness`, `success`); the
         strategy fills its own `data`."""
+        version = self.VERSION if version is None else version
         meta, arrays = checkpoint["meta"], checkpoint["arrays"]
         state = base_state(meta, version, self.name)
         state.pop = problem.space.from_arrays(
@@ -263,7 +361,7 @@ def clear_live() -> None:
     _LIVE.clear()
 
 
-class Replayed(StrategyBase):
+class Replayed(Strategy):
     """A strategy that drives a library object only pickle could store (pycma's ES, pyribs'
     scheduler). `data["told"]` lists the float64 arrays told to it, one a generation, and
     `data["handle"]` holds it live; a checkpoint stores the told arrays (`told`, `told_counts`)

@@ -42,10 +42,18 @@ import numpy as np
 from evorobo.config import param
 from evorobo.errors import UserError
 from evorobo.evolve.loop import clean_scores, direction
-from evorobo.evolve.strategies.base import Handle, Replayed, StrategyAsked, advance, library
+from evorobo.evolve.strategies.base import (
+    OPERATOR_KEYS,
+    SELECTION_KEYS,
+    Handle,
+    Measure,
+    Replayed,
+    StrategyAsked,
+    advance,
+    library,
+)
 from evorobo.genomes.rand import draw_seed
 
-VERSION = 1
 # Options evorobo sets itself (they carry the bounds, the population, the random stream and
 # keep pycma quiet); a config may not override them.
 RESERVED = ("bounds", "popsize", "seed", "randn", "CMA_stds", "verbose", "verb_disp",
@@ -273,6 +281,26 @@ class CMAES(Replayed):
     """CMA-ES (pycma's `CMAEvolutionStrategy`) on a vector genome, with pycma's bounds and
     IPOP/BIPOP restarts, behind ask/tell."""
     name = "cmaes"
+    label = "CMA-ES"
+    config_class = CMAESConfig
+    VERSION = 1
+    headlines = (Measure("final best fitness", "best_fitness"),
+                 Measure("final step size (sigma)", "sigma", None),
+                 Measure("restarts", "restart", None))
+    status_metrics = ("sigma", "restart")
+    ignored_keys = SELECTION_KEYS + OPERATOR_KEYS
+    page = "evorobo.report.strategy_pages:cmaes_part"
+
+    @classmethod
+    def uses_library_variation(cls, config: dict) -> bool:
+        return True
+
+    @classmethod
+    def population_varies(cls, config: dict) -> bool:
+        """IPOP or BIPOP restarts with a population other than the first."""
+        s = config.get("strategy") or {}
+        return int(s.get("restarts") or 0) > 0 and (
+            bool(s.get("bipop")) or int(s.get("incpopsize") or 1) != 1)
 
     # -- checks ---------------------------------------------------------------------------------
     def check(self, problem, params) -> None:
@@ -368,7 +396,7 @@ class CMAES(Replayed):
     def to_checkpoint(self, problem, state) -> dict:
         cma = library("cma", "cmaes", "CMA-ES")
         d = state.data
-        meta, arrays = self._checkpoint(problem, state, VERSION)
+        meta, arrays = self._checkpoint(problem, state)
         meta["cma"] = {"seed": d["seed"], "version": cma.__version__,
                        "over": bool(d.get("over", False))}
         arrays["x0s"] = np.array(d["x0s"], np.float64).reshape(-1, problem.space.dim)
@@ -377,7 +405,7 @@ class CMAES(Replayed):
 
     def from_checkpoint(self, problem, checkpoint) -> object:
         cma = library("cma", "cmaes", "CMA-ES")
-        state = self._restored(problem, checkpoint, VERSION)
+        state = self._restored(problem, checkpoint)
         meta, arrays = checkpoint["meta"], checkpoint["arrays"]
         info = meta["cma"]
         self._same_version("CMA-ES", cma, info["version"], " (a resume replays pycma, which "

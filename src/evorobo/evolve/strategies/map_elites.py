@@ -52,7 +52,9 @@ from evorobo.evolve.strategies.archive import (
     archive_metrics,
 )
 from evorobo.evolve.strategies.base import (
+    SELECTION_KEYS,
     Handle,
+    Measure,
     Replayed,
     StrategyAsked,
     advance,
@@ -61,7 +63,6 @@ from evorobo.evolve.strategies.base import (
 )
 from evorobo.genomes.rand import draw_seed
 
-VERSION = 1
 EMITTERS = ("auto", "genome", "gaussian", "iso-line", "cma-me", "cma-mae")
 LIBRARY = ("gaussian", "iso-line", "cma-me", "cma-mae")
 
@@ -132,6 +133,26 @@ class MapElites(Replayed):
     """MAP-Elites or CMA-ME over the task's descriptors (pyribs' grid archive, emitters and
     scheduler), behind ask/tell."""
     name = "map-elites"
+    label = "MAP-Elites"
+    config_class = MapElitesConfig
+    VERSION = 1
+    headlines = (Measure("coverage", "coverage", "higher"),
+                 Measure("QD score", "qd_score", "higher"),
+                 Measure("best elite", "archive_best"))
+    table_headlines = ("QD score", "coverage")
+    status_metrics = ("coverage", "qd_score", "elites")
+    ignored_keys = SELECTION_KEYS  # and OPERATOR_KEYS with pyribs' emitters
+    page = "evorobo.report.archive_page:archive_part"
+    config_note = (', and with `emitter = "genome"` (or `"auto"` for genomes other than vectors) '
+                   "{variation}")
+
+    @classmethod
+    def uses_library_variation(cls, config: dict) -> bool:
+        """pyribs' emitters make the genomes (not the "genome" emitter; "auto": on vectors)."""
+        emitter = (config.get("strategy") or {}).get("emitter", "auto")
+        if emitter == "auto":
+            return (config.get("genome") or {}).get("kind") == "vector"
+        return emitter != "genome"
 
     def __init__(self, cfg: MapElitesConfig, config: dict | None = None):
         from evorobo.config import section
@@ -491,7 +512,7 @@ class MapElites(Replayed):
     def to_checkpoint(self, problem, state) -> dict:
         ribs = library("ribs", "qd", "MAP-Elites")
         d = state.data
-        meta, arrays = self._checkpoint(problem, state, VERSION)
+        meta, arrays = self._checkpoint(problem, state)
         meta["qd"] = {"kind": d["kind"], "seed": d["seed"], "version": ribs.__version__}
         if d["kind"] == "genome":
             el = d["archive"].data()
@@ -509,7 +530,7 @@ class MapElites(Replayed):
 
     def from_checkpoint(self, problem, checkpoint):
         ribs = library("ribs", "qd", "MAP-Elites")
-        state = self._restored(problem, checkpoint, VERSION)
+        state = self._restored(problem, checkpoint)
         meta, arrays = checkpoint["meta"], checkpoint["arrays"]
         info = meta["qd"]
         self._same_version("MAP-Elites", ribs, info["version"])

@@ -30,10 +30,16 @@ from evorobo.config import param
 from evorobo.errors import UserError
 from evorobo.evolve.loop import clean_scores
 from evorobo.evolve.strategies import pareto
-from evorobo.evolve.strategies.base import StrategyAsked, StrategyBase, advance, measure_values
+from evorobo.evolve.strategies.base import (
+    SELECTION_KEYS,
+    Measure,
+    Strategy,
+    StrategyAsked,
+    advance,
+    measure_values,
+)
 from evorobo.genomes.rand import draw_seed
 
-VERSION = 1
 SENSES = ("max", "min")
 
 
@@ -79,10 +85,20 @@ class NSGA2Config:
                                 f"finite, the product of 2 |value| below 1.8e308)")
 
 
-class NSGA2(StrategyBase):
+class NSGA2(Strategy):
     """NSGA-II (non-dominated sorting and crowding distance, `pareto`) over the task's objectives,
     behind ask/tell."""
     name = "nsga2"
+    label = "NSGA-II"
+    config_class = NSGA2Config
+    VERSION = 1
+    headlines = (Measure("final hypervolume", "hypervolume", "higher"),
+                 Measure("front size", "front_size", None))
+    table_headlines = ("final hypervolume",)
+    status_metrics = ("hypervolume", "front_size")
+    ignored_keys = SELECTION_KEYS  # parents by binary tournament on (front, crowding)
+    best_is_fitness = False  # its objectives trade against each other: the largest hypervolume
+    page = "evorobo.report.strategy_pages:nsga2_part"
 
     def __init__(self, cfg: NSGA2Config, config: dict | None = None):
         self.cfg = cfg
@@ -184,13 +200,13 @@ class NSGA2(StrategyBase):
 
     # -- checkpoints ----------------------------------------------------------------------------
     def to_checkpoint(self, problem, state) -> dict:
-        meta, arrays = self._checkpoint(problem, state, VERSION)
+        meta, arrays = self._checkpoint(problem, state)
         arrays["objectives"] = state.data["objectives"].copy()
         arrays["reference"] = np.asarray(state.data["reference"], np.float64)
         return {"meta": meta, "arrays": arrays}
 
     def from_checkpoint(self, problem, checkpoint):
-        state = self._restored(problem, checkpoint, VERSION)
+        state = self._restored(problem, checkpoint)
         arrays = checkpoint["arrays"]
         obj = np.asarray(arrays["objectives"], np.float64)
         ref = np.asarray(arrays["reference"], np.float64)

@@ -1,26 +1,44 @@
-"""The registry of the search strategies behind `evolution.strategy`: "ga" (the generational loop,
-`evorobo.evolve.loop`), "cmaes" (pycma), "map-elites" (pyribs) and "nsga2" (several objectives).
+"""The registry of the search strategies behind `evolution.strategy`: `STRATEGIES`, one dict of
+name -> `Strategy` subclass (or "module:Class", imported when first asked for). Everything else
+reads it: the config's choices, `evorobo config show`, the runner, checkpoints, the report and
+`evorobo status`.
 
-A config's `[strategy]` table holds the chosen strategy's own keys (like `[task]` for a task
-kind); the resolved config has it only when the strategy is not "ga", so GA configs and their
-hashes stay as they were. `driver(config)` is what runs a generation: the `loop` module itself
-for "ga", else an object with the same functions and signatures (`start`, `ask`, `tell`,
-`init`, `step`, `to_checkpoint`, `from_checkpoint`, `final_summary`, and `store_rows`).
+Adding an algorithm is one file (a `Strategy` subclass, see `evorobo.evolve.strategies.base`
+and docs/strategies.md) and one line: an entry here for one that comes with evorobo;
+`register(MyStrategy)` in your own module for one of yours, run in this process; or an entry
+point in the `evorobo.strategies` group (`[project.entry-points."evorobo.strategies"]
+my-es = "mypkg.my_es:MyES"`) so that worker processes and the command line find it too.
+
+A config's `[strategy]` table holds the chosen strategy's own keys (its `config_class`, like
+`[task]` for a task kind); the resolved config has it only for a strategy with a config class,
+so GA configs and their hashes stay as they were. `driver(config)` is the strategy object that
+runs a resolved config's generations.
 
 Each strategy reads only its own checkpoints: `checkpoint_version(name)` is the version its
-`to_checkpoint` writes (the module's `VERSION`; the GA's `loop.CHECKPOINT_VERSION`), and
-`check_checkpoint(config, problem, checkpoint)` reads a stored checkpoint with the config's own
-strategy before any worker gets it (a resume runs nothing when it would fail).
+`to_checkpoint` writes (the class's `VERSION`), and `check_checkpoint(config, problem,
+checkpoint)` reads a stored checkpoint with the config's own strategy before any worker gets it
+(a resume runs nothing when it would fail).
 """
 
 from __future__ import annotations
 
+import functools
 import importlib
+import importlib.metadata
 import json
 
 from evorobo.errors import UserError
 
-NAMES = ("ga", "cmaes", "map-elites", "nsga2")
+# name -> the Strategy subclass, or "module:Class" (imported on first use, then the class).
+STRATEGIES: dict[str, object] = {
+    "ga": "evorobo.evolve.strategies.ga:GA",
+    "cmaes": "evorobo.evolve.strategies.cmaes:CMAES",
+    "map-elites": "evorobo.evolve.strategies.map_elites:MapElites",
+    "nsga2": "evorobo.evolve.strategies.nsga2:NSGA2",
+}
+BUILTIN = tuple(STRATEGIES)  # those that come with evorobo (docs/config-keys.md lists them)
+DEFAULT = "ga"  # a config that names no strategy
+ENTRY_POINT_GROUP = "evorobo.strategies"
 # The `[evolution]` keys every strategy reads (the loop's records, final summary and score
 # checks); those that vary genomes are read by NSGA-II and MAP-Elites' "genome" emitter. A
 # config that gives a key its strategy does not read is refused (`unused_keys`) unless at its
@@ -29,23 +47,79 @@ SHARED_KEYS = ("strategy", "population", "generations", "maximize", "stop_at_suc
                "non_finite", "max_evaluations", "stagnation", "max_seconds")  # evolve/stops.py
 VARIATION_KEYS = ("crossover", "mutation", "reproduction", "crossover_op", "mutation_op",
                   "variation")
-_CLASSES = {  # name: (module, config class, strategy class)
-    "cmaes": ("evorobo.evolve.strategies.cmaes", "CMAESConfig", "CMAES"),
-    "map-elites": ("evorobo.evolve.strategies.map_elites", "MapElitesConfig", "MapElites"),
-    "nsga2": ("evorobo.evolve.strategies.nsga2", "NSGA2Config", "NSGA2"),
-}
 _DRIVERS: dict[str, object] = {}
+
+
+@functools.cache
+def entry_point_strategies() -> dict:
+    """`{name: EntryPoint}` of the `evorobo.strategies` group (read once a process)."""
+    return {ep.name: ep for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP)}
+
+
+def names() -> tuple[str, ...]:
+    """Every strategy name a config may give: the registry's, then the entry points'."""
+    return tuple(STRATEGIES) + tuple(n for n in entry_point_strategies() if n not in STRATEGIES)
+
+
+def __getattr__(attr: str):
+    if attr == "NAMES":  # the names at the time of asking (a registered strategy included)
+        return names()
+    raise AttributeError(f"module {__name__!r} has no attribute {attr!r}")
+
+
+def register(cls):
+    """Add the `Strategy` subclass `cls` under `cls.name` (the one line that makes a strategy of
+    your own known in this process; returns `cls`, so it also serves as a decorator)."""
+    from evorobo.evolve.strategies.base import Strategy
+
+    if not (isinstance(cls, type) and issubclass(cls, Strategy)) or not cls.name:
+        raise TypeError(f"register: {cls!r} is not a Strategy subclass with a name")
+    STRATEGIES[cls.name] = cls
+    _DRIVERS.clear()
+    return cls
+
+
+def find(name: str):
+    """The `Strategy` subclass named `name`, or None when none is known (a stored experiment
+    of a strategy not installed here)."""
+    entry = STRATEGIES.get(name)
+    if entry is None:
+        ep = entry_point_strategies().get(name)
+        if ep is None:
+            return None
+        try:
+            entry = ep.load()
+        except Exception as exc:
+            raise UserError(f"evolution.strategy: entry point {name!r} ({ep.value}) failed to "
+                            f"load: {type(exc).__name__}: {exc}") from None
+    if isinstance(entry, str):
+        module, _, attr = entry.partition(":")
+        entry = getattr(importlib.import_module(module), attr)
+    from evorobo.evolve.strategies.base import Strategy
+
+    if not (isinstance(entry, type) and issubclass(entry, Strategy)):
+        raise UserError(f"evolution.strategy: {name!r} names {entry!r}, not a Strategy class")
+    STRATEGIES[name] = entry  # imported once
+    return entry
+
+
+def get(name: str):
+    """The `Strategy` subclass named `name` (UserError when none is)."""
+    cls = find(name)
+    if cls is None:
+        raise UserError(f"evolution.strategy: unknown strategy {name!r} (one of "
+                        f"{', '.join(names())})")
+    return cls
+
+
+def name_of(config: dict) -> str:
+    """The strategy of a resolved config (`DEFAULT` when it names none)."""
+    return str((config.get("evolution") or {}).get("strategy", DEFAULT))
 
 
 def checkpoint_version(name: str) -> int:
     """The checkpoint version strategy `name` writes and reads."""
-    if name == "ga":
-        from evorobo.evolve import loop
-
-        return int(loop.CHECKPOINT_VERSION)
-    if name not in _CLASSES:
-        raise UserError(f"evolution.strategy: unknown strategy {name!r}")
-    return int(importlib.import_module(_CLASSES[name][0]).VERSION)
+    return int(get(name).VERSION)
 
 
 def check_checkpoint(config: dict, problem, checkpoint: dict) -> None:
@@ -54,11 +128,11 @@ def check_checkpoint(config: dict, problem, checkpoint: dict) -> None:
     live library object a process keeps for a resume is left where it is."""
     from evorobo.evolve.strategies.base import peeking
 
-    name = (config.get("evolution") or {}).get("strategy", "ga")
+    name = name_of(config)
     meta = checkpoint.get("meta") if isinstance(checkpoint, dict) else None
     if not isinstance(meta, dict):
         raise ValueError("the checkpoint has no meta")
-    stored, version, want = meta.get("strategy", "ga"), meta.get("version"), \
+    stored, version, want = meta.get("strategy", DEFAULT), meta.get("version"), \
         checkpoint_version(name)
     if stored != name or version != want:
         raise UserError(f"a checkpoint of strategy {stored!r} version {version!r}; strategy "
@@ -69,23 +143,23 @@ def check_checkpoint(config: dict, problem, checkpoint: dict) -> None:
 
 
 def config_class(name: str):
-    """The dataclass of a strategy's `[strategy]` keys."""
-    mod, cls, _ = _CLASSES[name]
-    return getattr(importlib.import_module(mod), cls)
+    """The dataclass of a strategy's `[strategy]` keys (None: it has none)."""
+    return get(name).config_class
 
 
 def resolve(evo, raw_evolution: dict | None, raw_strategy, genome_kind: str, genome):
-    """(EvolutionParams, the resolved `[strategy]` table or None for "ga"). Checks what can be
-    checked from the config alone (the genome kind a strategy needs)."""
+    """(EvolutionParams, the resolved `[strategy]` table or None for a strategy without one).
+    Checks what can be checked from the config alone (the genome kind a strategy needs)."""
     from evorobo.config import section, to_dict
 
     name = evo.strategy
-    if name == "ga":
-        if raw_strategy:
-            raise UserError("strategy: a [strategy] table needs evolution.strategy = \"cmaes\", "
-                            "\"map-elites\" or \"nsga2\" (it is \"ga\")")
-        return evo, None
     cls = config_class(name)
+    if cls is None:
+        if raw_strategy:
+            having = [n for n in names() if config_class(n) is not None]
+            raise UserError("strategy: a [strategy] table needs evolution.strategy = "
+                            + _or_list(having) + f" (it is \"{name}\")")
+        return evo, None
     cfg = section(cls, raw_strategy, "strategy")
     unused_keys(name, cfg, raw_evolution, genome_kind, evo)
     adjust = getattr(cls, "adjust", None)  # a strategy's own defaults and checks
@@ -94,17 +168,23 @@ def resolve(evo, raw_evolution: dict | None, raw_strategy, genome_kind: str, gen
     return evo, to_dict(cfg)
 
 
+def _or_list(items) -> str:
+    q = [f'"{n}"' for n in items]
+    return q[0] if len(q) == 1 else ", ".join(q[:-1]) + " or " + q[-1]
+
+
 def evolution_keys(name: str, cfg=None, genome_kind: str | None = None) -> tuple[str, ...]:
     """The `[evolution]` keys strategy `name` reads (with its `[strategy]` dataclass `cfg`, for
-    a strategy whose keys depend on it: MAP-Elites' emitter)."""
+    a strategy whose keys depend on it: MAP-Elites' emitter). A strategy that reads them all
+    (the GA) says so with `reads_all_evolution_keys`."""
     from evorobo.evolve.params import EvolutionParams
 
-    if name == "ga":
+    strategy = get(name)
+    if strategy.reads_all_evolution_keys:
         import dataclasses
 
         return tuple(f.name for f in dataclasses.fields(EvolutionParams))
-    cls = config_class(name)
-    uses = getattr(cls, "uses_variation", None)
+    uses = getattr(strategy.config_class, "uses_variation", None)
     variation = uses(cfg, genome_kind) if callable(uses) else False
     return SHARED_KEYS + (VARIATION_KEYS if variation else ())
 
@@ -131,28 +211,23 @@ def unused_keys(name: str, cfg, raw_evolution: dict | None, genome_kind: str,
 
 
 def strategy_config(config: dict):
-    """The `[strategy]` dataclass of a resolved config (None for "ga")."""
+    """The `[strategy]` dataclass of a resolved config (None for a strategy without one)."""
     from evorobo.config import section
 
-    name = (config.get("evolution") or {}).get("strategy", "ga")
-    if name == "ga":
+    cls = config_class(name_of(config))
+    if cls is None:
         return None
-    return section(config_class(name), config.get("strategy"), "strategy")
+    return section(cls, config.get("strategy"), "strategy")
 
 
 def driver(config: dict):
-    """What runs a resolved config's generations (see the module docstring)."""
-    name = (config.get("evolution") or {}).get("strategy", "ga")
-    if name == "ga":
-        from evorobo.evolve import loop
-
-        return loop
+    """The strategy object that runs a resolved config's generations (made once per config and
+    kept: a strategy may keep live library objects for the resumes of this process)."""
     key = json.dumps([config.get(k) for k in ("evolution", "genome", "strategy")],
                      sort_keys=True)
     found = _DRIVERS.get(key)
     if found is None:
-        mod, _, cls = _CLASSES[name]
-        found = getattr(importlib.import_module(mod), cls)(strategy_config(config), config)
+        found = get(name_of(config))(strategy_config(config), config)
         if len(_DRIVERS) > 32:
             _DRIVERS.clear()
         _DRIVERS[key] = found
@@ -161,7 +236,4 @@ def driver(config: dict):
 
 def check(config: dict, problem, params) -> None:
     """A strategy's checks against the task's Problem, before anything runs."""
-    drv = driver(config)
-    fn = getattr(drv, "check", None)
-    if callable(fn) and params.strategy != "ga":
-        fn(problem, params)
+    driver(config).check(problem, params)
