@@ -20,8 +20,6 @@ show, the `[evolution]` keys it does not read, the report's page part), so that 
 
 from __future__ import annotations
 
-import contextlib
-import contextvars
 import hashlib
 import importlib
 import json
@@ -33,9 +31,15 @@ import numpy as np
 from evorobo.errors import UserError
 from evorobo.evolve.evaluation import evaluate
 from evorobo.evolve.loop import Asked, direction, summarise
+from evorobo.evolve.strategies.registry import (  # noqa: F401  (peeking: public here too)
+    _PEEKING,
+    SHARED_KEYS,
+    VARIATION_KEYS,
+    peeking,
+)
 
-__all__ = ["OPERATOR_KEYS", "SELECTION_KEYS", "Measure", "Strategy", "StrategyAsked",
-           "StrategyState", "direction", "library", "measure_values"]
+__all__ = ["OPERATOR_KEYS", "SELECTION_KEYS", "SHARED_KEYS", "VARIATION_KEYS", "Measure",
+           "Strategy", "StrategyAsked", "StrategyState", "direction", "library", "measure_values"]
 
 # [evolution] keys that only some strategies read (what the report's comparison leaves out for
 # the others): the GA's selection and replacement, and the genome operators' rates and paths.
@@ -189,9 +193,9 @@ class Strategy:
       {"top", "after", "elites"}), or None;
     - `config_note`: what `evorobo config show` adds to the list of `[evolution]` keys it reads
       (`{variation}` stands for the variation keys);
-    - `reads_all_evolution_keys`: it reads every `[evolution]` key (the GA); otherwise those
-      of `registry.SHARED_KEYS`, and `registry.VARIATION_KEYS` where its config class's
-      `uses_variation(cfg, genome_kind)` says so; a config giving another is refused.
+
+    `evolution_keys(cfg, genome_kind)` names the `[evolution]` keys it reads (a config that
+    gives another a value other than its default is refused).
     """
 
     name: ClassVar[str] = ""
@@ -205,10 +209,18 @@ class Strategy:
     best_is_fitness: ClassVar[bool] = True
     page: ClassVar[str | None] = None
     config_note: ClassVar[str] = ""
-    reads_all_evolution_keys: ClassVar[bool] = False
 
     def __init__(self, cfg=None, config: dict | None = None):
         self.cfg = cfg
+
+    @classmethod
+    def evolution_keys(cls, cfg=None, genome_kind: str | None = None) -> tuple[str, ...]:
+        """The `[evolution]` keys it reads (`cfg`: its `[strategy]` dataclass): `SHARED_KEYS`,
+        and `VARIATION_KEYS` where its config class's `uses_variation(cfg, genome_kind)` says
+        so (NSGA-II; MAP-Elites' "genome" emitter)."""
+        uses = getattr(cls.config_class, "uses_variation", None)
+        variation = uses(cfg, genome_kind) if callable(uses) else False
+        return SHARED_KEYS + (VARIATION_KEYS if variation else ())
 
     @classmethod
     def uses_library_variation(cls, config: dict) -> bool:
@@ -308,19 +320,6 @@ class Handle:
 
 _LIVE: dict[str, Handle] = {}
 LIVE_MAX = 64
-# True while a checkpoint is only read to check it (registry.check_checkpoint): the live object
-# kept for the resume that follows stays where it is.
-_PEEKING: contextvars.ContextVar[bool] = contextvars.ContextVar("peeking", default=False)
-
-
-@contextlib.contextmanager
-def peeking():
-    """Within the block, `from_checkpoint` takes no live object (a check, not a resume)."""
-    token = _PEEKING.set(True)
-    try:
-        yield
-    finally:
-        _PEEKING.reset(token)
 
 
 def told_key(digest: str, parts) -> str:

@@ -16,7 +16,13 @@ class GA(Strategy):
     label = "GA"
     config_class = None
     VERSION = loop.CHECKPOINT_VERSION
-    reads_all_evolution_keys = True
+
+    @classmethod
+    def evolution_keys(cls, cfg=None, genome_kind: str | None = None) -> tuple[str, ...]:
+        """Every `[evolution]` key."""
+        import dataclasses
+
+        return tuple(f.name for f in dataclasses.fields(loop.EvolutionParams))
 
     def start(self, problem, params, rng):
         return loop.start(problem, params, rng)

@@ -22,9 +22,10 @@ checkpoint)` reads a stored checkpoint with the config's own strategy before any
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import functools
 import importlib
-import importlib.metadata
 import json
 
 from evorobo.errors import UserError
@@ -40,19 +41,43 @@ BUILTIN = tuple(STRATEGIES)  # those that come with evorobo (docs/config-keys.md
 DEFAULT = "ga"  # a config that names no strategy
 ENTRY_POINT_GROUP = "evorobo.strategies"
 # The `[evolution]` keys every strategy reads (the loop's records, final summary and score
-# checks); those that vary genomes are read by NSGA-II and MAP-Elites' "genome" emitter. A
-# config that gives a key its strategy does not read is refused (`unused_keys`) unless at its
-# default (a resolved config lists every key).
+# checks); those that vary genomes are read by NSGA-II and MAP-Elites' "genome" emitter
+# (`Strategy.evolution_keys`). A config that gives a key its strategy does not read is refused
+# (`unused_keys`) unless at its default (a resolved config lists every key).
 SHARED_KEYS = ("strategy", "population", "generations", "maximize", "stop_at_success", "top_k",
                "non_finite", "max_evaluations", "stagnation", "max_seconds")  # evolve/stops.py
 VARIATION_KEYS = ("crossover", "mutation", "reproduction", "crossover_op", "mutation_op",
                   "variation")
 _DRIVERS: dict[str, object] = {}
+# True while a checkpoint is only read to check it (`check_checkpoint`): the live library object
+# a strategy keeps for the resume that follows stays where it is (`base.live_take`).
+_PEEKING: contextvars.ContextVar[bool] = contextvars.ContextVar("peeking", default=False)
+
+
+@contextlib.contextmanager
+def peeking():
+    """Within the block, `from_checkpoint` takes no live object (a check, not a resume)."""
+    token = _PEEKING.set(True)
+    try:
+        yield
+    finally:
+        _PEEKING.reset(token)
+
+
+def _is_strategy(obj) -> bool:
+    """A `Strategy` subclass (told by what the runner calls: this module imports no strategy,
+    so that `evorobo.evolve.params` can read the names)."""
+    return isinstance(obj, type) and bool(getattr(obj, "name", "")) and all(
+        callable(getattr(obj, m, None)) for m in ("start", "ask", "tell", "init", "step",
+                                                 "to_checkpoint", "from_checkpoint",
+                                                 "final_summary", "store_rows", "check"))
 
 
 @functools.cache
 def entry_point_strategies() -> dict:
     """`{name: EntryPoint}` of the `evorobo.strategies` group (read once a process)."""
+    import importlib.metadata
+
     return {ep.name: ep for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP)}
 
 
@@ -70,9 +95,7 @@ def __getattr__(attr: str):
 def register(cls):
     """Add the `Strategy` subclass `cls` under `cls.name` (the one line that makes a strategy of
     your own known in this process; returns `cls`, so it also serves as a decorator)."""
-    from evorobo.evolve.strategies.base import Strategy
-
-    if not (isinstance(cls, type) and issubclass(cls, Strategy)) or not cls.name:
+    if not _is_strategy(cls):
         raise TypeError(f"register: {cls!r} is not a Strategy subclass with a name")
     STRATEGIES[cls.name] = cls
     _DRIVERS.clear()
@@ -95,9 +118,7 @@ def find(name: str):
     if isinstance(entry, str):
         module, _, attr = entry.partition(":")
         entry = getattr(importlib.import_module(module), attr)
-    from evorobo.evolve.strategies.base import Strategy
-
-    if not (isinstance(entry, type) and issubclass(entry, Strategy)):
+    if not _is_strategy(entry):
         raise UserError(f"evolution.strategy: {name!r} names {entry!r}, not a Strategy class")
     STRATEGIES[name] = entry  # imported once
     return entry
@@ -126,8 +147,6 @@ def check_checkpoint(config: dict, problem, checkpoint: dict) -> None:
     """Read `checkpoint` with the resolved config's strategy, as a resume will (UserError when
     it is another strategy's or another version's; KeyError, ValueError... when damaged). The
     live library object a process keeps for a resume is left where it is."""
-    from evorobo.evolve.strategies.base import peeking
-
     name = name_of(config)
     meta = checkpoint.get("meta") if isinstance(checkpoint, dict) else None
     if not isinstance(meta, dict):
@@ -175,18 +194,8 @@ def _or_list(items) -> str:
 
 def evolution_keys(name: str, cfg=None, genome_kind: str | None = None) -> tuple[str, ...]:
     """The `[evolution]` keys strategy `name` reads (with its `[strategy]` dataclass `cfg`, for
-    a strategy whose keys depend on it: MAP-Elites' emitter). A strategy that reads them all
-    (the GA) says so with `reads_all_evolution_keys`."""
-    from evorobo.evolve.params import EvolutionParams
-
-    strategy = get(name)
-    if strategy.reads_all_evolution_keys:
-        import dataclasses
-
-        return tuple(f.name for f in dataclasses.fields(EvolutionParams))
-    uses = getattr(strategy.config_class, "uses_variation", None)
-    variation = uses(cfg, genome_kind) if callable(uses) else False
-    return SHARED_KEYS + (VARIATION_KEYS if variation else ())
+    a strategy whose keys depend on it: MAP-Elites' emitter): its class's `evolution_keys`."""
+    return tuple(get(name).evolution_keys(cfg, genome_kind))
 
 
 def unused_keys(name: str, cfg, raw_evolution: dict | None, genome_kind: str,
@@ -194,10 +203,8 @@ def unused_keys(name: str, cfg, raw_evolution: dict | None, genome_kind: str,
     """Refuse `[evolution]` keys a config gives that strategy `name` does not read. With `evo`
     (the section as read), one given at its default is not refused: a resolved config lists
     every key, and resolving it again must give it back."""
-    from evorobo.evolve.params import EvolutionParams
-
     used = set(evolution_keys(name, cfg, genome_kind))
-    default = EvolutionParams()
+    default = None if evo is None else type(evo)()  # EvolutionParams()
     extra = [k for k in (raw_evolution or {}) if k not in used and (
         evo is None or not hasattr(default, k) or getattr(evo, k) != getattr(default, k))]
     if not extra:
