@@ -25,7 +25,7 @@ from tests.runs.helpers import assert_same_results
 
 RAW = {"experiment": {"name": "es", "seed": 11, "runs": 2},
        "task": {"kind": "tests.evolve.strategies.tasks:sphere"},
-       "evolution": {"strategy": "one-plus-one", "generations": 40, "stop_at_success": False},
+       "evolution": {"strategy": "one-plus-one", "generations": 150, "stop_at_success": False},
        "strategy": {"sigma": 0.2}}
 
 
@@ -92,7 +92,7 @@ def test_the_example_runs_through_the_runner_as_a_plain_es_would(es, tmp_path):
         gens, metrics, runs = s.generations(), s.metrics(), s.runs()
     assert (runs["status"] == "done").all() and len(runs) == 2
     for r in (0, 1):
-        best, sigmas = reference_run(r, 40, 0.2)
+        best, sigmas = reference_run(r, 150, 0.2)
         g = gens[gens["run"] == r].sort_values("generation")
         assert g["best"].tolist() == best  # each generation's one genome, bit for bit
         m = metrics[(metrics["run"] == r) & (metrics["name"] == "sigma")]
@@ -104,10 +104,10 @@ def test_the_example_runs_through_the_runner_as_a_plain_es_would(es, tmp_path):
 def test_an_interrupted_run_resumes_bit_for_bit(es, tmp_path, monkeypatch):
     ref, db = tmp_path / "ref.db", tmp_path / "int.db"
     run(ref)
-    run(db, segment=7, interrupt=True, monkeypatch=monkeypatch)
+    run(db, segment=37, interrupt=True, monkeypatch=monkeypatch)
     with Store(db, readonly=True) as s:
         assert s.con.execute("SELECT COUNT(*) FROM checkpoints").fetchone()[0] == 1
-    run(db, segment=7)
+    run(db, segment=37)
     assert_same_results(ref, db)
     with Store(ref, readonly=True) as a, Store(db, readonly=True) as b:
         assert a.metrics().reset_index(drop=True).equals(b.metrics().reset_index(drop=True))
