@@ -90,7 +90,7 @@ def resolve_config(raw: dict) -> dict:
         "genome": {"kind": gkind, **to_dict(genome)},
         "evolution": to_dict(evo),
     }
-    if strategy is not None:  # only for a strategy other than "ga": GA configs stay as they were
+    if strategy is not None:  # only for a strategy with [strategy] keys: GA configs unchanged
         resolved["strategy"] = strategy
     json.dumps(resolved)  # must be JSON-able
     return resolved
