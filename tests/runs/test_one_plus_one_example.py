@@ -151,3 +151,18 @@ def test_unregistered_it_is_an_unknown_strategy():
     assert "one-plus-one" not in registry.names()
     with pytest.raises(UserError, match="evolution.strategy"):
         resolve_config(json.loads(json.dumps(RAW)))
+
+
+def test_an_entry_point_names_it_without_register(monkeypatch):
+    """What worker processes and the command line use: the `evorobo.strategies` group."""
+    from importlib.metadata import EntryPoint
+
+    monkeypatch.setattr(registry, "STRATEGIES", dict(registry.STRATEGIES))
+    monkeypatch.setattr(registry, "_DRIVERS", {})
+    registry.STRATEGIES.pop("one-plus-one", None)
+    ep = EntryPoint("one-plus-one", "examples.one_plus_one_es:OnePlusOneES",
+                    registry.ENTRY_POINT_GROUP)
+    monkeypatch.setattr(registry, "entry_point_strategies", lambda: {ep.name: ep})
+    assert registry.names()[-1] == "one-plus-one"
+    assert registry.get("one-plus-one").label == "(1+1)-ES"
+    assert config()["strategy"] == {"sigma": 0.2, "damping": None}
