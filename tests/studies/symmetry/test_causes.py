@@ -292,7 +292,15 @@ def test_merge_causes_recomputes_every_stored_verdict_by_the_new_rules():
         assert out["causes"]["baseline_rerun_equals_stored"] is None
     assert "seeded-II" in out["result"]["seeded_md"] and "**model**" in \
         out["result"]["seeded_md"]  # kept, tuned to 0.121: more than 25 % better than 0.278
-    assert out["result"]["seeded"] == seeded
+    assert out["result"]["seeded"] == {**(stored["result"].get("seeded") or {}), **seeded}
+
+
+def test_a_seeded_test_under_another_model_is_not_the_baselines_cause():
+    s = {"kind": "II", "runs": 20, "kept_runs": 20, "share": 0.9, "share_ci": [0.8, 1.0],
+         "fitness": 0.26, "fitness_ci": [0.24, 0.28], "fitness_elites": 0.26,
+         "fitness_elites_ci": [0.24, 0.28]}
+    assert causes.context(None, {"seeded-II-walk": {"B": s}}, CHAPTER)["seeded"] == {}
+    assert causes.context(None, {"seeded-II": {"B": s}}, CHAPTER)["seeded"] == {"B": s}
 
 
 @pytest.mark.parametrize("args", [["only-one"], ["a.json", "b.db", "c"], ["nope.json", "x.db"]])

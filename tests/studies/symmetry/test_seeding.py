@@ -81,7 +81,12 @@ def test_seeded_variants_names_and_configs_and_the_baseline_unchanged():
                                     configs=False)
         names[v] = [s["name"] for s in specs]
     assert names == {"seeded-II": ["symmetry-B-noise000-p300g300n2c80e3-seeded-II10"],
-                     "seeded-I": ["symmetry-A-noise000-p300g300n2c80e3-seeded-I10"]}
+                     "seeded-I": ["symmetry-A-noise000-p300g300n2c80e3-seeded-I10"],
+                     "seeded-II-walk": ["symmetry-B-noise000-p300g300n2c80e3-target-walk-"
+                                        "seeded-II10"]}
+    # the seeded test under the heading-walk target is walk-target's model with the seeds
+    walk = sv.variant_params(symmetry.FULL, "seeded-II-walk")
+    assert (walk.target, walk.seed_kind, walk.cases) == ("heading-walk", "II", ("B",))
     import dataclasses
 
     half = dataclasses.replace(symmetry.FULL, seed_share=0.5)

@@ -317,8 +317,12 @@ def context(land: dict | None, seeded: dict | None, chapter: dict,
     st.update(still or {})
     present = {c: ((v.get("sources") or {}).get("gp") or {}).get("present")
                for c, v in census.items()}
+    from evorobo.studies.symmetry.variants import DEFAULT_SEEDED
+
     seeds = {}
-    for by_case in (seeded or {}).values():
+    for name, by_case in (seeded or {}).items():
+        if name not in DEFAULT_SEEDED:  # another model's seeded test: not the baseline's cause
+            continue
         seeds.update({c: s for c, s in by_case.items() if s and s.get("runs")})
     return {"best": best, "motor": motor, "chapter": chapter, "still": st,
             "present": {c: p for c, p in present.items() if p}, "seeded": seeds}

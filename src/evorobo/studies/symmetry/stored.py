@@ -202,13 +202,14 @@ def merge_causes(stored: dict, result: dict | None, commits: list[str], command:
     # per case): their measured claims and sensitivity rows replace the stored ones.
     sens = dict(sens)
     rerun = [n for n in (result.get("claims") or {}) if n != "baseline"
-             and n not in ("seeded-II", "seeded-I") and (result.get("sensitivity") or {}).get(n)]
+             and n not in sv.SEEDED_VARIANTS and (result.get("sensitivity") or {}).get(n)]
     for n in rerun:
         claims[n] = {**claims.get(n, {}), **measured(result["claims"][n])}
         sens[n] = _nan(result["sensitivity"][n])  # summary.json writes NaN as null
     rows = sv.verdicts(claims, "baseline")
     land = ss.load()
-    seeded = result.get("seeded") or res.get("seeded") or {}
+    # the seeded tests: those the summary ran replace the stored ones of the same name
+    seeded = {**(res.get("seeded") or {}), **(result.get("seeded") or {})}
     ctx = causes.context(land, seeded, chapter)
     rows = causes.add_causes(rows, ctx)
     p = res["params"]

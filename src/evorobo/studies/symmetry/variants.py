@@ -69,6 +69,13 @@ VARIANTS: dict[str, tuple[str, dict]] = {
                  "on random morphologies that classify as forward Type I, the rest the "
                  "baseline's", {"seed_kind": "I-forward", "cases": ("A",),
                                "noise": (0,)}),
+    # the seeded test under the reading where Type II is B's optimum at about the chapter's
+    # fitness (the heading-walk target: B's landscape optimum 0.251, Table 2 0.278)
+    "seeded-II-walk": ("case B only, the heading-walk target at full speed (walk-target's): "
+                       "generation 0 holds 10 % (--seed-share) copies of Table 4's tree on "
+                       "random morphologies that classify as Type II, the rest walk-target's",
+                       {"seed_kind": "II", "cases": ("B",), "noise": (0,),
+                        "target": "heading-walk"}),
 }
 
 # -- the readings never tried (docs/symmetry-study.md, "The readings never tried"): the
@@ -145,7 +152,10 @@ READING_FIELDS = ("trials", "cull", "sensor_axis", "target", "gp_mode", "gp_sd",
                   "seed_kind", "model")
 # The seeded test's variants: tests of the model, not readings of the chapter, so they are
 # shown in the sensitivity table but take no part in the verdicts.
-SEEDED_VARIANTS = ("seeded-II", "seeded-I")
+SEEDED_VARIANTS = ("seeded-II", "seeded-I", "seeded-II-walk")
+# Those under the default model: the causes of the baseline's verdicts read only these (a seeded
+# test under another reading is that reading's evidence, shown beside them).
+DEFAULT_SEEDED = ("seeded-II", "seeded-I")
 # The variants that read the search differently (the model is the baseline's): their runs are
 # measured against the landscape optimum (evorobo.studies.symmetry.search).
 SEARCH_VARIANTS = ("baseline", "mut-node", "mut60", "morph-uniform", "mutdepth1")
