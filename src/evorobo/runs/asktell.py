@@ -246,6 +246,7 @@ class AskTell:
         from evorobo.evolve import callbacks as cbs
         from evorobo.evolve.api import evolution_params
         from evorobo.runs import batch, provenance
+        from evorobo.runs.claims import Heartbeat
         from evorobo.runs.holders import holder_id
         from evorobo.runs.store import Store
         from evorobo.tasks.resolve import check_run, resolve_config
@@ -287,7 +288,7 @@ class AskTell:
             raise
         self.holder = holder_id()
         self.n_runs = int(exp["runs"])
-        self._heartbeat = batch._Heartbeat(self.db, self.exp_id, self.holder, self.lease_seconds)
+        self._heartbeat = Heartbeat(self.db, self.exp_id, self.holder, self.lease_seconds)
         self._heartbeat.start()
         self._open: list[AskTellRun] = []
 

@@ -16,7 +16,9 @@ class StoreRuns:
     """The runs half of `evorobo.runs.store.Store` (which provides `con`, `path` and
     `transaction`)."""
 
-    def _where(self, exp_id: int, idx: int | None, table: str) -> str:
+    def where(self, exp_id: int, idx: int | None, table: str) -> str:
+        """Where a piece of an experiment is, for a message: the file, the experiment, the run
+        and the table."""
         row = self.con.execute("SELECT name FROM experiments WHERE id = ?", (exp_id,)).fetchone()
         run = "" if idx is None else f", run {idx}"
         return f"{self.path}: experiment {row[0] if row else exp_id!r}{run}, table {table}"
@@ -30,6 +32,35 @@ class StoreRuns:
         counts = {"pending": 0, "running": 0, "done": 0}
         counts.update(dict(self.con.execute(q + " GROUP BY status", args)))
         return counts
+
+    def progress_counts(self, exp_id: int, below: int) -> tuple[int, int, int]:
+        """Of the runs with index < `below`: how many are done, the generations run, and how
+        many succeeded (what a resumed command's progress starts from)."""
+        done, gens, successes = self.con.execute(
+            "SELECT COUNT(*) FILTER (WHERE status = 'done'), COALESCE(SUM(generations_run), 0),"
+            " COUNT(first_success_generation) FROM runs WHERE experiment = ? AND idx < ?",
+            (exp_id, below)).fetchone()
+        return done, gens, successes
+
+    def best_range(self, exp_id: int, below: int) -> tuple:
+        """The lowest and the highest best fitness of any stored generation of the runs with
+        index < `below` (None, None when there is none)."""
+        lo, hi = self.con.execute(
+            "SELECT MIN(g.best), MAX(g.best) FROM generations g JOIN runs r ON r.id = g.run "
+            "WHERE r.experiment = ? AND r.idx < ?", (exp_id, below)).fetchone()
+        return lo, hi
+
+    def experiment_hash(self, name: str) -> tuple[int, str] | None:
+        """The id and the config hash of the experiment called `name`, or None."""
+        row = self.con.execute("SELECT id, config_hash FROM experiments WHERE name = ?",
+                               (name,)).fetchone()
+        return None if row is None else (row[0], row[1])
+
+    def resumable_runs(self, exp_id: int, below: int) -> list[int]:
+        """The indices (< `below`, in order) of the unfinished runs that have a checkpoint."""
+        return [idx for (idx,) in self.con.execute(
+            "SELECT r.idx FROM runs r JOIN checkpoints c ON c.run = r.id WHERE r.experiment = ? "
+            "AND r.status != 'done' AND r.idx < ? ORDER BY r.idx", (exp_id, below)).fetchall()]
 
     # -- claims -----------------------------------------------------------------------------
 
@@ -94,15 +125,15 @@ class StoreRuns:
         try:
             meta = json.loads(row[0])
         except (TypeError, ValueError) as exc:
-            raise UserError(f"{self._where(exp_id, idx, 'checkpoints')}: the checkpoint's meta "
+            raise UserError(f"{self.where(exp_id, idx, 'checkpoints')}: the checkpoint's meta "
                             f"is damaged (not JSON: {type(exc).__name__})") from None
         if not isinstance(meta, dict):
-            raise UserError(f"{self._where(exp_id, idx, 'checkpoints')}: the checkpoint's meta "
+            raise UserError(f"{self.where(exp_id, idx, 'checkpoints')}: the checkpoint's meta "
                             "is damaged (not a JSON object)")
         try:
             arrays = arrays_from_bytes(row[1])
         except Exception as exc:  # BadZipFile, a CRC or a header error, a truncated blob
-            raise UserError(f"{self._where(exp_id, idx, 'checkpoints')}: the checkpoint's "
+            raise UserError(f"{self.where(exp_id, idx, 'checkpoints')}: the checkpoint's "
                             f"arrays are damaged ({type(exc).__name__})") from None
         return {"meta": meta, "arrays": arrays}
 
