@@ -110,8 +110,7 @@ def _run_summary(db: Path, exp_id: int) -> dict:
     from evorobo.runs.store import Store
 
     with Store(db, readonly=True) as store:
-        name = store.con.execute("SELECT name FROM experiments WHERE id = ?",
-                                 (exp_id,)).fetchone()[0]
+        name = store.experiment_name(exp_id)
         runs = store.runs(exp_id)
     rows, _ = status_rows(db)
     summary = next(r for r in rows if r["experiment"] == name)

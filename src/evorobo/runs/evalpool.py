@@ -26,16 +26,18 @@ CPU seconds of the helpers are added to their segment's.
 
 from __future__ import annotations
 
+import functools
 import os
-import pickle
-import shutil
 import time
-from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures import wait as cf_wait
 from concurrent.futures.process import BrokenProcessPool
+from typing import TYPE_CHECKING
 
 from evorobo import signals
 from evorobo.evolve.timing import timed
+
+if TYPE_CHECKING:
+    from evorobo.runs.executors import SpooledPool
 
 # Pieces per evaluation worker: few while a generation is quick (each piece costs a message and a
 # spool file), more once one takes long enough that balancing uneven genomes (a modular body of
@@ -131,12 +133,22 @@ class LocalChunks(_Stats):
     def _map(self, pops, generation, seed, indices):
         jobs = [(self.config, p, generation, seed, i) for p, i in zip(pops, indices)]
         futs = [self.pool.submit(_chunk, *job) for job in jobs]
-        pending = {f for f, _ in futs}
+        pending = set(futs)
         while pending:  # a signal between two of the futures' locks would leave one held
             with signals.deferred():
                 _, pending = cf_wait(pending, timeout=0.5)
-        return self._count([self.pool.result(f, _chunk, job) for f, job in zip(futs, jobs)],
-                           0.0)
+        return self._count([self._result(f, job) for f, job in zip(futs, jobs)], 0.0)
+
+    def _result(self, fut, job: tuple, tries: int = 0):
+        """A chunk's result; one whose helper died is scored again (`HELPER_RETRIES` times,
+        then it is an error)."""
+        try:
+            return fut.result()
+        except BrokenProcessPool as exc:
+            self.pool.rebuild()
+            if tries >= HELPER_RETRIES:
+                raise _dead_helper(exc, job[2]) from None
+            return self._result(self.pool.submit(_chunk, *job), job, tries + 1)
 
 
 class DaskChunks(_Stats):
@@ -180,110 +192,34 @@ def _share(n: int) -> int:
 
 
 # -- the helpers' pool ---------------------------------------------------------------------------
-class _Pool:
-    """A spawn process pool of helpers (kept for the life of this process), rebuilt when a helper
-    dies. Chunks travel through spool files (only paths cross the pool's pipes: see
-    `evorobo.runs.executors.LocalPool`)."""
-
-    def __init__(self, helpers: int):
-        from evorobo.runs import spool
-
-        self.helpers = helpers
-        self.spool = spool.make()  # named after this process: removed once it is gone
-        self.count = 0
-        self.pool = self._new()
-
-    def _new(self) -> ProcessPoolExecutor:
-        from evorobo.runs.executors import worker_pool
-
-        return worker_pool(self.helpers, _share(self.helpers))
-
-    def submit(self, fn, *args):
-        """(future, args path) of fn(*args) on a helper."""
-        self.count += 1
-        path = os.path.join(self.spool, f"c{self.count}.args")
-        with open(path, "wb") as f:
-            pickle.dump((fn, args), f, protocol=pickle.HIGHEST_PROTOCOL)
-        # as `executors.LocalPool.submit`: helpers start here, with Ctrl-C blocked
-        with signals.deferred(), signals.blocked_in_children():
-            try:
-                return self.pool.submit(_spooled, path), path
-            except BrokenProcessPool:
-                self.rebuild()
-                return self.pool.submit(_spooled, path), path
-
-    def result(self, sub, fn, args, tries: int = 0):
-        fut, _ = sub
-        try:
-            path = fut.result()
-        except BrokenProcessPool as exc:
-            self.rebuild()
-            if tries >= HELPER_RETRIES:
-                raise _dead_helper(exc, args[2]) from None
-            return self.result(self.submit(fn, *args), fn, args, tries + 1)
-        with open(path, "rb") as f:
-            out = pickle.load(f)
-        os.unlink(path)
-        return out
-
-    def rebuild(self) -> None:
-        self.pool.shutdown(wait=False, cancel_futures=True)
-        self.pool = self._new()
-
-    def close(self, abort: bool = False) -> None:
-        """Stop the helpers: waited for when idle; `abort` (Ctrl-C, SIGTERM, an error):
-        terminated at once, whatever they compute (its result would be dropped)."""
-        from evorobo.runs.executors import stop_processes
-
-        try:
-            if abort:  # helpers own nothing (no semaphores, no files): killed
-                stop_processes(self.pool, kill=True)
-            self.pool.shutdown(wait=True, cancel_futures=True)
-        finally:
-            shutil.rmtree(self.spool, ignore_errors=True)
-
-    def _at_exit(self) -> None:
-        from evorobo.runs import executors
-
-        self.close(abort=bool(executors._leaving))  # a worker stopped by its runner: at once
+# One `evorobo.runs.executors.SpooledPool` per process (the runner's own pool is one too): spawned
+# helpers kept for the life of this process, rebuilt when one dies, chunks through spool files.
+_POOLS: dict[int, SpooledPool] = {}
 
 
-def _spooled(path: str) -> str:
-    from evorobo.runs.executors import computing, leave_now
-
-    try:
-        with computing():
-            with open(path, "rb") as f:
-                fn, args = pickle.load(f)
-            os.unlink(path)
-            out = fn(*args)
-            res = path[: -len(".args")] + ".result"
-            with open(res + ".tmp", "wb") as f:
-                pickle.dump(out, f, protocol=pickle.HIGHEST_PROTOCOL)
-            os.replace(res + ".tmp", res)
-            return res
-    except signals.Leaving:  # its process told to stop while it computed (see executors.leave_now)
-        leave_now()
-        raise  # not reached: leave_now ends the process
-
-
-_POOLS: dict[int, _Pool] = {}
-
-
-def local_pool(helpers: int) -> _Pool:
+def local_pool(helpers: int) -> SpooledPool:
     """This process's pool of `helpers` helper processes (made on first use, then kept)."""
+    from evorobo.runs.executors import SpooledPool
+
     pool = _POOLS.get(helpers)
     if pool is None:
         for other in list(_POOLS.values()):  # one pool per process: another size replaces it
             other.close()
         _POOLS.clear()
-        pool = _POOLS[helpers] = _Pool(helpers)
+        # helpers own nothing (no semaphores, no files): killed on an abort
+        pool = _POOLS[helpers] = SpooledPool(helpers, _share(helpers), kill=True)
         # A worker process of the runner's pool ends through multiprocessing, which joins its
         # children (these helpers) after running such finalizers, not atexit: stop them first.
         from multiprocessing import util
 
-        util.Finalize(pool, pool._at_exit, exitpriority=50)
+        util.Finalize(pool, functools.partial(_at_exit, pool), exitpriority=50)
     return pool
+
+
+def _at_exit(pool: SpooledPool) -> None:
+    from evorobo.runs import executors
+
+    pool.close(abort=bool(executors._leaving))  # a worker stopped by its runner: at once
 
 
 def prestart(config: dict, n: int) -> None:
@@ -291,7 +227,7 @@ def prestart(config: dict, n: int) -> None:
     itself up (their start, seconds for a MuJoCo task, then overlaps the runner's)."""
     pool = local_pool(n)
     for _ in range(n):
-        pool.submit(_warm, config)  # its (empty) result file goes with the spool folder
+        pool.submit(_warm, config)  # its (empty) result is read and dropped
 
 
 def _warm(config: dict) -> None:

@@ -1,10 +1,13 @@
 """Executors that run segments of runs: in-process, a local process pool, or a Dask cluster.
 
-An executor only computes: it takes a segment function and its arguments and hands back the
-segment's result. The batch runner is the only one that writes the database. A segment whose
-worker died (a killed process, a lost Dask worker) raises an error for which ``retryable`` is
-true, and the runner submits it again; since a segment is a pure function of its arguments, the
-result does not change.
+Each is an `Executor` (the protocol below): `InProcess`, `LocalPool`, `DaskExecutor`;
+`make_executor` picks one from the command's options. The process pools here, the runner's
+(`LocalPool`) and each process's evaluation helpers (`evorobo.runs.evalpool`), are one
+`SpooledPool`. An executor only computes: it takes a segment function and its arguments and
+hands back the segment's result. The batch runner is the only one that writes the database. A
+segment whose worker died (a killed process, a lost Dask worker) raises an error for which
+``retryable`` is true, and the runner submits it again; since a segment is a pure function of
+its arguments, the result does not change.
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ import warnings
 from concurrent.futures import FIRST_COMPLETED, CancelledError, Future, ProcessPoolExecutor
 from concurrent.futures import wait as cf_wait
 from concurrent.futures.process import BrokenProcessPool
+from typing import Protocol, runtime_checkable
 
 from evorobo import signals
 from evorobo.errors import UserError
@@ -218,16 +222,16 @@ def _resend() -> None:
     os._exit(_leaving)
 
 
-def _spooled_segment(args_path: str, fn) -> str:
-    """A worker's side of a spooled segment: read the arguments from a file, write the result
-    to a file, and send back only its path."""
+def _spooled(path: str) -> str:
+    """A worker's side of a spooled call: read the function and its arguments from a file,
+    write the result to a file, and send back only its path."""
     try:
         with computing():
-            with open(args_path, "rb") as f:
-                args = pickle.load(f)
-            os.unlink(args_path)
-            out = timed_segment(fn, *args)
-            res_path = args_path[: -len(".args")] + ".result"
+            with open(path, "rb") as f:
+                fn, args = pickle.load(f)
+            os.unlink(path)
+            out = fn(*args)
+            res_path = path[: -len(".args")] + ".result"
             tmp = res_path + ".tmp"
             with open(tmp, "wb") as f:
                 pickle.dump(out, f, protocol=pickle.HIGHEST_PROTOCOL)
@@ -236,6 +240,113 @@ def _spooled_segment(args_path: str, fn) -> str:
     except signals.Leaving:  # told to stop while it computed
         leave_now()
         raise  # not reached: leave_now ends the process
+
+
+class SpooledPool:
+    """A pool of `processes` spawned worker processes (`worker_pool`, `threads` Numba threads
+    each), rebuilt when broken, whose calls' arguments and results travel through files.
+
+    They travel through files in a private spool folder (`evorobo.runs.spool`); only their
+    short paths go through the pool's pipes. A worker killed in the middle of a large pipe
+    message (a checkpoint: megabytes) would otherwise leave the pool's manager thread blocked
+    for ever on a half-read result or a half-written task (observed: the runner hung on a
+    lock). A path is far shorter than PIPE_BUF, so its write is atomic. These files are
+    transient (never stored) and removed once read. `kill`: an abort kills the processes
+    (they hold nothing of their own: the evaluation helpers) instead of terminating them.
+    Used by the runner's `LocalPool` and by each process's evaluation helpers
+    (`evorobo.runs.evalpool`).
+    """
+
+    def __init__(self, processes: int, threads: int, ctx=None, kill: bool = False):
+        self.processes, self.threads, self.ctx, self.kill = processes, threads, ctx, kill
+        self.spool = spool.make()  # named after this process: removed once it is gone
+        self.count = 0
+        self.pool = self._new()
+
+    def _new(self) -> ProcessPoolExecutor:
+        return worker_pool(self.processes, self.threads, self.ctx)
+
+    def submit(self, fn, *args) -> Future:
+        """A future of fn(*args) computed by one of the processes (a module-level `fn`); a
+        process that died under it gives BrokenProcessPool (the pool is rebuilt at the next
+        `submit`, or by `rebuild`)."""
+        self.count += 1
+        path = os.path.join(self.spool, f"{self.count}.args")
+        with open(path, "wb") as f:
+            pickle.dump((fn, args), f, protocol=pickle.HIGHEST_PROTOCOL)
+        # Deferred: Ctrl-C half-way through the pool's locks would leave one held for ever.
+        # Workers start inside submit: with Ctrl-C blocked, so it stays this process's.
+        with signals.deferred(), signals.blocked_in_children():
+            try:
+                inner = self.pool.submit(_spooled, path)
+            except BrokenProcessPool:
+                self.rebuild()
+                inner = self.pool.submit(_spooled, path)
+            outer: Future = Future()
+            outer.set_running_or_notify_cancel()
+            inner.add_done_callback(lambda f: self._deliver(f, outer, path))
+        return outer
+
+    @staticmethod
+    def _deliver(inner: Future, outer: Future, args_path: str) -> None:
+        try:
+            res_path = inner.result()
+            with open(res_path, "rb") as f:
+                result = pickle.load(f)
+            os.unlink(res_path)
+        except BaseException as exc:  # the worker's error, or BrokenProcessPool
+            for p in (args_path, args_path[: -len(".args")] + ".result.tmp"):
+                try:
+                    os.unlink(p)
+                except OSError:
+                    pass
+            outer.set_exception(exc)
+        else:
+            outer.set_result(result)
+
+    def rebuild(self) -> None:
+        """A new pool in place of a broken one (its queued calls cancelled)."""
+        self.pool.shutdown(wait=False, cancel_futures=True)
+        self.pool = self._new()
+
+    def close(self, abort: bool = False) -> None:
+        """Shut the pool down, waiting for what its processes compute; `abort` (Ctrl-C,
+        SIGTERM, an error): stop them now (`stop_processes`), whatever they compute (its result
+        would be dropped). The spool folder goes with it."""
+        try:
+            if abort:
+                stop_processes(self.pool, kill=self.kill)
+            self.pool.shutdown(wait=True, cancel_futures=True)
+        finally:
+            shutil.rmtree(self.spool, ignore_errors=True)
+
+
+@runtime_checkable
+class Executor(Protocol):
+    """What the batch runner asks of an executor. `slots`: segments it keeps in flight;
+    `submit(fn, config, run_index, checkpoint, max_generations)`: a future of
+    `timed_segment(fn, ...)`, (result, wall seconds, cpu seconds); `wait(futures, timeout)`:
+    those done within `timeout` seconds; for a segment's error `exc`: `retryable` (submit it
+    again: its worker died), `died` (how many times its worker died, `tries` before), `lost`
+    (the executor itself is gone: the error that ends the command, else None); `close(abort)`:
+    shut down, at once on an abort (Ctrl-C, SIGTERM, an error)."""
+
+    name: str
+
+    @property
+    def slots(self) -> int: ...
+
+    def submit(self, fn, *args) -> Future: ...
+
+    def wait(self, futures, timeout: float) -> set: ...
+
+    def retryable(self, exc: BaseException) -> bool: ...
+
+    def died(self, exc: BaseException, tries: int) -> int: ...
+
+    def lost(self, exc: BaseException) -> UserError | None: ...
+
+    def close(self, abort: bool = False) -> None: ...
 
 
 class InProcess:
@@ -271,16 +382,9 @@ class InProcess:
 
 
 class LocalPool:
-    """A ``ProcessPoolExecutor`` with ``workers`` processes (spawned, so no fork after threads).
-    A pool broken by a dead worker is replaced and its segments are submitted again.
-
-    Segment arguments and results (checkpoints: megabytes) travel through files in a private
-    spool folder; only their short paths go through the pool's pipes. A worker killed in the
-    middle of a large pipe message would otherwise leave the pool's manager thread blocked for
-    ever on a half-read result or a half-written task (observed: the runner hung on a lock).
-    A path is far shorter than PIPE_BUF, so its write is atomic. These files are transient
-    (never stored) and removed once read.
-    """
+    """Segments on a `SpooledPool` of ``workers`` processes (spawned, so no fork after
+    threads), which share the cores with their evaluation helpers (``eval_workers`` each). A
+    pool broken by a dead worker is replaced and its segments are submitted again."""
 
     name = "local"
 
@@ -288,52 +392,13 @@ class LocalPool:
         self.workers = self.slots = workers
         self.eval_workers = eval_workers
         self.ctx = multiprocessing.get_context(start_method)
-        self.spool = spool.make()
-        self.count = 0
-        self.pool = self._new_pool()
-
-    def _new_pool(self) -> ProcessPoolExecutor:
-        return worker_pool(self.workers, _threads_per_worker(self.workers * self.eval_workers),
-                           self.ctx)
+        self.pool = SpooledPool(workers, _threads_per_worker(workers * eval_workers), self.ctx)
 
     def submit(self, fn, *args) -> Future:
-        self.count += 1
-        path = os.path.join(self.spool, f"{self.count}.args")
-        with open(path, "wb") as f:
-            pickle.dump(args, f, protocol=pickle.HIGHEST_PROTOCOL)
-        # Deferred: Ctrl-C half-way through the pool's locks would leave one held for ever.
-        # Workers start inside submit: with Ctrl-C blocked, so it stays the runner's.
-        with signals.deferred(), signals.blocked_in_children():
-            try:
-                inner = self.pool.submit(_spooled_segment, path, fn)
-            except BrokenProcessPool:
-                self.pool.shutdown(wait=False, cancel_futures=True)
-                self.pool = self._new_pool()
-                inner = self.pool.submit(_spooled_segment, path, fn)
-            outer: Future = Future()
-            outer.set_running_or_notify_cancel()
-            inner.add_done_callback(lambda f: self._deliver(f, outer, path))
-        return outer
-
-    @staticmethod
-    def _deliver(inner: Future, outer: Future, args_path: str) -> None:
-        try:
-            res_path = inner.result()
-            with open(res_path, "rb") as f:
-                result = pickle.load(f)
-            os.unlink(res_path)
-        except BaseException as exc:  # the worker's error, or BrokenProcessPool
-            for p in (args_path, args_path[: -len(".args")] + ".result.tmp"):
-                try:
-                    os.unlink(p)
-                except OSError:
-                    pass
-            outer.set_exception(exc)
-        else:
-            outer.set_result(result)
+        return self.pool.submit(timed_segment, fn, *args)
 
     def wait(self, futures, timeout):
-        with signals.deferred():  # see submit
+        with signals.deferred():  # see SpooledPool.submit
             done, _ = cf_wait(futures, timeout=timeout, return_when=FIRST_COMPLETED)
         return done
 
@@ -350,13 +415,8 @@ class LocalPool:
     def close(self, abort: bool = False) -> None:
         """Shut the pool down; `abort` (Ctrl-C, SIGTERM, an error): stop the workers now
         instead of waiting for the segments they compute (their results would be dropped)."""
-        try:
-            with signals.deferred():
-                if abort:
-                    stop_processes(self.pool)
-                self.pool.shutdown(wait=True, cancel_futures=True)
-        finally:
-            shutil.rmtree(self.spool, ignore_errors=True)
+        with signals.deferred():
+            self.pool.close(abort)
 
 
 class _OneLine(logging.Handler):
@@ -524,7 +584,7 @@ def _errors_only() -> None:
 
 
 def make_executor(kind: str, workers: int, scheduler: str | None = None, quiet: bool = False,
-                  eval_workers: int = 1):
+                  eval_workers: int = 1) -> Executor:
     """`workers` runs at once; with `eval_workers` > 1 each scores its generations on that many
     processes (`evorobo.runs.evalpool`), so a local Dask cluster gets workers x eval_workers
     worker processes and the cores are shared between all of them."""

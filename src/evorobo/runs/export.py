@@ -137,15 +137,9 @@ def status_rows(db: Path, damage: list | None = None) -> tuple[list[dict], int]:
         exps = store.experiments()
         runs = store.runs()
         prov = store.provenance()
-        holders = store.con.execute(
-            "SELECT r.experiment, r.claimed_by FROM runs r WHERE r.claimed_by IS NOT NULL"
-        ).fetchall()
-        # NaN or infinite scores, counted in each run's last checkpoint (the loop's meta)
+        holders = store.claim_holders()
         last = _last_metrics(store)
-        bad = dict(store.con.execute(
-            "SELECT r.experiment, SUM(COALESCE(json_extract(c.meta, '$.non_finite'), 0)) "
-            "FROM checkpoints c JOIN runs r ON r.id = c.run "
-            "WHERE json_valid(c.meta) GROUP BY r.experiment"))
+        bad = store.non_finite_counts()  # NaN or infinite scores, in the last checkpoints
         stopped = reasons_by_experiment(store.con)  # runs ended by evolution's stops
     dead: dict[int, int] = {}
     for exp_id, h in holders:

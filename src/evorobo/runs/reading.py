@@ -54,6 +54,25 @@ class StoreReading:
             raise UserError(f"{self.path}: no experiment named {name!r}")
         return row[0]
 
+    def experiment_name(self, exp_id: int) -> str:
+        """The name of the experiment with id `exp_id`."""
+        return self.con.execute("SELECT name FROM experiments WHERE id = ?",
+                                (exp_id,)).fetchone()[0]
+
+    def claim_holders(self) -> list[tuple[int, str]]:
+        """(experiment id, holder) of every run that is claimed now."""
+        return self.con.execute(
+            "SELECT r.experiment, r.claimed_by FROM runs r WHERE r.claimed_by IS NOT NULL"
+        ).fetchall()
+
+    def non_finite_counts(self) -> dict[int, int]:
+        """{experiment id: NaN or infinite scores}, counted in each run's last checkpoint (the
+        loop's meta)."""
+        return dict(self.con.execute(
+            "SELECT r.experiment, SUM(COALESCE(json_extract(c.meta, '$.non_finite'), 0)) "
+            "FROM checkpoints c JOIN runs r ON r.id = c.run "
+            "WHERE json_valid(c.meta) GROUP BY r.experiment"))
+
     def experiment_config(self, exp_id: int) -> dict:
         row = self.con.execute("SELECT name, config FROM experiments WHERE id = ?",
                                (exp_id,)).fetchone()

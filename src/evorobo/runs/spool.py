@@ -1,5 +1,5 @@
 """The process pool's spool folder: where segment arguments and results travel between the
-runner and its workers (see `evorobo.runs.executors.LocalPool`).
+runner and its workers (see `evorobo.runs.executors.SpooledPool`).
 
 Each runner makes one, `evorobo-spool-HOST-PID-START-XXXXXXXX` in the temporary folder
 (`$TMPDIR`, else /tmp), and removes it when the command ends. A runner killed with SIGKILL
