@@ -9,16 +9,18 @@
   pickle) and `segments` (an audit log: one row per committed segment). pandas loaders:
   `experiments()`, `runs()`, `generations()`, `elites()`, `segments()`.
 - `batch.run_experiment(config, db, workers, executor, scheduler, quiet, segment_generations)`:
-  runs or resumes an experiment; the only writer of the store.
-- `executors`: in-process, local process pool (spawn), Dask (a given scheduler or a local
-  cluster).
+  runs or resumes an experiment; the only writer of the store. The runner itself is
+  `runner.Runner` (a method per step), with `claims`, `progress` and `failures` beside it.
+- `executors`: the `Executor` protocol and its three: in-process, local process pool (spawn),
+  Dask (a given scheduler or a local cluster); `SpooledPool`, the one process pool of the
+  runner and of the evaluation helpers (`evalpool`).
 - `export`: CSV / JSON / Parquet export and the `status` summary.
 - `cli`: `evorobo run`, `evorobo status`, `evorobo export`.
 
 Design choices (all parameters): a segment is 10 generations
 (`--segment`); a claim's lease is 60 s, renewed every 15 s by a heartbeat thread, and a claim
 whose holder process on this host has died is free at once; a segment whose worker died is
-resubmitted up to 3 times; the same experiment name with a different config (ignoring
+resubmitted up to 10 times; the same experiment name with a different config (ignoring
 `experiment.runs`: more runs extend a batch) is refused.
 """
 
