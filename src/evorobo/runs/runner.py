@@ -93,6 +93,8 @@ class Runner:
         self.allow_changed_code = allow_changed_code
         self.max_retries, self.poll_seconds = max_retries, poll_seconds
         self.problem = self.exp_id = self.progress = self.hooks = None  # hooks: RunnerCallbacks
+        self.maximize: bool | None = None  # the fitness direction stored with the experiment
+        self.fn = self.n_runs = self.ex = self.store = self.claims = None  # set by the steps
         self.inflight: dict = {}  # future -> (run index, checkpoint, tries, stop_at)
         self.numba = 0.0  # seconds the workers spent compiling (or loading) Numba kernels
         self.aborted = False
