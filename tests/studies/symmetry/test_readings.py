@@ -69,6 +69,7 @@ WANT = {  # variant -> (experiment name suffix, resolved [task] keys it sets)
     "arc50": ("-arc50", {"turn": "arc"}),  # arc_inner 0.5 is its default: omitted
     "pivot": ("-pivot", {"turn": "pivot"}),
     "back50": ("-back50", {"backward_speed": 0.5}),
+    "brake": ("-brake", {"stop": "brake"}),
     "pivot-back50": ("-pivot-back50", {"turn": "pivot", "backward_speed": 0.5}),
 }
 

@@ -96,6 +96,7 @@ MODEL_READINGS: dict[str, tuple[str, tuple[tuple[str, object], ...]]] = {
               (("turn", "arc"), ("arc_inner", 0.5))),
     "pivot": ("pivot turns: the inner wheel stands, the outer drives", (("turn", "pivot"),)),
     "back50": ("MOVE_B at half the forward speed", (("backward_speed", 0.5),)),
+    "brake": ("STOP brakes at once instead of coasting", (("stop", "brake"),)),
     "pivot-back50": ("pivot turns and MOVE_B at half the forward speed",
                      (("turn", "pivot"), ("backward_speed", 0.5))),
 }
