@@ -32,7 +32,7 @@ demo: install
 	$(BIN)/evorobo reproduce --quick
 
 test: install browser
-	$(BIN)/ruff check src tests bench
+	$(BIN)/ruff check src tests tools examples
 	$(BIN)/python -m pytest -q -p no:cacheprovider
 
 # The check to run before `make lock`: a fresh venv with the newest versions pyproject allows,
@@ -44,7 +44,7 @@ test-latest: browser
 	date -u +%Y-%m-%dT%H:%M:%SZ > $(LATEST)/.started
 	$(LATEST)/bin/python -m pip install --quiet --upgrade pip setuptools
 	$(LATEST)/bin/python -m pip install --quiet --upgrade -e ".[test]"
-	$(LATEST)/bin/ruff check src tests bench
+	$(LATEST)/bin/ruff check src tests tools examples
 	$(LATEST)/bin/python -m pytest -q -p no:cacheprovider
 	$(LATEST)/bin/python tools/lockcheck.py $(LOCK) --extras test --diff
 	cp $(LATEST)/.started $(LATEST)/.passed
@@ -64,7 +64,7 @@ lock:
 	    --quiet -o $(LOCK)
 
 bench: install
-	$(BIN)/python bench/bench_all.py --out bench/results.json
+	$(BIN)/python tools/bench/bench_all.py --out results/bench.json
 	$(BIN)/python -m pytest -q -m slow -p no:cacheprovider || [ $$? -eq 5 ]  # 5: no slow tests
 
 # Headless Chromium for the report's browser test (installs Debian's packages when missing).
@@ -77,7 +77,7 @@ docs: install
 	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --site-dir site
 
 lint: install
-	$(BIN)/ruff check src tests bench
+	$(BIN)/ruff check src tests tools examples
 
 clean:
 	rm -rf $(VENV) $(LATEST) $(LOCKVENV) build dist site results report .pytest_cache .ruff_cache

@@ -1,6 +1,6 @@
 """`evorobo bench ant|run|pursuit|modular|strategies`: the benchmarks against peers (`bench
-parallel` and `bench scaling` time the studies' own set-ups and are registered by
-`evorobo.studies.cli`).
+parallel` and `bench scaling`, `evorobo.bench.parallel` and `evorobo.bench.scaling`, time the
+studies' own set-ups and are registered by `evorobo.studies.cli`, which hands the set-ups over).
 
 Each benchmark's options are declared once, with `config.param` (type, default, range, help):
 `options.add_params` builds the parser's options from them and `options.checked` checks the

@@ -1,5 +1,7 @@
 """`evorobo study NAME` (each study of the registry), `evorobo reproduce` (every study that takes
-part, then the report) and `evorobo bench scaling STUDY`.
+part, then the report), and `evorobo bench parallel` and `evorobo bench scaling STUDY`: their
+timing lives in `evorobo.bench.parallel` and `evorobo.bench.scaling`, the studies' set-ups they
+time are handed over from here (the bench floor imports no study).
 
 A study is found through `evorobo.studies.registry` (the built-in ones and the `evorobo.studies`
 entry points) and called through the study protocol (`evorobo.studies.protocol`): `HELP`,
@@ -65,19 +67,28 @@ def register(commands, bench, study) -> None:
     options.add_json(p, "the default and only form")
     p.set_defaults(func=_bench_parallel)
 
-    from evorobo.studies import scaling
+    from evorobo.bench import scaling
 
     p = bench.add_parser("scaling", help="how a study's cost grows with its work (a table)",
                          description=scaling.__doc__.splitlines()[0])
-    scaling.add_arguments(p)
-    p.set_defaults(func=scaling.run)
+    scaling.add_arguments(p, [s.slug for s in studies([])
+                              if getattr(s.module, "scaling_base", None)])
+    p.set_defaults(func=_bench_scaling)
+
+
+def _bench_scaling(args) -> int:
+    """`evorobo bench scaling STUDY` (evorobo.bench.scaling) on the study's `scaling_base()`."""
+    from evorobo.bench import scaling
+    from evorobo.studies.registry import load_study
+
+    return scaling.run(args, lambda slug: load_study(slug).module.scaling_base())
 
 
 def _bench_parallel(args) -> int:
     import json
 
+    from evorobo.bench.parallel import bench_parallel
     from evorobo.errors import UserError
-    from evorobo.studies.benchpar import bench_parallel
 
     for name in ("generations", "pursuit_generations", "repeats"):
         if getattr(args, name) < 1:
@@ -92,9 +103,35 @@ def _bench_parallel(args) -> int:
         raise UserError(f"--populations: each must be at least 2, got {args.populations!r}")
     options.check_seed(args.seed)
     out = bench_parallel(args.generations, args.repeats, args.pursuit_generations, pops,
-                         args.seed, args.quiet)
+                         args.seed, args.quiet, modular_config=modular_config,
+                         pursuit_config=pursuit_config)
     print(json.dumps(out, indent=2))
     return 0
+
+
+def modular_config(generations: int, seed: int, cache: bool = False) -> dict:
+    """The modular study's plane set-up; `cache` False: the episode cache off, so every genome
+    is simulated (as a new task's would be; the study's runs keep it on, and their later
+    generations then mostly repeat bodies already simulated)."""
+    from evorobo.studies.modular import raw_config
+
+    raw = raw_config("plane", False, 1, seed)
+    raw["experiment"]["name"] = "bench-parallel-modular"
+    raw["evolution"]["generations"] = generations
+    if not cache:
+        raw["task"]["cache_size"] = 0
+    return raw
+
+
+def pursuit_config(generations: int, population: int, seed: int) -> dict:
+    """The pursuit run `bench parallel` times: the symmetry study's Case A config at `population`
+    and `generations`."""
+    from evorobo.studies.symmetry import FULL, raw_config
+
+    raw = raw_config(FULL, f"bench-parallel-pursuit-p{population}", "A", 0, 1)
+    raw["experiment"]["seed"] = seed
+    raw["evolution"].update(generations=generations, population=population)
+    return raw
 
 
 def _runs_experiments(p) -> bool:

@@ -28,34 +28,10 @@ import os
 import statistics
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 TARGET_MODULAR = 1.8  # speed-up on 2 evaluation workers (2 cores)
-
-
-def modular_config(generations: int, seed: int, cache: bool = False) -> dict:
-    """The modular study's plane set-up; `cache` False: the episode cache off, so every genome
-    is simulated (as a new task's would be; the study's runs keep it on, and their later
-    generations then mostly repeat bodies already simulated)."""
-    from evorobo.studies.modular import raw_config
-
-    raw = raw_config("plane", False, 1, seed)
-    raw["experiment"]["name"] = "bench-parallel-modular"
-    raw["evolution"]["generations"] = generations
-    if not cache:
-        raw["task"]["cache_size"] = 0
-    return raw
-
-
-def pursuit_config(generations: int, population: int, seed: int) -> dict:
-    """The pursuit run `bench parallel` times: the symmetry study's Case A config at `population`
-    and `generations`."""
-    from evorobo.studies.symmetry import FULL, raw_config
-
-    raw = raw_config(FULL, f"bench-parallel-pursuit-p{population}", "A", 0, 1)
-    raw["experiment"]["seed"] = seed
-    raw["evolution"].update(generations=generations, population=population)
-    return raw
 
 
 def _timed_run(raw: dict, eval_workers: int, threads: int | None) -> dict:
@@ -117,9 +93,13 @@ def _pair(raw: dict, repeats: int, variants: dict, progress=None) -> dict:
 
 def bench_parallel(generations: int = 20, repeats: int = 2, pursuit_generations: int = 5,
                    populations: tuple[int, ...] = (50, 100, 300, 1000, 3000), seed: int = 2026,
-                   quiet: bool = False) -> dict:
+                   quiet: bool = False, *, modular_config: Callable[..., dict],
+                   pursuit_config: Callable[[int, int, int], dict]) -> dict:
     """`evorobo bench parallel`: one modular run and pursuit runs of several populations on 1 and 2
-    evaluation workers, side by side; seconds, speed-ups and the break-even population."""
+    evaluation workers, side by side; seconds, speed-ups and the break-even population.
+    `modular_config(generations, seed, cache=False)` and `pursuit_config(generations,
+    population, seed)` give the raw configs timed: the studies' set-ups, handed over by
+    `evorobo.studies.cli` (this floor imports no study)."""
     from rich.console import Console
     from rich.progress import Progress
 

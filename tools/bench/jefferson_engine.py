@@ -2,7 +2,8 @@
 by side in one process (65,536 ants of 32 states on John Muir, 200 steps, tournaments of 3, one
 elite, crossover for every pair, 1 / 453 per bit).
 
-    .venv/bin/python bench/jefferson_engine.py [--rev d39d603] [--repeats 3] [--generations 12]
+    .venv/bin/python tools/bench/jefferson_engine.py [--rev d39d603] [--repeats 3]
+                                                     [--generations 12]
 
 The former GA (`evorobo/tasks/ant/jefferson.py`, a GA of its own outside the loop) is no longer
 in the package; it is loaded from git revision `--rev`, where it still was, into a module of its
@@ -30,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 POP, STATES, STEPS, SEED = 65_536, 32, 200, 1991
 
 

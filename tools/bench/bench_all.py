@@ -1,6 +1,6 @@
 """Run every `evorobo bench` and collect their JSON into one file (used by `make bench`).
 
-    .venv/bin/python bench/bench_all.py [--out bench/results.json] [WHAT ...]
+    .venv/bin/python tools/bench/bench_all.py [--out results/bench.json] [WHAT ...]
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ def environment() -> dict:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("what", nargs="*", help=f"some of {', '.join(ALL)} (default: all)")
-    ap.add_argument("--out", type=Path, default=Path("bench/results.json"))
+    ap.add_argument("--out", type=Path, default=Path("results/bench.json"))
     args = ap.parse_args()
     unknown = sorted(set(args.what) - set(ALL))
     if unknown:

@@ -13,18 +13,17 @@ from __future__ import annotations
 import json
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from evorobo.errors import UserError
 from evorobo.options import dumps
 
 
-def add_arguments(p) -> None:
-    """The options of `evorobo bench scaling`: the study, the parameter to vary and its values."""
-    from evorobo.studies.registry import studies
-
-    p.add_argument("study", choices=[s.slug for s in studies([])
-                                     if getattr(s.module, "scaling_base", None)])
+def add_arguments(p, studies: list[str]) -> None:
+    """The options of `evorobo bench scaling`: the study (one of `studies`, the slugs of those
+    with a `scaling_base()`), the parameter to vary and its values."""
+    p.add_argument("study", choices=studies)
     p.add_argument("--vary", action="append", default=None, metavar="KEY=V1,V2,...",
                    help="one parameter and its values (repeatable; default: population); "
                         "KEY1+KEY2 sets both to each value")
@@ -59,18 +58,18 @@ def _values(text: str):
     return key.strip(), [parse_value(v.strip()) for v in vals.split(",") if v.strip()]
 
 
-def run(args) -> int:
-    """`evorobo bench scaling`: the study's base experiment at each value of the varied parameter,
-    each into a fresh database; the wall time and the evaluations done at each value."""
+def run(args, base_of: Callable[[str], dict]) -> int:
+    """`evorobo bench scaling`: the study's base experiment (`base_of(slug)`: its
+    `scaling_base()`, handed over by `evorobo.studies.cli`, as this floor imports no study) at
+    each value of the varied parameter, each into a fresh database; the wall time and the
+    evaluations done at each value."""
     from evorobo.config import parse_value
     from evorobo.runs.batch import run_experiment
     from evorobo.tasks.resolve import resolve_config
 
     if args.workers < 1:
         raise UserError(f"--workers: must be at least 1, got {args.workers}")
-    from evorobo.studies.registry import load_study
-
-    spec = load_study(args.study).module.scaling_base()
+    spec = base_of(args.study)
     base = json.loads(json.dumps(spec["config"]))
     base["evolution"]["stop_at_success"] = False
     for k, v in spec.get("set", {}).items():
