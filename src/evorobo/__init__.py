@@ -38,7 +38,7 @@ _NAMES = {
     "RunInfo": "evorobo.evolve.callbacks",
     "loggers": "evorobo.loggers",
     "Store": "evorobo.runs.store",
-    "build_report": "evorobo.studies.pages",
+    "build_report": "evorobo.studies.report_site",
     "Primitive": "evorobo.genomes.gp",
     "PrimitiveSet": "evorobo.genomes.gp",
     "GPSpace": "evorobo.genomes.gp_space",

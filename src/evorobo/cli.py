@@ -25,7 +25,7 @@ AREAS = [
     "evorobo.studies.symmetry.commands",  # adds to `pursuit`: after it
     "evorobo.tasks.cli",
     "evorobo.studies.cli",
-    "evorobo.studies.pages",
+    "evorobo.studies.report_site",
     "evorobo.loggers.cli",
 ]
 

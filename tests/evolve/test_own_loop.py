@@ -9,7 +9,7 @@ import pytest
 
 import evorobo
 from evorobo.errors import UserError
-from evorobo.evolve import api, loop
+from evorobo.evolve import loop, run_contract
 from evorobo.evolve.loop import EvolutionParams
 from evorobo.evolve.problem import Evaluation, Problem
 from evorobo.genomes.space import OP_COPY, OP_CROSS, OP_MUTATE
@@ -162,7 +162,7 @@ class Clock:
 
 
 def test_max_seconds_stops_by_wall_time_and_says_so(monkeypatch):
-    monkeypatch.setattr(api.time, "perf_counter", Clock())  # each generation: 1 s
+    monkeypatch.setattr(run_contract.time, "perf_counter", Clock())  # each generation: 1 s
     cfg = resolve_config(raw(max_seconds=3.5))
     out = run_full(cfg, 0)
     assert len(out["generations"]) == 4

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from evorobo.cli import main
-from evorobo.runs import memory
+from evorobo.runs import memory_check
 from evorobo.tasks.resolve import build_problem, load_config
 from tests.test_probes import CONFIG, SMALL, one_line_error
 
@@ -38,13 +38,13 @@ def test_huge_populations_are_refused_before_allocating(tmp_path, capsys, config
 
 def test_the_estimate_counts_genomes_as_held(monkeypatch):
     gp = build_problem(load_config(CONFIG))
-    assert memory.genome_bytes(gp.space) == gp.space.cfg.max_size * 2 + 5  # padded code rows
+    assert memory_check.genome_bytes(gp.space) == gp.space.cfg.max_size * 2 + 5  # padded code rows
     fsm = build_problem(load_config(FSM, ["genome.max_states=1000"]))
-    assert memory.genome_bytes(fsm.space) >= 1000 * 2 * (1 + 4)  # int8 actions, int32 next
-    monkeypatch.setattr(memory, "available", lambda: 64 * 2**20)
-    need = memory.check(gp, 1000)  # 1000 genomes fit in 64 MiB
-    with pytest.raises(memory.UserError, match="x 4 runs at once"):
-        memory.check(gp, need // 1000 * 10, at_once=4)
+    assert memory_check.genome_bytes(fsm.space) >= 1000 * 2 * (1 + 4)  # int8 actions, int32 next
+    monkeypatch.setattr(memory_check, "available", lambda: 64 * 2**20)
+    need = memory_check.check(gp, 1000)  # 1000 genomes fit in 64 MiB
+    with pytest.raises(memory_check.UserError, match="x 4 runs at once"):
+        memory_check.check(gp, need // 1000 * 10, at_once=4)
 
 
 def test_a_run_that_fits_is_not_refused(tmp_path):
@@ -93,14 +93,14 @@ def test_a_map_elites_archive_too_big_is_refused_before_the_store(tmp_path, caps
     assert peak < 256 * 2**20 and not db.exists()
     from evorobo import AskTell
 
-    with pytest.raises(memory.UserError, match="strategy.bins: an archive of 10,000,000,000"):
+    with pytest.raises(memory_check.UserError, match="strategy.bins: an archive of 10,000,000,000"):
         AskTell(cfg, db)
     assert not db.exists()
 
 
 @pytest.mark.parametrize("emitter", ["gaussian", "genome"])
 def test_the_archive_estimate_is_what_pyribs_allocates(tmp_path, emitter):
-    from evorobo.evolve.api import evolution_params
+    from evorobo.evolve.run_contract import evolution_params
     from evorobo.evolve.strategies.registry import driver
 
     cfg = _map_elites(tmp_path, [300, 200], emitter, generations=1)
@@ -128,7 +128,7 @@ def test_an_archive_that_fits_is_counted_and_run(tmp_path, monkeypatch):
 
     cfg = _map_elites(tmp_path, [6, 6])
     problem = build_problem(cfg)
-    small = memory.check_config(cfg, problem)
-    big = memory.check_config(_map_elites(tmp_path, [600, 600]), problem)
+    small = memory_check.check_config(cfg, problem)
+    big = memory_check.check_config(_map_elites(tmp_path, [600, 600]), problem)
     assert big - small == 2 * (600 * 600 - 36) * (8 * (4 + 2 + 3) + 5)
     assert run_experiment(cfg, tmp_path / "ok.db", quiet=True) == 1

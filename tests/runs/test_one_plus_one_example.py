@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from evorobo.errors import UserError
-from evorobo.evolve.api import run_rng
+from evorobo.evolve.run_contract import run_rng
 from evorobo.evolve.strategies import registry
 from evorobo.genomes.rand import draw_seed
 from evorobo.runs import batch

@@ -72,13 +72,13 @@ def raw(gens: int, name: str = "bench-jefferson") -> dict:
 
 
 def time_loop(gens: int) -> list[float]:
-    from evorobo.evolve import api, loop
+    from evorobo.evolve import loop, run_contract
     from evorobo.tasks.resolve import build_problem, resolve_config
 
     cfg = resolve_config(raw(gens + 1))
     problem = build_problem(cfg)
-    params = api.evolution_params(cfg)
-    state, _ = loop.init(problem, params, api.run_rng(SEED, 0))
+    params = run_contract.evolution_params(cfg)
+    state, _ = loop.init(problem, params, run_contract.run_rng(SEED, 0))
     out = []
     for _ in range(gens):
         t0 = time.perf_counter()

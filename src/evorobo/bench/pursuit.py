@@ -22,8 +22,8 @@ import time
 import numba
 import numpy as np
 
-from evorobo.tasks.pursuit import accuracy, drivers, sim
-from evorobo.tasks.pursuit.drivers import RK4
+from evorobo.tasks.pursuit import accuracy, lane_loops, sim
+from evorobo.tasks.pursuit.lane_loops import RK4
 from evorobo.tasks.pursuit.model import (
     MORPH_HIGH,
     MORPH_LOW,
@@ -229,11 +229,11 @@ def numpy_twin(lanes: int = 600, seconds: float = 20.0, dt: float = 0.05, repeat
     keys = np.arange(n, dtype=np.int64)
     P = arena.pack()
     steps = n * trials * int(st[0, 6]) * round(arena.sample / dt)
-    drivers.evaluate_lanes(RK4, tables[:2], morphs[:2], P, st, np.uint64(seed), keys[:2])  # jit
+    lane_loops.evaluate_lanes(RK4, tables[:2], morphs[:2], P, st, np.uint64(seed), keys[:2])  # jit
     tk, tn = [], []
     for _ in range(repeats):  # interleaved so both see the same machine load
         t = time.perf_counter()
-        fk, dk = drivers.evaluate_lanes(RK4, tables, morphs, P, st, np.uint64(seed), keys)
+        fk, dk = lane_loops.evaluate_lanes(RK4, tables, morphs, P, st, np.uint64(seed), keys)
         tk.append(time.perf_counter() - t)
         t = time.perf_counter()
         fn, dn = numpy_lanes(tables, morphs, arena, st, seed, keys)

@@ -49,7 +49,7 @@ class _Ours:
     """evorobo's ask/tell for a config; `step()` returns the seconds spent in ask and tell."""
 
     def __init__(self, config: dict, measures: bool):
-        from evorobo.evolve.api import evolution_params, run_rng
+        from evorobo.evolve.run_contract import evolution_params, run_rng
         from evorobo.evolve.strategies.registry import driver
         from evorobo.tasks.resolve import build_problem
 

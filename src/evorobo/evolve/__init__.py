@@ -17,7 +17,7 @@ _NAMES = {
     "ask": "evorobo.evolve.loop",
     "tell": "evorobo.evolve.loop",
     "EvaluationError": "evorobo.evolve.evaluation",
-    "STRATEGIES": "evorobo.evolve.strategy",
+    "STRATEGIES": "evorobo.evolve.strategy_lookup",
     "to_checkpoint": "evorobo.evolve.loop",
     "from_checkpoint": "evorobo.evolve.loop",
     "final_summary": "evorobo.evolve.loop",

@@ -118,7 +118,7 @@ class GPSpace(SpaceBase):
 
     # -- making and varying ---------------------------------------------------------------
     def bytes_per_genome(self) -> int:
-        """The most memory one genome takes while a generation runs (`evorobo.runs.memory`):
+        """The most memory one genome takes while a generation runs (`evorobo.runs.memory_check`):
         its code row as made and varied, padded to max_size, its length and unchanged flag."""
         return self.cfg.max_size * np.dtype(CODE_DTYPE).itemsize + 4 + 1
 

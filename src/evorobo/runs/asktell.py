@@ -79,11 +79,11 @@ class AskTellRun:
     """One run of an AskTell experiment: `ask`, `tell`, until `finished`."""
 
     def __init__(self, owner: AskTell, index: int, checkpoint: dict | None):
-        from evorobo.evolve import strategy
-        from evorobo.evolve.api import run_rng
+        from evorobo.evolve import strategy_lookup
+        from evorobo.evolve.run_contract import run_rng
 
         self._owner, self.index = owner, index
-        self._loop = loop = strategy.get(owner.params.strategy, owner.config)
+        self._loop = loop = strategy_lookup.get(owner.params.strategy, owner.config)
         problem, params = owner.problem, owner.params
         if checkpoint is None:
             self.state = None
@@ -187,7 +187,7 @@ class AskTellRun:
         """Store what was told since the last commit (records, elites, the checkpoint)."""
         if not self._records or self.state is None:
             return
-        from evorobo.evolve.api import segment_result
+        from evorobo.evolve.run_contract import segment_result
 
         o = self._owner
         result = segment_result(o.problem, o.params, self.state, self._records, self._loop)
@@ -244,7 +244,7 @@ class AskTell:
                  lease_seconds: float | None = None, allow_changed_code: bool = False,
                  commit_seconds: float = COMMIT_SECONDS, callbacks=None):
         from evorobo.evolve import callbacks as cbs
-        from evorobo.evolve.api import evolution_params
+        from evorobo.evolve.run_contract import evolution_params
         from evorobo.runs import batch, provenance
         from evorobo.runs.claims import Heartbeat
         from evorobo.runs.holders import holder_id
@@ -263,9 +263,11 @@ class AskTell:
         from evorobo.evolve.loop import direction
 
         self.maximize = direction(self.problem, self.params)
-        from evorobo.runs import memory  # before the store: a run that cannot fit changes nothing
+        from evorobo.runs import (
+            memory_check,  # before the store: a run that cannot fit changes nothing
+        )
 
-        memory.check_config(self.config, self.problem)
+        memory_check.check_config(self.config, self.problem)
         self.segment = int(segment)
         self.lease_seconds = batch.LEASE_SECONDS if lease_seconds is None else lease_seconds
         self.db = Path(db)

@@ -138,7 +138,7 @@ class Runner:
         self.fn = self.segment or _default_segment()
         self.n_runs = int(config["experiment"]["runs"])
         if self.problem is not None:  # before any population is allocated (reads the config)
-            from evorobo.runs.memory import check_config
+            from evorobo.runs.memory_check import check_config
 
             local = self.kind == "local" or self.scheduler is None  # a cluster's memory: its own
             check_config(config, self.problem, min(self.workers, self.n_runs) if local else 1)

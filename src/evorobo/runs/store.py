@@ -28,7 +28,7 @@ from evorobo.runs.schema import (
     schema_columns,
     schema_statements,
 )
-from evorobo.runs.segments import StoreRuns
+from evorobo.runs.store_runs import StoreRuns
 
 BUSY_TIMEOUT_MS = 30_000
 

@@ -12,7 +12,7 @@ _NAMES = {
     "load_study": "evorobo.studies.registry",
     "study_of": "evorobo.studies.registry",
     "report_pages": "evorobo.studies.registry",
-    "build_report": "evorobo.studies.pages",
+    "build_report": "evorobo.studies.report_site",
     "memory": "evorobo.studies.memory",
     "symmetry": "evorobo.studies.symmetry",
     "modular": "evorobo.studies.modular",

@@ -87,7 +87,7 @@ def reproduce(db: Path, out: Path, quick: bool = False, workers: int | None = No
     from evorobo import options
     from evorobo.report.site import check_out
     from evorobo.runs.store import Store
-    from evorobo.studies.pages import build_report
+    from evorobo.studies.report_site import build_report
 
     workers = options.check_workers(options.WORKERS if workers is None else workers)
     order = study_order()

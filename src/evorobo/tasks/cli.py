@@ -45,8 +45,8 @@ def _block(title: str, cls, doc: str | None = None) -> str:
 
 def section_text(name: str) -> str:
     """The keys of a config section (`experiment`, `evolution`) as Markdown."""
-    from evorobo.evolve.api import ExperimentConfig
     from evorobo.evolve.loop import EvolutionParams
+    from evorobo.evolve.run_contract import ExperimentConfig
 
     cls = {"experiment": ExperimentConfig, "evolution": EvolutionParams}[name]
     return _block(f"[{name}]", cls)

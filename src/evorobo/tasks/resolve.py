@@ -21,7 +21,7 @@ from pathlib import Path
 
 from evorobo.config import apply_overrides, load_toml, section, to_dict
 from evorobo.errors import UserError
-from evorobo.evolve import api, loop
+from evorobo.evolve import loop, run_contract
 from evorobo.evolve.problem import Problem
 
 SECTIONS = ("experiment", "task", "genome", "evolution", "strategy")
@@ -58,7 +58,7 @@ def resolve_config(raw: dict) -> dict:
             raise UserError(f"{key}: unknown section (known: {', '.join(SECTIONS)})")
         if not isinstance(value, dict):
             raise UserError(f"{key}: expected a table, found a value")
-    exp = section(api.ExperimentConfig, raw.get("experiment"), "experiment")
+    exp = section(run_contract.ExperimentConfig, raw.get("experiment"), "experiment")
     task_raw = dict(raw.get("task") or {})
     if "kind" not in task_raw:
         raise UserError("task.kind: missing (required)")
@@ -143,7 +143,7 @@ def check_run(config: dict, problem: Problem | None = None, own_evaluator: bool 
     """Checks across the config and the task's Problem, before anything runs (UserError).
     `own_evaluator`: the genomes are scored outside (ask/tell), not by the task."""
     problem = build_problem(config) if problem is None else problem
-    api.check_problem(config, problem, own_evaluator)
+    run_contract.check_problem(config, problem, own_evaluator)
     return problem
 
 
@@ -160,8 +160,9 @@ def run_segment(config: dict, run_index: int, checkpoint: dict | None,
         raise ValueError("max_generations must be >= 1")
     from evorobo.evolve.callbacks import check
 
-    return api.advance(config, build_problem(config), run_index, checkpoint, max_generations,
-                       chunks, callbacks=check(callbacks), stop_at=stop_at)
+    return run_contract.advance(config, build_problem(config), run_index, checkpoint,
+                                max_generations, chunks, callbacks=check(callbacks),
+                                stop_at=stop_at)
 
 
 def evaluate_chunk(config: dict, pop, generation: int, seed: int, index):

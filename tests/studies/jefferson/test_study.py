@@ -49,7 +49,7 @@ def test_small_run_writes_the_store_outputs_and_a_report_page(tmp_path, capsys):
     assert main(["study", "jefferson", "--quick", *SMALL, "--db", str(db), "--analyse"]) == 0
     again = tmp_path / "jefferson-quick" / "jefferson.json"
     assert json.loads(again.read_text())["runs"] == res["runs"]
-    from evorobo.studies.pages import build_report
+    from evorobo.studies.report_site import build_report
 
     rep = build_report(db, tmp_path / "report", quiet=True)
     assert "study-jefferson.html" in rep["pages"]

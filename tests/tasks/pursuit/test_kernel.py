@@ -11,7 +11,7 @@ import numba
 import numpy as np
 import pytest
 
-from evorobo.tasks.pursuit import draws, drivers, kernel, sim
+from evorobo.tasks.pursuit import draws, kernel, lane_loops, sim
 from evorobo.tasks.pursuit.genome import parse_tree, table_of
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW, Arena
 
@@ -126,7 +126,7 @@ def test_results_do_not_depend_on_threads_or_layout(extra):
 def _custom(arena, table, morph, start, seconds):
     st = np.array([[*start, round(seconds / arena.sample)]], dtype=float)
     P = arena.pack()
-    return drivers.trace_lane(drivers.INTEGRATORS[arena.integrator],
+    return lane_loops.trace_lane(lane_loops.INTEGRATORS[arena.integrator],
                               np.array(table, dtype=np.int8), np.radians(morph), P, st[0],
                               np.uint64(1), 0, 0)
 
@@ -185,7 +185,7 @@ def test_motor_readings_pivot_backward_speed_and_brake(extra):
         # braked, the heading no longer changes; coasting, the turn rate decays over tau_w
         st = np.array([0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 40.0])  # target 1 m to the left
         for a, braked in ((arena, True), (arena.with_(stop="coast"), False)):
-            _, _, rows = drivers.trace_lane(drivers.INTEGRATORS[a.integrator],
+            _, _, rows = lane_loops.trace_lane(lane_loops.INTEGRATORS[a.integrator],
                                             np.array([1, 1, 4, 4], dtype=np.int8),
                                             np.radians([0, 50, 0, 0, 0, 0]), a.pack(), st,
                                             np.uint64(1), 0, 0)
@@ -236,7 +236,7 @@ def test_stop_decays_without_subnormals(extra):
     # after a push the speed decays to exactly 0, never through subnormal floats
     P = arena.pack()
     st = np.array([0.0, 0.0, 0.0, 1.5, 1.5, 0.0, 800.0])
-    _, _, rows = drivers.trace_lane(drivers.INTEGRATORS[arena.integrator],
+    _, _, rows = lane_loops.trace_lane(lane_loops.INTEGRATORS[arena.integrator],
                                     np.array([0, 4, 4, 4], dtype=np.int8),
                                     np.radians([0, 50, 45, 0, 0, 0]), P, st, np.uint64(1), 0, 0)
     speeds = np.abs(rows[:, 4])

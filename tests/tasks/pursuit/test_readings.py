@@ -10,7 +10,7 @@ import pytest
 from scipy.stats import norm
 
 from evorobo.errors import UserError
-from evorobo.tasks.pursuit import draws, drivers, kernel, sim
+from evorobo.tasks.pursuit import draws, kernel, lane_loops, sim
 from evorobo.tasks.pursuit.model import (
     MORPH_HIGH,
     MORPH_LOW,
@@ -28,7 +28,7 @@ FAR = (-1.5, 0.0, 0.0, 1.5, 1.5, 0.0)
 
 def _trace(arena, table, morph, start, seconds):
     st = np.array([*start, round(seconds / arena.sample)], dtype=float)
-    return drivers.trace_lane(drivers.INTEGRATORS[arena.integrator],
+    return lane_loops.trace_lane(lane_loops.INTEGRATORS[arena.integrator],
                               np.array(table, dtype=np.int8), np.radians(morph), arena.pack(),
                               st, np.uint64(1), 0, 0)[2]
 

@@ -424,7 +424,7 @@ def fmin_arguments(config: dict, run_index: int, problem) -> dict:
     fmin restarts from it): `{"x0", "sigma0", "options", "restarts", "bipop", "incpopsize"}`.
     The objective must return what evorobo told pycma: the score, negated when maximised.
     `problem`: the config's Problem (`evorobo.tasks.resolve.build_problem(config)`)."""
-    from evorobo.evolve.api import evolution_params, run_rng
+    from evorobo.evolve.run_contract import evolution_params, run_rng
     from evorobo.evolve.strategies.registry import strategy_config
 
     cfg = strategy_config(config)

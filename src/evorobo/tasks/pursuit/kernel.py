@@ -1,7 +1,7 @@
 """Numba kernel: a whole population x trials of the pursuit arena in one parallel call.
 
 One lane = one (individual, trial). `_lane` runs the whole trial (every sensor sample, every
-sub-interval) as scalar code; `drivers.evaluate_lanes` is the `prange` driver. This module is the
+sub-interval) as scalar code; `lane_loops.evaluate_lanes` is the `prange` loop. This module is the
 "exact" integrator (model.py): between two sensor samples the torques are constant, so the speed
 v, the turn rate w and the heading theta of each body have closed forms,
 

@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from evorobo.tasks.pursuit import draws, drivers
+from evorobo.tasks.pursuit import draws, lane_loops
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW, Arena
 
 GP_NOISE_SD = 1.0 / 3.0  # deg; G-P disturbance is normal, clipped to +-1 deg (source: +-1 deg)
@@ -22,7 +22,7 @@ GP_NOISE_CLIP = 1.0
 
 
 def _integrator(arena: Arena) -> int:
-    return drivers.INTEGRATORS[arena.integrator]
+    return lane_loops.INTEGRATORS[arena.integrator]
 
 
 def setups(arena: Arena, seed: int, n_trials: int) -> np.ndarray:
@@ -62,7 +62,7 @@ def evaluate(tables, morphs_deg, arena: Arena, seed: int, n_trials: int, keys=No
     n = len(tables)
     keys = np.arange(n, dtype=np.int64) if keys is None else np.asarray(keys, dtype=np.int64)
     pheno = develop(morphs_deg, seed, gp_ratio, keys, gp_sd, gp_clip, gp_mode)
-    fit, dist = drivers.evaluate_lanes(_integrator(arena), tables, np.radians(pheno),
+    fit, dist = lane_loops.evaluate_lanes(_integrator(arena), tables, np.radians(pheno),
                                        arena.pack(), setups(arena, seed, n_trials),
                                        np.uint64(seed), keys)
     return fit.mean(axis=1), fit, dist
@@ -71,7 +71,7 @@ def evaluate(tables, morphs_deg, arena: Arena, seed: int, n_trials: int, keys=No
 def trace(table, morph_deg, arena: Arena, seed: int, trial: int = 0, key: int = 0):
     """One trial of one individual -> (fitness, mean distance, rows[n_samples, 10])."""
     st = setups(arena, seed, trial + 1)
-    return drivers.trace_lane(_integrator(arena), np.asarray(table, dtype=np.int8), np.radians(
+    return lane_loops.trace_lane(_integrator(arena), np.asarray(table, dtype=np.int8), np.radians(
         np.asarray(morph_deg, dtype=np.float64)), arena.pack(), st[trial], np.uint64(seed), key,
         trial)
 

@@ -1,14 +1,14 @@
-"""The `prange` drivers of the pursuit arena: a population x trials of lanes in one parallel call,
-and one lane with its trace, for either integrator (`EXACT`: `kernel._lane`, `RK4`:
+"""The lane loops of the pursuit arena: a population x trials of lanes in one parallel (`prange`)
+call, and one lane with its trace, for either integrator (`EXACT`: `kernel._lane`, `RK4`:
 `rk4._lane`; `Arena.integrator` names it, `INTEGRATORS` maps the name).
 
-One driver serves both lanes: Numba cannot cache a driver that is handed its lane function, and
+One loop serves both lanes: Numba cannot cache a loop that is handed its lane function, and
 the branch on the integrator is taken once per lane (a lane is a whole trial).
 
-Numba's cache of a function is keyed by its own source file only, and the drivers' compiled code
+Numba's cache of a function is keyed by its own source file only, and the loops' compiled code
 holds the lanes': a change to `kernel.py`, `rk4.py`, `lane.py` or `draws.py` must change this file
 too (this paragraph was last edited for the sensor and target readings never tried
-before), or the drivers keep running the old lanes from `__pycache__`."""
+before), or the loops keep running the old lanes from `__pycache__`."""
 
 from __future__ import annotations
 

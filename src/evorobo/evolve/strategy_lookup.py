@@ -3,7 +3,7 @@
 Every strategy is a `evorobo.evolve.strategies.base.Strategy` subclass, the GA (the loop of
 `evorobo.evolve.loop`, `evorobo.evolve.strategies.ga.GA`) like the others, found in the one
 registry `evorobo.evolve.strategies.registry.STRATEGIES`. The run contract
-(`evorobo.evolve.api.advance`), the parallel generations (`evorobo.runs.evalpool`) and
+(`evorobo.evolve.run_contract.advance`), the parallel generations (`evorobo.runs.evalpool`) and
 `evorobo.AskTell` call only these methods of the object made from a resolved config, so a new
 algorithm gets the results store, checkpoints, bit-for-bit resume, worker and Dask invariance
 and the report by providing them:

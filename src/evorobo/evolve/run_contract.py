@@ -83,10 +83,10 @@ def advance(config: dict, problem: Problem, run_index: int, checkpoint: dict | N
     the run after that generation with the reason "callback" (how the batch runner replays a
     callback's stop in a worker)."""
     from evorobo.evolve import callbacks as cbs
-    from evorobo.evolve import stops, strategy
+    from evorobo.evolve import stops, strategy_lookup
 
     params = evolution_params(config)
-    drv = strategy.get(params.strategy, config)  # the loop module itself for "ga"
+    strategy = strategy_lookup.get(params.strategy, config)  # the loop module itself for "ga"
     records = []
     maximize = loop.direction(problem, params) if callbacks else None
 
@@ -105,32 +105,32 @@ def advance(config: dict, problem: Problem, run_index: int, checkpoint: dict | N
     if checkpoint is None:
         rng = run_rng(config["experiment"]["seed"], run_index)
         t = time.perf_counter()
-        state, rec = drv.init(problem, params, rng, chunks)
+        state, rec = strategy.init(problem, params, rng, chunks)
         stops.after(params, None, state, time.perf_counter() - t, rec)
         after(state, rec)
         records.append(rec)
     else:
-        state = drv.from_checkpoint(problem, checkpoint)
+        state = strategy.from_checkpoint(problem, checkpoint)
     while not state.finished and len(records) < max_generations:
         t = time.perf_counter()
-        new, rec = drv.step(problem, params, state, chunks)
+        new, rec = strategy.step(problem, params, state, chunks)
         stops.after(params, state, new, time.perf_counter() - t, rec)
         state = new
         after(state, rec)
         records.append(rec)
-    return segment_result(problem, params, state, records, drv)
+    return segment_result(problem, params, state, records, strategy)
 
 
-def segment_result(problem: Problem, params, state, records: list, drv=loop) -> dict:
-    """What `run_segment` returns for a state reached after `records` (`drv`: the strategy's
-    driver; a strategy adds what the store keeps beside the generations: `archive`, `front`)."""
+def segment_result(problem: Problem, params, state, records: list, strategy=loop) -> dict:
+    """What `run_segment` returns for a state reached after `records` (`strategy`: the strategy
+    object; a strategy adds what the store keeps beside the generations: `archive`, `front`)."""
     out = {
         "generations": records,
-        "checkpoint": drv.to_checkpoint(problem, state),
+        "checkpoint": strategy.to_checkpoint(problem, state),
         "finished": state.finished,
-        "final": drv.final_summary(problem, params, state) if state.finished else None,
+        "final": strategy.final_summary(problem, params, state) if state.finished else None,
     }
-    rows = getattr(drv, "store_rows", None)
+    rows = getattr(strategy, "store_rows", None)
     if rows is not None:
         out.update(rows(problem, params, state))
     return out

@@ -89,7 +89,7 @@ def strategy_bytes(config: dict, problem, params) -> tuple[int, str, str] | None
 
 def check_config(config: dict, problem, at_once: int = 1) -> int:
     """`check` for a resolved config: its population and what its strategy keeps."""
-    from evorobo.evolve.api import evolution_params
+    from evorobo.evolve.run_contract import evolution_params
 
     params = evolution_params(config)
     return check(problem, params.population, at_once, strategy_bytes(config, problem, params))
