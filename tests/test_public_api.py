@@ -127,3 +127,14 @@ def test_tutorial_code_imports():
     assert lines
     for ln in lines:
         exec(ln, {})
+
+
+def test_a_renamed_public_module_is_a_deprecated_alias():
+    # evorobo.studies.pages (shown in the API reference before it was renamed for what it holds)
+    # still gives build_report, with a DeprecationWarning naming the new place
+    sys.modules.pop("evorobo.studies.pages", None)
+    with pytest.warns(DeprecationWarning, match="evorobo.studies.report_site"):
+        old = importlib.import_module("evorobo.studies.pages")
+    import evorobo
+
+    assert old.build_report is evorobo.build_report
