@@ -6,7 +6,7 @@ commands can share one database. A heartbeat thread renews the lease from its ow
 even while segments compute; a claim is free again when its lease expires or its holder
 process on this host has died (`evorobo.runs.holders`). What a claim looks like in the file
 (the `runs` table's `claimed_by`, `lease_until`, `heartbeat`) is the store's
-(`evorobo.runs.segments.StoreRuns`).
+(`evorobo.runs.store_runs.StoreRuns`).
 """
 
 from __future__ import annotations
