@@ -35,3 +35,24 @@ def assert_each_segment_once(db):
         assert firsts[0] == gens[gens["run"] == run]["generation"].min()
         assert all(f == prev + 1 for f, prev in zip(firsts[1:], lasts[:-1])), (run, g)
     assert not gens.duplicated(["experiment", "run", "generation"]).any()
+
+
+def run_interrupted(config, db, monkeypatch, segment_generations: int) -> None:
+    """`batch.run_experiment(config, db)` stopped as by Ctrl-C just after its first commit."""
+    import pytest
+
+    from evorobo.runs import batch
+    from evorobo.runs.store import Store
+
+    real = Store.commit_segment
+
+    def once_then_stop(self, *a, **kw):
+        real(self, *a, **kw)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(Store, "commit_segment", once_then_stop)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            batch.run_experiment(config, db, quiet=True, segment_generations=segment_generations)
+    finally:
+        monkeypatch.setattr(Store, "commit_segment", real)

@@ -14,9 +14,8 @@ import pytest
 
 from evorobo.cli import main
 from evorobo.evolve.strategies import base, registry
-from evorobo.runs import batch
 from evorobo.runs.store import Store
-from tests.runs.helpers import assert_same_results
+from tests.runs.helpers import assert_same_results, run_interrupted
 
 pytest.importorskip("cma")
 pytest.importorskip("ribs")
@@ -58,18 +57,7 @@ def run(db, name, interrupt=False, monkeypatch=None):
         path = db.parent / f"{name}.toml"
         path.write_text(toml(name))
         return main(["run", str(path), "--db", str(db), "--quiet", "--segment", "2"])
-    real = Store.commit_segment
-
-    def once_then_stop(self, *a, **kw):
-        real(self, *a, **kw)
-        raise KeyboardInterrupt
-
-    monkeypatch.setattr(Store, "commit_segment", once_then_stop)
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            batch.run_experiment(_resolved(name), db, quiet=True, segment_generations=2)
-    finally:
-        monkeypatch.setattr(Store, "commit_segment", real)
+    run_interrupted(_resolved(name), db, monkeypatch, 2)
     return None
 
 

@@ -21,7 +21,7 @@ from evorobo.runs import batch
 from evorobo.runs.store import Store
 from evorobo.tasks.resolve import resolve_config
 from tests.evolve.strategies.tasks import sphere_f
-from tests.runs.helpers import assert_same_results
+from tests.runs.helpers import assert_same_results, run_interrupted
 
 RAW = {"experiment": {"name": "es", "seed": 11, "runs": 2},
        "task": {"kind": "tests.evolve.strategies.tasks:sphere"},
@@ -49,18 +49,7 @@ def config(**evolution):
 def run(db, segment=1000, interrupt=False, monkeypatch=None):
     if not interrupt:
         return batch.run_experiment(config(), db, quiet=True, segment_generations=segment)
-    real = Store.commit_segment
-
-    def once_then_stop(self, *a, **kw):
-        real(self, *a, **kw)
-        raise KeyboardInterrupt
-
-    monkeypatch.setattr(Store, "commit_segment", once_then_stop)
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            batch.run_experiment(config(), db, quiet=True, segment_generations=segment)
-    finally:
-        monkeypatch.setattr(Store, "commit_segment", real)
+    run_interrupted(config(), db, monkeypatch, segment)
 
 
 def reference_run(run_index: int, generations: int, sigma: float):
