@@ -1,5 +1,6 @@
 """The GP under the readings that reorder B: the criteria to move a default, on hand-made rows."""
 
+import json
 import math
 
 import pytest
@@ -56,8 +57,11 @@ def test_nearest_is_the_reading_with_the_smallest_worst_shortfall_never_the_base
 def test_merge_causes_takes_the_rerun_readings_from_the_summary():
     from evorobo.studies.symmetry import stored as st
 
-    stored = st.load()
+    stored = json.loads(json.dumps(st.load()))
     res = stored["result"]
+    # a stored reading of fewer runs (hand-made: every stored reading now has 20 a case)
+    res["sensitivity"]["heading-axis"] = dict(res["sensitivity"]["heading-axis"], runs_A=10,
+                                              runs_B=10)
     base = res["sensitivity"]["baseline"]
     pivot = dict(base, runs_A=20, runs_B=20, incidence_B=[0.3, [0.1, 0.5]])
     claims_base = {r["key"]: r["by_variant"]["baseline"] for r in res["verdicts"]}
