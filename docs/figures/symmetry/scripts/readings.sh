@@ -13,14 +13,12 @@ E=".venv/bin/evorobo"
 READINGS="pivot-back50 arc50 sd3 sd5 disc range1 target-drive walk-target old-model"
 opts() { .venv/bin/python -c "import sys; from evorobo.studies.symmetry.variants import landscape_options; print(' '.join(landscape_options(sys.argv[1])))" "$1"; }
 
-# 1. Each reading's landscape, case B then case A (one case a command, into one folder).
+# 1. Each reading's landscape, both cases into its folder (each case's searches are seeded by
+#    the seed alone, so this gives what the session's one-case-a-command runs, joined into one
+#    folder, gave).
 for r in $READINGS; do
-    nice -n 10 $E pursuit landscape --case B $(opts $r) --out "$OUT/landscape-B-$r"
-    nice -n 10 $E pursuit landscape --case A $(opts $r) --out "$OUT/landscape-A-$r"
-    mkdir -p "$L/$r"
-    cp "$OUT/landscape-B-$r/landscape_B.json" "$OUT/landscape-A-$r/landscape_A.json" "$L/$r/" 2>/dev/null || true
+    nice -n 10 $E pursuit landscape --case A,B $(opts $r) --out "$L/$r"
 done
-# (the folders' landscape.md and landscape.png are written again from both JSON files)
 
 # 2. The census of each reading with its landscape's class optima (back50 and brake had theirs).
 for r in $READINGS back50 brake; do
