@@ -5,7 +5,8 @@ and floors"). No module is an exception: a package sits on one floor, whole.
 Every module's imports are read with `ast` (no import runs): `import` and `from ... import`
 anywhere in the file (inside functions too) and `importlib.import_module("constant")`; a name
 taken from a package's lazy names (`_NAMES` in its `__init__`) counts as an import of the module
-that defines it. Imports by a computed name (`import_module(f"...{slug}")`) are not seen.
+that defines it (so a face's own `if TYPE_CHECKING:` imports of those names, for static tools,
+are left out). Imports by a computed name (`import_module(f"...{slug}")`) are not seen.
 """
 
 from __future__ import annotations
@@ -73,12 +74,21 @@ def lazy_names(package: str) -> dict[str, str]:
     return {}
 
 
+def is_type_checking_block(node: ast.stmt) -> bool:
+    """`if TYPE_CHECKING:` at a package face's top: what static tools see of its lazy names (no
+    import runs; tests/test_public_api.py checks they are the face's `_NAMES`, so none hides)."""
+    return (isinstance(node, ast.If) and isinstance(node.test, ast.Name)
+            and node.test.id == "TYPE_CHECKING")
+
+
 def raw_imports(name: str) -> set[str]:
     """Every dotted module name `name` imports: `import a.b` gives `a.b`; `from a import b` gives
     `a.b` when that is a module, the module a lazy name `b` of package `a` comes from, else `a`."""
     path, is_pkg = modules()[name]
     tree = ast.parse(path.read_text(), str(path))
     package = name if is_pkg else name.rpartition(".")[0]
+    if is_pkg:  # a face's `if TYPE_CHECKING:` imports are its lazy names, for static tools only
+        tree.body = [n for n in tree.body if not is_type_checking_block(n)]
     found = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):

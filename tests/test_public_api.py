@@ -1,6 +1,8 @@
-"""The public faces: every package's `__all__` resolves, `import evorobo` stays light, and every
-`evorobo.` name the docs show exists, with the signature the docs give it."""
+"""The public faces: every package's `__all__` resolves and is its lazy names, which static tools
+see imported under `if TYPE_CHECKING:`, `import evorobo` stays light, and every `evorobo.` name
+the docs show exists, with the signature the docs give it."""
 
+import ast
 import importlib
 import inspect
 import re
@@ -13,7 +15,10 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = [*sorted((ROOT / "docs").glob("*.md")), ROOT / "README.md"]
 PACKAGES = ["evorobo", "evorobo.genomes", "evorobo.evolve", "evorobo.tasks", "evorobo.runs",
-            "evorobo.stats", "evorobo.report", "evorobo.studies", "evorobo.loggers"]
+            "evorobo.stats", "evorobo.report", "evorobo.studies", "evorobo.loggers",
+            "evorobo.evolve.strategies"]
+# The engine's faces: static tools see their names (`__all__` and `if TYPE_CHECKING:` imports).
+ENGINE_FACES = [p for p in PACKAGES if p != "evorobo.studies"]
 FENCE = re.compile(r"^```.*?^```", re.S | re.M)
 
 
@@ -28,8 +33,56 @@ def test_every_public_name_resolves(package):
         mod.no_such_name_xyz  # noqa: B018
 
 
+@pytest.mark.parametrize("package", PACKAGES)
+def test_all_is_the_lazy_names(package):
+    mod = importlib.import_module(package)
+    extra = ["__version__"] if package == "evorobo" else []
+    assert mod.__all__ == [*extra, *mod._NAMES]
+
+
+def face_tree(package: str) -> ast.Module:
+    return ast.parse((ROOT / "src" / package.replace(".", "/") / "__init__.py").read_text())
+
+
+@pytest.mark.parametrize("package", ENGINE_FACES)
+def test_static_tools_see_the_names(package):
+    # `__all__` a literal list, and the names imported under `if TYPE_CHECKING:`, each from the
+    # module `_NAMES` says; the lazy `__getattr__` only in its `else:` (at run time), so that a
+    # type checker does not take every attribute of the package for one that exists
+    mod = importlib.import_module(package)
+    tree = face_tree(package)
+    (alls,) = [n.value for n in tree.body if isinstance(n, ast.Assign)
+               and any(getattr(t, "id", None) == "__all__" for t in n.targets)]
+    assert ast.literal_eval(alls) == mod.__all__
+    (block,) = [n for n in tree.body if isinstance(n, ast.If)
+                and getattr(n.test, "id", None) == "TYPE_CHECKING"]
+    seen = {}
+    for node in block.body:
+        assert isinstance(node, ast.ImportFrom) and node.level == 0, ast.unparse(node)
+        for a in node.names:
+            seen[a.asname or a.name] = (node.module, a.name)
+    want = {}
+    for name, where in mod._NAMES.items():
+        module, _, attr = where.partition(":")
+        if not attr and module == f"{package}.{name}":  # a submodule
+            want[name] = (package, name)
+        else:
+            want[name] = (module, attr or name)
+    assert seen == want
+    lazy_line = "__getattr__, __dir__ = lazy(__name__, _NAMES)"
+    assert [ast.unparse(n) for n in block.orelse] == [lazy_line]
+    assert not any(isinstance(n, ast.FunctionDef) and n.name == "__getattr__" for n in tree.body)
+    assert "TYPE_CHECKING" in vars(mod) and mod.TYPE_CHECKING is False
+
+
+def test_the_package_is_typed():
+    # PEP 561: the marker that tells type checkers to read evorobo's own annotations
+    assert (ROOT / "src" / "evorobo" / "py.typed").is_file()
+
+
 def test_import_evorobo_is_light():
-    heavy = "('numpy', 'numba', 'evorobo.runs.batch')"
+    # typing too: the faces' `TYPE_CHECKING` is a constant, not typing's (no import at start-up)
+    heavy = "('numpy', 'numba', 'evorobo.runs.batch', 'typing')"
     code = (f"import sys, evorobo; evorobo.__all__; "
             f"print(sorted(m for m in {heavy} if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -45,5 +45,35 @@ _NAMES = {
     "FSMSpace": "evorobo.genomes.fsm_space",
     "VectorSpace": "evorobo.genomes.vector_space",
 }
-__all__ = ["__version__", *_NAMES]
-__getattr__, __dir__ = lazy(__name__, _NAMES)
+__all__ = ["__version__", "function_task", "FunctionTask", "function_set", "Task", "load_task",
+           "param", "load_config", "resolve_config", "run_segment", "Problem", "Evaluation",
+           "EvolutionParams", "UserError", "run_experiment", "AskTell", "Stop", "RunInfo",
+           "loggers", "Store", "build_report", "Primitive", "PrimitiveSet", "GPSpace", "FSMSpace",
+           "VectorSpace"]
+
+# Static tools (mypy, pyright, editors) read TYPE_CHECKING as true and see the names
+# imported; at run time each is imported on first use (`evorobo._lazy`), so importing
+# the package stays light. (A constant, so that the package does not import typing.)
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from evorobo import loggers
+    from evorobo.config import param
+    from evorobo.errors import UserError
+    from evorobo.evolve.callbacks import RunInfo, Stop
+    from evorobo.evolve.loop import EvolutionParams
+    from evorobo.evolve.problem import Evaluation, Problem
+    from evorobo.genomes.fsm_space import FSMSpace
+    from evorobo.genomes.gp import Primitive, PrimitiveSet
+    from evorobo.genomes.gp_functions import function_set
+    from evorobo.genomes.gp_space import GPSpace
+    from evorobo.genomes.vector_space import VectorSpace
+    from evorobo.runs.asktell import AskTell
+    from evorobo.runs.batch import run_experiment
+    from evorobo.runs.store import Store
+    from evorobo.studies.report_site import build_report
+    from evorobo.tasks.function import FunctionTask, function_task
+    from evorobo.tasks.protocol import Task
+    from evorobo.tasks.registry import load_task
+    from evorobo.tasks.resolve import load_config, resolve_config, run_segment
+else:
+    __getattr__, __dir__ = lazy(__name__, _NAMES)

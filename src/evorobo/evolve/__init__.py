@@ -22,5 +22,30 @@ _NAMES = {
     "from_checkpoint": "evorobo.evolve.loop",
     "final_summary": "evorobo.evolve.loop",
 }
-__all__ = list(_NAMES)
-__getattr__, __dir__ = lazy(__name__, _NAMES)
+__all__ = ["Problem", "Evaluation", "Evaluator", "EvolutionParams", "RunState", "Asked", "init",
+           "step", "start", "ask", "tell", "EvaluationError", "STRATEGIES", "to_checkpoint",
+           "from_checkpoint", "final_summary"]
+
+# Static tools (mypy, pyright, editors) read TYPE_CHECKING as true and see the names
+# imported; at run time each is imported on first use (`evorobo._lazy`), so importing
+# the package stays light. (A constant, so that the package does not import typing.)
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from evorobo.evolve.evaluation import EvaluationError
+    from evorobo.evolve.loop import (
+        Asked,
+        EvolutionParams,
+        RunState,
+        ask,
+        final_summary,
+        from_checkpoint,
+        init,
+        start,
+        step,
+        tell,
+        to_checkpoint,
+    )
+    from evorobo.evolve.problem import Evaluation, Evaluator, Problem
+    from evorobo.evolve.strategy_lookup import STRATEGIES
+else:
+    __getattr__, __dir__ = lazy(__name__, _NAMES)

@@ -33,5 +33,24 @@ _NAMES = {
     "draw_ops": "evorobo.genomes.space",
     "GENOME_KINDS": "evorobo.genomes.configs",
 }
-__all__ = list(_NAMES)
-__getattr__, __dir__ = lazy(__name__, _NAMES)
+__all__ = ["Primitive", "PrimitiveSet", "FunctionSet", "Program", "function_set", "GPSpace",
+           "GPConfig", "GPPop", "FSMSpace", "FSMConfig", "FSMPop", "VectorSpace", "VectorConfig",
+           "VecPop", "BitsSpace", "BitsConfig", "BitsPop", "MessySpace", "GenomeSpace",
+           "SpaceBase", "draw_ops", "GENOME_KINDS"]
+
+# Static tools (mypy, pyright, editors) read TYPE_CHECKING as true and see the names
+# imported; at run time each is imported on first use (`evorobo._lazy`), so importing
+# the package stays light. (A constant, so that the package does not import typing.)
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from evorobo.genomes.bits_space import BitsConfig, BitsPop, BitsSpace
+    from evorobo.genomes.configs import GENOME_KINDS
+    from evorobo.genomes.fsm_space import FSMConfig, FSMPop, FSMSpace
+    from evorobo.genomes.gp import Primitive, PrimitiveSet
+    from evorobo.genomes.gp_functions import FunctionSet, Program, function_set
+    from evorobo.genomes.gp_space import GPConfig, GPPop, GPSpace
+    from evorobo.genomes.messy import MessySpace
+    from evorobo.genomes.space import GenomeSpace, SpaceBase, draw_ops
+    from evorobo.genomes.vector_space import VecPop, VectorConfig, VectorSpace
+else:
+    __getattr__, __dir__ = lazy(__name__, _NAMES)

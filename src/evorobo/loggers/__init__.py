@@ -27,5 +27,17 @@ _NAMES = {
     "TRACKERS": "evorobo.loggers.base",
     "make_logger": "evorobo.loggers.base",
 }
-__all__ = list(_NAMES)
-__getattr__, __dir__ = lazy(__name__, _NAMES)
+__all__ = ["Logger", "scalars", "TensorBoardLogger", "MLflowLogger", "WandbLogger", "TRACKERS",
+           "make_logger"]
+
+# Static tools (mypy, pyright, editors) read TYPE_CHECKING as true and see the names
+# imported; at run time each is imported on first use (`evorobo._lazy`), so importing
+# the package stays light. (A constant, so that the package does not import typing.)
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from evorobo.loggers.base import TRACKERS, Logger, make_logger, scalars
+    from evorobo.loggers.mlflow_logger import MLflowLogger
+    from evorobo.loggers.tensorboard_logger import TensorBoardLogger
+    from evorobo.loggers.wandb_logger import WandbLogger
+else:
+    __getattr__, __dir__ = lazy(__name__, _NAMES)

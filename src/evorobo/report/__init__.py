@@ -10,5 +10,14 @@ _NAMES = {
     "copy_figures": "evorobo.report.blocks",
     "best_replays": "evorobo.report.blocks",
 }
-__all__ = list(_NAMES)
-__getattr__, __dir__ = lazy(__name__, _NAMES)
+__all__ = ["build", "generic_table", "interval_text", "copy_figures", "best_replays"]
+
+# Static tools (mypy, pyright, editors) read TYPE_CHECKING as true and see the names
+# imported; at run time each is imported on first use (`evorobo._lazy`), so importing
+# the package stays light. (A constant, so that the package does not import typing.)
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from evorobo.report.blocks import best_replays, copy_figures, generic_table, interval_text
+    from evorobo.report.site import build
+else:
+    __getattr__, __dir__ = lazy(__name__, _NAMES)

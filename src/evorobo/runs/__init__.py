@@ -30,5 +30,14 @@ _NAMES = {
     "run_experiment": "evorobo.runs.batch",
     "Store": "evorobo.runs.store",
 }
-__all__ = list(_NAMES)
-__getattr__, __dir__ = lazy(__name__, _NAMES)
+__all__ = ["run_experiment", "Store"]
+
+# Static tools (mypy, pyright, editors) read TYPE_CHECKING as true and see the names
+# imported; at run time each is imported on first use (`evorobo._lazy`), so importing
+# the package stays light. (A constant, so that the package does not import typing.)
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from evorobo.runs.batch import run_experiment
+    from evorobo.runs.store import Store
+else:
+    __getattr__, __dir__ = lazy(__name__, _NAMES)

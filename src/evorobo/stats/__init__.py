@@ -20,5 +20,25 @@ _NAMES = {
     "success_probability": "evorobo.stats.beta_model",
     "summarise": "evorobo.stats.summary",
 }
-__all__ = list(_NAMES)
-__getattr__, __dir__ = lazy(__name__, _NAMES)
+__all__ = ["success_rate", "clopper_pearson", "beta_posterior", "interval", "two_proportions",
+           "success_curve", "minimum_effort", "effort_interval", "kim_effort", "fisher",
+           "mann_whitney", "holm", "pairwise", "fit_beta", "success_probability", "summarise"]
+
+# Static tools (mypy, pyright, editors) read TYPE_CHECKING as true and see the names
+# imported; at run time each is imported on first use (`evorobo._lazy`), so importing
+# the package stays light. (A constant, so that the package does not import typing.)
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from evorobo.stats.beta_model import fit_beta, success_probability
+    from evorobo.stats.compare import fisher, holm, mann_whitney, pairwise
+    from evorobo.stats.effort import effort_interval, kim_effort, minimum_effort, success_curve
+    from evorobo.stats.rates import (
+        beta_posterior,
+        clopper_pearson,
+        interval,
+        success_rate,
+        two_proportions,
+    )
+    from evorobo.stats.summary import summarise
+else:
+    __getattr__, __dir__ = lazy(__name__, _NAMES)

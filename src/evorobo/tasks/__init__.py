@@ -19,5 +19,18 @@ _NAMES = {
     "build_problem": "evorobo.tasks.resolve",
     "run_segment": "evorobo.tasks.resolve",
 }
-__all__ = list(_NAMES)
-__getattr__, __dir__ = lazy(__name__, _NAMES)
+__all__ = ["Task", "check_task", "load_task", "known_tasks", "ENTRY_POINT_GROUP", "function_task",
+           "FunctionTask", "Machine", "load_config", "resolve_config", "build_problem",
+           "run_segment"]
+
+# Static tools (mypy, pyright, editors) read TYPE_CHECKING as true and see the names
+# imported; at run time each is imported on first use (`evorobo._lazy`), so importing
+# the package stays light. (A constant, so that the package does not import typing.)
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from evorobo.tasks.function import FunctionTask, Machine, function_task
+    from evorobo.tasks.protocol import Task, check_task
+    from evorobo.tasks.registry import ENTRY_POINT_GROUP, known_tasks, load_task
+    from evorobo.tasks.resolve import build_problem, load_config, resolve_config, run_segment
+else:
+    __getattr__, __dir__ = lazy(__name__, _NAMES)

@@ -16,5 +16,27 @@ _NAMES = {
     "crowding_distance": "evorobo.evolve.strategies.pareto",
     "hypervolume": "evorobo.evolve.strategies.pareto",
 }
-__all__ = list(_NAMES)
-__getattr__, __dir__ = lazy(__name__, _NAMES)
+__all__ = ["NAMES", "STRATEGIES", "Strategy", "Measure", "register", "driver", "strategy_config",
+           "fmin_arguments", "non_dominated_fronts", "crowding_distance", "hypervolume"]
+
+# Static tools (mypy, pyright, editors) read TYPE_CHECKING as true and see the names
+# imported; at run time each is imported on first use (`evorobo._lazy`), so importing
+# the package stays light. (A constant, so that the package does not import typing.)
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from evorobo.evolve.strategies.base import Measure, Strategy
+    from evorobo.evolve.strategies.cmaes import fmin_arguments
+    from evorobo.evolve.strategies.pareto import (
+        crowding_distance,
+        hypervolume,
+        non_dominated_fronts,
+    )
+    from evorobo.evolve.strategies.registry import (
+        NAMES,
+        STRATEGIES,
+        driver,
+        register,
+        strategy_config,
+    )
+else:
+    __getattr__, __dir__ = lazy(__name__, _NAMES)
