@@ -14,6 +14,7 @@ import math
 import tomllib
 import types
 import typing
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -22,8 +23,10 @@ from evorobo.errors import UserError
 _MISSING = dataclasses.MISSING
 
 
-def param(default=_MISSING, *, min=None, max=None, min_open=False, max_open=False,
-          choices=None, help: str = "", omit_default: bool = False):
+def param(default: Any = _MISSING, *, min: float | None = None, max: float | None = None,
+          min_open: bool = False, max_open: bool = False,
+          choices: Sequence[Any] | Callable[[], Iterable[Any]] | None = None, help: str = "",
+          omit_default: bool = False) -> Any:
     """A dataclass field with a range (`min`/`max`, inclusive unless `*_open`) or `choices` (a
     sequence, or a function returning one when asked: names that a registry may extend).
     `omit_default`: the resolved config records the key only when it differs from its default
@@ -41,7 +44,7 @@ MAX_CONFIG_BYTES = 1 << 20  # a config is a few KB: more is not a config (`run /
 MAX_NESTING = 32  # tables and arrays inside each other; evorobo's own configs nest 3 deep
 
 
-def _nesting(obj) -> int:
+def _nesting(obj: object) -> int:
     """How deep tables and arrays nest in `obj` (iterative: no recursion limit to hit)."""
     deepest, stack = 0, [(obj, 0)]
     while stack:
@@ -55,7 +58,7 @@ def _nesting(obj) -> int:
     return deepest
 
 
-def _loads(text: str, where: str) -> dict:
+def _loads(text: str, where: str) -> dict[str, Any]:
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:  # its message carries "(at line L, column C)"
@@ -68,7 +71,7 @@ def _loads(text: str, where: str) -> dict:
     return data
 
 
-def load_toml(path: str | Path) -> dict:
+def load_toml(path: str | Path) -> dict[str, Any]:
     """A config file as a dict; a missing, unreadable, oversized or malformed file is a one-line
     `UserError` naming it."""
     path = Path(path)
@@ -91,7 +94,7 @@ def load_toml(path: str | Path) -> dict:
     return _loads(text, str(path))
 
 
-def parse_value(text: str):
+def parse_value(text: str) -> Any:
     """A `--set` value: a TOML value when it parses as one (1, 0.5, true, [1, 2], "x"), else
     the text itself as a string."""
     try:
@@ -107,7 +110,7 @@ def parse_value(text: str):
     return value
 
 
-def apply_overrides(raw: dict, overrides: list[str] | None) -> dict:
+def apply_overrides(raw: dict[str, Any], overrides: list[str] | None) -> dict[str, Any]:
     """Apply `section.key=value` overrides (nested keys allowed: a.b.c=v) to a copy of `raw`."""
     out = _deep_copy(raw)
     for item in overrides or []:
@@ -133,7 +136,7 @@ def apply_overrides(raw: dict, overrides: list[str] | None) -> dict:
     return out
 
 
-def _deep_copy(obj):
+def _deep_copy(obj: Any) -> Any:
     if isinstance(obj, dict):
         return {k: _deep_copy(v) for k, v in obj.items()}
     if isinstance(obj, list):
@@ -141,7 +144,7 @@ def _deep_copy(obj):
     return obj
 
 
-def section(cls, raw, name: str, skip: tuple[str, ...] = ()):
+def section(cls: type[Any], raw: object, name: str, skip: tuple[str, ...] = ()) -> Any:
     """Validate the table `raw` against the dataclass `cls`; errors name `name.key`.
 
     Keys in `skip` (e.g. "kind") are accepted and ignored. After construction, a `validate()`
@@ -157,7 +160,7 @@ def section(cls, raw, name: str, skip: tuple[str, ...] = ()):
         if key not in fields and key not in skip:
             known = ", ".join(sorted(fields)) or "none"
             raise UserError(f"{name}.{key}: unknown key (known keys: {known})")
-    values = {}
+    values: dict[str, Any] = {}
     for fname, f in fields.items():
         where = f"{name}.{fname}"
         if fname in raw:
@@ -181,11 +184,11 @@ def section(cls, raw, name: str, skip: tuple[str, ...] = ()):
     return obj
 
 
-def _dataclass_of(tp):
+def _dataclass_of(tp: object) -> type[Any] | None:
     return tp if isinstance(tp, type) and dataclasses.is_dataclass(tp) else None
 
 
-def _show(v) -> str:
+def _show(v: object) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, str):
@@ -197,19 +200,19 @@ def _show(v) -> str:
     return repr(v)
 
 
-def check_value(value, tp, meta, where: str):
+def check_value(value: object, tp: Any, meta: Mapping[str, Any] | None, where: str) -> Any:
     """`value` checked against the type `tp` and a `param(...)` field's metadata `meta` (its
     range or choices), a float made float; an error names `where` (a key, or an option)."""
     return _check(value, tp, meta, where)
 
 
-def _check(value, tp, meta, where: str):
+def _check(value: Any, tp: Any, meta: Mapping[str, Any] | None, where: str) -> Any:
     sub = _dataclass_of(tp)
     if sub is not None:
         return section(sub, value, where)
     origin = typing.get_origin(tp)
     if origin in (typing.Union, types.UnionType):
-        args = [a for a in typing.get_args(tp) if a is not type(None)]
+        args: Sequence[Any] = [a for a in typing.get_args(tp) if a is not type(None)]
         arrays = [a for a in args if typing.get_origin(a) is tuple]
         if len(args) == 2 and len(arrays) == 1 and type(None) not in typing.get_args(tp):
             # `float | tuple[float, ...]`: a number or an array of them (per-gene bounds)
@@ -257,8 +260,9 @@ def _check(value, tp, meta, where: str):
     if choices is not None and value not in choices:
         raise UserError(f"{where}: must be one of {', '.join(map(str, choices))}; found "
                         f"{_show(value)}")
-    lo = meta.get("min") if meta else None
-    hi = meta.get("max") if meta else None
+    meta = meta or {}
+    lo = meta.get("min")
+    hi = meta.get("max")
     if lo is not None and (value < lo or (meta["min_open"] and value == lo)):
         op = ">" if meta["min_open"] else ">="
         raise UserError(f"{where}: must be {op} {lo}, found {value}")
@@ -268,9 +272,9 @@ def _check(value, tp, meta, where: str):
     return value
 
 
-def to_dict(obj) -> dict:
+def to_dict(obj: Any) -> dict[str, Any]:
     """A config dataclass as a JSON-able dict (tuples become lists)."""
-    def conv(v):
+    def conv(v: Any) -> Any:
         if dataclasses.is_dataclass(v):
             return {f.name: conv(getattr(v, f.name)) for f in dataclasses.fields(v)
                     if not (f.metadata.get("omit_default") and getattr(v, f.name) == f.default)}
@@ -283,7 +287,7 @@ def to_dict(obj) -> dict:
 # -- key tables (`evorobo config show`, docs/config-keys.md) -------------------------------------
 
 
-def _toml(v) -> str:
+def _toml(v: object) -> str:
     if v is None:
         return "none"
     if isinstance(v, bool):
@@ -297,7 +301,7 @@ def _toml(v) -> str:
     return str(v)
 
 
-def _type_name(tp) -> str:
+def _type_name(tp: Any) -> str:
     origin = typing.get_origin(tp)
     if origin in (typing.Union, types.UnionType):
         args = [a for a in typing.get_args(tp) if a is not type(None)]
@@ -309,19 +313,20 @@ def _type_name(tp) -> str:
     return getattr(tp, "__name__", str(tp))
 
 
-def _num(v) -> str:
+def _num(v: float) -> str:
     return str(v) if isinstance(v, int) else f"{v:.12g}"
 
 
-def choices_of(meta) -> tuple | None:
+def choices_of(meta: Mapping[str, Any] | None) -> tuple[Any, ...] | None:
     """The choices of a `param(...)` field's metadata `meta` (None: any value in its range)."""
     choices = meta.get("choices") if meta else None
     return tuple(choices()) if callable(choices) else choices
 
 
-def _range(meta) -> str:
-    if choices_of(meta) is not None:
-        return "one of " + ", ".join(map(str, choices_of(meta)))
+def _range(meta: dict[str, Any]) -> str:
+    choices = choices_of(meta)
+    if choices is not None:
+        return "one of " + ", ".join(map(str, choices))
     lo, hi = meta.get("min"), meta.get("max")
     if lo is not None and hi is not None:
         return (f"{'(' if meta['min_open'] else '['}{_num(lo)}, {_num(hi)}"
@@ -333,7 +338,7 @@ def _range(meta) -> str:
     return ""
 
 
-def describe(cls) -> list[dict]:
+def describe(cls: type[Any]) -> list[dict[str, str]]:
     """One row per `[section]` key of the dataclass `cls`: key, type, default, range, help
     (from its `param(...)` declaration)."""
     hints = typing.get_type_hints(cls)
@@ -350,7 +355,7 @@ def describe(cls) -> list[dict]:
     return rows
 
 
-def key_table(cls) -> str:
+def key_table(cls: type[Any]) -> str:
     """The keys of `cls` as a Markdown table."""
     def cell(text: str) -> str:
         return text.replace("|", "\\|")
