@@ -31,6 +31,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
 from evorobo.errors import UserError
 
@@ -68,7 +69,12 @@ class RunInfo:
     maximize: bool | None
 
 
-def check(callbacks) -> tuple:
+Callback = Callable[[dict[str, Any], RunInfo], Any]
+"""`callback(record, run)`, returning None (go on) or `Stop` (end the run); it may have the
+optional methods `run_ended(run)` and `close()`."""
+
+
+def check(callbacks: Iterable[Callback] | None) -> tuple[Callback, ...]:
     """The callbacks as a tuple (None: none); anything but an iterable of callables is a
     one-line UserError."""
     if callbacks is None:
@@ -85,13 +91,13 @@ def check(callbacks) -> tuple:
     return out
 
 
-def name_of(cb) -> str:
+def name_of(cb: object) -> str:
     """A callback's name for messages: its function's qualified name, else its class's."""
     name = getattr(cb, "__qualname__", None) or getattr(cb, "__name__", None)
     return str(name).rpartition("<locals>.")[2] if name else type(cb).__name__
 
 
-def _num(x):
+def _num(x: float | None) -> float | None:
     """As the store keeps a number: a float, NaN as None."""
     if x is None:
         return None
@@ -99,11 +105,12 @@ def _num(x):
     return None if math.isnan(x) else x
 
 
-def stored_record(rec: Mapping) -> dict:
+def stored_record(rec: Mapping[str, Any]) -> dict[str, Any]:
     """A generation's record as the store keeps it (what callbacks get, and what `evorobo log`
     replays): generation, evaluations (the run's so far), best, mean, median, worst, mean_size
     (NaN: None), success, and the strategy's `metrics` ({name: value}, possibly empty)."""
-    out = {"generation": int(rec["generation"]), "evaluations": int(rec["evaluations"])}
+    out: dict[str, Any] = {"generation": int(rec["generation"]),
+                           "evaluations": int(rec["evaluations"])}
     for k in ("best", "mean", "median", "worst", "mean_size"):
         out[k] = _num(rec.get(k))
     out["success"] = bool(rec.get("success"))
@@ -121,7 +128,7 @@ def better(best: float | None, value: float | None, maximize: bool | None) -> fl
     return max(best, value) if maximize else min(best, value)
 
 
-def call(callbacks: tuple, record: dict, run: RunInfo) -> Stop | None:
+def call(callbacks: tuple[Callback, ...], record: dict[str, Any], run: RunInfo) -> Stop | None:
     """Call each callback with (a copy of) the record and the run; the first `Stop` returned
     (every callback is called), or None. A callback that raises, or returns anything else, is a
     `CallbackError` naming it."""
@@ -142,10 +149,10 @@ def call(callbacks: tuple, record: dict, run: RunInfo) -> Stop | None:
     return stop
 
 
-def run_ended(callbacks: tuple, run: RunInfo) -> None:
+def run_ended(callbacks: tuple[Callback, ...], run: RunInfo) -> None:
     """Each callback's optional `run_ended(run)`."""
     for cb in callbacks:
-        fn: Callable | None = getattr(cb, "run_ended", None)
+        fn: Callable[[RunInfo], object] | None = getattr(cb, "run_ended", None)
         if fn is None:
             continue
         try:
@@ -155,7 +162,7 @@ def run_ended(callbacks: tuple, run: RunInfo) -> None:
                                 f"{type(exc).__name__}: {exc}") from exc
 
 
-def close(callbacks: tuple) -> None:
+def close(callbacks: tuple[Callback, ...]) -> None:
     """Each callback's optional `close()` (all are tried; the first error is raised after)."""
     first = None
     for cb in callbacks:

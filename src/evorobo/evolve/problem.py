@@ -6,6 +6,9 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
+
+from evorobo.genomes.space import GenomeSpace, Population
 
 
 @dataclass
@@ -23,7 +26,7 @@ class Evaluation:
 # split="index" is also called as evaluate(pop, generation, rng_seed, index=positions): the
 # positions of these genomes in the generation's whole batch (a noisy task keys each genome's
 # noise by it, so a batch cut into chunks scores exactly as the whole batch).
-Evaluator = Callable[[object, int, int], Evaluation]
+Evaluator = Callable[..., Evaluation]
 SPLITS = (None, "genome", "index")
 
 
@@ -35,7 +38,7 @@ class Measure:
     strategy asks for it by name (`strategy.descriptors`, `strategy.objectives`); numbers that
     need the simulation come from the evaluator instead, as `Evaluation.extra[name]`."""
 
-    fn: Callable[[object], np.ndarray]
+    fn: Callable[[Population], np.ndarray]
     low: float | None = None
     high: float | None = None
     label: str = ""
@@ -67,34 +70,36 @@ class Problem:
     modular study measures the bodies of stored genomes). None: the task declares none.
     """
 
-    space: object
+    space: GenomeSpace
     evaluate: Evaluator
     maximize: bool = True
     success: Callable[[np.ndarray], np.ndarray] | None = None
-    text: Callable[[object, int], str] | None = None
+    text: Callable[[Population, int], str] | None = None
     name: str = ""
     deterministic: bool = False
     # The best attainable score, when the task knows it (the ant: all the food); Koza's adjusted
     # fitness (selection "koza") needs it on a maximised task.
     best_fitness: float | None = None
     split: str | None = None
-    observe: Callable[[object, np.ndarray], None] | None = None
-    key: Callable[[object, int], object] | None = None
+    observe: Callable[[Population, np.ndarray], None] | None = None
+    key: Callable[[Population, int], object] | None = None
     # Named per-genome numbers a strategy may ask for by name (MAP-Elites descriptors, NSGA-II
     # objectives) beside those the evaluator returns in `Evaluation.extra`; see `Measure`.
     measures: dict[str, Measure] = field(default_factory=dict)
-    develop: Callable[[object, int], object] | None = None
+    develop: Callable[[Population, int], object] | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.split not in SPLITS:
             raise ValueError(f"Problem.split must be one of {SPLITS}, found {self.split!r}")
 
-    def evaluate_batch(self, pop, generation: int, rng_seed: int,
+    def evaluate_batch(self, pop: Population, generation: int, rng_seed: int,
                        index: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         fit, ok, _ = self.evaluate_full(pop, generation, rng_seed, index)
         return fit, ok
 
-    def evaluate_full(self, pop, generation: int, rng_seed: int, index: np.ndarray | None = None):
+    def evaluate_full(self, pop: Population, generation: int, rng_seed: int,
+                      index: np.ndarray | None = None
+                      ) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
         """(fitness float64[n], success bool[n], extra) of a batch; `index` (split "index"
         only): the genomes' positions in the whole batch (None: 0..n-1)."""
         if index is not None and self.split == "index":
@@ -107,7 +112,8 @@ class Problem:
             raise ValueError(f"evaluator returned shapes {fit.shape}, {ok.shape} for {n} genomes")
         return fit, ok, dict(ev.extra or {})
 
-    def outcome(self, fitness, success=None) -> tuple[np.ndarray, np.ndarray]:
+    def outcome(self, fitness: ArrayLike, success: ArrayLike | None = None
+                ) -> tuple[np.ndarray, np.ndarray]:
         """Scores as float64 and success flags: given, else from `success(fitness)`, else none."""
         fit = np.asarray(fitness, dtype=np.float64)
         if success is not None:
@@ -118,5 +124,5 @@ class Problem:
             ok = np.zeros(len(fit), dtype=bool)
         return fit, ok
 
-    def genome_text(self, pop, i: int) -> str:
+    def genome_text(self, pop: Population, i: int) -> str:
         return self.text(pop, i) if self.text is not None else self.space.to_text(pop, i)

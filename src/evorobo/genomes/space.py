@@ -6,11 +6,15 @@ A space makes and varies one representation; a population is whatever array form
 
 from __future__ import annotations
 
-from typing import Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
 OP_COPY, OP_CROSS, OP_MUTATE = 0, 1, 2
+
+Population = Any
+"""A space's population: whatever array form the space picks (`GPPop`, `VecPop`, `FSMPop`,
+`BitsPop`, ...); only its own space reads it."""
 
 
 class GenomeSpace(Protocol):
@@ -18,41 +22,43 @@ class GenomeSpace(Protocol):
     optional members it looks for are in `OptionalSpace` and `VariedPopulation` (a test checks
     that the loop uses no other member)."""
 
-    def init_population(self, n: int, rng):
+    def init_population(self, n: int, rng: np.random.Generator) -> Population:
         """`n` random genomes, as this space's population."""
 
-    def vary(self, parents, rng, crossover: float, mutation: float):
+    def vary(self, parents: Population, rng: np.random.Generator, crossover: float,
+             mutation: float) -> Population:
         """Children of `parents` (one each, in order) by operators drawn with `draw_ops`."""
 
-    def vary_ops(self, parents, ops: np.ndarray, rng):
+    def vary_ops(self, parents: Population, ops: np.ndarray,
+                 rng: np.random.Generator) -> Population:
         """Children of `parents`, child i made by `ops[i]` (OP_COPY, OP_CROSS with its pair
         partner, OP_MUTATE); the population may carry `VariedPopulation`'s flags."""
 
-    def take(self, pop, idx: np.ndarray):
+    def take(self, pop: Population, idx: np.ndarray) -> Population:
         """The genomes `pop[idx]`, in that order (a new population)."""
 
-    def size(self, pop) -> int:
+    def size(self, pop: Population) -> int:
         """How many genomes `pop` holds."""
 
-    def sizes(self, pop) -> np.ndarray:
+    def sizes(self, pop: Population) -> np.ndarray:
         """Each genome's size (nodes, states, genes) as int[n], for the generation records."""
 
-    def to_json(self, pop, i: int) -> object:
+    def to_json(self, pop: Population, i: int) -> Any:
         """Genome i as JSON (what the store keeps; `from_json` reads it back)."""
 
-    def from_json(self, obj):
+    def from_json(self, obj: Any) -> Population:
         """A population of the one genome `obj` (`to_json`'s form)."""
 
-    def to_text(self, pop, i: int) -> str:
+    def to_text(self, pop: Population, i: int) -> str:
         """Genome i as text for people (an S-expression, a table)."""
 
-    def to_arrays(self, pop) -> dict[str, np.ndarray]:
+    def to_arrays(self, pop: Population) -> dict[str, np.ndarray]:
         """The population as named numpy arrays (a checkpoint; `from_arrays` reads it back)."""
 
-    def from_arrays(self, arrays):
+    def from_arrays(self, arrays: dict[str, np.ndarray]) -> Population:
         """The population `to_arrays` wrote, bit for bit."""
 
-    def concat(self, pops: list):
+    def concat(self, pops: list[Population]) -> Population:
         """The populations one after the other, as one."""
 
 
@@ -65,11 +71,13 @@ OPTIONAL_POPULATION = ("unchanged", "inherits")
 class OptionalSpace(Protocol):
     """A space's optional members (absent: the loop does without them)."""
 
-    def vary_selected(self, pop, idx: np.ndarray, ops: np.ndarray, rng):
+    def vary_selected(self, pop: Population, idx: np.ndarray, ops: np.ndarray,
+                      rng: np.random.Generator) -> Population:
         """`vary_ops(take(pop, idx), ops, rng)`, the same result, without copying the selected
         parents first (GPSpace)."""
 
-    def absorb(self, pop, rows, extra: dict) -> None:
+    def absorb(self, pop: Population, rows: np.ndarray | None,
+               extra: dict[str, np.ndarray]) -> None:
         """Keep by-products of scoring `pop` (the rows `rows` were scored, None: all) that the
         evaluator returned in `Evaluation.extra` (GPSpace: which nodes each program ran)."""
 
@@ -111,6 +119,12 @@ def draw_ops(n: int, rng: np.random.Generator, crossover: float, mutation: float
 class SpaceBase:
     """`vary` in terms of `vary_ops`, shared by the spaces."""
 
-    def vary(self, parents, rng, crossover: float, mutation: float):
+    if TYPE_CHECKING:  # each space has its own
+        def size(self, pop: Any) -> int: ...
+
+        def vary_ops(self, parents: Any, ops: np.ndarray, rng: np.random.Generator) -> Any: ...
+
+    def vary(self, parents: Any, rng: np.random.Generator, crossover: float,
+             mutation: float) -> Any:
         ops = draw_ops(self.size(parents), rng, crossover, mutation)
         return self.vary_ops(parents, ops, rng)

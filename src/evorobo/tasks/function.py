@@ -41,15 +41,20 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import typing
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import PurePath
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from evorobo.config import section
 from evorobo.errors import UserError
 from evorobo.evolve.problem import Evaluation, Problem
+
+if TYPE_CHECKING:
+    from evorobo.genomes.gp import PrimitiveSet
+    from evorobo.genomes.space import GenomeSpace, Population
 
 __all__ = ["FunctionTask", "Machine", "function_task"]
 
@@ -73,11 +78,13 @@ class Machine:
 class FunctionTask:
     """A task (see `evorobo.tasks.protocol`) made by `function_task`."""
 
-    def __init__(self, fitness: Callable, genome: str, maximize: bool, batch: bool,
-                 success: Callable | None, pset, inputs: int | None, actions: int | None,
-                 config: type | None, name: str | None, label: str | None,
-                 deterministic: bool | None, genome_defaults: dict,
-                 data_files=None, environment=None):
+    def __init__(self, fitness: Callable[..., Any], genome: str, maximize: bool, batch: bool,
+                 success: Callable[[np.ndarray], np.ndarray] | None,
+                 pset: PrimitiveSet | None, inputs: int | None,
+                 actions: int | None, config: type | None, name: str | None, label: str | None,
+                 deterministic: bool | None, genome_defaults: Mapping[str, Any],
+                 data_files: Iterable[str | PurePath] | Callable[..., Any] | None = None,
+                 environment: Iterable[str] | Callable[..., Any] | None = None) -> None:
         if not callable(fitness):
             raise TypeError("function_task: fitness must be callable")
         if genome not in KINDS:
@@ -97,6 +104,7 @@ class FunctionTask:
         self.TaskConfig = config or NoKeys
         self.MAXIMIZE = bool(maximize)
         self.FITNESS_LABEL = label or self.name
+        params: Mapping[str, inspect.Parameter]
         try:
             params = inspect.signature(fitness).parameters
         except (TypeError, ValueError):
@@ -115,17 +123,17 @@ class FunctionTask:
     def __repr__(self) -> str:
         return f"<function task {self.name!r}: {self.genome}>"
 
-    def build(self, task, genome: dict) -> Problem:
+    def build(self, task: Any, genome: dict[str, Any]) -> Problem:
         cls = self.GENOME_KINDS[self.genome]
         cfg = section(cls, {k: v for k, v in genome.items() if k != "kind"}, "genome")
         space, view = self._space(cfg)
         keys = () if self.TaskConfig is NoKeys else (task,)
         f, batch, rng_kw = self.fitness, self.batch, self._uses_rng
 
-        def evaluate(pop, generation, rng_seed):
+        def evaluate(pop: Population, generation: int, rng_seed: int) -> Evaluation:
             n = space.size(pop)
             kw = {"rng": np.random.default_rng(int(rng_seed))} if rng_kw else {}
-            extra = {}
+            extra: dict[str, np.ndarray] = {}
             if batch:
                 out = f(view(pop, None), *keys, **kw)
                 if isinstance(out, dict):  # {"fitness": scores, name: numbers, ...}
@@ -146,7 +154,7 @@ class FunctionTask:
                         else:
                             fit[i] = float(out)
                     except Exception as exc:  # the loop names the genome that raised
-                        exc.genome_index = i
+                        exc.genome_index = i  # type: ignore[attr-defined]
                         raise
             if fit.shape != (n,):
                 raise ValueError(f"{self.name}: returned {fit.size} scores for {n} genomes")
@@ -160,13 +168,16 @@ class FunctionTask:
                        deterministic=self.deterministic,
                        split=None if rng_kw else "genome")
 
-    def _space(self, cfg):
+    def _space(self, cfg: Any
+               ) -> tuple[GenomeSpace, Callable[[Population, int | None], Any]]:
+        space: Any
+        view: Callable[[Population, int | None], Any]
         if self.genome == "vector":
             from evorobo.genomes.vector_space import VectorSpace
 
             space = VectorSpace.from_config(cfg)
 
-            def view(pop, i):
+            def view(pop: Population, i: int | None) -> np.ndarray:
                 x = pop.x.copy() if i is None else pop.x[i].copy()
                 x.flags.writeable = False
                 return x
@@ -174,51 +185,54 @@ class FunctionTask:
             from evorobo.genomes.gp_functions import FunctionSet, Program
             from evorobo.genomes.gp_space import GPSpace
 
-            space = GPSpace(self.pset, cfg)
             pset = self.pset
+            assert pset is not None  # __init__ refused genome "gp" without one
+            space = GPSpace(pset, cfg)
 
-            def one(pop, i):
+            def one(pop: Population, i: int) -> Program:
                 code = space.tree(pop, i).copy()
                 if isinstance(pset, FunctionSet):
                     return pset.compile(code)
                 return Program(code, pset.to_text(code), _no_call)
 
-            def view(pop, i):
+            def view(pop: Population, i: int | None) -> Program | list[Program]:
                 return [one(pop, k) for k in range(space.size(pop))] if i is None else one(pop, i)
         else:
             from evorobo.genomes.fsm_space import FSMSpace
 
+            assert self.inputs is not None and self.actions is not None  # as __init__ checked
             space = FSMSpace(int(self.inputs), int(self.actions), cfg)
 
-            def one(pop, i):
+            def one_machine(pop: Population, i: int) -> Machine:
                 s = int(pop.n_states[i])
                 return Machine(pop.action[i, :s].astype(np.int64),
                                pop.next[i, :s].astype(np.int64), int(pop.start[i]))
 
-            def view(pop, i):
-                return [one(pop, k) for k in range(space.size(pop))] if i is None else one(pop, i)
+            def view(pop: Population, i: int | None) -> Machine | list[Machine]:
+                return ([one_machine(pop, k) for k in range(space.size(pop))] if i is None
+                        else one_machine(pop, i))
         return space, view
 
 
-def _split(out: dict, name: str):
+def _split(out: dict[str, Any], name: str) -> Any:
     if "fitness" not in out:
         raise ValueError(f"{name}: a returned table needs a 'fitness' entry (found "
                          f"{', '.join(map(str, out)) or 'none'})")
     return out["fitness"]
 
 
-def _no_call(**_):
+def _no_call(**_: Any) -> Any:
     raise TypeError("this tree's primitive set has no Python functions: use "
                     "evorobo.function_set(...) to call trees")
 
 
-def _genome_class(kind: str):
+def _genome_class(kind: str) -> type[Any]:
     from evorobo.genomes.configs import GENOME_KINDS
 
     return GENOME_KINDS[kind]
 
 
-def _with_defaults(cls, defaults: dict):
+def _with_defaults(cls: type[Any], defaults: Mapping[str, Any]) -> type[Any]:
     """A subclass of the genome dataclass `cls` with other defaults (validated like a config)."""
     if not defaults:
         return cls
@@ -233,12 +247,16 @@ def _with_defaults(cls, defaults: dict):
     return out
 
 
-def function_task(fitness: Callable, genome: str = "vector", *, maximize: bool = True,
-                  batch: bool = False, success: Callable | None = None, pset=None,
+def function_task(fitness: Callable[..., Any], genome: str = "vector", *,
+                  maximize: bool = True, batch: bool = False,
+                  success: Callable[[np.ndarray], np.ndarray] | None = None,
+                  pset: PrimitiveSet | None = None,
                   inputs: int | None = None, actions: int | None = None,
                   config: type | None = None, name: str | None = None,
                   label: str | None = None, deterministic: bool | None = None,
-                  data_files=None, environment=None, **genome_defaults) -> FunctionTask:
+                  data_files: Iterable[str | PurePath] | Callable[..., Any] | None = None,
+                  environment: Iterable[str] | Callable[..., Any] | None = None,
+                  **genome_defaults: Any) -> FunctionTask:
     """A task from a fitness function over one genome (or a batch: `batch=True`); see the
     module docstring. Assign it to a module attribute named `task` and set `[task] kind` to the
     module's name."""

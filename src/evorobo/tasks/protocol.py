@@ -118,7 +118,7 @@ class _Optional(Protocol):
     the report shows "no player for this replay"."""
 
 
-def check_task(obj, where: str = "task.kind") -> None:
+def check_task(obj: Any, where: str = "task.kind") -> None:
     """Raise TypeError unless `obj` provides the required members with the right shapes."""
     import dataclasses
 
@@ -163,5 +163,5 @@ def check_task(obj, where: str = "task.kind") -> None:
         raise TypeError(f"{where}: {_name(obj)}.SUCCESS must be a string or None")
 
 
-def _name(obj) -> str:
+def _name(obj: object) -> str:
     return repr(getattr(obj, "__name__", None) or type(obj).__name__)

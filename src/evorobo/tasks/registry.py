@@ -21,8 +21,13 @@ import os
 import pkgutil
 import re
 import sys
+from types import ModuleType
+from typing import TYPE_CHECKING, Any
 
 from evorobo.errors import UserError
+
+if TYPE_CHECKING:
+    from evorobo.tasks.protocol import Task
 
 __all__ = ["ENTRY_POINT_GROUP", "known_tasks", "load_task", "entry_point_tasks", "task_path",
            "task_source"]
@@ -52,7 +57,7 @@ def _is_package_task(kind: str) -> bool:
         return False
 
 
-def entry_point_tasks() -> dict:
+def entry_point_tasks() -> dict[str, importlib.metadata.EntryPoint]:
     """`{name: EntryPoint}` of the `evorobo.tasks` group (read each time: cheap, and a package
     installed meanwhile is seen)."""
     return {ep.name: ep for ep in importlib.metadata.entry_points(group=ENTRY_POINT_GROUP)}
@@ -63,7 +68,7 @@ def known_tasks() -> list[str]:
     return sorted(set(builtin_tasks()) | set(entry_point_tasks()))
 
 
-def load_task(kind):
+def load_task(kind: str) -> Task:
     """The task that `task.kind = kind` names (see the module docstring)."""
     if not isinstance(kind, str) or not _DOTTED.fullmatch(kind):
         raise UserError(f"task.kind: expected a task name ({', '.join(known_tasks())}) or a "
@@ -82,7 +87,7 @@ def load_task(kind):
     return _as_task(_import_path(kind), kind)
 
 
-def task_source(kind: str, task=None):
+def task_source(kind: str, task: object = None) -> ModuleType:
     """The module whose code defines the task `kind` names (what the provenance hashes): the
     built-in task module, the entry point's module, or the module of the dotted path."""
     if task is not None and inspect.ismodule(task):
@@ -99,7 +104,7 @@ def task_source(kind: str, task=None):
     return sys.modules.get(module) or importlib.import_module(module)
 
 
-def _import_path(kind: str):
+def _import_path(kind: str) -> Any:
     module, _, attr = kind.partition(":")
     try:
         obj = _import(module, kind)
@@ -122,7 +127,7 @@ def _import_path(kind: str):
     return obj
 
 
-def _import(module: str, kind: str):
+def _import(module: str, kind: str) -> ModuleType:
     try:
         return importlib.import_module(module)
     except ModuleNotFoundError as exc:
@@ -151,7 +156,7 @@ def _not_found(kind: str, exc: ModuleNotFoundError) -> UserError:
                      f"path, of this process and of its workers: see docs/tutorial.md)")
 
 
-def task_path(obj) -> str:
+def task_path(obj: object) -> str:
     """The dotted path (`module:name`) of a task object, a task module or a fitness function
     given as `task.kind` from Python: found among the attributes of its own module (or of
     `__main__`), so that the stored config names it and worker processes import it."""
@@ -182,15 +187,16 @@ def task_path(obj) -> str:
                     f"one (worker processes import it by that path) or give the path as a string")
 
 
-def _check_top_level(mod, name: str) -> None:
+def _check_top_level(mod: ModuleType, name: str) -> None:
     """A name of the script being run (`__main__`) must be bound at its top level, not only in
     its `if __name__ == "__main__":` block, which worker processes do not run."""
-    if mod.__name__ != "__main__" or not getattr(mod, "__file__", None):
+    path = getattr(mod, "__file__", None)
+    if mod.__name__ != "__main__" or not path:
         return
     import ast
 
     try:
-        tree = ast.parse(open(mod.__file__, encoding="utf-8").read())
+        tree = ast.parse(open(path, encoding="utf-8").read())
     except (OSError, SyntaxError, ValueError):
         return
     bound = set()
@@ -205,26 +211,27 @@ def _check_top_level(mod, name: str) -> None:
                 bound.update(n.id for n in ast.walk(t) if isinstance(n, ast.Name))
     if name not in bound:
         raise UserError(f"task.kind: {name!r} is not defined at the top of "
-                        f"{os.path.basename(mod.__file__)} (worker processes import the script "
+                        f"{os.path.basename(path)} (worker processes import the script "
                         f"without running its `if __name__ == \"__main__\":` block): define it "
                         f"there")
 
 
-def _attr(mod, qual: str):
-    obj = mod
+def _attr(mod: ModuleType, qual: str) -> object:
+    obj: Any = mod
     for part in qual.split("."):
         obj = getattr(obj, part, None)
     return obj
 
 
-def _label(obj) -> str:
+def _label(obj: object) -> str:
     return repr(obj) if len(repr(obj)) <= 60 else type(obj).__name__
 
 
-_WRAPPED: dict = {}  # function -> its FunctionTask (one object per function: stable builds)
+# function -> its FunctionTask (one object per function: stable builds)
+_WRAPPED: dict[Any, Any] = {}
 
 
-def _as_task(obj, kind: str):
+def _as_task(obj: Any, kind: str) -> Task:
     from evorobo.tasks.protocol import REQUIRED, check_task
 
     if not all(hasattr(obj, n) for n in REQUIRED):

@@ -17,12 +17,22 @@ from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Iterable
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from evorobo.config import apply_overrides, load_toml, section, to_dict
 from evorobo.errors import UserError
 from evorobo.evolve import loop, run_contract
 from evorobo.evolve.problem import Problem
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from evorobo.evolve.callbacks import Callback
+    from evorobo.evolve.evaluation import ChunkMap
+    from evorobo.genomes.space import Population
+    from evorobo.tasks.protocol import Task
 
 SECTIONS = ("experiment", "task", "genome", "evolution", "strategy")
 
@@ -34,18 +44,20 @@ def known_tasks() -> list[str]:
     return known()
 
 
-def task_module(kind):
+def task_module(kind: str) -> Task:
     """The task named by `task.kind` (a module or an object; `evorobo.tasks.registry`)."""
     from evorobo.tasks.registry import load_task
 
     return load_task(kind)
 
 
-def genome_kinds(module) -> dict:
+def genome_kinds(module: object) -> dict[str, type]:
     """The genome kinds a task module accepts (its `GENOME_KINDS`, else the library's)."""
-    kinds = getattr(module, "GENOME_KINDS", None)
+    kinds: dict[str, type] | None = getattr(module, "GENOME_KINDS", None)
     if kinds is None:
-        from evorobo.genomes.configs import GENOME_KINDS as kinds
+        from evorobo.genomes.configs import GENOME_KINDS
+
+        return GENOME_KINDS
     return kinds
 
 
@@ -116,7 +128,7 @@ def load_config(path: str | Path, overrides: list[str] | None = None) -> dict:
     return resolve_config(raw)
 
 
-def task_config(config: dict):
+def task_config(config: dict[str, Any]) -> tuple[Task, Any]:
     """(the task, its typed `TaskConfig`) for a resolved config."""
     mod = task_module(config["task"]["kind"])
     return mod, section(mod.TaskConfig, config["task"], "task", skip=("kind",))
@@ -147,9 +159,10 @@ def check_run(config: dict, problem: Problem | None = None, own_evaluator: bool 
     return problem
 
 
-def run_segment(config: dict, run_index: int, checkpoint: dict | None,
-                max_generations: int, chunks=None, *, callbacks=None,
-                stop_at: int | None = None) -> dict:
+def run_segment(config: dict[str, Any], run_index: int, checkpoint: dict[str, Any] | None,
+                max_generations: int, chunks: ChunkMap | None = None, *,
+                callbacks: Iterable[Callback] | None = None,
+                stop_at: int | None = None) -> dict[str, Any]:
     """Run up to `max_generations` more generations of run `run_index` (generation 0, the initial
     population, counts as one). Returns generations (records), checkpoint, finished, final.
     `chunks` (a `evorobo.evolve.evaluation.ChunkMap`): score each generation in chunks on other
@@ -165,7 +178,9 @@ def run_segment(config: dict, run_index: int, checkpoint: dict | None,
                                 stop_at=stop_at)
 
 
-def evaluate_chunk(config: dict, pop, generation: int, seed: int, index):
+def evaluate_chunk(config: dict[str, Any], pop: Population, generation: int, seed: int,
+                   index: np.ndarray | None
+                   ) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
     """A worker's part of a generation scored in chunks: (fitness, success, extra). The task's
     Problem is built once per process (`build_problem`), so its heavy state (compiled models,
     Numba kernels, caches) is made once per worker, not once per chunk."""
