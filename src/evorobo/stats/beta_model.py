@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import special, stats
 
 Squeeze = Literal["auto", "always", "never"]
@@ -38,7 +39,7 @@ class BetaFit:
     n: int
     squeezed: bool
 
-    def pdf(self, x):
+    def pdf(self, x: ArrayLike) -> np.ndarray | float:
         return stats.beta.pdf(x, self.a, self.b)
 
 
@@ -54,7 +55,7 @@ class BetaSuccess:
     reason: str | None = None
 
 
-def normalise(fitness, low: float, high: float, maximize: bool = True) -> np.ndarray:
+def normalise(fitness: ArrayLike, low: float, high: float, maximize: bool = True) -> np.ndarray:
     """Map raw fitness onto [0, 1] with 1 the best possible value (clipped)."""
     if not high > low:
         raise ValueError("need high > low to normalise fitness")
@@ -62,12 +63,12 @@ def normalise(fitness, low: float, high: float, maximize: bool = True) -> np.nda
     return np.clip(x if maximize else 1.0 - x, 0.0, 1.0)
 
 
-def squeeze_values(x, n: int) -> np.ndarray:
+def squeeze_values(x: ArrayLike, n: int) -> np.ndarray:
     """Smithson-Verkuilen transform into the open interval (0, 1)."""
     return (np.asarray(x, dtype=np.float64) * (n - 1) + 0.5) / n
 
 
-def _prepare(x, squeeze: Squeeze) -> tuple[np.ndarray, bool]:
+def _prepare(x: ArrayLike, squeeze: Squeeze) -> tuple[np.ndarray, bool]:
     x = np.asarray(x, dtype=np.float64)
     if x.ndim != 1 or x.size < 2:
         raise ValueError("need at least two fitness samples")
@@ -80,7 +81,7 @@ def _prepare(x, squeeze: Squeeze) -> tuple[np.ndarray, bool]:
     return (squeeze_values(x, x.size) if do else x), do
 
 
-def moments(mean, var) -> tuple[np.ndarray, np.ndarray]:
+def moments(mean: ArrayLike, var: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Method-of-moments beta parameters (NaN where var >= mean (1 - mean) or var = 0)."""
     mean = np.asarray(mean, dtype=np.float64)
     var = np.asarray(var, dtype=np.float64)
@@ -91,7 +92,9 @@ def moments(mean, var) -> tuple[np.ndarray, np.ndarray]:
     return mean * c, (1 - mean) * c
 
 
-def mle_from_logs(l1, l2, a0, b0, iterations: int = 100, tol: float = 1e-12):
+def mle_from_logs(l1: ArrayLike, l2: ArrayLike, a0: ArrayLike, b0: ArrayLike,
+                  iterations: int = 100, tol: float = 1e-12
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Solve digamma(a) - digamma(a+b) = l1, digamma(b) - digamma(a+b) = l2 by Newton.
 
     Works on arrays (one problem per element), in log-parameters so a, b stay positive, with the
@@ -125,7 +128,8 @@ def mle_from_logs(l1, l2, a0, b0, iterations: int = 100, tol: float = 1e-12):
     return a, b, ok
 
 
-def _fit_stats(l1, l2, mean, var, same=False):
+def _fit_stats(l1: ArrayLike, l2: ArrayLike, mean: ArrayLike, var: ArrayLike,
+               same: ArrayLike = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Vectorised fit from sufficient statistics: MLE, else moments, else NaN (``same``:
     samples all equal, no fit)."""
     ma, mb = moments(mean, var)
@@ -138,7 +142,7 @@ def _fit_stats(l1, l2, mean, var, same=False):
     return a, b, ok & ~deg
 
 
-def fit_beta(x, squeeze: Squeeze = "auto") -> BetaFit:
+def fit_beta(x: ArrayLike, squeeze: Squeeze = "auto") -> BetaFit:
     """Fit Beta(a, b) on [0, 1] by maximum likelihood, falling back to the method of moments."""
     y, squeezed = _prepare(x, squeeze)
     var = float(np.var(y))
@@ -152,7 +156,7 @@ def fit_beta(x, squeeze: Squeeze = "auto") -> BetaFit:
 
 
 def success_probability(
-    x,
+    x: ArrayLike,
     threshold: float,
     rng: np.random.Generator,
     level: float = 0.95,

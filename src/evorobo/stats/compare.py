@@ -5,9 +5,11 @@ correction."""
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import integrate, stats
 
 from evorobo.stats import rates
@@ -37,7 +39,7 @@ def prob_greater(k1: int, n1: int, k2: int, n2: int, prior: rates.Prior = "jeffr
     return float(min(1.0, max(0.0, value)))
 
 
-def mann_whitney(x, y) -> float:
+def mann_whitney(x: ArrayLike, y: ArrayLike) -> float:
     """Two-sided Mann-Whitney U p-value on two samples of best fitness (1.0 when all tie)."""
     x = np.asarray(x, dtype=np.float64)
     y = np.asarray(y, dtype=np.float64)
@@ -49,7 +51,7 @@ def mann_whitney(x, y) -> float:
     return float(stats.mannwhitneyu(x, y, alternative="two-sided").pvalue)
 
 
-def wilcoxon(d) -> float:
+def wilcoxon(d: ArrayLike) -> float:
     """Two-sided Wilcoxon signed-rank p-value of paired differences `d` (1.0 when there are
     none or all are 0)."""
     d = np.asarray(d, dtype=np.float64)
@@ -58,7 +60,7 @@ def wilcoxon(d) -> float:
     return float(stats.wilcoxon(d).pvalue)
 
 
-def spearman(x, y) -> float | None:
+def spearman(x: ArrayLike, y: ArrayLike) -> float | None:
     """Spearman's rank correlation of paired values (None when either side is constant or
     fewer than three pairs)."""
     x = np.asarray(x, dtype=np.float64)
@@ -68,7 +70,7 @@ def spearman(x, y) -> float | None:
     return float(stats.spearmanr(x, y).statistic)
 
 
-def holm(pvalues) -> np.ndarray:
+def holm(pvalues: ArrayLike) -> np.ndarray:
     """Holm's step-down adjusted p-values (same shape as the input; NaN entries kept out)."""
     p = np.asarray(pvalues, dtype=np.float64)
     flat = p.ravel()
@@ -105,9 +107,9 @@ class Pairwise:
 
 def pairwise(
     names: list[str],
-    successes,
-    runs,
-    best_fitness: list | None = None,
+    successes: Iterable[int],
+    runs: Iterable[int],
+    best_fitness: Sequence[ArrayLike] | None = None,
     prior: rates.Prior = "jeffreys",
     level: float = 0.05,
 ) -> Pairwise:
@@ -133,7 +135,7 @@ def pairwise(
     return Pairwise(list(names), fis, _holm_sym(fis, upper), mw, _holm_sym(mw, upper), pg, level)
 
 
-def _holm_sym(m: np.ndarray, upper) -> np.ndarray:
+def _holm_sym(m: np.ndarray, upper: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
     out = np.full_like(m, np.nan)
     out[upper] = holm(m[upper])
     out.T[upper] = out[upper]

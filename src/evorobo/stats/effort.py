@@ -19,6 +19,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from evorobo.stats import rates
 
@@ -38,7 +39,7 @@ class Effort:
     reason: str | None = None
 
 
-def first_success_array(first_success, n_generations: int) -> np.ndarray:
+def first_success_array(first_success: ArrayLike, n_generations: int) -> np.ndarray:
     """Validate and return first-success generations as int64 (-1 = never)."""
     fs = np.asarray(first_success)
     if fs.ndim != 1:
@@ -54,7 +55,7 @@ def first_success_array(first_success, n_generations: int) -> np.ndarray:
     return np.where(fs < 0, -1, fs)
 
 
-def success_curve(first_success, n_generations: int) -> np.ndarray:
+def success_curve(first_success: ArrayLike, n_generations: int) -> np.ndarray:
     """P(M, i) for i = 0 .. n_generations - 1 (all NaN when there are no runs)."""
     fs = first_success_array(first_success, n_generations)
     if fs.size == 0:
@@ -63,7 +64,7 @@ def success_curve(first_success, n_generations: int) -> np.ndarray:
     return np.cumsum(counts) / fs.size
 
 
-def runs_needed(p, z: float = 0.99):
+def runs_needed(p: ArrayLike, z: float = 0.99) -> float | np.ndarray:
     """R(z) = ceil(ln(1-z)/ln(1-P)) as float (inf where P = 0, 1 where P = 1)."""
     _check_z(z)
     p = np.asarray(p, dtype=np.float64)
@@ -74,14 +75,14 @@ def runs_needed(p, z: float = 0.99):
     return r if r.ndim else float(r)
 
 
-def effort_curve(p, population: int, z: float = 0.99) -> np.ndarray:
+def effort_curve(p: ArrayLike, population: int, z: float = 0.99) -> np.ndarray:
     """I(M, i, z) = M (i+1) R(P(M,i), z) over a success curve (inf where P = 0)."""
     p = np.asarray(p, dtype=np.float64)
     gens = np.arange(1, p.shape[-1] + 1, dtype=np.float64)
     return population * gens * runs_needed(p, z)
 
 
-def effort_from_curve(p, population: int, z: float = 0.99) -> Effort:
+def effort_from_curve(p: ArrayLike, population: int, z: float = 0.99) -> Effort:
     """The minimum of I over a success curve; the earliest generation wins ties."""
     p = np.asarray(p, dtype=np.float64)
     if p.size == 0 or np.all(np.isnan(p)):
@@ -94,13 +95,14 @@ def effort_from_curve(p, population: int, z: float = 0.99) -> Effort:
     return Effort(int(curve[i]), i, int(runs_needed(p[i], z)), float(p[i]))
 
 
-def minimum_effort(first_success, n_generations: int, population: int, z: float = 0.99) -> Effort:
+def minimum_effort(first_success: ArrayLike, n_generations: int, population: int,
+                   z: float = 0.99) -> Effort:
     """Koza's minimum computational effort E and the generation i* where it is reached."""
     return effort_from_curve(success_curve(first_success, n_generations), population, z)
 
 
 def effort_interval(
-    first_success,
+    first_success: ArrayLike,
     n_generations: int,
     population: int,
     z: float = 0.99,
@@ -135,7 +137,7 @@ class KimEffort:
     final: float | None
 
 
-def kim_effort_curve(p, population: int, z: float = 0.99) -> np.ndarray:
+def kim_effort_curve(p: ArrayLike, population: int, z: float = 0.99) -> np.ndarray:
     """M (i + 1) ln(1 - z) / ln(1 - P(M, i)): Koza's I without the ceiling on R (inf at P = 0;
     at P = 1 the ratio is 0 and R is taken as 1, one run, as in Koza's)."""
     _check_z(z)
@@ -147,7 +149,7 @@ def kim_effort_curve(p, population: int, z: float = 0.99) -> np.ndarray:
     return population * gens * r
 
 
-def kim_effort(first_success, n_generations: int, population: int,
+def kim_effort(first_success: ArrayLike, n_generations: int, population: int,
                z: float = 0.99) -> KimEffort:
     """Kim's Eq. 1 over the runs' first-success generations (-1 = never)."""
     p = success_curve(first_success, n_generations)
@@ -169,7 +171,7 @@ class Bootstrap:
 
 
 def bootstrap_effort(
-    first_success,
+    first_success: ArrayLike,
     n_generations: int,
     population: int,
     rng: np.random.Generator,

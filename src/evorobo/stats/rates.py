@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 from scipy import stats
 
 Prior = Literal["jeffreys", "uniform"]
@@ -26,8 +27,13 @@ PRIORS: dict[str, tuple[float, float]] = {"jeffreys": (0.5, 0.5), "uniform": (1.
 # (>= 95 % always, ~97 % typically). Measured tables: docs/memory-study.md.
 DEFAULT_METHOD: Method = "uniform"
 
+Rate = float | NDArray[np.float64]
+"""A float for scalar counts, an array for arrays of counts."""
+Interval = tuple[float, float] | tuple[NDArray[np.float64], NDArray[np.float64]]
+"""(lower, upper): floats for scalar counts, arrays for arrays of counts."""
 
-def _counts(successes, runs) -> tuple[np.ndarray, np.ndarray]:
+
+def _counts(successes: ArrayLike, runs: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     k = np.asarray(successes)
     n = np.asarray(runs)
     if np.any(n < 0) or np.any(k < 0) or np.any(k > n):
@@ -35,7 +41,7 @@ def _counts(successes, runs) -> tuple[np.ndarray, np.ndarray]:
     return k.astype(np.float64), n.astype(np.float64)
 
 
-def success_rate(successes, runs):
+def success_rate(successes: ArrayLike, runs: ArrayLike) -> Rate:
     """The observed success rate k/n (NaN where n = 0)."""
     k, n = _counts(successes, runs)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -43,7 +49,7 @@ def success_rate(successes, runs):
     return rate if rate.ndim else float(rate)
 
 
-def clopper_pearson(successes, runs, level: float = 0.95):
+def clopper_pearson(successes: ArrayLike, runs: ArrayLike, level: float = 0.95) -> Interval:
     """Exact (Clopper-Pearson) interval: lower = 0 when k = 0, upper = 1 when k = n."""
     k, n = _counts(successes, runs)
     alpha = 1.0 - level
@@ -53,7 +59,8 @@ def clopper_pearson(successes, runs, level: float = 0.95):
     return _pair(lo, hi)
 
 
-def beta_posterior(successes, runs, level: float = 0.95, prior: Prior = "jeffreys"):
+def beta_posterior(successes: ArrayLike, runs: ArrayLike, level: float = 0.95,
+                   prior: Prior = "jeffreys") -> Interval:
     """Equal-tailed credible interval of the Beta(k + a, n - k + b) posterior.
 
     The bounds are set to 0 when k = 0 and to 1 when k = n (the boundary correction of Brown, Cai
@@ -72,14 +79,16 @@ def beta_posterior(successes, runs, level: float = 0.95, prior: Prior = "jeffrey
     return _pair(lo, hi)
 
 
-def posterior_params(successes, runs, prior: Prior = "jeffreys") -> tuple[float, float]:
+def posterior_params(successes: ArrayLike, runs: ArrayLike, prior: Prior = "jeffreys"
+                     ) -> tuple[float, float]:
     """Parameters (alpha, beta) of the beta posterior of the success probability."""
     a, b = PRIORS[prior]
     k, n = _counts(successes, runs)
     return float(k + a), float(n - k + b)
 
 
-def interval(successes, runs, level: float = 0.95, method: Method = DEFAULT_METHOD):
+def interval(successes: ArrayLike, runs: ArrayLike, level: float = 0.95,
+             method: Method = DEFAULT_METHOD) -> Interval:
     """The success-rate interval by name: "jeffreys", "uniform" or "clopper-pearson"."""
     if method == "clopper-pearson":
         return clopper_pearson(successes, runs, level)
@@ -118,7 +127,7 @@ def two_proportions(k1: int, n1: int, k2: int, n2: int, level: float = 0.95) -> 
     fisher = float(stats.fisher_exact([[k1, n1 - k1], [k2, n2 - k2]])[1])
     zq = stats.norm.ppf(0.5 + level / 2)
 
-    def wilson(k, n):
+    def wilson(k: int, n: int) -> tuple[float, float]:
         c = (k + zq * zq / 2) / (n + zq * zq)
         h = zq * np.sqrt(k * (n - k) / n + zq * zq / 4) / (n + zq * zq)
         return c - h, c + h
@@ -131,7 +140,7 @@ def two_proportions(k1: int, n1: int, k2: int, n2: int, level: float = 0.95) -> 
     return TwoProportions(float(z), p, fisher, float(d), (float(lo), float(hi)))
 
 
-def _pair(lo: np.ndarray, hi: np.ndarray):
+def _pair(lo: np.ndarray, hi: np.ndarray) -> Interval:
     lo = np.asarray(lo, dtype=np.float64)
     hi = np.asarray(hi, dtype=np.float64)
     if lo.ndim == 0:

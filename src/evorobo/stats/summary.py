@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from evorobo.errors import UserError
 from evorobo.stats import effort, rates
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 BOOTSTRAP_SEED = 20080101  # fixed, so the bootstrap interval is the same every time it is printed
 BOOTSTRAP_RESAMPLES = 2000
@@ -28,13 +32,13 @@ def budget(config: dict) -> tuple[int, int]:
 
 def summarise(
     name: str,
-    runs,
-    config: dict,
+    runs: pd.DataFrame,
+    config: dict[str, Any],
     z: float = 0.99,
     level: float = 0.95,
     method: rates.Method = rates.DEFAULT_METHOD,
     bootstrap: int = BOOTSTRAP_RESAMPLES,
-) -> dict:
+) -> dict[str, Any]:
     """Statistics of the finished runs of one experiment (``runs``: Store.runs() rows).
 
     Unbounded quantities are None in the result (JSON null), with the reason in ``note``.
@@ -78,5 +82,5 @@ def summarise(
     }
 
 
-def _finite(x: float):
+def _finite(x: float | None) -> float | None:
     return None if (x is None or math.isinf(x) or math.isnan(x)) else float(x)
