@@ -11,7 +11,12 @@ import json
 import math
 import re
 import shutil
+from collections.abc import Callable, Container, Hashable, Iterable
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 LEVEL = 0.95
 
@@ -52,7 +57,8 @@ def _success_test(cfg: dict) -> bool | None:
     try:
         from evorobo.tasks.registry import load_task
 
-        task = load_task((cfg.get("task") or {}).get("kind"))
+        # not a string: load_task refuses it with a UserError (caught below)
+        task = load_task((cfg.get("task") or {}).get("kind"))  # type: ignore[arg-type]
         if hasattr(task, "SUCCESS"):
             return task.SUCCESS is not None
         from evorobo.tasks.resolve import build_problem
@@ -62,21 +68,21 @@ def _success_test(cfg: dict) -> bool | None:
         return None
 
 
-def replay(cfg: dict, genome):
+def replay(cfg: dict[str, Any], genome: Any) -> dict[str, Any] | None:
     """The replay of `genome` under `cfg` for a page's player, or None when its task has none."""
     from evorobo.report.replays import replay_for
 
     return replay_for(cfg, genome)
 
 
-def mean_ci(x, level: float = LEVEL) -> tuple[float, float, float]:
+def mean_ci(x: ArrayLike, level: float = LEVEL) -> tuple[float, float, float]:
     """Mean with a Student-t interval (`evorobo.stats.intervals.mean_t`)."""
     from evorobo.stats.intervals import mean_t
 
     return mean_t(x, level)
 
 
-def interval_text(m, lo, hi, digits: int = 3) -> str:
+def interval_text(m: float | None, lo: float | None, hi: float | None, digits: int = 3) -> str:
     """`m [lo, hi]` to `digits` digits; a missing value as "–", a missing interval left out."""
     from evorobo.report.html import fmt
 
@@ -87,7 +93,8 @@ def interval_text(m, lo, hi, digits: int = 3) -> str:
     return f"{fmt(m, digits)} [{fmt(lo, digits)}, {fmt(hi, digits)}]"
 
 
-def generic_table(names: list[str], data: dict, title: str, source=None) -> dict:
+def generic_table(names: list[str], data: dict[str, Any], title: str,
+                  source: Callable[[str], str] | None = None) -> dict[str, Any]:
     """Per experiment: runs done, success rate with interval, best fitness mean with interval."""
     from evorobo.report.html import fmt
     from evorobo.stats import rates
@@ -111,7 +118,8 @@ def generic_table(names: list[str], data: dict, title: str, source=None) -> dict
             "note": "Intervals: Jeffreys for rates, Student t for means."}
 
 
-def copy_figures(files, figdir: Path, prefix: str, captions: dict | None = None) -> list[dict]:
+def copy_figures(files: Iterable[str | Path], figdir: Path, prefix: str,
+                 captions: dict[str, str] | None = None) -> list[dict[str, str]]:
     """Copy the study's figure files (PNG, SVG, GIF; others and missing ones are skipped) into
     the report's `figdir`, named `prefix-stem`; -> [{"file", "caption"}]."""
     out = []
@@ -127,7 +135,9 @@ def copy_figures(files, figdir: Path, prefix: str, captions: dict | None = None)
     return out
 
 
-def best_replays(names, data, genome_kinds, limit: int, group=None) -> list[dict]:
+def best_replays(names: Iterable[str], data: dict[str, Any], genome_kinds: Container[str],
+                 limit: int, group: Callable[[dict[str, Any]], Hashable] | None = None
+                 ) -> list[dict[str, Any]]:
     """Replays of the best run of each (genome kind, `group(config)`) among the experiments
     `names` whose genome kind is in `genome_kinds`, at most `limit`, in the order first met."""
     from evorobo.report.html import robot_title
@@ -135,7 +145,7 @@ def best_replays(names, data, genome_kinds, limit: int, group=None) -> list[dict
     out = []
     exps = data["experiments"].set_index("name")
     runs = data["runs"]
-    picked = {}
+    picked: dict[tuple[Any, Hashable], tuple[str, Any, dict[str, Any], bool]] = {}
     for n in names:
         cfg = exps.loc[n, "config"]
         if not isinstance(cfg, dict):  # damaged (not JSON): the report's notes say so
@@ -164,5 +174,5 @@ def best_replays(names, data, genome_kinds, limit: int, group=None) -> list[dict
     return out
 
 
-def _better(a, b, maximize: bool) -> bool:
+def _better(a: float, b: float, maximize: bool) -> bool:
     return a > b if maximize else a < b

@@ -15,7 +15,9 @@ import json
 import shutil
 import time
 from importlib import resources
+from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
 from evorobo.errors import UserError
 
@@ -25,7 +27,7 @@ OWNER = ".evorobo-report.json"
 
 
 def build(db: Path, out: Path, notes: list[str] | None = None, quiet: bool = False,
-          pages=(), skipped=()) -> dict:
+          pages: Iterable[Any] = (), skipped: Iterable[str] = ()) -> dict[str, Any]:
     """Write the report for `db` into `out`; returns {"pages": [...], "out": str, ...}.
 
     Args:
@@ -132,7 +134,7 @@ def _owner(out: Path) -> dict | None:
     return owner if isinstance(owner, dict) and owner.get("app") == "evorobo" else None
 
 
-def _copy_static(stage: Path, kinds) -> None:
+def _copy_static(stage: Path, kinds: Iterable[str]) -> None:
     """The style sheet, the generic player and the players of the tasks in `kinds` (each
     task's `PLAYER`, joined into static/players.js)."""
     from evorobo.report.replays import players_js
@@ -145,8 +147,8 @@ def _copy_static(stage: Path, kinds) -> None:
     (stage / "static" / "players.js").write_text(players_js(kinds), encoding="utf-8")
 
 
-def _write(db: Path, data: dict, stage: Path, notes: list[str], quiet: bool, studies,
-           skipped) -> dict:
+def _write(db: Path, data: dict[str, Any], stage: Path, notes: list[str], quiet: bool,
+           studies: Iterable[Any], skipped: Iterable[str]) -> dict[str, Any]:
     from evorobo.report import pages as site_pages
 
     kinds = {c.get("task", {}).get("kind") for c in data["experiments"]["config"]

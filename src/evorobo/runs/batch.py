@@ -12,11 +12,16 @@ its lease expires or its holder process on this host has died. The runner itself
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from evorobo.options import status_console
 from evorobo.runs.failures import errors_log, segment_failed  # noqa: F401  (their old home)
 from evorobo.runs.runner import Runner, _with_eval_workers, eval_workers  # noqa: F401
+
+if TYPE_CHECKING:
+    from evorobo.evolve.callbacks import Callback
 
 SEGMENT_GENERATIONS = 10  # generations per checkpoint: little lost work, few transactions
 LEASE_SECONDS = 60.0  # a claim whose holder stops renewing it is free after this long
@@ -25,7 +30,7 @@ POLL_SECONDS = 0.5
 
 
 def run_experiment(
-    config: dict,
+    config: dict[str, Any],
     db: Path = Path("results/evorobo.db"),
     workers: int = 1,
     executor: str = "local",
@@ -33,9 +38,9 @@ def run_experiment(
     quiet: bool = False,
     segment_generations: int = SEGMENT_GENERATIONS,
     lease_seconds: float = LEASE_SECONDS,
-    segment=None,
+    segment: Callable[..., dict[str, Any]] | None = None,
     allow_changed_code: bool = False,
-    callbacks=None,
+    callbacks: Iterable[Callback] | None = None,
 ) -> int:
     """Run (or resume) every run of the experiment described by the resolved ``config``.
 

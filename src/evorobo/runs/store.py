@@ -14,6 +14,7 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 from evorobo import __version__
 from evorobo.errors import UserError
@@ -96,8 +97,8 @@ class Store(StoreReading, StoreRuns):
     evorobo database, or has an unknown schema version, is refused with a ``UserError``.
     """
 
-    def __init__(self, path, create: bool = False, timeout_ms: int = BUSY_TIMEOUT_MS,
-                 readonly: bool = False):
+    def __init__(self, path: str | os.PathLike[str], create: bool = False,
+                 timeout_ms: int = BUSY_TIMEOUT_MS, readonly: bool = False) -> None:
         from evorobo.files import check_path
 
         check_path(path, "--db")  # a name too long or a link loop: one line, not OSError
@@ -315,10 +316,10 @@ class Store(StoreReading, StoreRuns):
     def close(self) -> None:
         self.con.close()
 
-    def __enter__(self):
+    def __enter__(self) -> Store:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
     @contextmanager
@@ -364,7 +365,7 @@ class Store(StoreReading, StoreRuns):
                     (name, canonical_json(config), digest, __version__, time.time(),
                      direction),
                 )
-                exp_id = cur.lastrowid
+                exp_id: int = cur.lastrowid  # type: ignore[assignment]  # an INSERT's: an int
             else:
                 exp_id, stored, stored_config = row
                 if stored != digest:
@@ -407,7 +408,8 @@ class Store(StoreReading, StoreRuns):
                 self.last_provenance = cur.lastrowid
         return exp_id
 
-    def _check_code(self, con, exp_id: int, name: str, provenance: dict, allow: bool) -> dict:
+    def _check_code(self, con: sqlite3.Connection, exp_id: int, name: str,
+                    provenance: dict[str, Any], allow: bool) -> dict[str, Any]:
         """Refuse (or, allowed, record) code that differs from the code of the last command
         that ran some of the experiment's runs."""
         from evorobo.runs.provenance import code_changes
@@ -435,7 +437,8 @@ class Store(StoreReading, StoreRuns):
                 "(evorobo.AskTell: allow_changed_code=True; recorded)")
         return {**provenance, "changed_code": changes}
 
-    def _check_scorer(self, con, exp_id: int, name: str, scored_by: str) -> None:
+    def _check_scorer(self, con: sqlite3.Connection, exp_id: int, name: str,
+                      scored_by: str) -> None:
         """Refuse to add runs scored otherwise than the experiment's runs so far: by the task's
         evaluator (`evorobo run`, "task") or by the user's own (`evorobo.AskTell`, "own")."""
         for (text,) in con.execute("SELECT data FROM provenance WHERE experiment = ? AND "
@@ -457,7 +460,7 @@ class Store(StoreReading, StoreRuns):
                 "and mix the two: resume it with `evorobo run`, or choose a new "
                 "experiment.name")
 
-    def note_provenance(self, row_id: int, key: str, value) -> None:
+    def note_provenance(self, row_id: int, key: str, value: object) -> None:
         """Add `key: value` to the data of one provenance row (e.g. what a command learnt while
         it ran: `numba_seconds`, its Numba compile time)."""
         with self.transaction() as con:
