@@ -3,9 +3,15 @@
 from __future__ import annotations
 
 import importlib
+import os
 from collections.abc import Mapping
+from types import ModuleType
+from typing import TYPE_CHECKING, Any, Self
 
 from evorobo.errors import UserError
+
+if TYPE_CHECKING:
+    from evorobo.evolve.callbacks import RunInfo
 
 RECORD_SCALARS = ("best", "mean", "median", "worst", "evaluations")
 # tracker name -> (module:class, the library imported, the extra that installs it)
@@ -17,7 +23,7 @@ TRACKERS = {
 }
 
 
-def scalars(record: Mapping) -> dict[str, float]:
+def scalars(record: Mapping[str, Any]) -> dict[str, float]:
     """A stored generation record's numbers, by name: best, mean, median, worst, evaluations,
     then the strategy's metrics (a metric named as one of those is written `strategy/NAME`);
     missing values (NaN, stored as None) are left out."""
@@ -28,7 +34,7 @@ def scalars(record: Mapping) -> dict[str, float]:
     return out
 
 
-def require(tracker: str):
+def require(tracker: str) -> ModuleType:
     """The tracker's library, imported; missing: a one-line UserError naming the extra."""
     _, lib, extra = TRACKERS[tracker]
     try:
@@ -46,11 +52,11 @@ class Logger:
 
     tracker = ""
 
-    def __call__(self, record: Mapping, run) -> None:
+    def __call__(self, record: Mapping[str, Any], run: RunInfo) -> None:
         self.write(str(run.experiment), int(run.run), int(record["generation"]),
                    scalars(record))
 
-    def run_ended(self, run) -> None:
+    def run_ended(self, run: RunInfo) -> None:
         self.end(str(run.experiment), int(run.run))
 
     def write(self, experiment: str, run: int, step: int, values: dict[str, float]) -> None:
@@ -62,14 +68,14 @@ class Logger:
     def close(self) -> None:
         pass
 
-    def __enter__(self):
+    def __enter__(self) -> Self:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 
-def make_logger(tracker: str, where, **options) -> Logger:
+def make_logger(tracker: str, where: str | os.PathLike[str], **options: Any) -> Logger:
     """The logger of a tracker by name ("tensorboard", "mlflow", "wandb") writing to `where`."""
     if tracker not in TRACKERS:
         raise UserError(f"unknown tracker {tracker!r} (one of {', '.join(TRACKERS)})")

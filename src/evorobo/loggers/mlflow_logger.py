@@ -15,11 +15,12 @@ from __future__ import annotations
 import os
 import time
 from pathlib import Path
+from typing import Any
 
 from evorobo.loggers.base import Logger, require
 
 
-def tracking_uri(where) -> str:
+def tracking_uri(where: str | os.PathLike[str]) -> str:
     """A tracking URI for `where` (a folder becomes a file store, allowed: see the module)."""
     text = str(where)
     if "://" in text or text.startswith("file:"):
@@ -33,15 +34,15 @@ class MLflowLogger(Logger):
 
     tracker = "mlflow"
 
-    def __init__(self, where):
+    def __init__(self, where: str | os.PathLike[str]) -> None:
         require("mlflow")
         self.uri = tracking_uri(where)
-        self._client = None
+        self._client: Any = None
         self._experiments: dict[str, str] = {}
         self._runs: dict[tuple[str, int], str] = {}
 
     @property
-    def client(self):
+    def client(self) -> Any:
         if self._client is None:
             from mlflow.tracking import MlflowClient
 

@@ -9,14 +9,18 @@ writing fails, so bad input writes nothing.
 
 from __future__ import annotations
 
+import os
 import shutil
 import sys
+from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
 from evorobo.errors import UserError
 
 
-def stored_runs(db, experiments=None) -> list[tuple[str, int, bool, list[dict]]]:
+def stored_runs(db: str | os.PathLike[str], experiments: Iterable[str] | None = None
+                ) -> list[tuple[str, int, bool, list[dict[str, Any]]]]:
     """(experiment, run index, done, records) of every run with generations in the database
     (`experiments`: only these names, each of which must exist), by experiment then run."""
     from evorobo.evolve.callbacks import stored_record
@@ -35,7 +39,7 @@ def stored_runs(db, experiments=None) -> list[tuple[str, int, bool, list[dict]]]
             gens = store.generations(name)
             metrics = store.metrics(name)
             runs = store.runs(name)
-            by: dict = {}
+            by: dict[tuple[int, int], dict[str, Any]] = {}
             for m in metrics.itertuples(index=False):
                 by.setdefault((int(m.run), int(m.generation)), {})[str(m.name)] = m.value
             done = {int(r): s == "done" for r, s in zip(runs["index"], runs["status"])}
@@ -50,7 +54,9 @@ def stored_runs(db, experiments=None) -> list[tuple[str, int, bool, list[dict]]]
     return out
 
 
-def replay(db, tracker: str, where, experiments=None, quiet: bool = False, **options) -> dict:
+def replay(db: str | os.PathLike[str], tracker: str, where: str | os.PathLike[str],
+           experiments: Iterable[str] | None = None, quiet: bool = False,
+           **options: Any) -> dict[str, int]:
     """Write the stored runs of `db` to `tracker` ("tensorboard", "mlflow", "wandb") at
     `where` (a folder, or for MLflow a tracking URI), as the live logger would have. Returns
     {"runs": n, "generations": m, "experiments": k}."""
@@ -79,7 +85,7 @@ def replay(db, tracker: str, where, experiments=None, quiet: bool = False, **opt
             logger.close()
         except Exception:
             pass
-        if made:
+        if made and folder is not None:  # (made: a folder)
             shutil.rmtree(folder, ignore_errors=True)
         if isinstance(exc, Exception) and not isinstance(exc, UserError | OSError):
             text = " ".join(str(exc).split())[:300]  # the tracker's own error, in one line

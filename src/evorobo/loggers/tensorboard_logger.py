@@ -5,7 +5,9 @@ the experiments and runs as TensorBoard's runs."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
+from typing import Any
 
 from evorobo.loggers.base import Logger, require, safe_name
 
@@ -15,10 +17,10 @@ class TensorBoardLogger(Logger):
 
     tracker = "tensorboard"
 
-    def __init__(self, logdir):
+    def __init__(self, logdir: str | os.PathLike[str]) -> None:
         require("tensorboard")
         self.logdir = Path(logdir).resolve()
-        self._writers: dict = {}
+        self._writers: dict[tuple[str, int], Any] = {}
 
     def folder(self, experiment: str, run: int) -> Path:
         """Where a run's event files go."""

@@ -6,7 +6,9 @@ want."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
+from typing import Any
 
 from evorobo.errors import UserError
 from evorobo.loggers.base import Logger, require
@@ -17,7 +19,7 @@ class WandbLogger(Logger):
 
     tracker = "wandb"
 
-    def __init__(self, folder, project: str = "evorobo"):
+    def __init__(self, folder: str | os.PathLike[str], project: str = "evorobo") -> None:
         wandb = require("wandb")
         found = tuple(int(p) for p in wandb.__version__.split(".")[:3] if p.isdigit())
         if found < (0, 19, 10):  # several runs open at once: reinit="create_new"
@@ -25,9 +27,9 @@ class WandbLogger(Logger):
                             f"{wandb.__version__}): pip install -U 'wandb>=0.19.10'")
         self.folder = Path(folder).resolve()  # absolute: W&B's service has a cwd of its own
         self.project = str(project)
-        self._runs: dict = {}
+        self._runs: dict[tuple[str, int], Any] = {}
 
-    def _run(self, experiment: str, run: int):
+    def _run(self, experiment: str, run: int) -> Any:
         key = (experiment, int(run))
         r = self._runs.get(key)
         if r is None:

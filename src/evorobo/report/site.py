@@ -14,8 +14,8 @@ from __future__ import annotations
 import json
 import shutil
 import time
-from importlib import resources
 from collections.abc import Iterable
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
