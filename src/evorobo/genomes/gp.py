@@ -51,10 +51,10 @@ class PrimitiveSet:
         self.type_id = {t: i for i, t in enumerate(self.types)}
         self.by_name: dict[str, int] = {}
         for i, p in enumerate(primitives):
-            for n in (p.name, *p.aliases):
-                key = n.lower()
+            for alias in (p.name, *p.aliases):
+                key = alias.lower()
                 if key in self.by_name:
-                    raise ValueError(f"duplicate primitive name {n!r}")
+                    raise ValueError(f"duplicate primitive name {alias!r}")
                 self.by_name[key] = i
         n = len(primitives)
         max_arity = max(p.arity for p in primitives)
@@ -177,7 +177,7 @@ class _Parser:
             tok = m.group(1) or m.group(2) or m.group(3)
             if tok is None:
                 break
-            self.tokens.append((tok, m.start(m.lastindex) + 1))
+            self.tokens.append((tok, m.start(m.lastindex or 0) + 1))  # (a group matched)
             pos = m.end()
         self.i = 0
         self.out: list[int] = []
@@ -216,15 +216,17 @@ class _Parser:
     def _expr(self, type_id: int) -> None:
         # An explicit stack, not recursion: a program nested thousands deep is parsed (or
         # refused with its column) like any other, never a RecursionError.
-        todo = [("expr", type_id, None, 0)]
+        todo: list[tuple[str, int, Primitive | None, int]] = [("expr", type_id, None, 0)]
         while todo:
             kind, tid, p, k = todo.pop()
             if kind == "close":
+                assert p is not None  # a "close" or an "arg" has its primitive
                 if self.i >= len(self.tokens) or self.tokens[self.i][0] != ")":
                     raise self._fail(f"')' closing {p.name} (it takes {p.arity} arguments)")
                 self.i += 1
                 continue
             if kind == "arg" and self.i < len(self.tokens) and self.tokens[self.i][0] == ")":
+                assert p is not None
                 raise self._fail(f"argument {k + 1} of {p.name}: {self._expected(tid)}")
             if self.i < len(self.tokens) and self.tokens[self.i][0] == "(":
                 self.i += 1

@@ -14,9 +14,11 @@ from __future__ import annotations
 
 import inspect
 import keyword
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from evorobo.genomes.gp import Primitive, PrimitiveSet
 
@@ -28,10 +30,10 @@ class Program:
 
     __slots__ = ("code", "text", "_fn")
 
-    def __init__(self, code: np.ndarray, text: str, fn: Callable):
+    def __init__(self, code: np.ndarray, text: str, fn: Callable[..., Any]) -> None:
         self.code, self.text, self._fn = code, text, fn
 
-    def __call__(self, **inputs):
+    def __call__(self, **inputs: Any) -> Any:
         return self._fn(**inputs)
 
     def __repr__(self) -> str:
@@ -41,9 +43,11 @@ class Program:
 class FunctionSet(PrimitiveSet):
     """A `PrimitiveSet` of one type whose primitives have Python implementations."""
 
-    def __init__(self, functions: dict, inputs: Iterable[str] = (), constants: dict | None = None,
-                 type_name: str = "float"):
-        impls, prims = [], []
+    def __init__(self, functions: Mapping[str, Callable[..., Any] | tuple[Callable[..., Any], int]],
+                 inputs: Iterable[str] = (), constants: Mapping[str, Any] | None = None,
+                 type_name: str = "float") -> None:
+        impls: list[tuple[str, Any]] = []  # ("f", function), ("x", input name), ("c", value)
+        prims: list[Primitive] = []
         for name, spec in functions.items():
             fn, arity = spec if isinstance(spec, tuple) else (spec, _arity(spec, name))
             if not callable(fn) or int(arity) < 1:
@@ -66,7 +70,7 @@ class FunctionSet(PrimitiveSet):
         self._names = {i: f"_p{i}" for i in range(len(impls))}
         self._env = {f"_p{i}": v for i, (k, v) in enumerate(impls) if k != "x"}
 
-    def expression(self, code) -> str:
+    def expression(self, code: ArrayLike) -> str:
         """The tree as a Python expression over the inputs (functions named `_p<id>`)."""
         out: list[str] = []
         stack: list[int] = []
@@ -86,21 +90,22 @@ class FunctionSet(PrimitiveSet):
                 out.append(")")
         return "".join(out)
 
-    def compile(self, code) -> Program:
+    def compile(self, code: ArrayLike) -> Program:
         code = np.asarray(code)
         args = ", ".join(self.inputs)
         fn = eval(f"lambda {args}: {self.expression(code)}", dict(self._env))  # noqa: S307
         return Program(code, self.to_text(code), fn)
 
 
-def function_set(functions: dict, inputs: Iterable[str] = (), constants: dict | None = None,
+def function_set(functions: Mapping[str, Callable[..., Any] | tuple[Callable[..., Any], int]],
+                 inputs: Iterable[str] = (), constants: Mapping[str, Any] | None = None,
                  type_name: str = "float") -> FunctionSet:
     """A callable primitive set: `functions` {name: callable or (callable, arity)}, `inputs`
     (terminal names passed as keywords when a tree is called), `constants` {name: value}."""
     return FunctionSet(functions, inputs, constants, type_name)
 
 
-def _arity(fn, name: str) -> int:
+def _arity(fn: Callable[..., Any], name: str) -> int:
     nin = getattr(fn, "nin", None)
     if isinstance(nin, int):
         return nin
