@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numba import njit, prange
@@ -31,13 +32,13 @@ from evorobo.genomes.rand import below, draw_seed, reseed, uniform
 from evorobo.genomes.space import OP_CROSS, OP_MUTATE, SpaceBase
 
 
-def bit_rate_param(default_text: str = "1 / length"):
+def bit_rate_param(default_text: str = "1 / length") -> Any:
     """The `bit_rate` key (of `BitsConfig`, and of a task's own bit-string genome kind)."""
     return param(None, min=0.0, max=1.0,
                  help=f"per-bit flip probability of a mutation (None: {default_text})")
 
 
-def cross_mutate_param():
+def cross_mutate_param() -> Any:
     """The `cross_mutate` key (of `BitsConfig`, and of a task's own bit-string genome kind)."""
     return param(True, help="children of crossover are then mutated too (the classic GA); "
                             "false: crossover alone")
@@ -76,7 +77,7 @@ def unpack_bits(words: np.ndarray, length: int) -> np.ndarray:
 
 
 @njit(cache=True, parallel=True)
-def random_words(n, length, seed, out):
+def random_words(n: int, length: int, seed: int, out: np.ndarray) -> None:
     """Random packed genomes into `out`: bit q of genome i is below(2) from stream (seed, i)."""
     for i in prange(n):
         st = np.empty(1, np.uint64)
@@ -89,7 +90,7 @@ def random_words(n, length, seed, out):
 
 
 @njit(cache=True)
-def mutate_words(out, j, length, pm, st):
+def mutate_words(out: np.ndarray, j: int, length: int, pm: float, st: np.ndarray) -> None:
     """Flip each of the `length` bits of row j with probability pm, from stream `st`: the gap to
     the next flip is geometric, floor(log(1 - u) / log(1 - pm)), one uniform u per flip."""
     if pm <= 0.0:
@@ -109,7 +110,7 @@ def mutate_words(out, j, length, pm, st):
 
 
 @njit(cache=True, inline="always")
-def _cross_word(x, y, w, cut):
+def _cross_word(x: np.uint64, y: np.uint64, w: int, cut: int) -> tuple[np.uint64, np.uint64]:
     """Word w of the two children of a one-point crossover at `cut` of words x and y."""
     lo = w * 64
     if lo + 64 <= cut:
@@ -121,7 +122,8 @@ def _cross_word(x, y, w, cut):
 
 
 @njit(cache=True, parallel=True)
-def vary_words(words, idx, ops, length, pm, cross_mutate, seed, out, unchanged):
+def vary_words(words: np.ndarray, idx: np.ndarray, ops: np.ndarray, length: int, pm: float,
+               cross_mutate: bool, seed: int, out: np.ndarray, unchanged: np.ndarray) -> None:
     """Children of words[idx] by ops into `out` (see the module docstring); `unchanged[j]`:
     child j equals its parent words[idx[j]]."""
     n, nw = out.shape
@@ -193,12 +195,13 @@ class BitsSpace(SpaceBase):
         """The space of a `[genome] kind = "bits"` section."""
         return cls(cfg.length, cfg.bit_rate, cfg.cross_mutate)
 
-    def init_population(self, n: int, rng) -> BitsPop:
+    def init_population(self, n: int, rng: np.random.Generator) -> BitsPop:
         words = np.empty((n, self.n_words), np.uint64)
         random_words(n, self.length, draw_seed(rng), words)
         return BitsPop(words)
 
-    def vary_selected(self, pop: BitsPop, idx, ops, rng) -> BitsPop:
+    def vary_selected(self, pop: BitsPop, idx: np.ndarray, ops: np.ndarray,
+                      rng: np.random.Generator) -> BitsPop:
         """`vary_ops(take(pop, idx), ops, rng)` without copying the parents first."""
         idx = np.ascontiguousarray(idx, np.int64)
         ops = np.ascontiguousarray(ops, np.int8)
@@ -209,10 +212,10 @@ class BitsSpace(SpaceBase):
                    draw_seed(rng), out, unchanged)
         return BitsPop(out, unchanged)
 
-    def vary_ops(self, parents: BitsPop, ops, rng) -> BitsPop:
+    def vary_ops(self, parents: BitsPop, ops: np.ndarray, rng: np.random.Generator) -> BitsPop:
         return self.vary_selected(parents, np.arange(len(parents.words)), ops, rng)
 
-    def take(self, pop: BitsPop, idx) -> BitsPop:
+    def take(self, pop: BitsPop, idx: np.ndarray) -> BitsPop:
         return BitsPop(pop.words[np.asarray(idx, np.int64)])
 
     def size(self, pop: BitsPop) -> int:
@@ -225,11 +228,11 @@ class BitsSpace(SpaceBase):
         """Genome i as uint8 bits [length]."""
         return unpack_bits(pop.words[i:i + 1], self.length)[0]
 
-    def to_json(self, pop: BitsPop, i: int) -> object:
+    def to_json(self, pop: BitsPop, i: int) -> str:
         """Genome i as a string of 0 and 1, bit 0 first."""
         return "".join("1" if b else "0" for b in self.bits(pop, i).tolist())
 
-    def from_json(self, obj) -> BitsPop:
+    def from_json(self, obj: Any) -> BitsPop:
         if not isinstance(obj, str) or set(obj) - {"0", "1"}:
             raise UserError("a bit-string genome must be a string of 0 and 1")
         if len(obj) != self.length:
@@ -243,7 +246,7 @@ class BitsSpace(SpaceBase):
     def to_arrays(self, pop: BitsPop) -> dict[str, np.ndarray]:
         return {"words": pop.words.copy()}
 
-    def from_arrays(self, arrays) -> BitsPop:
+    def from_arrays(self, arrays: dict[str, np.ndarray]) -> BitsPop:
         words = np.asarray(arrays["words"], np.uint64)
         if words.ndim != 2 or words.shape[1] != self.n_words:
             raise UserError(f"a bit-string population needs {self.n_words} words a genome, "

@@ -8,9 +8,11 @@ next int32[n, M, I], start int32[n], n_states int32[n], padded to M = max_states
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numba import njit
+from numpy.typing import ArrayLike
 
 from evorobo.config import param
 from evorobo.errors import UserError
@@ -54,7 +56,8 @@ class FSMPop:
 
 
 @njit(cache=True)
-def _init(seed, states, n_actions, action, nxt, start, n_states):
+def _init(seed: int, states: int, n_actions: int, action: np.ndarray, nxt: np.ndarray,
+          start: np.ndarray, n_states: np.ndarray) -> None:
     n, _, n_in = action.shape
     st = np.empty(1, np.uint64)
     for i in range(n):
@@ -68,8 +71,9 @@ def _init(seed, states, n_actions, action, nxt, start, n_states):
 
 
 @njit(cache=True)
-def _mutate(i, st, n_actions, max_states, entry_rate, start_rate, grow, shrink, action, nxt,
-            start, n_states):
+def _mutate(i: int, st: np.ndarray, n_actions: int, max_states: int, entry_rate: float,
+            start_rate: float, grow: float, shrink: float, action: np.ndarray, nxt: np.ndarray,
+            start: np.ndarray, n_states: np.ndarray) -> None:
     n_in = action.shape[2]
     ns = n_states[i]
     changed = False
@@ -122,8 +126,9 @@ def _mutate(i, st, n_actions, max_states, entry_rate, start_rate, grow, shrink, 
 
 
 @njit(cache=True)
-def _vary(ops, seed, n_actions, max_states, entry_rate, start_rate, grow, shrink, action, nxt,
-          start, n_states):
+def _vary(ops: np.ndarray, seed: int, n_actions: int, max_states: int, entry_rate: float,
+          start_rate: float, grow: float, shrink: float, action: np.ndarray, nxt: np.ndarray,
+          start: np.ndarray, n_states: np.ndarray) -> None:
     """In place on copies of the parents: ops as in `evorobo.genomes.space.draw_ops`."""
     n = action.shape[0]
     n_in = action.shape[2]
@@ -172,7 +177,7 @@ class FSMSpace(SpaceBase):
         self.max_states = self.cfg.max_states or self.cfg.states
         self.action_names = action_names
 
-    def init_population(self, n: int, rng) -> FSMPop:
+    def init_population(self, n: int, rng: np.random.Generator) -> FSMPop:
         m, k = self.max_states, self.n_inputs
         pop = FSMPop(np.zeros((n, m, k), np.int8), np.zeros((n, m, k), np.int32),
                      np.zeros(n, np.int32), np.zeros(n, np.int32))
@@ -180,7 +185,7 @@ class FSMSpace(SpaceBase):
               pop.n_states)
         return pop
 
-    def vary_ops(self, parents: FSMPop, ops, rng) -> FSMPop:
+    def vary_ops(self, parents: FSMPop, ops: np.ndarray, rng: np.random.Generator) -> FSMPop:
         c = self.cfg
         kid = FSMPop(parents.action.copy(), parents.next.copy(), parents.start.copy(),
                      parents.n_states.copy())
@@ -189,7 +194,7 @@ class FSMSpace(SpaceBase):
               kid.n_states)
         return kid
 
-    def take(self, pop: FSMPop, idx) -> FSMPop:
+    def take(self, pop: FSMPop, idx: np.ndarray) -> FSMPop:
         idx = np.asarray(idx, np.int64)
         return FSMPop(pop.action[idx], pop.next[idx], pop.start[idx], pop.n_states[idx])
 
@@ -205,12 +210,12 @@ class FSMSpace(SpaceBase):
                 "action": pop.action[i, :s].astype(int).tolist(),
                 "next": pop.next[i, :s].astype(int).tolist()}
 
-    def from_json(self, obj) -> FSMPop:
+    def from_json(self, obj: Any) -> FSMPop:
         try:
             names = self.action_names or ()
-            act = [[names.index(a) if isinstance(a, str) and a in names else a for a in row]
-                   for row in obj["action"]]
-            act = np.asarray(act, np.int64)
+            rows = [[names.index(a) if isinstance(a, str) and a in names else a for a in row]
+                    for row in obj["action"]]
+            act = np.asarray(rows, np.int64)
             nxt = np.asarray(obj["next"], np.int64)
             start = int(obj.get("start", 0))
         except (KeyError, TypeError, ValueError):
@@ -243,7 +248,7 @@ class FSMSpace(SpaceBase):
         return {"action": pop.action.copy(), "next": pop.next.copy(), "start": pop.start.copy(),
                 "n_states": pop.n_states.copy()}
 
-    def from_arrays(self, arrays) -> FSMPop:
+    def from_arrays(self, arrays: dict[str, np.ndarray]) -> FSMPop:
         return FSMPop(np.asarray(arrays["action"], np.int8), np.asarray(arrays["next"], np.int32),
                       np.asarray(arrays["start"], np.int32),
                       np.asarray(arrays["n_states"], np.int32))
@@ -282,7 +287,7 @@ class Minimised:
     classes: np.ndarray
 
 
-def reachable_states(nxt, start: int) -> np.ndarray:
+def reachable_states(nxt: ArrayLike, start: int) -> np.ndarray:
     """Booleans: the states reachable from `start` (any input sequence)."""
     nxt = np.asarray(nxt)
     seen = np.zeros(nxt.shape[0], bool)
@@ -297,7 +302,7 @@ def reachable_states(nxt, start: int) -> np.ndarray:
     return seen
 
 
-def minimise(action, nxt, start: int = 0) -> Minimised:
+def minimise(action: ArrayLike, nxt: ArrayLike, start: int = 0) -> Minimised:
     """Remove the states unreachable from `start`, then merge equivalent states (Moore's
     partition refinement, for Mealy machines: two states are equivalent when they give the same
     action for every input and their successors are equivalent for every input)."""
@@ -307,11 +312,12 @@ def minimise(action, nxt, start: int = 0) -> Minimised:
         raise ValueError("need action and next tables of the same shape [states, inputs]")
     live = np.flatnonzero(reachable_states(nxt, start))
     # initial classes: by the action row; refine by (class, classes of the successors)
-    cls = {s: tuple(action[s].tolist()) for s in live}
+    # (a state's class: its action row at first, then a class number)
+    cls: dict[Any, Any] = {s: tuple(action[s].tolist()) for s in live}
     while True:
         keys = {s: (cls[s],) + tuple(cls[int(t)] for t in nxt[s]) for s in live}
-        ids: dict = {}
-        new = {s: ids.setdefault(keys[s], len(ids)) for s in live}
+        ids: dict[tuple[Any, ...], int] = {}
+        new: dict[Any, int] = {s: ids.setdefault(keys[s], len(ids)) for s in live}
         if len(ids) == len(set(cls.values())):
             cls = new
             break

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -122,7 +123,7 @@ class GPSpace(SpaceBase):
         its code row as made and varied, padded to max_size, its length and unchanged flag."""
         return self.cfg.max_size * np.dtype(CODE_DTYPE).itemsize + 4 + 1
 
-    def init_population(self, n: int, rng) -> GPPop:
+    def init_population(self, n: int, rng: np.random.Generator) -> GPPop:
         c = self.cfg
         code = np.zeros((n, c.max_size), CODE_DTYPE)
         length = np.zeros(n, np.int32)
@@ -132,10 +133,11 @@ class GPSpace(SpaceBase):
                                length, c.init_depths == "random")
         return _trimmed(code, length)
 
-    def vary_ops(self, parents: GPPop, ops: np.ndarray, rng) -> GPPop:
+    def vary_ops(self, parents: GPPop, ops: np.ndarray, rng: np.random.Generator) -> GPPop:
         return self.vary_selected(parents, np.arange(len(parents)), ops, rng)
 
-    def vary_selected(self, pop: GPPop, idx: np.ndarray, ops: np.ndarray, rng) -> GPPop:
+    def vary_selected(self, pop: GPPop, idx: np.ndarray, ops: np.ndarray,
+                      rng: np.random.Generator) -> GPPop:
         """`vary_ops(take(pop, idx), ops, rng)` without copying the parents first."""
         c = self.cfg
         parents = pop
@@ -166,7 +168,7 @@ class GPSpace(SpaceBase):
                      inherits=None if out_marks is _NO_MARKS else inherit,
                      marks=None if out_marks is _NO_MARKS else kid_marks)
 
-    def absorb(self, pop: GPPop, rows, extra: dict) -> None:
+    def absorb(self, pop: GPPop, rows: np.ndarray | None, extra: dict) -> None:
         """Keep an evaluation's `extra["gp_marks"]` (uint8[m, >= W]) with `pop`: for all of it
         (rows None), or for `rows` when the others' marks are known (from variation)."""
         m = extra.get("gp_marks")
@@ -185,7 +187,7 @@ class GPSpace(SpaceBase):
             put_rows(pop.marks, rows, m)
 
     # -- bookkeeping ----------------------------------------------------------------------
-    def take(self, pop: GPPop, idx) -> GPPop:
+    def take(self, pop: GPPop, idx: np.ndarray) -> GPPop:
         """Genomes idx, the padding cut to the longest of them (one contiguous copy)."""
         idx = np.asarray(idx, np.int64)
         marks = pop.marks
@@ -224,7 +226,7 @@ class GPSpace(SpaceBase):
     def to_json(self, pop: GPPop, i: int) -> object:
         return {"tree": self.to_text(pop, i)}
 
-    def from_json(self, obj) -> GPPop:
+    def from_json(self, obj: Any) -> GPPop:
         text = obj.get("tree") if isinstance(obj, dict) else obj
         if not isinstance(text, str):
             raise UserError("a GP genome must be {\"tree\": \"(s-expression)\"}")
@@ -248,7 +250,7 @@ class GPSpace(SpaceBase):
         w = int(pop.length.max()) if len(pop) else 0
         return {"code": pop.code[:, :w].copy(), "length": pop.length.copy()}
 
-    def from_arrays(self, arrays) -> GPPop:
+    def from_arrays(self, arrays: dict[str, np.ndarray]) -> GPPop:
         code = np.ascontiguousarray(arrays["code"], CODE_DTYPE)
         length = np.asarray(arrays["length"], np.int32)
         if code.ndim != 2 or len(code) != len(length) or (
@@ -264,7 +266,7 @@ class GPSpace(SpaceBase):
         k = 0
         for p in pops:
             code[k:k + len(p), : p.code.shape[1]] = p.code
-            if marked:
+            if marks is not None and p.marks is not None:  # (all marked, or none kept)
                 marks[k:k + len(p), : p.code.shape[1]] = p.marks
             k += len(p)
         return GPPop(code, np.concatenate([p.length for p in pops]), marks=marks)

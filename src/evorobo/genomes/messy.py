@@ -34,6 +34,7 @@ A population is `MessyPop` (padded arrays): `loci int32[n, W]`, `values float64[
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -60,8 +61,12 @@ class MessyPop:
         return self.loci[i, :n], self.values[i, :n]
 
 
-def _pack(genomes: list[tuple[np.ndarray, np.ndarray]], template=None, next_template=None,
-          next_fitness: float = -np.inf) -> MessyPop:
+Genes = tuple[np.ndarray, np.ndarray]
+"""One messy genome: (loci int32[n], values float64[n])."""
+
+
+def _pack(genomes: list[Genes], template: np.ndarray | None = None,
+          next_template: np.ndarray | None = None, next_fitness: float = -np.inf) -> MessyPop:
     lengths = np.array([len(g[0]) for g in genomes], dtype=np.int32)
     width = max(int(lengths.max(initial=0)), 1)
     loci = np.zeros((len(genomes), width), dtype=np.int32)
@@ -101,9 +106,10 @@ class MessySpace(SpaceBase):
     competitive: the template becomes the best solution so far (`observe`), else it stays fixed.
     """
 
-    def __init__(self, n_loci: int, template: np.ndarray, init_genes=(10, 30), max_genes=120,
-                 value_sigma=0.1, p_value=None, p_locus=0.02, p_add=0.02, p_drop=0.02,
-                 competitive: bool = True):
+    def __init__(self, n_loci: int, template: np.ndarray,
+                 init_genes: tuple[int, int] = (10, 30), max_genes: int = 120,
+                 value_sigma: float = 0.1, p_value: float | None = None, p_locus: float = 0.02,
+                 p_add: float = 0.02, p_drop: float = 0.02, competitive: bool = True) -> None:
         if n_loci < 1:
             raise UserError("genome: a messy genome needs at least one locus")
         lo, hi = int(init_genes[0]), int(init_genes[1])
@@ -136,21 +142,21 @@ class MessySpace(SpaceBase):
             pop.next_template = self.expressed(pop, i)
             pop.next_fitness = float(f[i])
 
-    def _next(self, pop: MessyPop) -> dict:
+    def _next(self, pop: MessyPop) -> dict[str, Any]:
         t = pop.next_template if pop.next_template is not None else self._template(pop)
         return {"template": t, "next_template": t, "next_fitness": pop.next_fitness}
 
     # -- making and varying ------------------------------------------------------------------
-    def random_genome(self, rng) -> tuple[np.ndarray, np.ndarray]:
+    def random_genome(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         n = int(rng.integers(self.init_genes[0], self.init_genes[1] + 1))
         loci = rng.integers(0, self.n_loci, size=n).astype(np.int32)
         values = rng.random(n)
         return loci, values
 
-    def init_population(self, n: int, rng) -> MessyPop:
+    def init_population(self, n: int, rng: np.random.Generator) -> MessyPop:
         return _pack([self.random_genome(rng) for _ in range(n)], self.template.copy())
 
-    def cut_and_splice(self, a, b, rng):
+    def cut_and_splice(self, a: Genes, b: Genes, rng: np.random.Generator) -> tuple[Genes, Genes]:
         """Cut both parents at random points (0..len) and splice crosswise."""
         ca = int(rng.integers(0, len(a[0]) + 1))
         cb = int(rng.integers(0, len(b[0]) + 1))
@@ -158,14 +164,14 @@ class MessySpace(SpaceBase):
         c2 = (np.concatenate([b[0][:cb], a[0][ca:]]), np.concatenate([b[1][:cb], a[1][ca:]]))
         return self._fix(c1, rng), self._fix(c2, rng)
 
-    def _fix(self, g, rng):
+    def _fix(self, g: Genes, rng: np.random.Generator) -> Genes:
         loci, values = g[0][: self.max_genes], g[1][: self.max_genes]
         if len(loci) == 0:  # an empty genome is legal but useless: give it one random gene
             loci = rng.integers(0, self.n_loci, size=1).astype(np.int32)
             values = rng.random(1)
         return loci.astype(np.int32), values.astype(np.float64)
 
-    def mutate(self, g, rng):
+    def mutate(self, g: Genes, rng: np.random.Generator) -> Genes:
         loci, values = g[0].copy(), g[1].copy()
         n = len(loci)
         p_value = self.p_value if self.p_value is not None else 1.0 / max(n, 1)
@@ -183,12 +189,12 @@ class MessySpace(SpaceBase):
             values = np.insert(values, pos, rng.random(k))
         return self._fix((loci, values), rng)
 
-    def vary_ops(self, parents: MessyPop, ops: np.ndarray, rng) -> MessyPop:
+    def vary_ops(self, parents: MessyPop, ops: np.ndarray, rng: np.random.Generator) -> MessyPop:
         """Offspring i from parent i by ops[i] (`evorobo.genomes.space`): pairs (2k, 2k+1)
         marked OP_CROSS are cut and spliced together, OP_MUTATE mutates, OP_COPY copies.
         The offspring are expressed with the parents' competitive template."""
         n = len(parents)
-        out = [tuple(x.copy() for x in parents.genes(i)) for i in range(n)]
+        out: list[Genes] = [(lo.copy(), va.copy()) for lo, va in map(parents.genes, range(n))]
         for i in range(n):
             if ops[i] == OP_CROSS and i % 2 == 0 and i + 1 < n:
                 out[i], out[i + 1] = self.cut_and_splice(out[i], out[i + 1], rng)
@@ -221,7 +227,7 @@ class MessySpace(SpaceBase):
             out["template"] = t.tolist()
         return out
 
-    def from_json(self, obj) -> MessyPop:
+    def from_json(self, obj: Any) -> MessyPop:
         try:
             loci = np.array(obj["loci"], dtype=np.int32)
             values = np.array(obj["values"], dtype=np.float64)
@@ -252,7 +258,7 @@ class MessySpace(SpaceBase):
                 "next_template": np.array(nxt["next_template"], dtype=np.float64),
                 "next_fitness": np.array([pop.next_fitness], dtype=np.float64)}
 
-    def from_arrays(self, arrays) -> MessyPop:
+    def from_arrays(self, arrays: dict[str, np.ndarray]) -> MessyPop:
         """Also reads checkpoints written before the template travelled with the population."""
         t = arrays.get("template")
         template = self.template.copy() if t is None else np.asarray(t, dtype=np.float64)
@@ -268,7 +274,7 @@ class MessySpace(SpaceBase):
         """One population; the template is the first non-empty part's (within a run all parts
         share one)."""
         first = next((p for p in pops if len(p)), pops[0] if pops else None)
-        kw = {} if first is None else {"template": self._template(first),
+        kw: dict[str, Any] = {} if first is None else {"template": self._template(first),
                                         "next_template": first.next_template,
                                         "next_fitness": first.next_fitness}
         return _pack([p.genes(i) for p in pops for i in range(len(p))], **kw)

@@ -10,8 +10,10 @@ gate, then the draws the gate lets through), they give DEAP's children (tests/ge
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from evorobo.config import param
 from evorobo.errors import UserError
@@ -57,7 +59,7 @@ class VectorConfig:
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """(low, high) as float64[length] (a number stands for every gene)."""
-        def one(v):
+        def one(v: float | tuple[float, ...]) -> np.ndarray:
             a = np.asarray(v, np.float64)
             return np.full(self.length, float(a)) if a.ndim == 0 else a.copy()
         low, high = one(self.low), one(self.high)
@@ -79,10 +81,10 @@ class VecPop:
 class VectorSpace(SpaceBase):
     """Real vectors within [low, high]: uniform initialisation, Gaussian mutation and blend or
     uniform crossover, clipped to the bounds."""
-    def __init__(self, low, high, sigma: float = 0.1, gene_rate: float = 1.0,
-                 crossover: str = "blend", alpha: float = 0.5, names: tuple[str, ...] = (),
-                 mutation: str = "gaussian", crossover_eta: float = 20.0,
-                 mutation_eta: float = 20.0):
+    def __init__(self, low: ArrayLike, high: ArrayLike, sigma: float = 0.1,
+                 gene_rate: float = 1.0, crossover: str = "blend", alpha: float = 0.5,
+                 names: tuple[str, ...] = (), mutation: str = "gaussian",
+                 crossover_eta: float = 20.0, mutation_eta: float = 20.0) -> None:
         self.low = np.asarray(low, np.float64)
         self.high = np.asarray(high, np.float64)
         if self.low.shape != self.high.shape or self.low.ndim != 1 or np.any(self.low > self.high):
@@ -103,10 +105,10 @@ class VectorSpace(SpaceBase):
     def dim(self) -> int:
         return len(self.low)
 
-    def init_population(self, n: int, rng) -> VecPop:
+    def init_population(self, n: int, rng: np.random.Generator) -> VecPop:
         return VecPop(self.low + rng.random((n, self.dim)) * (self.high - self.low))
 
-    def vary_ops(self, parents: VecPop, ops, rng) -> VecPop:
+    def vary_ops(self, parents: VecPop, ops: np.ndarray, rng: np.random.Generator) -> VecPop:
         x = parents.x.copy()
         n, d = x.shape
         ops = np.asarray(ops)
@@ -143,7 +145,7 @@ class VectorSpace(SpaceBase):
         np.clip(x, self.low, self.high, out=x)
         return VecPop(x)
 
-    def take(self, pop: VecPop, idx) -> VecPop:
+    def take(self, pop: VecPop, idx: np.ndarray) -> VecPop:
         return VecPop(pop.x[np.asarray(idx, np.int64)])
 
     def size(self, pop: VecPop) -> int:
@@ -155,7 +157,7 @@ class VectorSpace(SpaceBase):
     def to_json(self, pop: VecPop, i: int) -> object:
         return [float(v) for v in pop.x[i]]
 
-    def from_json(self, obj) -> VecPop:
+    def from_json(self, obj: Any) -> VecPop:
         try:
             x = np.asarray(obj, np.float64).reshape(1, -1)
         except (TypeError, ValueError):
@@ -173,14 +175,15 @@ class VectorSpace(SpaceBase):
     def to_arrays(self, pop: VecPop) -> dict[str, np.ndarray]:
         return {"x": pop.x.copy()}
 
-    def from_arrays(self, arrays) -> VecPop:
+    def from_arrays(self, arrays: dict[str, np.ndarray]) -> VecPop:
         return VecPop(np.asarray(arrays["x"], np.float64))
 
     def concat(self, pops: list[VecPop]) -> VecPop:
         return VecPop(np.concatenate([p.x for p in pops]))
 
 
-def sbx(a: np.ndarray, b: np.ndarray, low, high, eta: float, u: np.ndarray):
+def sbx(a: np.ndarray, b: np.ndarray, low: np.ndarray, high: np.ndarray, eta: float,
+        u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """DEAP's `cxSimulatedBinaryBounded` on the pairs (a[k], b[k]), with the uniform numbers
     u[0] (a gene crosses where <= 0.5), u[1] (the spread) and u[2] (children swapped where
     <= 0.5). Returns the two children (float64[k, d])."""
@@ -190,7 +193,7 @@ def sbx(a: np.ndarray, b: np.ndarray, low, high, eta: float, u: np.ndarray):
     gap = np.where(cross, x2 - x1, 1.0)
     e = eta + 1.0
 
-    def spread(beta):
+    def spread(beta: np.ndarray) -> np.ndarray:
         alpha = 2.0 - beta ** -e
         with np.errstate(invalid="ignore", divide="ignore"):
             near = (rand * alpha) ** (1.0 / e)
@@ -205,7 +208,8 @@ def sbx(a: np.ndarray, b: np.ndarray, low, high, eta: float, u: np.ndarray):
             np.where(cross, np.where(flip, c1, c2), b))
 
 
-def polynomial(x: np.ndarray, low, high, eta: float, rate: float, u: np.ndarray) -> np.ndarray:
+def polynomial(x: np.ndarray, low: np.ndarray, high: np.ndarray, eta: float, rate: float,
+               u: np.ndarray) -> np.ndarray:
     """DEAP's `mutPolynomialBounded` on each row of x, with the uniform numbers u[0] (a gene
     mutates where <= rate, DEAP's indpb) and u[1] (its step)."""
     gate, rand = u
