@@ -6,7 +6,9 @@ Every module's imports are read with `ast` (no import runs): `import` and `from 
 anywhere in the file (inside functions too) and `importlib.import_module("constant")`; a name
 taken from a package's lazy names (`_NAMES` in its `__init__`) counts as an import of the module
 that defines it (so a face's own `if TYPE_CHECKING:` imports of those names, for static tools,
-are left out). Imports by a computed name (`import_module(f"...{slug}")`) are not seen.
+are left out). Other modules' `if TYPE_CHECKING:` imports count for the floors but not for the
+cycles (nothing runs them). Imports by a computed name (`import_module(f"...{slug}")`) are not
+seen.
 """
 
 from __future__ import annotations
@@ -75,19 +77,22 @@ def lazy_names(package: str) -> dict[str, str]:
 
 
 def is_type_checking_block(node: ast.stmt) -> bool:
-    """`if TYPE_CHECKING:` at a package face's top: what static tools see of its lazy names (no
-    import runs; tests/test_public_api.py checks they are the face's `_NAMES`, so none hides)."""
+    """`if TYPE_CHECKING:` at a module's top: imports for type checkers only, none runs (a
+    package face's are what static tools see of its lazy names; tests/test_public_api.py checks
+    they are the face's `_NAMES`, so none hides there)."""
     return (isinstance(node, ast.If) and isinstance(node.test, ast.Name)
             and node.test.id == "TYPE_CHECKING")
 
 
-def raw_imports(name: str) -> set[str]:
+def raw_imports(name: str, runtime: bool = False) -> set[str]:
     """Every dotted module name `name` imports: `import a.b` gives `a.b`; `from a import b` gives
-    `a.b` when that is a module, the module a lazy name `b` of package `a` comes from, else `a`."""
+    `a.b` when that is a module, the module a lazy name `b` of package `a` comes from, else `a`.
+    `runtime`: without the imports of its top-level `if TYPE_CHECKING:` blocks (for type
+    checkers only, they run nothing)."""
     path, is_pkg = modules()[name]
     tree = ast.parse(path.read_text(), str(path))
     package = name if is_pkg else name.rpartition(".")[0]
-    if is_pkg:  # a face's `if TYPE_CHECKING:` imports are its lazy names, for static tools only
+    if is_pkg or runtime:  # a face's `if TYPE_CHECKING:` imports are its lazy names
         tree.body = [n for n in tree.body if not is_type_checking_block(n)]
     found = set()
     for node in ast.walk(tree):
@@ -111,11 +116,11 @@ def raw_imports(name: str) -> set[str]:
 
 
 @cache
-def imports(name: str) -> frozenset[str]:
+def imports(name: str, runtime: bool = False) -> frozenset[str]:
     """The evorobo modules `name` imports, plus outside top-level packages (e.g. `mujoco`)."""
     mods = modules()
     out = set()
-    for dotted in raw_imports(name):
+    for dotted in raw_imports(name, runtime):
         if dotted == "evorobo" or dotted.startswith("evorobo."):
             assert dotted in mods, f"{name} imports {dotted}, which is not a module of evorobo"
             out.add(dotted)
@@ -140,8 +145,8 @@ def floor(name: str) -> int:
     return level
 
 
-def internal_graph() -> dict[str, set[str]]:
-    return {m: {d for d in imports(m) if d in modules()} for m in modules()}
+def internal_graph(runtime: bool = False) -> dict[str, set[str]]:
+    return {m: {d for d in imports(m, runtime) if d in modules()} for m in modules()}
 
 
 def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
@@ -187,13 +192,16 @@ def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 def test_the_parser_sees_imports_inside_functions():
     # config imports only errors; sections imports the replays inside a function
     assert imports("evorobo.config") <= {"evorobo.errors", "dataclasses", "math", "tomllib",
-                                         "types", "typing", "pathlib", "__future__"}
+                                         "types", "typing", "pathlib", "__future__",
+                                         "collections"}
     assert "evorobo.report.replays" in imports("evorobo.report.blocks")
     assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
 
 
 def test_no_import_cycles():
-    assert cycles(internal_graph()) == []
+    # a type checker's imports (`if TYPE_CHECKING:`) may go round: nothing runs them (the floors
+    # below still hold for them)
+    assert cycles(internal_graph(runtime=True)) == []
 
 
 def test_each_floor_imports_only_floors_below():

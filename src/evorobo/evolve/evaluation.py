@@ -17,9 +17,16 @@ so the result is the same bit for bit for any number of chunks.
 from __future__ import annotations
 
 import traceback
-from typing import Protocol
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, Protocol, TypeVar
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from evorobo.evolve.problem import Problem
+    from evorobo.genomes.space import Population
+
+_T = TypeVar("_T")
 
 ISOLATE = 32  # genomes tried one by one to find the one a failing batch evaluator chokes on
 
@@ -81,7 +88,11 @@ def _not_ours(exc: BaseException) -> bool:
     return not isinstance(exc, Exception) and not stops(exc)
 
 
-def contained(fn, *args, **kwargs):
+Scores = tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]
+"""(fitness float64[n], success bool[n], extra {name: array[n, ...]}) of a batch."""
+
+
+def contained(fn: Callable[..., _T], *args: Any, **kwargs: Any) -> _T:
     """fn(*args, **kwargs), what it raises that is not an `Exception` (signals aside) raised as
     a `TaskExit` naming it."""
     try:
@@ -98,11 +109,13 @@ class ChunkMap(Protocol):
 
     pieces: int  # how many chunks to cut a batch into
 
-    def map(self, pops: list, generation: int, seed: int, indices: list[np.ndarray]) -> list:
+    def map(self, pops: list[Population], generation: int, seed: int,
+            indices: list[np.ndarray]) -> list[Scores]:
         """[(fitness, success, extra)] of each chunk, in order."""
 
 
-def score(problem, pop, generation: int, seed: int, index: np.ndarray | None = None):
+def score(problem: Problem, pop: Population, generation: int, seed: int,
+          index: np.ndarray | None = None) -> Scores:
     """(fitness, success, extra) of a batch; an exception in the evaluator becomes an
     `EvaluationError` naming the genome that raised where it can be found."""
     try:
@@ -122,7 +135,8 @@ def score(problem, pop, generation: int, seed: int, index: np.ndarray | None = N
                               tb) from None
 
 
-def _culprit(problem, pop, generation, seed, index, exc) -> int | None:
+def _culprit(problem: Problem, pop: Population, generation: int, seed: int,
+             index: np.ndarray | None, exc: BaseException) -> int | None:
     n = problem.space.size(pop)
     i = getattr(exc, "genome_index", None)  # set by evaluators that score one genome at a time
     if isinstance(i, int | np.integer) and 0 <= i < n:
@@ -154,7 +168,8 @@ def pieces(n: int, k: int) -> list[tuple[int, int]]:
 CACHE = 100_000  # scores remembered per Problem by key, when chunks are scored elsewhere
 
 
-def evaluate(problem, pop, generation: int, seed: int, chunks: ChunkMap | None = None):
+def evaluate(problem: Problem, pop: Population, generation: int, seed: int,
+             chunks: ChunkMap | None = None) -> Scores:
     """(fitness, success, extra) of a batch, in chunks on other processes when `chunks` is given,
     the problem allows splitting and the batch has more than one genome."""
     n = problem.space.size(pop)
@@ -165,15 +180,19 @@ def evaluate(problem, pop, generation: int, seed: int, chunks: ChunkMap | None =
     return _chunked(problem, pop, generation, seed, chunks)
 
 
-def _by_key(problem, pop, generation, seed, chunks):
+def _by_key(problem: Problem, pop: Population, generation: int, seed: int,
+            chunks: ChunkMap) -> Scores:
     """Score each key not seen before once (in chunks), the rest from the cache: the cache a
     task's evaluator keeps in its own process would otherwise be split over the workers."""
     from collections import OrderedDict
 
     n = problem.space.size(pop)
-    keys = [problem.key(pop, i) for i in range(n)]
+    key = problem.key
+    assert key is not None  # (evaluate's choice)
+    keys = [key(pop, i) for i in range(n)]
     cache = problem.__dict__.setdefault("_scores_by_key", OrderedDict())
-    todo, first = [], set()
+    todo: list[int] = []
+    first: set[object] = set()
     for i, k in enumerate(keys):
         if k not in cache and k not in first:
             first.add(k)
@@ -191,25 +210,27 @@ def _by_key(problem, pop, generation, seed, chunks):
     rows = [cache[k] for k in keys]
     for k in keys:
         cache.move_to_end(k)
-    names = set().union(*(r[2] for r in rows))  # a name some genomes lack: NaN for them
+    names: set[str] = set().union(*(r[2] for r in rows))  # a name some genomes lack: NaN
     extra = {name: np.array([r[2].get(name, np.nan) for r in rows]) for name in sorted(names)}
     return (np.array([r[0] for r in rows], np.float64), np.array([r[1] for r in rows], bool),
             extra)
 
 
-def _chunked(problem, pop, generation, seed, chunks):
+def _chunked(problem: Problem, pop: Population, generation: int, seed: int,
+             chunks: ChunkMap) -> Scores:
     n = problem.space.size(pop)
     ranges = pieces(n, chunks.pieces)
     parts = [problem.space.take(pop, np.arange(lo, hi)) for lo, hi in ranges]
     results = chunks.map(parts, generation, seed, [np.arange(lo, hi) for lo, hi in ranges])
     fit = np.concatenate([r[0] for r in results])
     ok = np.concatenate([r[1] for r in results])
-    keys = set().union(*(r[2] for r in results))
+    keys: set[str] = set().union(*(r[2] for r in results))
     extra = {k: _stack(_parts(results, ranges, k)) for k in sorted(keys)}
     return fit, ok, extra
 
 
-def _parts(results, ranges, name) -> list[np.ndarray]:
+def _parts(results: list[Scores], ranges: list[tuple[int, int]], name: str
+           ) -> list[np.ndarray]:
     """Each chunk's `name` values; a chunk none of whose genomes returned it gets NaN, as one
     process scoring the whole batch gives the genomes that lack it (a measure returned by only
     some genomes)."""

@@ -23,8 +23,10 @@ from __future__ import annotations
 import hashlib
 import importlib
 import json
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import ClassVar
+from types import ModuleType
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
@@ -37,6 +39,18 @@ from evorobo.evolve.strategies.registry import (  # noqa: F401  (peeking: public
     VARIATION_KEYS,
     peeking,
 )
+
+if TYPE_CHECKING:
+    from evorobo.evolve.evaluation import ChunkMap, Scores
+    from evorobo.evolve.params import EvolutionParams
+    from evorobo.evolve.problem import Problem
+    from evorobo.genomes.space import Population
+
+State = Any
+"""A run's state under a strategy: a `StrategyState`, or the GA's `evorobo.evolve.loop.RunState`
+(each strategy reads its own)."""
+Record = dict[str, Any]
+"""A generation's record (see the module docstring)."""
 
 __all__ = ["OPERATOR_KEYS", "SELECTION_KEYS", "SHARED_KEYS", "VARIATION_KEYS", "Measure",
            "Strategy", "StrategyAsked", "StrategyState", "direction", "library", "measure_values"]
@@ -63,7 +77,7 @@ class Measure:
 class StrategyAsked(Asked):
     """A generation asked for (the loop's `Asked`), with what the strategy needs to tell it."""
 
-    data: dict = field(default_factory=dict)
+    data: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -85,11 +99,11 @@ class StrategyState:
     pop: object = None
     fitness: np.ndarray | None = None
     success: np.ndarray | None = None
-    data: dict = field(default_factory=dict)
-    stops: dict | None = None  # evolution's stops in progress (evorobo.evolve.stops)
+    data: dict[str, Any] = field(default_factory=dict)
+    stops: dict[str, Any] | None = None  # evolution's stops in progress (evorobo.evolve.stops)
 
 
-def library(module: str, extra: str, what: str):
+def library(module: str, extra: str, what: str) -> ModuleType:
     """Import an optional library, or a one-line error saying how to install it."""
     try:
         return importlib.import_module(module)
@@ -98,7 +112,8 @@ def library(module: str, extra: str, what: str):
                         f"pip install 'evorobo[{extra}]'") from None
 
 
-def measure_values(problem, pop, extra: dict, names, where: str, generation: int) -> np.ndarray:
+def measure_values(problem: Problem, pop: Population, extra: dict[str, np.ndarray] | None,
+                   names: Sequence[str], where: str, generation: int) -> np.ndarray:
     """float64[n, len(names)]: each name from the evaluator's extras, else the task's
     `Problem.measures`, else the score itself ("fitness" is the task's score)."""
     n = problem.space.size(pop)
@@ -119,9 +134,12 @@ def measure_values(problem, pop, extra: dict, names, where: str, generation: int
     return np.stack(cols, axis=1) if cols else np.zeros((n, 0))
 
 
-def advance(problem, params, prev: StrategyState | None, pop, fit, ok, generation: int,
-            evaluations: int, rng, n_bad: int, done: bool = False, data: dict | None = None,
-            metrics: dict | None = None, record_pop=None, record_fit=None):
+def advance(problem: Problem, params: EvolutionParams, prev: StrategyState | None,
+            pop: Population, fit: np.ndarray, ok: np.ndarray, generation: int,
+            evaluations: int, rng: np.random.Generator, n_bad: int, done: bool = False,
+            data: dict[str, Any] | None = None, metrics: dict[str, float] | None = None,
+            record_pop: Population = None, record_fit: np.ndarray | None = None
+            ) -> tuple[StrategyState, Record]:
     """The next state and the generation's record (the loop's `summarise`). Statistics are
     over `record_pop` / `record_fit` (default: `pop`, `fit`); the best ever is tracked over
     them too; successes are counted over `ok`. `done`: the strategy itself has finished
@@ -137,7 +155,7 @@ def advance(problem, params, prev: StrategyState | None, pop, fit, ok, generatio
     return state, record
 
 
-def base_meta(state: StrategyState, version: int, strategy: str) -> dict:
+def base_meta(state: StrategyState, version: int, strategy: str) -> dict[str, Any]:
     """The checkpoint fields every strategy shares (generation, evaluations, best so far, the
     Generator's state)."""
     meta = {"version": version, "strategy": strategy, "generation": state.generation,
@@ -152,7 +170,7 @@ def base_meta(state: StrategyState, version: int, strategy: str) -> dict:
     return meta
 
 
-def base_state(meta: dict, version: int, strategy: str) -> StrategyState:
+def base_state(meta: dict[str, Any], version: int, strategy: str) -> StrategyState:
     """A `StrategyState` from `base_meta`'s fields; a checkpoint of another strategy or version is
     a `UserError`."""
     if meta.get("strategy") != strategy or meta.get("version") != version:
@@ -210,11 +228,12 @@ class Strategy:
     page: ClassVar[str | None] = None
     config_note: ClassVar[str] = ""
 
-    def __init__(self, cfg=None, config: dict | None = None):
+    def __init__(self, cfg: Any = None, config: dict[str, Any] | None = None) -> None:
         self.cfg = cfg
 
     @classmethod
-    def evolution_keys(cls, cfg=None, genome_kind: str | None = None) -> tuple[str, ...]:
+    def evolution_keys(cls, cfg: Any = None, genome_kind: str | None = None
+                       ) -> tuple[str, ...]:
         """The `[evolution]` keys it reads (`cfg`: its `[strategy]` dataclass): `SHARED_KEYS`,
         and `VARIATION_KEYS` where its config class's `uses_variation(cfg, genome_kind)` says
         so (NSGA-II; MAP-Elites' "genome" emitter)."""
@@ -223,48 +242,55 @@ class Strategy:
         return SHARED_KEYS + (VARIATION_KEYS if variation else ())
 
     @classmethod
-    def uses_library_variation(cls, config: dict) -> bool:
+    def uses_library_variation(cls, config: dict[str, Any]) -> bool:
         """Whether a library, not the genome's own operators, makes the genomes of a run of the
         resolved `config` (then the genome operators' keys are not read)."""
         return False
 
     @classmethod
-    def population_varies(cls, config: dict) -> bool:
+    def population_varies(cls, config: dict[str, Any]) -> bool:
         """Whether a run's population changes from generation to generation (its curves are then
         drawn against evaluations)."""
         return False
 
     # -- what the runner calls --------------------------------------------------------------------
-    def start(self, problem, params, rng):
+    def start(self, problem: Problem, params: EvolutionParams,
+              rng: np.random.Generator) -> Asked:
         raise NotImplementedError
 
-    def ask(self, problem, params, state):
+    def ask(self, problem: Problem, params: EvolutionParams, state: State) -> Asked:
         raise NotImplementedError
 
-    def tell(self, problem, params, asked, fitness, success=None, extra=None):
+    def tell(self, problem: Problem, params: EvolutionParams, asked: Asked, fitness: Any,
+             success: Any = None, extra: dict[str, np.ndarray] | None = None
+             ) -> tuple[State, Record]:
         raise NotImplementedError
 
-    def to_checkpoint(self, problem, state) -> dict:
+    def to_checkpoint(self, problem: Problem, state: State) -> dict[str, Any]:
         raise NotImplementedError
 
-    def from_checkpoint(self, problem, checkpoint: dict):
+    def from_checkpoint(self, problem: Problem, checkpoint: dict[str, Any]) -> State:
         raise NotImplementedError
 
-    def init(self, problem, params, rng, chunks=None):
+    def init(self, problem: Problem, params: EvolutionParams, rng: np.random.Generator,
+             chunks: ChunkMap | None = None) -> tuple[State, Record]:
         asked = self.start(problem, params, rng)
         return self.tell(problem, params, asked, *self.evaluate_asked(problem, asked, chunks))
 
-    def step(self, problem, params, state, chunks=None):
+    def step(self, problem: Problem, params: EvolutionParams, state: State,
+             chunks: ChunkMap | None = None) -> tuple[State, Record]:
         asked = self.ask(problem, params, state)
         return self.tell(problem, params, asked, *self.evaluate_asked(problem, asked, chunks))
 
     @staticmethod
-    def evaluate_asked(problem, asked, chunks=None):
+    def evaluate_asked(problem: Problem, asked: Asked, chunks: ChunkMap | None = None
+                       ) -> Scores:
         if len(asked) == 0:
             return np.zeros(0), np.zeros(0, bool), {}
         return evaluate(problem, asked.pop, asked.generation, asked.seed, chunks)
 
-    def final_summary(self, problem, params, state) -> dict:
+    def final_summary(self, problem: Problem, params: EvolutionParams, state: State
+                      ) -> dict[str, Any]:
         from evorobo.evolve.selection import elite_indices
 
         maximize = direction(problem, params)
@@ -278,24 +304,26 @@ class Strategy:
                 "best_genome": state.best_genome, "best_text": state.best_text, "top": top,
                 "non_finite": state.non_finite}
 
-    def store_rows(self, problem, params, state) -> dict:
+    def store_rows(self, problem: Problem, params: EvolutionParams, state: State
+                   ) -> dict[str, Any]:
         return {}
 
-    def check(self, problem, params) -> None:
+    def check(self, problem: Problem, params: EvolutionParams) -> None:
         """Checks against the task's Problem before anything runs (UserError)."""
 
-    def _checkpoint(self, problem, state: StrategyState, version: int | None = None
-                    ) -> tuple[dict, dict]:
+    def _checkpoint(self, problem: Problem, state: StrategyState, version: int | None = None
+                    ) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
         """(meta, arrays) that every strategy's checkpoint holds: `base_meta`'s fields (at the
         class's `VERSION`), and the genomes of `state.pop` (`pop.*`) with their scores and
         successes."""
         version = self.VERSION if version is None else version
         arrays = {f"pop.{k}": v for k, v in problem.space.to_arrays(state.pop).items()}
+        assert state.fitness is not None and state.success is not None  # (a scored state)
         arrays["fitness"] = state.fitness.copy()
         arrays["success"] = state.success.copy()
         return base_meta(state, version, self.name), arrays
 
-    def _restored(self, problem, checkpoint: dict, version: int | None = None
+    def _restored(self, problem: Problem, checkpoint: dict[str, Any], version: int | None = None
                   ) -> StrategyState:
         """The state `_checkpoint` wrote (`base_state`, with `pop`, `fitness`, `success`); the
         strategy fills its own `data`."""
@@ -314,7 +342,7 @@ class Handle:
     """The live library object of a run's states (`obj`, with `told`: generations told), or
     None once another state resumed it (the old state then replays if used again)."""
 
-    def __init__(self, obj=None):
+    def __init__(self, obj: Any = None) -> None:
         self.obj = obj
 
 
@@ -322,7 +350,7 @@ _LIVE: dict[str, Handle] = {}
 LIVE_MAX = 64
 
 
-def told_key(digest: str, parts) -> str:
+def told_key(digest: str, parts: Sequence[np.ndarray]) -> str:
     """A digest of a run's history (arrays): the key of its live object."""
     import hashlib
 
@@ -343,7 +371,7 @@ def live_put(key: str, handle: Handle, told: int) -> None:
             _LIVE.pop(next(iter(_LIVE)))
 
 
-def live_take(key: str, told: int):
+def live_take(key: str, told: int) -> Any:
     """The live object of exactly this history (taken from the state that had it), or None
     (always None, and nothing taken, while `peeking`)."""
     if _PEEKING.get():
@@ -368,17 +396,18 @@ class Replayed(Strategy):
     (keyed by a digest of the config's `strategy`, `genome` and `evolution` tables and the
     arrays of `_history`)."""
 
-    def __init__(self, cfg, config: dict | None = None):
+    def __init__(self, cfg: Any, config: dict[str, Any] | None = None) -> None:
         self.cfg = cfg
         self.digest = hashlib.sha256(json.dumps(
             [config.get(k) for k in ("strategy", "genome", "evolution")] if config else repr(cfg),
             sort_keys=True, default=str).encode()).hexdigest()[:16]
 
-    def _history(self, d: dict) -> list:
+    def _history(self, d: dict[str, Any]) -> list[np.ndarray]:
         """The arrays that fix the live object's state (with what it was told)."""
         raise NotImplementedError
 
-    def _put_told(self, d: dict, arrays: dict, empty: np.ndarray) -> None:
+    def _put_told(self, d: dict[str, Any], arrays: dict[str, np.ndarray],
+                  empty: np.ndarray) -> None:
         """Store what was told in `arrays` (`empty`: `told` when nothing was) and keep the live
         object for a resume in this process."""
         told = d["told"]
@@ -387,14 +416,14 @@ class Replayed(Strategy):
         live_put(told_key(self.digest, self._history(d)), d["handle"], len(told))
 
     @staticmethod
-    def _told(arrays: dict) -> list:
+    def _told(arrays: dict[str, np.ndarray]) -> list[np.ndarray]:
         """The told arrays `_put_told` stored, one a generation."""
         counts = np.asarray(arrays["told_counts"], np.int64)
         flat = np.asarray(arrays["told"], np.float64)
         return np.split(flat, np.cumsum(counts)[:-1]) if len(counts) else []
 
     @staticmethod
-    def _same_version(what: str, lib, stored: str, why: str = "") -> None:
+    def _same_version(what: str, lib: ModuleType, stored: str, why: str = "") -> None:
         """Refuse (UserError) to resume a checkpoint that version `stored` of the library `lib`
         (a module) wrote under another installed version (`why`: what the difference risks)."""
         name, installed = lib.__name__, lib.__version__
@@ -402,6 +431,6 @@ class Replayed(Strategy):
             raise UserError(f"this {what} run was checkpointed with {name} {stored}; {name} "
                             f"{installed} is installed{why}: install {name}=={stored}")
 
-    def _live_handle(self, d: dict) -> Handle:
+    def _live_handle(self, d: dict[str, Any]) -> Handle:
         """The live object kept for exactly `d`'s history (`_put_told`), or an empty handle."""
         return Handle(live_take(told_key(self.digest, self._history(d)), len(d["told"])))

@@ -27,11 +27,22 @@ import contextvars
 import functools
 import importlib
 import json
+from collections.abc import Iterable, Iterator
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from evorobo.errors import UserError
 
+if TYPE_CHECKING:
+    import importlib.metadata
+
+    from evorobo.evolve.params import EvolutionParams
+    from evorobo.evolve.problem import Problem
+    from evorobo.evolve.strategies.base import Strategy
+
+_S = TypeVar("_S", bound="Strategy")
+
 # name -> the Strategy subclass, or "module:Class" (imported on first use, then the class).
-STRATEGIES: dict[str, object] = {
+STRATEGIES: dict[str, type[Strategy] | str] = {
     "ga": "evorobo.evolve.strategies.ga:GA",
     "cmaes": "evorobo.evolve.strategies.cmaes:CMAES",
     "map-elites": "evorobo.evolve.strategies.map_elites:MapElites",
@@ -48,14 +59,14 @@ SHARED_KEYS = ("strategy", "population", "generations", "maximize", "stop_at_suc
                "non_finite", "max_evaluations", "stagnation", "max_seconds")  # evolve/stops.py
 VARIATION_KEYS = ("crossover", "mutation", "reproduction", "crossover_op", "mutation_op",
                   "variation")
-_DRIVERS: dict[str, object] = {}
+_DRIVERS: dict[str, Strategy] = {}
 # True while a checkpoint is only read to check it (`check_checkpoint`): the live library object
 # a strategy keeps for the resume that follows stays where it is (`base.live_take`).
 _PEEKING: contextvars.ContextVar[bool] = contextvars.ContextVar("peeking", default=False)
 
 
 @contextlib.contextmanager
-def peeking():
+def peeking() -> Iterator[None]:
     """Within the block, `from_checkpoint` takes no live object (a check, not a resume)."""
     token = _PEEKING.set(True)
     try:
@@ -64,7 +75,7 @@ def peeking():
         _PEEKING.reset(token)
 
 
-def _is_strategy(obj) -> bool:
+def _is_strategy(obj: object) -> bool:
     """A `Strategy` subclass (told by what the runner calls: this module imports no strategy,
     so that `evorobo.evolve.params` can read the names)."""
     return isinstance(obj, type) and bool(getattr(obj, "name", "")) and all(
@@ -74,7 +85,7 @@ def _is_strategy(obj) -> bool:
 
 
 @functools.cache
-def entry_point_strategies() -> dict:
+def entry_point_strategies() -> dict[str, importlib.metadata.EntryPoint]:
     """`{name: EntryPoint}` of the `evorobo.strategies` group (read once a process)."""
     import importlib.metadata
 
@@ -86,13 +97,13 @@ def names() -> tuple[str, ...]:
     return tuple(STRATEGIES) + tuple(n for n in entry_point_strategies() if n not in STRATEGIES)
 
 
-def __getattr__(attr: str):
+def __getattr__(attr: str) -> tuple[str, ...]:
     if attr == "NAMES":  # the names at the time of asking (a registered strategy included)
         return names()
     raise AttributeError(f"module {__name__!r} has no attribute {attr!r}")
 
 
-def register(cls):
+def register(cls: type[_S]) -> type[_S]:
     """Add the `Strategy` subclass `cls` under `cls.name` (the one line that makes a strategy of
     your own known in this process; returns `cls`, so it also serves as a decorator)."""
     if not _is_strategy(cls):
@@ -102,7 +113,7 @@ def register(cls):
     return cls
 
 
-def find(name: str):
+def find(name: str) -> type[Strategy] | None:
     """The `Strategy` subclass named `name`, or None when none is known (a stored experiment
     of a strategy not installed here)."""
     entry = STRATEGIES.get(name)
@@ -124,7 +135,7 @@ def find(name: str):
     return entry
 
 
-def get(name: str):
+def get(name: str) -> type[Strategy]:
     """The `Strategy` subclass named `name` (UserError when none is)."""
     cls = find(name)
     if cls is None:
@@ -133,7 +144,7 @@ def get(name: str):
     return cls
 
 
-def name_of(config: dict) -> str:
+def name_of(config: dict[str, Any]) -> str:
     """The strategy of a resolved config (`DEFAULT` when it names none)."""
     return str((config.get("evolution") or {}).get("strategy", DEFAULT))
 
@@ -143,7 +154,8 @@ def checkpoint_version(name: str) -> int:
     return int(get(name).VERSION)
 
 
-def check_checkpoint(config: dict, problem, checkpoint: dict) -> None:
+def check_checkpoint(config: dict[str, Any], problem: Problem,
+                     checkpoint: dict[str, Any]) -> None:
     """Read `checkpoint` with the resolved config's strategy, as a resume will (UserError when
     it is another strategy's or another version's; KeyError, ValueError... when damaged). The
     live library object a process keeps for a resume is left where it is."""
@@ -161,12 +173,13 @@ def check_checkpoint(config: dict, problem, checkpoint: dict) -> None:
         driver(config).from_checkpoint(problem, checkpoint)
 
 
-def config_class(name: str):
+def config_class(name: str) -> type | None:
     """The dataclass of a strategy's `[strategy]` keys (None: it has none)."""
     return get(name).config_class
 
 
-def resolve(evo, raw_evolution: dict | None, raw_strategy, genome_kind: str, genome):
+def resolve(evo: EvolutionParams, raw_evolution: dict[str, Any] | None, raw_strategy: Any,
+            genome_kind: str, genome: Any) -> tuple[EvolutionParams, dict[str, Any] | None]:
     """(EvolutionParams, the resolved `[strategy]` table or None for a strategy without one).
     Checks what can be checked from the config alone (the genome kind a strategy needs)."""
     from evorobo.config import section, to_dict
@@ -187,19 +200,20 @@ def resolve(evo, raw_evolution: dict | None, raw_strategy, genome_kind: str, gen
     return evo, to_dict(cfg)
 
 
-def _or_list(items) -> str:
+def _or_list(items: Iterable[str]) -> str:
     q = [f'"{n}"' for n in items]
     return q[0] if len(q) == 1 else ", ".join(q[:-1]) + " or " + q[-1]
 
 
-def evolution_keys(name: str, cfg=None, genome_kind: str | None = None) -> tuple[str, ...]:
+def evolution_keys(name: str, cfg: Any = None, genome_kind: str | None = None
+                   ) -> tuple[str, ...]:
     """The `[evolution]` keys strategy `name` reads (with its `[strategy]` dataclass `cfg`, for
     a strategy whose keys depend on it: MAP-Elites' emitter): its class's `evolution_keys`."""
     return tuple(get(name).evolution_keys(cfg, genome_kind))
 
 
-def unused_keys(name: str, cfg, raw_evolution: dict | None, genome_kind: str,
-                evo=None) -> None:
+def unused_keys(name: str, cfg: Any, raw_evolution: dict[str, Any] | None, genome_kind: str,
+                evo: EvolutionParams | None = None) -> None:
     """Refuse `[evolution]` keys a config gives that strategy `name` does not read. With `evo`
     (the section as read), one given at its default is not refused: a resolved config lists
     every key, and resolving it again must give it back."""
@@ -217,7 +231,7 @@ def unused_keys(name: str, cfg, raw_evolution: dict | None, genome_kind: str,
                     f"{', '.join(evolution_keys(name, cfg, genome_kind))})")
 
 
-def strategy_config(config: dict):
+def strategy_config(config: dict[str, Any]) -> Any:
     """The `[strategy]` dataclass of a resolved config (None for a strategy without one)."""
     from evorobo.config import section
 
@@ -227,7 +241,7 @@ def strategy_config(config: dict):
     return section(cls, config.get("strategy"), "strategy")
 
 
-def driver(config: dict):
+def driver(config: dict[str, Any]) -> Strategy:
     """The strategy object that runs a resolved config's generations (made once per config and
     kept: a strategy may keep live library objects for the resumes of this process)."""
     key = json.dumps([config.get(k) for k in ("evolution", "genome", "strategy")],
@@ -241,6 +255,6 @@ def driver(config: dict):
     return found
 
 
-def check(config: dict, problem, params) -> None:
+def check(config: dict[str, Any], problem: Problem, params: EvolutionParams) -> None:
     """A strategy's checks against the task's Problem, before anything runs."""
     driver(config).check(problem, params)
