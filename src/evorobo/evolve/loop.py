@@ -30,8 +30,10 @@ default 1, replace the lambda worst parents, ties to the earlier). Survivors kee
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from evorobo.errors import UserError
 from evorobo.evolve import operators
@@ -47,6 +49,14 @@ from evorobo.evolve.problem import Problem
 from evorobo.evolve.selection import SELECTIONS, elite_indices, select
 from evorobo.genomes.rand import draw_seed
 from evorobo.genomes.space import OP_COPY, OP_CROSS, OP_MUTATE, draw_ops
+
+if TYPE_CHECKING:
+    from evorobo.evolve.evaluation import ChunkMap, Scores
+    from evorobo.genomes.space import GenomeSpace, Population
+
+Record = dict[str, Any]
+"""A generation's record: generation, best, mean, median, worst, mean_size, success,
+successes, evaluations, non_finite, best_genome, best_text (and a strategy's `metrics`)."""
 
 CHECKPOINT_VERSION = 1
 
@@ -66,7 +76,7 @@ class RunState:
     finished: bool
     rng: np.random.Generator
     non_finite: int = 0  # scores that were NaN or infinite, over the run
-    stops: dict | None = None  # evolution's stops in progress (evorobo.evolve.stops)
+    stops: dict[str, Any] | None = None  # evolution's stops in progress (evorobo.evolve.stops)
 
 
 @dataclass
@@ -90,7 +100,7 @@ class Asked:
         return len(self.todo) if self.todo is not None else _size(self.offspring)
 
 
-def _size(pop) -> int:
+def _size(pop: Population) -> int:
     return len(pop)
 
 
@@ -100,9 +110,9 @@ def _better(a: float, b: float, maximize: bool) -> bool:
     return a > b if maximize else a < b
 
 
-def summarise(problem: Problem, params: EvolutionParams, pop, fit, ok, generation: int,
-              evaluations: int, prev, maximize: bool, non_finite: int = 0,
-              done: bool = False) -> tuple[dict, dict]:
+def summarise(problem: Problem, params: EvolutionParams, pop: Population, fit: np.ndarray,
+              ok: np.ndarray, generation: int, evaluations: int, prev: Any, maximize: bool,
+              non_finite: int = 0, done: bool = False) -> tuple[Record, dict[str, Any]]:
     """A generation's record and the run's progress after it (`prev`: the state before, None
     at generation 0; any strategy's state with `best_fitness`, `best_genome`, `best_text`,
     `first_success`, `non_finite`). `done`: the strategy itself has finished. Returns
@@ -143,9 +153,10 @@ def summarise(problem: Problem, params: EvolutionParams, pop, fit, ok, generatio
     return record, progress
 
 
-def _after_eval(problem: Problem, params: EvolutionParams, pop, fit, ok, generation: int,
-                evaluations: int, prev: RunState | None, rng, maximize: bool,
-                non_finite: int = 0):
+def _after_eval(problem: Problem, params: EvolutionParams, pop: Population, fit: np.ndarray,
+                ok: np.ndarray, generation: int, evaluations: int, prev: RunState | None,
+                rng: np.random.Generator, maximize: bool, non_finite: int = 0
+                ) -> tuple[RunState, Record]:
     record, g = summarise(problem, params, pop, fit, ok, generation, evaluations, prev,
                           maximize, non_finite)
     state = RunState(pop, fit, ok, generation, evaluations, g["best_fitness"], g["best_genome"],
@@ -205,7 +216,8 @@ def ask(problem: Problem, params: EvolutionParams, state: RunState) -> Asked:
     return Asked(g, kids, seed, kids, None, None, None, state, rng)
 
 
-def _select(fit, n, params, maximize, rng, problem) -> np.ndarray:
+def _select(fit: np.ndarray, n: int, params: EvolutionParams, maximize: bool,
+            rng: np.random.Generator, problem: Problem) -> np.ndarray:
     if params.selection in SELECTIONS:
         return select(fit, n, params, maximize, rng, best=problem.best_fitness)
     fn = operators.check("selection", params.selection)
@@ -228,7 +240,8 @@ def _shape_of(a: np.ndarray) -> str:
     return f"{len(a)} values (largest {int(a.max()) if len(a) else '-'})"
 
 
-def vary(problem, params, pop, idx, rng):
+def vary(problem: Problem, params: EvolutionParams, pop: Population, idx: np.ndarray,
+         rng: np.random.Generator) -> tuple[Population, np.ndarray | None, np.ndarray]:
     """(children, unchanged or None, ops) of the parents pop[idx] by `evolution.variation`:
     "or", each child by one operator (`draw_ops`); "and" (DEAP's varAnd), pairs cross with
     probability `crossover`, then every child mutates with probability `mutation`. `ops`:
@@ -249,7 +262,8 @@ def vary(problem, params, pop, idx, rng):
     return kids, same, np.where(mut == OP_MUTATE, OP_MUTATE, cross).astype(np.int8)
 
 
-def _vary(problem, params, pop, idx, ops, rng):
+def _vary(problem: Problem, params: EvolutionParams, pop: Population, idx: np.ndarray,
+          ops: np.ndarray, rng: np.random.Generator) -> tuple[Population, np.ndarray | None]:
     """Children of pop[idx] by ops, and which came out identical to their parent (or None)."""
     space = problem.space
     user = np.zeros(len(ops), bool)
@@ -269,7 +283,10 @@ def _vary(problem, params, pop, idx, ops, rng):
     return _vary_user(problem, params, pop, idx, ops, user, kids, unchanged, rng)
 
 
-def _vary_user(problem, params, pop, idx, ops, user, kids, unchanged, rng):
+def _vary_user(problem: Problem, params: EvolutionParams, pop: Population, idx: np.ndarray,
+               ops: np.ndarray, user: np.ndarray, kids: Population,
+               unchanged: np.ndarray | None, rng: np.random.Generator
+               ) -> tuple[Population, np.ndarray | None]:
     """Replace the children that a user's own operator makes, in order of their position (a
     crossover pair, then a mutant, ...; an unpaired crossover stays the copy it is)."""
     space = problem.space
@@ -307,14 +324,14 @@ def _vary_user(problem, params, pop, idx, ops, user, kids, unchanged, rng):
     return merged, unchanged
 
 
-def _genome_in(space, pop, i: int):
+def _genome_in(space: GenomeSpace, pop: Population, i: int) -> Any:
     obj = space.to_json(pop, i)
     if isinstance(obj, list):  # a vector genome: a float64 array
         return np.asarray(obj, np.float64)
     return obj
 
 
-def _genome_out(space, obj, key: str, path: str):
+def _genome_out(space: GenomeSpace, obj: Any, key: str, path: str) -> Population:
     if isinstance(obj, np.ndarray):
         obj = obj.tolist()
     try:
@@ -327,7 +344,8 @@ def _genome_out(space, obj, key: str, path: str):
 
 
 # -- tell ----------------------------------------------------------------------------------------
-def clean_scores(problem: Problem, params: EvolutionParams, asked, fitness, success):
+def clean_scores(problem: Problem, params: EvolutionParams, asked: Asked, fitness: ArrayLike,
+                 success: ArrayLike | None) -> tuple[np.ndarray, np.ndarray, int]:
     """(fit, ok, n_bad): the task's outcome for `asked.pop`, shapes checked, NaN and +-inf
     handled by `evolution.non_finite` ("worst": stored as missing, ranked below every score;
     "error": an EvaluationError naming the genome). Every strategy's tell starts here."""
@@ -347,8 +365,9 @@ def clean_scores(problem: Problem, params: EvolutionParams, asked, fitness, succ
     return fit, ok, n_bad
 
 
-def tell(problem: Problem, params: EvolutionParams, asked: Asked, fitness, success=None,
-         extra: dict | None = None):
+def tell(problem: Problem, params: EvolutionParams, asked: Asked, fitness: ArrayLike,
+         success: ArrayLike | None = None, extra: dict[str, np.ndarray] | None = None
+         ) -> tuple[RunState, Record]:
     """The scores of `asked.pop` -> (the new state, the generation's record)."""
     maximize = direction(problem, params)
     space = problem.space
@@ -359,6 +378,7 @@ def tell(problem: Problem, params: EvolutionParams, asked: Asked, fitness, succe
     if extra and absorb is not None:  # by-products of evaluation a space keeps (GP marks)
         absorb(kids, asked.todo, extra)
     if asked.todo is not None:
+        assert asked.known_fit is not None and asked.known_ok is not None  # (ask: with todo)
         full_fit, full_ok = asked.known_fit.copy(), asked.known_ok.copy()
         full_fit[asked.todo], full_ok[asked.todo] = fit, ok
         fit, ok = full_fit, full_ok
@@ -369,11 +389,14 @@ def tell(problem: Problem, params: EvolutionParams, asked: Asked, fitness, succe
     pop = kids
     if prev is not None and params.replacement != "generational":
         pop, fit, ok = _replace(space, params, prev, kids, fit, ok, maximize)
+    assert asked.rng is not None  # (start and ask give it)
     return _after_eval(problem, params, pop, fit, ok, asked.generation, evaluations, prev,
                        asked.rng, maximize, n_bad)
 
 
-def _replace(space, params, prev: RunState, kids, fit, ok, maximize: bool):
+def _replace(space: GenomeSpace, params: EvolutionParams, prev: RunState, kids: Population,
+             fit: np.ndarray, ok: np.ndarray, maximize: bool
+             ) -> tuple[Population, np.ndarray, np.ndarray]:
     """Survivors of (mu + lambda), (mu, lambda) or steady-state replacement."""
     from evorobo.evolve.selection import rank_key
 
@@ -395,26 +418,29 @@ def _replace(space, params, prev: RunState, kids, fit, ok, maximize: bool):
 
 
 # -- ask + evaluate + tell ------------------------------------------------------------------------
-def init(problem: Problem, params: EvolutionParams, rng: np.random.Generator, chunks=None):
+def init(problem: Problem, params: EvolutionParams, rng: np.random.Generator,
+         chunks: ChunkMap | None = None) -> tuple[RunState, Record]:
     """Generation 0 in one call: start, evaluate and tell. Returns (state, record)."""
     asked = start(problem, params, rng)
     return tell(problem, params, asked, *evaluate_asked(problem, asked, chunks))
 
 
-def step(problem: Problem, params: EvolutionParams, state: RunState, chunks=None):
+def step(problem: Problem, params: EvolutionParams, state: RunState,
+         chunks: ChunkMap | None = None) -> tuple[RunState, Record]:
     """One generation in one call: ask, evaluate and tell. Returns (state, record)."""
     asked = ask(problem, params, state)
     return tell(problem, params, asked, *evaluate_asked(problem, asked, chunks))
 
 
-def evaluate_asked(problem: Problem, asked: Asked, chunks=None):
+def evaluate_asked(problem: Problem, asked: Asked, chunks: ChunkMap | None = None) -> Scores:
     """(fitness, success, extra) of an asked generation (nothing to score: empty arrays)."""
     if len(asked) == 0:
         return np.zeros(0), np.zeros(0, bool), {}
     return evaluate(problem, asked.pop, asked.generation, asked.seed, chunks)
 
 
-def final_summary(problem: Problem, params: EvolutionParams, state: RunState) -> dict:
+def final_summary(problem: Problem, params: EvolutionParams, state: RunState
+                  ) -> dict[str, Any]:
     """A finished (or stopped) run's result: best ever, first success, generations, evaluations and
     the `top_k` best of the last population."""
     maximize = direction(problem, params)
@@ -434,7 +460,8 @@ def final_summary(problem: Problem, params: EvolutionParams, state: RunState) ->
 
 
 # -- checkpoints ----------------------------------------------------------------------------------
-def to_checkpoint(problem: Problem, state: RunState, version: int | None = None) -> dict:
+def to_checkpoint(problem: Problem, state: RunState, version: int | None = None
+                  ) -> dict[str, Any]:
     """A run's state as {"meta": JSON, "arrays": numpy arrays} (the population, scores and the
     Generator's state; no pickle). `version`: the checkpoint version it carries (default
     `CHECKPOINT_VERSION`; the GA strategy class passes its own `VERSION`)."""
@@ -460,7 +487,8 @@ def to_checkpoint(problem: Problem, state: RunState, version: int | None = None)
     return {"meta": meta, "arrays": arrays}
 
 
-def from_checkpoint(problem: Problem, checkpoint: dict, version: int | None = None) -> RunState:
+def from_checkpoint(problem: Problem, checkpoint: dict[str, Any], version: int | None = None
+                    ) -> RunState:
     """The `RunState` of a checkpoint made by `to_checkpoint`; another version than `version`
     (default `CHECKPOINT_VERSION`) is a `UserError`."""
     version = CHECKPOINT_VERSION if version is None else version

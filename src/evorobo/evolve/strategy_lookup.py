@@ -25,10 +25,15 @@ and the report by providing them:
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 from evorobo.evolve.strategies.registry import STRATEGIES  # noqa: F401  (name -> class)
 
+if TYPE_CHECKING:
+    from evorobo.evolve.strategies.base import Strategy
 
-def get(name: str, config: dict | None = None):
+
+def get(name: str, config: dict[str, Any] | None = None) -> Strategy:
     """The strategy object `evolution.strategy = name` runs with (made from the resolved
     `config`; without one, only a strategy that has no `[strategy]` keys, such as "ga")."""
     from evorobo.evolve.strategies import registry

@@ -39,6 +39,8 @@ if TYPE_CHECKING:
     from evorobo.evolve.problem import Problem
     from evorobo.evolve.strategies.base import Strategy
 
+    NAMES: tuple[str, ...]  # (module `__getattr__` below: the names at the time of asking)
+
 _S = TypeVar("_S", bound="Strategy")
 
 # name -> the Strategy subclass, or "module:Class" (imported on first use, then the class).
