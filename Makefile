@@ -33,6 +33,7 @@ demo: install
 
 test: install browser
 	$(BIN)/ruff check src tests tools examples
+	$(BIN)/mypy  # the engine's public API, fully annotated (pyproject.toml [tool.mypy])
 	$(BIN)/python -m pytest -q -p no:cacheprovider
 
 # The check to run before `make lock`: a fresh venv with the newest versions pyproject allows,
@@ -45,6 +46,7 @@ test-latest: browser
 	$(LATEST)/bin/python -m pip install --quiet --upgrade pip setuptools
 	$(LATEST)/bin/python -m pip install --quiet --upgrade -e ".[test]"
 	$(LATEST)/bin/ruff check src tests tools examples
+	$(LATEST)/bin/mypy
 	$(LATEST)/bin/python -m pytest -q -p no:cacheprovider
 	$(LATEST)/bin/python tools/lockcheck.py $(LOCK) --extras test --diff
 	cp $(LATEST)/.started $(LATEST)/.passed
@@ -78,6 +80,7 @@ docs: install
 
 lint: install
 	$(BIN)/ruff check src tests tools examples
+	$(BIN)/mypy
 
 clean:
-	rm -rf $(VENV) $(LATEST) $(LOCKVENV) build dist site results report .pytest_cache .ruff_cache
+	rm -rf $(VENV) $(LATEST) $(LOCKVENV) build dist site results report .pytest_cache .ruff_cache .mypy_cache
