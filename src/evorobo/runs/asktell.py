@@ -31,14 +31,24 @@ called); `task.kind = "external"` is a task without one.
 
 from __future__ import annotations
 
+import os
 import sys
 import time
+from collections.abc import Iterable, Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Self
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from evorobo.errors import UserError
 from evorobo.options import STANDARD_DB
+
+if TYPE_CHECKING:
+    from evorobo.evolve.callbacks import Callback, RunInfo
+    from evorobo.evolve.loop import Asked
+    from evorobo.evolve.problem import Problem
+    from evorobo.runs.store import Store
 
 SEGMENT_GENERATIONS = 10  # at most this many told generations between commits
 COMMIT_SECONDS = 1.0  # and at most this long: a generation that takes longer is stored at once
@@ -47,7 +57,7 @@ COMMIT_SECONDS = 1.0  # and at most this long: a generation that takes longer is
 class Batch:
     """One generation's genomes that need a score (see the module docstring)."""
 
-    def __init__(self, problem, asked):
+    def __init__(self, problem: Problem, asked: Asked) -> None:
         self._problem, self._asked = problem, asked
         self.generation: int = asked.generation
         self.seed: int = int(asked.seed)
@@ -63,11 +73,11 @@ class Batch:
     def __len__(self) -> int:
         return len(self.genomes)
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[Any]:
         return iter(self.genomes)
 
 
-def _view(obj):
+def _view(obj: Any) -> Any:
     if isinstance(obj, list) and all(isinstance(v, float | int) for v in obj):
         a = np.asarray(obj, np.float64)
         a.flags.writeable = False
@@ -85,6 +95,8 @@ class AskTellRun:
         self._owner, self.index = owner, index
         self._loop = loop = strategy_lookup.get(owner.params.strategy, owner.config)
         problem, params = owner.problem, owner.params
+        self.state: Any  # the strategy's run state (None before the first tell)
+        self._asked: Asked | None
         if checkpoint is None:
             self.state = None
             self._asked = loop.start(problem, params, run_rng(owner.config["experiment"]["seed"],
@@ -122,7 +134,8 @@ class AskTellRun:
         self._given = True
         return Batch(self._owner.problem, self._asked)
 
-    def tell(self, fitness, success=None, **measures) -> dict:
+    def tell(self, fitness: ArrayLike, success: ArrayLike | None = None,
+             **measures: ArrayLike) -> dict[str, Any]:
         """The scores of the last batch asked -> the generation's record (best, mean, ...).
         `measures`: other numbers per genome a strategy asks for by name (MAP-Elites
         descriptors, NSGA-II objectives), e.g. `tell(scores, states=counts)`."""
@@ -159,7 +172,7 @@ class AskTellRun:
             cbs.run_ended(self._owner.callbacks, self._info(state))
         return record
 
-    def _info(self, state):
+    def _info(self, state: Any) -> RunInfo:
         from evorobo.evolve import callbacks as cbs
 
         o = self._owner
@@ -167,7 +180,7 @@ class AskTellRun:
                            int(state.evaluations), cbs.better(None, state.best_fitness,
                                                               o.maximize), o.maximize)
 
-    def _callbacks(self, state, record):
+    def _callbacks(self, state: Any, record: dict[str, Any]) -> Exception | None:
         """Call the experiment's callbacks for the generation just told (a `Stop` ends the
         run there); their error, or None."""
         if not self._owner.callbacks:
@@ -190,6 +203,7 @@ class AskTellRun:
         from evorobo.evolve.run_contract import segment_result
 
         o = self._owner
+        assert o.store is not None  # (open: the runs commit before the store closes)
         result = segment_result(o.problem, o.params, self.state, self._records, self._loop)
         t, c = self._clock
         wall, cpu = time.perf_counter() - t, time.process_time() - c
@@ -200,12 +214,12 @@ class AskTellRun:
         self._records = []
         self._clock = (time.perf_counter(), time.process_time())
 
-    def _check_open(self):
+    def _check_open(self) -> None:
         if self._closed or self._owner.store is None:
             raise UserError(f"run {self.index}: the experiment is closed")
 
 
-def success_flags(success, n: int) -> np.ndarray:
+def success_flags(success: ArrayLike, n: int) -> np.ndarray:
     """`tell(success=...)` as bool[n]: True/False (Python's or NumPy's) or the integers 0 and 1,
     one a genome; anything else (the text "False", 0.5, None) is a one-line error, since
     `bool()` would count it a success."""
@@ -240,9 +254,10 @@ class AskTell:
     `close()` is called by `close`.
     """
 
-    def __init__(self, config: dict, db=STANDARD_DB, segment: int = SEGMENT_GENERATIONS,
-                 lease_seconds: float | None = None, allow_changed_code: bool = False,
-                 commit_seconds: float = COMMIT_SECONDS, callbacks=None):
+    def __init__(self, config: dict[str, Any], db: str | os.PathLike[str] = STANDARD_DB,
+                 segment: int = SEGMENT_GENERATIONS, lease_seconds: float | None = None,
+                 allow_changed_code: bool = False, commit_seconds: float = COMMIT_SECONDS,
+                 callbacks: Iterable[Callback] | None = None) -> None:
         from evorobo.evolve import callbacks as cbs
         from evorobo.evolve.run_contract import evolution_params
         from evorobo.runs import batch, provenance
@@ -272,7 +287,7 @@ class AskTell:
         self.lease_seconds = batch.LEASE_SECONDS if lease_seconds is None else lease_seconds
         self.db = Path(db)
         existed = self.db.exists()
-        self.store = Store(self.db, create=True)
+        self.store: Store | None = Store(self.db, create=True)
         try:
             if existed:
                 self.store.check_integrity()
@@ -306,7 +321,7 @@ class AskTell:
         self._open.append(run)
         return run
 
-    def runs(self):
+    def runs(self) -> Iterator[AskTellRun]:
         """Each unfinished run in turn; a run left unfinished is committed before the next."""
         while True:
             run = self.next_run()
@@ -340,8 +355,8 @@ class AskTell:
 
                     cbs.close(self.callbacks)
 
-    def __enter__(self):
+    def __enter__(self) -> Self:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.close()

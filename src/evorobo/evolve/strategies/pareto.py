@@ -6,16 +6,17 @@ float64[n, m] array; NaN counts as the worst value (+inf).
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 
-def _clean(f) -> np.ndarray:
+def _clean(f: ArrayLike) -> np.ndarray:
     f = np.asarray(f, np.float64)
     if f.ndim != 2:
         raise ValueError("objectives must be a 2-D array [points, objectives]")
     return np.where(np.isnan(f), np.inf, f)
 
 
-def dominates(a, b) -> np.ndarray:
+def dominates(a: ArrayLike, b: ArrayLike) -> np.ndarray:
     """a[i] dominates b[j] (no worse in every objective, better in one): bool[len(a), len(b)]."""
     a, b = _clean(a), _clean(b)
     le = np.all(a[:, None, :] <= b[None, :, :], axis=2)
@@ -23,7 +24,7 @@ def dominates(a, b) -> np.ndarray:
     return le & lt
 
 
-def non_dominated_fronts(f) -> list[np.ndarray]:
+def non_dominated_fronts(f: ArrayLike) -> list[np.ndarray]:
     """The fronts, best first: index arrays (ascending) into the points."""
     f = _clean(f)
     n = len(f)
@@ -41,7 +42,7 @@ def non_dominated_fronts(f) -> list[np.ndarray]:
     return fronts
 
 
-def ranks(f) -> np.ndarray:
+def ranks(f: np.ndarray) -> np.ndarray:
     """Each point's front (0: non-dominated)."""
     out = np.zeros(len(f), np.int64)
     for r, front in enumerate(non_dominated_fronts(f)):
@@ -49,7 +50,7 @@ def ranks(f) -> np.ndarray:
     return out
 
 
-def crowding_distance(f) -> np.ndarray:
+def crowding_distance(f: ArrayLike) -> np.ndarray:
     """Deb's crowding distance of the points of one front: per objective, the points sorted
     (ties by index), the two ends infinite, the others the gap between their neighbours over the
     objective's range; an objective with no range adds nothing."""
@@ -71,7 +72,7 @@ def crowding_distance(f) -> np.ndarray:
     return dist
 
 
-def survivors(f, n: int) -> np.ndarray:
+def survivors(f: ArrayLike, n: int) -> np.ndarray:
     """NSGA-II's environmental selection: the best `n` points, whole fronts first, the last front
     cut by crowding distance (largest first; ties to the earlier). Indices ascending."""
     chosen: list[np.ndarray] = []
@@ -90,7 +91,7 @@ def survivors(f, n: int) -> np.ndarray:
     return np.sort(np.concatenate(chosen)) if chosen else np.zeros(0, np.int64)
 
 
-def hypervolume(f, reference) -> float:
+def hypervolume(f: ArrayLike, reference: ArrayLike) -> float:
     """The exact volume dominated by the points and bounded by `reference` (points that are
     not better than the reference in every objective add nothing). Two objectives: a sweep;
     more: slicing along the last objective (exponential in m, fine for small fronts)."""
