@@ -92,7 +92,7 @@ class Asked:
     todo: np.ndarray | None = None  # positions of pop's genomes in offspring; None: all
     known_fit: np.ndarray | None = None  # the others' scores (from their parents)
     known_ok: np.ndarray | None = None
-    parent: RunState | None = None
+    parent: Any = None  # the state asked from: a RunState (a strategy: its own state)
     rng: np.random.Generator | None = field(default=None, repr=False)
     inferred: int = 0  # children scored as their parent by inference (counted as evaluations)
 

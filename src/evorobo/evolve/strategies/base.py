@@ -261,7 +261,7 @@ class Strategy:
     def ask(self, problem: Problem, params: EvolutionParams, state: State) -> Asked:
         raise NotImplementedError
 
-    def tell(self, problem: Problem, params: EvolutionParams, asked: Asked, fitness: Any,
+    def tell(self, problem: Problem, params: EvolutionParams, asked: Any, fitness: Any,
              success: Any = None, extra: dict[str, np.ndarray] | None = None
              ) -> tuple[State, Record]:
         raise NotImplementedError

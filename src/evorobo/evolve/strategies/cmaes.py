@@ -35,9 +35,10 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from evorobo.config import param
 from evorobo.errors import UserError
@@ -53,6 +54,11 @@ from evorobo.evolve.strategies.base import (
     library,
 )
 from evorobo.genomes.rand import draw_seed
+
+if TYPE_CHECKING:
+    from evorobo.evolve.params import EvolutionParams
+    from evorobo.evolve.problem import Problem
+    from evorobo.evolve.strategies.base import Record, StrategyState
 
 # Options evorobo sets itself (they carry the bounds, the population, the random stream and
 # keep pycma quiet); a config may not override them.
@@ -303,7 +309,7 @@ class CMAES(Replayed):
             bool(s.get("bipop")) or int(s.get("incpopsize") or 1) != 1)
 
     # -- checks ---------------------------------------------------------------------------------
-    def check(self, problem, params) -> None:
+    def check(self, problem: Problem, params: EvolutionParams) -> None:
         space = problem.space
         if not (hasattr(space, "low") and hasattr(space, "high") and hasattr(space, "dim")):
             raise UserError(f"evolution.strategy: \"cmaes\" evolves real vectors; this task's "
@@ -340,13 +346,15 @@ class CMAES(Replayed):
         return handle.obj
 
     # -- ask and tell ----------------------------------------------------------------------------
-    def start(self, problem, params, rng):
+    def start(self, problem: Problem, params: EvolutionParams,
+              rng: np.random.Generator) -> StrategyAsked:
         seed = int(rng.integers(1, 2**31))
         runner = self._new_runner(problem, params, seed)
         data = {"seed": seed, "x0s": [], "told": [], "handle": Handle(runner)}
         return self._asked(problem, 0, runner, data, rng, None)
 
-    def ask(self, problem, params, state):
+    def ask(self, problem: Problem, params: EvolutionParams,
+            state: StrategyState) -> StrategyAsked:
         if state.finished:
             raise ValueError("the run is finished")
         d = state.data
@@ -371,7 +379,9 @@ class CMAES(Replayed):
         return StrategyAsked(generation, pop, draw_seed(rng), offspring=pop, parent=parent,
                              rng=rng, data=data)
 
-    def tell(self, problem, params, asked, fitness, success=None, extra=None):
+    def tell(self, problem: Problem, params: EvolutionParams, asked: StrategyAsked,
+             fitness: ArrayLike, success: ArrayLike | None = None,
+             extra: dict[str, np.ndarray] | None = None) -> tuple[StrategyState, Record]:
         fit, ok, n_bad = clean_scores(problem, params, asked, fitness, success)
         maximize = direction(problem, params)
         told = np.where(np.isnan(fit), np.inf, -fit if maximize else fit)
@@ -393,7 +403,7 @@ class CMAES(Replayed):
         flat = np.concatenate(d["told"]) if d["told"] else np.zeros(0)
         return [np.array([d["seed"]]), np.array(d["x0s"]), counts, flat]
 
-    def to_checkpoint(self, problem, state) -> dict:
+    def to_checkpoint(self, problem: Problem, state: StrategyState) -> dict[str, Any]:
         cma = library("cma", "cmaes", "CMA-ES")
         d = state.data
         meta, arrays = self._checkpoint(problem, state)

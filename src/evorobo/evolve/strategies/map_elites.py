@@ -38,8 +38,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from evorobo.config import param
 from evorobo.errors import UserError
@@ -62,6 +64,11 @@ from evorobo.evolve.strategies.base import (
     measure_values,
 )
 from evorobo.genomes.rand import draw_seed
+
+if TYPE_CHECKING:
+    from evorobo.evolve.params import EvolutionParams
+    from evorobo.evolve.problem import Problem
+    from evorobo.evolve.strategies.base import Record, StrategyState
 
 EMITTERS = ("auto", "genome", "gaussian", "iso-line", "cma-me", "cma-mae")
 LIBRARY = ("gaussian", "iso-line", "cma-me", "cma-mae")
@@ -213,7 +220,7 @@ class MapElites(Replayed):
             return 0.0
         return float(self.cfg.qd_worst) if maximize else -float(self.cfg.qd_worst)
 
-    def check(self, problem, params) -> None:
+    def check(self, problem: Problem, params: EvolutionParams) -> None:
         library("ribs", "qd", "MAP-Elites")
         e = self.emitter(problem)
         if e in LIBRARY and not self._vector(problem):
@@ -312,7 +319,8 @@ class MapElites(Replayed):
         return np.where(keep, obj, 0.0), np.where(np.isfinite(d), d, lo), keep, int(lost.sum())
 
     # -- ask and tell ---------------------------------------------------------------------------
-    def start(self, problem, params, rng):
+    def start(self, problem: Problem, params: EvolutionParams,
+              rng: np.random.Generator) -> StrategyAsked:
         e = self.emitter(problem)
         seed = int(rng.integers(1, 2**31))
         if e == "genome":
@@ -328,7 +336,8 @@ class MapElites(Replayed):
         data["handle"] = Handle(self._scheduler(problem, params, data))
         return self._ask_library(problem, 0, data, rng, None)
 
-    def ask(self, problem, params, state):
+    def ask(self, problem: Problem, params: EvolutionParams,
+            state: StrategyState) -> StrategyAsked:
         if state.finished:
             raise ValueError("the run is finished")
         if state.data["kind"] == "genome":
@@ -361,7 +370,9 @@ class MapElites(Replayed):
         return StrategyAsked(generation, pop, draw_seed(rng), offspring=pop, parent=parent,
                              rng=rng, data=data)
 
-    def tell(self, problem, params, asked, fitness, success=None, extra=None):
+    def tell(self, problem: Problem, params: EvolutionParams, asked: StrategyAsked,
+             fitness: ArrayLike, success: ArrayLike | None = None,
+             extra: dict[str, np.ndarray] | None = None) -> tuple[StrategyState, Record]:
         fit, ok, n_bad = clean_scores(problem, params, asked, fitness, success)
         obj, desc, keep, lost = self.place(problem, params, asked.pop, fit, extra,
                                            asked.generation)
@@ -482,7 +493,8 @@ class MapElites(Replayed):
                 np.asarray(el["index"][order], np.int64),
                 np.asarray(el["generation"][order], np.int64))
 
-    def store_rows(self, problem, params, state) -> dict:
+    def store_rows(self, problem: Problem, params: EvolutionParams, state: StrategyState
+                   ) -> dict[str, Any]:
         pop, fit, desc, cells, gens = self.elites(problem, params, state)
         archive = self._archive_of(state.data)
         grid = archive.int_to_grid_index(cells) if len(cells) else np.zeros((0, 0), int)
@@ -495,7 +507,8 @@ class MapElites(Replayed):
                             "bins": list(self.cfg.bins), "low": lo.tolist(), "high": hi.tolist(),
                             "rows": rows}}
 
-    def final_summary(self, problem, params, state) -> dict:
+    def final_summary(self, problem: Problem, params: EvolutionParams, state: StrategyState
+                      ) -> dict[str, Any]:
         out = super().final_summary(problem, params, state)
         pop, fit, *_ = self.elites(problem, params, state)
         from evorobo.evolve.selection import elite_indices
@@ -509,7 +522,7 @@ class MapElites(Replayed):
     def _history(self, d: dict) -> list:
         return [np.array([d["seed"]]), d["init"], *d["told"]]
 
-    def to_checkpoint(self, problem, state) -> dict:
+    def to_checkpoint(self, problem: Problem, state: StrategyState) -> dict[str, Any]:
         ribs = library("ribs", "qd", "MAP-Elites")
         d = state.data
         meta, arrays = self._checkpoint(problem, state)
@@ -528,7 +541,7 @@ class MapElites(Replayed):
             self._put_told(d, arrays, np.zeros((0, 1 + len(self.cfg.descriptors))))
         return {"meta": meta, "arrays": arrays}
 
-    def from_checkpoint(self, problem, checkpoint):
+    def from_checkpoint(self, problem: Problem, checkpoint: dict[str, Any]) -> StrategyState:
         ribs = library("ribs", "qd", "MAP-Elites")
         state = self._restored(problem, checkpoint)
         meta, arrays = checkpoint["meta"], checkpoint["arrays"]

@@ -23,8 +23,10 @@ dozen dependencies, compiled ones among them, for these few lines.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from evorobo.config import param
 from evorobo.errors import UserError
@@ -39,6 +41,11 @@ from evorobo.evolve.strategies.base import (
     measure_values,
 )
 from evorobo.genomes.rand import draw_seed
+
+if TYPE_CHECKING:
+    from evorobo.evolve.params import EvolutionParams
+    from evorobo.evolve.problem import Problem
+    from evorobo.evolve.strategies.base import Record, StrategyState
 
 SENSES = ("max", "min")
 
@@ -108,16 +115,18 @@ class NSGA2(Strategy):
         """-1 for a maximised objective, +1 for a minimised one (pareto minimises)."""
         return np.array([-1.0 if s == "max" else 1.0 for s in self.cfg.senses])
 
-    def check(self, problem, params) -> None:
+    def check(self, problem: Problem, params: EvolutionParams) -> None:
         if params.population < 2:
             raise UserError("evolution.population: NSGA-II needs at least 2")
 
     # -- ask and tell ---------------------------------------------------------------------------
-    def start(self, problem, params, rng):
+    def start(self, problem: Problem, params: EvolutionParams,
+              rng: np.random.Generator) -> StrategyAsked:
         pop = problem.space.init_population(params.population, rng)
         return StrategyAsked(0, pop, draw_seed(rng), offspring=pop, rng=rng)
 
-    def ask(self, problem, params, state):
+    def ask(self, problem: Problem, params: EvolutionParams,
+            state: StrategyState) -> StrategyAsked:
         from evorobo.evolve.loop import vary
 
         if state.finished:
@@ -132,7 +141,8 @@ class NSGA2(Strategy):
         return StrategyAsked(state.generation + 1, kids, draw_seed(rng), offspring=kids,
                              parent=state, rng=rng)
 
-    def objectives(self, problem, params, pop, fit, extra, generation) -> np.ndarray:
+    def objectives(self, problem: Problem, params: EvolutionParams, pop: Any, fit: np.ndarray,
+                   extra: dict[str, np.ndarray] | None, generation: int) -> np.ndarray:
         names = self.cfg.objectives
         other = [o for o in names if o != "fitness"]
         vals = measure_values(problem, pop, extra, other, "strategy.objectives", generation)
@@ -145,7 +155,9 @@ class NSGA2(Strategy):
                 j += 1
         return np.stack(cols, axis=1)
 
-    def tell(self, problem, params, asked, fitness, success=None, extra=None):
+    def tell(self, problem: Problem, params: EvolutionParams, asked: StrategyAsked,
+             fitness: ArrayLike, success: ArrayLike | None = None,
+             extra: dict[str, np.ndarray] | None = None) -> tuple[StrategyState, Record]:
         fit, ok, n_bad = clean_scores(problem, params, asked, fitness, success)
         obj = self.objectives(problem, params, asked.pop, fit, extra, asked.generation)
         prev = asked.parent
@@ -165,10 +177,12 @@ class NSGA2(Strategy):
             ref = prev.data["reference"]
         data, metrics = self._front_data(pobj, sign, ref)
         evaluations = (prev.evaluations if prev is not None else 0) + len(fit)
+        assert asked.rng is not None  # (start and ask give it)
         return advance(problem, params, prev, pop, pfit, pok, asked.generation, evaluations,
                        asked.rng, n_bad, data=data, metrics=metrics)
 
-    def _front_data(self, obj, sign, ref):
+    def _front_data(self, obj: np.ndarray, sign: np.ndarray, ref: np.ndarray
+                    ) -> tuple[dict[str, np.ndarray], dict[str, float]]:
         g = obj * sign
         rank = pareto.ranks(g)
         crowd = np.zeros(len(g))
@@ -187,25 +201,27 @@ class NSGA2(Strategy):
         return data, metrics
 
     # -- what the store keeps ------------------------------------------------------------------
-    def store_rows(self, problem, params, state) -> dict:
-        d = state.data
+    def store_rows(self, problem: Problem, params: EvolutionParams, state: StrategyState
+                   ) -> dict[str, Any]:
+        d, fit = state.data, state.fitness
+        assert fit is not None  # (a told state)
         first = np.flatnonzero(d["rank"] == 0)
         first = first[np.lexsort((first, d["objectives"][first, 0]))]
         rows = [{"objectives": [_num(v) for v in d["objectives"][i]],
-                 "fitness": _num(state.fitness[i]),
+                 "fitness": _num(fit[i]),
                  "genome": problem.space.to_json(state.pop, int(i)),
                  "text": problem.genome_text(state.pop, int(i))} for i in first]
         return {"front": {"objectives": list(self.cfg.objectives), "rows": rows,
                           "reference": [_num(v) for v in d["reference"] * self.signs]}}
 
     # -- checkpoints ----------------------------------------------------------------------------
-    def to_checkpoint(self, problem, state) -> dict:
+    def to_checkpoint(self, problem: Problem, state: StrategyState) -> dict[str, Any]:
         meta, arrays = self._checkpoint(problem, state)
         arrays["objectives"] = state.data["objectives"].copy()
         arrays["reference"] = np.asarray(state.data["reference"], np.float64)
         return {"meta": meta, "arrays": arrays}
 
-    def from_checkpoint(self, problem, checkpoint):
+    def from_checkpoint(self, problem: Problem, checkpoint: dict[str, Any]) -> StrategyState:
         state = self._restored(problem, checkpoint)
         arrays = checkpoint["arrays"]
         obj = np.asarray(arrays["objectives"], np.float64)
@@ -223,6 +239,6 @@ def _worst(g: np.ndarray) -> np.ndarray:
     return out
 
 
-def _num(v):
+def _num(v: float) -> float | None:
     v = float(v)
     return None if not np.isfinite(v) else v
