@@ -34,7 +34,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from types import ModuleType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -59,6 +61,7 @@ if TYPE_CHECKING:
     from evorobo.evolve.params import EvolutionParams
     from evorobo.evolve.problem import Problem
     from evorobo.evolve.strategies.base import Record, StrategyState
+    from evorobo.genomes.vector_space import VectorSpace
 
 # Options evorobo sets itself (they carry the bounds, the population, the random stream and
 # keep pycma quiet); a config may not override them.
@@ -100,7 +103,8 @@ class CMAESConfig:
                                 "CMA_diagonal = True), linear cost in the genes, for many genes")
 
     @staticmethod
-    def adjust(evo, raw_evolution: dict, genome_kind: str, genome):
+    def adjust(evo: EvolutionParams, raw_evolution: dict[str, Any], genome_kind: str,
+               genome: Any) -> EvolutionParams:
         """pycma's default population when the config gives none; a genome kind that is not
         real vectors refused."""
         if genome_kind in ("gp", "fsm"):
@@ -140,7 +144,8 @@ def default_population(length: int) -> int:
     return 4 + int(3 * math.log(length))
 
 
-def pycma_options(cfg: CMAESConfig, low, high, popsize: int) -> dict:
+def pycma_options(cfg: CMAESConfig, low: np.ndarray, high: np.ndarray, popsize: int
+                  ) -> dict[str, Any]:
     """The options evorobo gives `cma.CMAEvolutionStrategy` (and `cma.fmin`, for the same run),
     without `seed` and `randn`."""
     low, high = np.asarray(low, float), np.asarray(high, float)
@@ -154,7 +159,8 @@ def pycma_options(cfg: CMAESConfig, low, high, popsize: int) -> dict:
     return opts
 
 
-def check_options(cma, cfg: CMAESConfig, low, high, popsize: int) -> None:
+def check_options(cma: ModuleType, cfg: CMAESConfig, low: np.ndarray, high: np.ndarray,
+                  popsize: int) -> None:
     """Try `strategy.options` on pycma before anything runs: one generation of a stand-in
     objective, with the run's bounds and population. An option whose value pycma cannot use (it
     raises, or warns) is a one-line UserError naming it; nothing is stored before."""
@@ -201,8 +207,8 @@ class _Runner:
     one RandomState. `ask(x0_source)` starts a restart when one is due; `tell(X, f)` returns
     whether the run is over (no restart left)."""
 
-    def __init__(self, cma, seed: int, sigma0: float, options: dict, restarts: int,
-                 bipop: bool, incpopsize: int):
+    def __init__(self, cma: ModuleType, seed: int, sigma0: float, options: dict[str, Any],
+                 restarts: int, bipop: bool, incpopsize: int) -> None:
         from cma import options_parameters
 
         self.cma, self.seed, self.sigma0 = cma, int(seed), float(sigma0)
@@ -212,17 +218,18 @@ class _Runner:
         self.restarts = options_parameters.amend_restarts_parameter(int(restarts))
         self.bipop, self.incpopsize = bool(bipop), int(incpopsize)
         self.irun = self.runs_with_small = 0
-        self.small_i: list = []
-        self.large_i: list = []
-        self.popsize0 = self.maxiter0 = None
+        self.small_i: list[int] = []
+        self.large_i: list[int] = []
+        self.popsize0: Any = None
+        self.maxiter0: Any = None
         self.base_evals = 0
         self.poptype = "small"
-        self.es = None
+        self.es: Any = None  # pycma's CMAEvolutionStrategy, once started
         self.due = True  # a (re)start is due at the next ask
         self.told = 0  # generations told, over all restarts
-        self.last_x = None
+        self.last_x: Any = None
 
-    def _restart(self, x0) -> None:
+    def _restart(self, x0: ArrayLike) -> None:
         """The top of fmin's restart loop."""
         sigma_factor = 1
         opts = self.opts
@@ -250,13 +257,13 @@ class _Runner:
         self.opts = self.es.opts  # fmin: "processed options, unambiguous"
         self.due = False
 
-    def ask(self, x0_source) -> list:
+    def ask(self, x0_source: Callable[[], np.ndarray]) -> list[np.ndarray]:
         if self.due:
             self._restart(x0_source())
         self.last_x = self.es.ask()
         return self.last_x
 
-    def tell(self, f) -> bool:
+    def tell(self, f: Iterable[float]) -> bool:
         """Tell the last batch's scores (pycma minimises); True when the run is over."""
         es = self.es
         es.tell(self.last_x, [float(v) for v in f])
@@ -321,19 +328,20 @@ class CMAES(Replayed):
             check_options(cma, self.cfg, space.low, space.high, params.population)
 
     # -- the runner ------------------------------------------------------------------------------
-    def _new_runner(self, problem, params, seed: int) -> _Runner:
+    def _new_runner(self, problem: Problem, params: EvolutionParams, seed: int) -> _Runner:
         cma = library("cma", "cmaes", "CMA-ES")
-        space = problem.space
+        space: Any = problem.space  # a VectorSpace (check_config: real vectors only)
         opts = pycma_options(self.cfg, space.low, space.high, params.population)
         return _Runner(cma, seed, self.cfg.sigma, opts, self.cfg.restarts, self.cfg.bipop,
                        self.cfg.incpopsize)
 
-    def _x0(self, space, rng) -> np.ndarray:
+    def _x0(self, space: VectorSpace, rng: np.random.Generator) -> np.ndarray:
         if self.cfg.x0 == "center":
             return (space.low + space.high) / 2
         return space.low + rng.random(space.dim) * (space.high - space.low)
 
-    def _runner(self, problem, params, state) -> _Runner:
+    def _runner(self, problem: Problem, params: EvolutionParams, state: StrategyState
+                ) -> _Runner:
         d = state.data
         handle = d["handle"]
         if handle.obj is None or handle.obj.told != len(d["told"]):
@@ -366,11 +374,12 @@ class CMAES(Replayed):
         data["handle"] = state.data["handle"]
         return self._asked(problem, state.generation + 1, runner, data, state.rng, state)
 
-    def _asked(self, problem, generation, runner, data, rng, parent):
+    def _asked(self, problem: Problem, generation: int, runner: _Runner, data: dict[str, Any],
+               rng: np.random.Generator, parent: StrategyState | None) -> StrategyAsked:
         from evorobo.genomes.vector_space import VecPop
 
-        def x0():
-            x = self._x0(problem.space, rng)
+        def x0() -> np.ndarray:
+            x = self._x0(problem.space, rng)  # type: ignore[arg-type]  # (a VectorSpace)
             data["x0s"].append(x)
             return x
 
@@ -394,6 +403,7 @@ class CMAES(Replayed):
         evaluations = (prev.evaluations if prev is not None else 0) + len(fit)
         metrics = {"sigma": runner.es.sigma, "popsize": len(fit), "restart": restart}
         data["over"] = over
+        assert asked.rng is not None  # (start and ask give it)
         return advance(problem, params, prev, asked.pop, fit, ok, asked.generation,
                        evaluations, asked.rng, n_bad, done=over, data=data, metrics=metrics)
 
@@ -409,11 +419,12 @@ class CMAES(Replayed):
         meta, arrays = self._checkpoint(problem, state)
         meta["cma"] = {"seed": d["seed"], "version": cma.__version__,
                        "over": bool(d.get("over", False))}
-        arrays["x0s"] = np.array(d["x0s"], np.float64).reshape(-1, problem.space.dim)
+        dim = problem.space.dim  # type: ignore[attr-defined]  # (a VectorSpace)
+        arrays["x0s"] = np.array(d["x0s"], np.float64).reshape(-1, dim)
         self._put_told(d, arrays, np.zeros(0))
         return {"meta": meta, "arrays": arrays}
 
-    def from_checkpoint(self, problem, checkpoint) -> object:
+    def from_checkpoint(self, problem: Problem, checkpoint: dict[str, Any]) -> StrategyState:
         cma = library("cma", "cmaes", "CMA-ES")
         state = self._restored(problem, checkpoint)
         meta, arrays = checkpoint["meta"], checkpoint["arrays"]
@@ -428,7 +439,7 @@ class CMAES(Replayed):
         return state
 
 
-def fmin_arguments(config: dict, run_index: int, problem) -> dict:
+def fmin_arguments(config: dict[str, Any], run_index: int, problem: Problem) -> dict[str, Any]:
     """The arguments of `cma.fmin` that give the same run as evorobo's run `run_index` of a
     resolved `config` (with `x0 = "center"`; with "random" the first start point is given and
     fmin restarts from it): `{"x0", "sigma0", "options", "restarts", "bipop", "incpopsize"}`.
@@ -441,7 +452,7 @@ def fmin_arguments(config: dict, run_index: int, problem) -> dict:
     params = evolution_params(config)
     rng = run_rng(config["experiment"]["seed"], run_index)
     seed = int(rng.integers(1, 2**31))
-    space = problem.space
+    space: Any = problem.space  # a VectorSpace (CMA-ES runs real vectors only)
     if cfg.x0 == "center":
         x0 = (space.low + space.high) / 2
     else:
