@@ -69,6 +69,7 @@ if TYPE_CHECKING:
     from evorobo.evolve.params import EvolutionParams
     from evorobo.evolve.problem import Problem
     from evorobo.evolve.strategies.base import Record, StrategyState
+    from evorobo.genomes.space import Population
 
 EMITTERS = ("auto", "genome", "gaussian", "iso-line", "cma-me", "cma-mae")
 LIBRARY = ("gaussian", "iso-line", "cma-me", "cma-mae")
@@ -170,17 +171,17 @@ class MapElites(Replayed):
                         else EvolutionParams())
 
     # -- checks and set-up ----------------------------------------------------------------------
-    def _vector(self, problem) -> bool:
+    def _vector(self, problem: Problem) -> bool:
         s = problem.space
         return hasattr(s, "low") and hasattr(s, "high") and hasattr(s, "dim")
 
-    def emitter(self, problem) -> str:
+    def emitter(self, problem: Problem) -> str:
         e = self.cfg.emitter
         if e == "auto":
             return "gaussian" if self._vector(problem) else "genome"
         return e
 
-    def bounds(self, problem) -> tuple[np.ndarray, np.ndarray]:
+    def bounds(self, problem: Problem) -> tuple[np.ndarray, np.ndarray]:
         cached = getattr(self, "_bounds", None)
         if cached is not None and cached[0] is problem:
             return cached[1]
@@ -188,7 +189,7 @@ class MapElites(Replayed):
         self._bounds = (problem, out)
         return out
 
-    def _find_bounds(self, problem) -> tuple[np.ndarray, np.ndarray]:
+    def _find_bounds(self, problem: Problem) -> tuple[np.ndarray, np.ndarray]:
         cfg = self.cfg
         lo, hi = [], []
         for k, name in enumerate(cfg.descriptors):
@@ -209,7 +210,7 @@ class MapElites(Replayed):
                                 f"wider than the cells)")
         return np.array(lo), np.array(hi)
 
-    def offset(self, problem, params) -> float:
+    def offset(self, problem: Problem, params: EvolutionParams) -> float:
         """pyribs' qd_score_offset (in objective units: the score, negated when minimised)."""
         maximize = direction(problem, params)
         if self.cfg.qd_worst is None:
@@ -238,7 +239,8 @@ class MapElites(Replayed):
         self.bounds(problem)
         self.offset(problem, params)
 
-    def memory_bytes(self, problem, params, genome_bytes: int) -> tuple[int, str, str]:
+    def memory_bytes(self, problem: Problem, params: EvolutionParams, genome_bytes: int
+                     ) -> tuple[int, str, str]:
         """(bytes, what, key) of a run's archive: pyribs allocates every cell of the grid when the
         run starts (solution, objective, descriptors, threshold and generation: 8 bytes each;
         occupancy: 5; tested against pyribs' own arrays), the genome emitter keeps a genome
@@ -246,13 +248,15 @@ class MapElites(Replayed):
         checkpoint copies them."""
         cells = math.prod(int(b) for b in self.cfg.bins)
         genome = self.emitter(problem) == "genome"
-        dim = 1 if genome else int(problem.space.dim)  # the genome emitter stores an id
+        space: Any = problem.space  # (a VectorSpace, but for the genome emitter)
+        dim = 1 if genome else int(space.dim)  # the genome emitter stores an id
         grid = cells * (8 * (dim + len(self.cfg.descriptors) + 3) + 5)
         filled = min(cells, params.population * params.generations) if genome else 0
         what = f"an archive of {cells:,} cells ({' x '.join(map(str, self.cfg.bins))})"
         return 2 * (grid + filled * int(genome_bytes)), what, "strategy.bins"
 
-    def _archive(self, problem, params, solution_dim: int, seed: int, learning: bool = False):
+    def _archive(self, problem: Problem, params: EvolutionParams, solution_dim: int, seed: int,
+                 learning: bool = False) -> Any:
         """pyribs' grid; `learning`: CMA-MAE's, with its learning rate and threshold."""
         from ribs.archives import GridArchive
 
@@ -269,7 +273,9 @@ class MapElites(Replayed):
                            extra_fields={"generation": ((), np.int64)}, **mae)
 
     # -- descriptors and objectives ------------------------------------------------------------
-    def place(self, problem, params, pop, fit, extra, generation):
+    def place(self, problem: Problem, params: EvolutionParams, pop: Population, fit: np.ndarray,
+              extra: dict[str, np.ndarray] | None, generation: int
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
         """(objective, descriptors, keep, lost): pyribs' objective (maximised), the descriptors,
         which genomes may enter (finite score, inside the grid or clipped) and how many with a
         finite score are left out for a NaN or infinite descriptor (an error under
@@ -329,7 +335,7 @@ class MapElites(Replayed):
                     "elites": None, "uids": np.zeros(0, np.int64), "next_uid": 0}
             return StrategyAsked(0, pop, draw_seed(rng), offspring=pop, rng=rng, data=data)
         k = self.cfg.emitters
-        space = problem.space
+        space: Any = problem.space  # a VectorSpace (the vector emitters)
         n = params.population // k
         init = space.low + rng.random((k, n, space.dim)) * (space.high - space.low)
         data = {"kind": e, "seed": seed, "init": init, "told": [], "handle": Handle(None)}
@@ -349,7 +355,8 @@ class MapElites(Replayed):
             raise AssertionError("scheduler out of step")
         return self._ask_library(problem, state.generation + 1, data, state.rng, state)
 
-    def _ask_genome(self, problem, params, state):
+    def _ask_genome(self, problem: Problem, params: EvolutionParams, state: StrategyState
+                    ) -> StrategyAsked:
         from evorobo.evolve.loop import vary
 
         d, rng, n = state.data, state.rng, params.population
@@ -362,7 +369,8 @@ class MapElites(Replayed):
         return StrategyAsked(state.generation + 1, kids, draw_seed(rng), offspring=kids,
                              parent=state, rng=rng, data=d)
 
-    def _ask_library(self, problem, generation, data, rng, parent):
+    def _ask_library(self, problem: Problem, generation: int, data: dict[str, Any],
+                     rng: np.random.Generator, parent: StrategyState | None) -> StrategyAsked:
         from evorobo.genomes.vector_space import VecPop
 
         x = np.asarray(data["handle"].obj.ask(), np.float64)
@@ -391,11 +399,13 @@ class MapElites(Replayed):
         metrics = archive_metrics(self._archive_of(data), direction(problem, params))
         metrics["new_cells"] = added
         evaluations = (prev.evaluations if prev is not None else 0) + len(fit)
+        assert asked.rng is not None  # (start and ask give it)
         return advance(problem, params, prev, asked.pop, fit, ok, g, evaluations, asked.rng,
                        n_bad, data=data, metrics=metrics)
 
-    def _tell_genome(self, problem, asked, obj, desc, keep):
-        space = problem.space
+    def _tell_genome(self, problem: Problem, asked: StrategyAsked, obj: np.ndarray,
+                     desc: np.ndarray, keep: np.ndarray) -> tuple[dict[str, Any], int]:
+        space: Any = problem.space  # a VectorSpace (the vector emitters)
         d = asked.data
         archive = d["archive"]
         n = len(obj)
@@ -413,11 +423,12 @@ class MapElites(Replayed):
         return data, added
 
     # -- pyribs' scheduler (vector emitters) ---------------------------------------------------
-    def _scheduler(self, problem, params, data):
+    def _scheduler(self, problem: Problem, params: EvolutionParams, data: dict[str, Any]
+                   ) -> _Scheduler:
         from ribs.emitters import EvolutionStrategyEmitter, GaussianEmitter, IsoLineEmitter
         from ribs.schedulers import Scheduler
 
-        space = problem.space
+        space: Any = problem.space  # a VectorSpace (the vector emitters)
         cfg = self.cfg
         seeds = np.random.SeedSequence(data["seed"]).generate_state(cfg.emitters + 1)
         archive = self._archive(problem, params, space.dim, int(seeds[0]))
@@ -431,6 +442,7 @@ class MapElites(Replayed):
         emitters = []
         for k in range(cfg.emitters):
             s = int(seeds[k + 1])
+            e: Any  # pyribs' emitter
             if data["kind"] == "gaussian":
                 e = GaussianEmitter(archive, sigma=cfg.sigma * span,
                                     initial_solutions=data["init"][k], bounds=bounds,
@@ -454,7 +466,7 @@ class MapElites(Replayed):
             emitters.append(e)
         return _Scheduler(Scheduler(archive, emitters, result_archive=result))
 
-    def _live(self, problem, params, d) -> _Scheduler:
+    def _live(self, problem: Problem, params: EvolutionParams, d: dict[str, Any]) -> _Scheduler:
         h = d["handle"]
         if h.obj is None or h.obj.told != len(d["told"]):
             sched = self._scheduler(problem, params, d)  # replay (no evaluation)
@@ -465,11 +477,12 @@ class MapElites(Replayed):
         return h.obj
 
     @staticmethod
-    def _archive_of(data):
+    def _archive_of(data: dict[str, Any]) -> Any:
         return data["archive"] if data["kind"] == "genome" else data["handle"].obj.archive
 
     # -- results ---------------------------------------------------------------------------------
-    def elites(self, problem, params, state):
+    def elites(self, problem: Problem, params: EvolutionParams, state: StrategyState
+               ) -> tuple[Population, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(population of the elites, fitness, descriptors, cell index, generation), cells in
         ascending order."""
         from evorobo.genomes.vector_space import VecPop
