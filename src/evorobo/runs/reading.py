@@ -6,12 +6,24 @@ from __future__ import annotations
 
 import json
 import numbers
+import os
+import sqlite3
+from collections.abc import Iterable
+from typing import TYPE_CHECKING, Any
 
 from evorobo.errors import UserError
 from evorobo.runs.schema import STRATEGY_TABLES
 
+if TYPE_CHECKING:
+    from pathlib import Path
 
-def damage_error(path, damage: list[str]) -> UserError | None:
+    import pandas as pd
+
+Experiment = str | int | None
+"""An experiment by name or id (None: every experiment)."""
+
+
+def damage_error(path: str | os.PathLike[str], damage: list[str]) -> UserError | None:
     """One error naming the damaged items (`Store.damage`) of the database at `path`."""
     items = list(dict.fromkeys(damage))
     if not items:
@@ -24,7 +36,15 @@ class StoreReading:
     """The reading half of `evorobo.runs.store.Store` (which provides `con`, `path`, `damage`,
     `schema_version` and `_tables`)."""
 
-    def provenance(self, experiment=None):
+    if TYPE_CHECKING:  # what Store provides
+        con: sqlite3.Connection
+        path: Path
+        damage: list[str]
+        schema_version: int
+
+        def _tables(self) -> set[str]: ...
+
+    def provenance(self, experiment: Experiment = None) -> pd.DataFrame:
         """One row per command that created or resumed an experiment (its `data` parsed)."""
         import pandas as pd
 
@@ -73,16 +93,18 @@ class StoreReading:
             "FROM checkpoints c JOIN runs r ON r.id = c.run "
             "WHERE json_valid(c.meta) GROUP BY r.experiment"))
 
-    def experiment_config(self, exp_id: int) -> dict:
+    def experiment_config(self, exp_id: int) -> dict[str, Any]:
         row = self.con.execute("SELECT name, config FROM experiments WHERE id = ?",
                                (exp_id,)).fetchone()
         cfg = self._parse(row[1], f"experiment {row[0]!r}, table experiments: config", dict)
         if cfg is None:
-            raise self.damage_error()
+            err = self.damage_error()
+            assert err is not None  # (_parse named the damage)
+            raise err
         return cfg
 
 
-    def experiments(self):
+    def experiments(self) -> pd.DataFrame:
         """One row per experiment; ``maximize`` is True, False or None (not stored: a file
         older than schema version 3 whose task could not be read when it was migrated)."""
         import pandas as pd
@@ -97,7 +119,7 @@ class StoreReading:
         df["maximize"] = df["maximize"].astype(object)
         return df
 
-    def runs(self, experiment=None):
+    def runs(self, experiment: Experiment = None) -> pd.DataFrame:
         """One row per run (``experiment``: a name or an id; None: all). ``best_genome`` is JSON
         text; ``index`` is the run index."""
         sql = ("SELECT e.name AS experiment, r.idx AS \"index\", r.seed, "
@@ -108,7 +130,7 @@ class StoreReading:
                "FROM runs r JOIN experiments e ON e.id = r.experiment")
         return self._query(sql, experiment, "e.id, r.idx")
 
-    def generations(self, experiment=None):
+    def generations(self, experiment: Experiment = None) -> pd.DataFrame:
         sql = ("SELECT e.name AS experiment, r.idx AS run, g.generation, g.best, g.mean, "
                "g.median, g.worst, g.mean_size, g.success, g.evaluations "
                "FROM generations g JOIN runs r ON r.id = g.run "
@@ -117,7 +139,7 @@ class StoreReading:
         df["success"] = df["success"].astype(bool)
         return df
 
-    def elites(self, experiment=None):
+    def elites(self, experiment: Experiment = None) -> pd.DataFrame:
         sql = ("SELECT e.name AS experiment, r.idx AS run, l.kind, l.generation, l.rank, "
                "l.fitness, l.text, l.genome FROM elites l JOIN runs r ON r.id = l.run "
                "JOIN experiments e ON e.id = r.experiment")
@@ -126,7 +148,7 @@ class StoreReading:
                         for n, r, t in zip(df["experiment"], df["run"], df["genome"])]
         return df
 
-    def _parse(self, text, where: str, kind: type | None = None):
+    def _parse(self, text: Any, where: str, kind: type | None = None) -> Any:
         """JSON text, or None (and a line in `damage`) when it does not parse."""
         try:
             value = json.loads(text)
@@ -145,36 +167,37 @@ class StoreReading:
     def has_strategy_tables(self) -> bool:
         return set(STRATEGY_TABLES) <= self._tables()
 
-    def metrics(self, experiment=None):
+    def metrics(self, experiment: Experiment = None) -> pd.DataFrame:
         """Per-generation numbers of strategies (long form: one row per run, generation, name):
         CMA-ES's sigma, MAP-Elites' coverage and QD score, NSGA-II's hypervolume."""
         return self._strategy_table("metrics", ("generation", "name", "value"),
                                     ("generation", "name"), (), experiment)
 
-    def archive(self, experiment=None):
+    def archive(self, experiment: Experiment = None) -> pd.DataFrame:
         """MAP-Elites archives: one row per elite (position, descriptors, genome parsed)."""
         return self._strategy_table(
             "archive", ("cell", "position", "descriptors", "fitness", "generation", "text",
                         "genome"), ("cell",), ("position", "descriptors", "genome"), experiment)
 
-    def front(self, experiment=None):
+    def front(self, experiment: Experiment = None) -> pd.DataFrame:
         """NSGA-II fronts: one row per member of each run's first front (objectives parsed)."""
         return self._strategy_table(
             "front", ("rank", "objectives", "fitness", "text", "genome"), ("rank",),
             ("objectives", "genome"), experiment)
 
-    def layouts(self, experiment=None):
+    def layouts(self, experiment: Experiment = None) -> pd.DataFrame:
         """Each run's archive grid or front objectives (`data` parsed)."""
         return self._strategy_table("layouts", ("kind", "data"), (), ("data",), experiment)
 
-    def segments(self, experiment=None):
+    def segments(self, experiment: Experiment = None) -> pd.DataFrame:
         sql = ("SELECT e.name AS experiment, r.idx AS run, s.first_generation, "
                "s.last_generation, s.holder, s.seconds, s.cpu_seconds, s.committed "
                "FROM segments s "
                "JOIN runs r ON r.id = s.run JOIN experiments e ON e.id = r.experiment")
         return self._query(sql, experiment, "e.id, r.idx, s.first_generation")
 
-    def _strategy_table(self, table: str, cols, order, parsed, experiment):
+    def _strategy_table(self, table: str, cols: Iterable[str], order: Iterable[str],
+                        parsed: Iterable[str], experiment: Experiment) -> pd.DataFrame:
         """The rows of a strategy table (`cols`) by experiment and run (then `order`), with the
         experiment's name and the run's index first and the JSON columns `parsed`; empty (with
         those columns) in a store made before strategies had tables."""
@@ -191,10 +214,10 @@ class StoreReading:
                      for n, r, v in zip(df["experiment"], df["run"], df[c])]
         return df
 
-    def _query(self, sql: str, experiment, order: str):
+    def _query(self, sql: str, experiment: Experiment, order: str) -> pd.DataFrame:
         import pandas as pd
 
-        params: tuple = ()
+        params: tuple[int, ...] = ()
         if experiment is not None:
             if isinstance(experiment, numbers.Integral):  # an experiment id
                 exp_id = int(experiment)

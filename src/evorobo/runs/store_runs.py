@@ -5,16 +5,28 @@ transaction."""
 from __future__ import annotations
 
 import json
+import sqlite3
 import time
+from contextlib import AbstractContextManager
+from typing import TYPE_CHECKING, Any
 
 from evorobo.errors import UserError
 from evorobo.runs.encoding import _num, arrays_from_bytes, arrays_to_bytes, canonical_json
 from evorobo.runs.holders import holder_dead
 
+if TYPE_CHECKING:
+    from pathlib import Path
+
 
 class StoreRuns:
     """The runs half of `evorobo.runs.store.Store` (which provides `con`, `path` and
     `transaction`)."""
+
+    if TYPE_CHECKING:  # what Store provides
+        con: sqlite3.Connection
+        path: Path
+
+        def transaction(self) -> AbstractContextManager[sqlite3.Connection]: ...
 
     def where(self, exp_id: int, idx: int | None, table: str) -> str:
         """Where a piece of an experiment is, for a message: the file, the experiment, the run
@@ -213,7 +225,8 @@ class StoreRuns:
         return True
 
 
-def _store_strategy_rows(con, run_id: int, gens: list, result: dict) -> None:
+def _store_strategy_rows(con: sqlite3.Connection, run_id: int, gens: list[dict[str, Any]],
+                         result: dict[str, Any]) -> None:
     """A segment's strategy numbers per generation, and the run's archive or front as they are
     now (replacing the last commit's)."""
     rows = [(run_id, int(g["generation"]), str(k), _num(v))

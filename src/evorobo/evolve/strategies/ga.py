@@ -5,8 +5,19 @@ as they were, and its checkpoints are the loop's (`loop.CHECKPOINT_VERSION`)."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 from evorobo.evolve import loop
 from evorobo.evolve.strategies.base import Strategy
+
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import ArrayLike
+
+    from evorobo.evolve.evaluation import ChunkMap, Scores
+    from evorobo.evolve.loop import Asked, Record, RunState
+    from evorobo.evolve.params import EvolutionParams
+    from evorobo.evolve.problem import Problem
 
 
 class GA(Strategy):
@@ -18,36 +29,44 @@ class GA(Strategy):
     VERSION = loop.CHECKPOINT_VERSION
 
     @classmethod
-    def evolution_keys(cls, cfg=None, genome_kind: str | None = None) -> tuple[str, ...]:
+    def evolution_keys(cls, cfg: Any = None, genome_kind: str | None = None
+                       ) -> tuple[str, ...]:
         """Every `[evolution]` key."""
         import dataclasses
 
         return tuple(f.name for f in dataclasses.fields(loop.EvolutionParams))
 
-    def start(self, problem, params, rng):
+    def start(self, problem: Problem, params: EvolutionParams,
+              rng: np.random.Generator) -> Asked:
         return loop.start(problem, params, rng)
 
-    def ask(self, problem, params, state):
+    def ask(self, problem: Problem, params: EvolutionParams, state: RunState) -> Asked:
         return loop.ask(problem, params, state)
 
-    def tell(self, problem, params, asked, fitness, success=None, extra=None):
+    def tell(self, problem: Problem, params: EvolutionParams, asked: Asked, fitness: ArrayLike,
+             success: ArrayLike | None = None, extra: dict[str, np.ndarray] | None = None
+             ) -> tuple[RunState, Record]:
         return loop.tell(problem, params, asked, fitness, success, extra)
 
-    def init(self, problem, params, rng, chunks=None):
+    def init(self, problem: Problem, params: EvolutionParams, rng: np.random.Generator,
+             chunks: ChunkMap | None = None) -> tuple[RunState, Record]:
         return loop.init(problem, params, rng, chunks)
 
-    def step(self, problem, params, state, chunks=None):
+    def step(self, problem: Problem, params: EvolutionParams, state: RunState,
+             chunks: ChunkMap | None = None) -> tuple[RunState, Record]:
         return loop.step(problem, params, state, chunks)
 
     @staticmethod
-    def evaluate_asked(problem, asked, chunks=None):
+    def evaluate_asked(problem: Problem, asked: Asked, chunks: ChunkMap | None = None
+                       ) -> Scores:
         return loop.evaluate_asked(problem, asked, chunks)
 
-    def final_summary(self, problem, params, state) -> dict:
+    def final_summary(self, problem: Problem, params: EvolutionParams, state: RunState
+                      ) -> dict[str, Any]:
         return loop.final_summary(problem, params, state)
 
-    def to_checkpoint(self, problem, state) -> dict:
+    def to_checkpoint(self, problem: Problem, state: RunState) -> dict[str, Any]:
         return loop.to_checkpoint(problem, state, self.VERSION)
 
-    def from_checkpoint(self, problem, checkpoint: dict):
+    def from_checkpoint(self, problem: Problem, checkpoint: dict[str, Any]) -> RunState:
         return loop.from_checkpoint(problem, checkpoint, self.VERSION)
