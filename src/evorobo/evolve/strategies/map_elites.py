@@ -38,8 +38,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from evorobo.config import param
 from evorobo.errors import UserError
@@ -62,6 +64,12 @@ from evorobo.evolve.strategies.base import (
     measure_values,
 )
 from evorobo.genomes.rand import draw_seed
+
+if TYPE_CHECKING:
+    from evorobo.evolve.params import EvolutionParams
+    from evorobo.evolve.problem import Problem
+    from evorobo.evolve.strategies.base import Record, StrategyState
+    from evorobo.genomes.space import Population
 
 EMITTERS = ("auto", "genome", "gaussian", "iso-line", "cma-me", "cma-mae")
 LIBRARY = ("gaussian", "iso-line", "cma-me", "cma-mae")
@@ -163,17 +171,17 @@ class MapElites(Replayed):
                         else EvolutionParams())
 
     # -- checks and set-up ----------------------------------------------------------------------
-    def _vector(self, problem) -> bool:
+    def _vector(self, problem: Problem) -> bool:
         s = problem.space
         return hasattr(s, "low") and hasattr(s, "high") and hasattr(s, "dim")
 
-    def emitter(self, problem) -> str:
+    def emitter(self, problem: Problem) -> str:
         e = self.cfg.emitter
         if e == "auto":
             return "gaussian" if self._vector(problem) else "genome"
         return e
 
-    def bounds(self, problem) -> tuple[np.ndarray, np.ndarray]:
+    def bounds(self, problem: Problem) -> tuple[np.ndarray, np.ndarray]:
         cached = getattr(self, "_bounds", None)
         if cached is not None and cached[0] is problem:
             return cached[1]
@@ -181,7 +189,7 @@ class MapElites(Replayed):
         self._bounds = (problem, out)
         return out
 
-    def _find_bounds(self, problem) -> tuple[np.ndarray, np.ndarray]:
+    def _find_bounds(self, problem: Problem) -> tuple[np.ndarray, np.ndarray]:
         cfg = self.cfg
         lo, hi = [], []
         for k, name in enumerate(cfg.descriptors):
@@ -202,7 +210,7 @@ class MapElites(Replayed):
                                 f"wider than the cells)")
         return np.array(lo), np.array(hi)
 
-    def offset(self, problem, params) -> float:
+    def offset(self, problem: Problem, params: EvolutionParams) -> float:
         """pyribs' qd_score_offset (in objective units: the score, negated when minimised)."""
         maximize = direction(problem, params)
         if self.cfg.qd_worst is None:
@@ -213,7 +221,7 @@ class MapElites(Replayed):
             return 0.0
         return float(self.cfg.qd_worst) if maximize else -float(self.cfg.qd_worst)
 
-    def check(self, problem, params) -> None:
+    def check(self, problem: Problem, params: EvolutionParams) -> None:
         library("ribs", "qd", "MAP-Elites")
         e = self.emitter(problem)
         if e in LIBRARY and not self._vector(problem):
@@ -231,7 +239,8 @@ class MapElites(Replayed):
         self.bounds(problem)
         self.offset(problem, params)
 
-    def memory_bytes(self, problem, params, genome_bytes: int) -> tuple[int, str, str]:
+    def memory_bytes(self, problem: Problem, params: EvolutionParams, genome_bytes: int
+                     ) -> tuple[int, str, str]:
         """(bytes, what, key) of a run's archive: pyribs allocates every cell of the grid when the
         run starts (solution, objective, descriptors, threshold and generation: 8 bytes each;
         occupancy: 5; tested against pyribs' own arrays), the genome emitter keeps a genome
@@ -239,13 +248,15 @@ class MapElites(Replayed):
         checkpoint copies them."""
         cells = math.prod(int(b) for b in self.cfg.bins)
         genome = self.emitter(problem) == "genome"
-        dim = 1 if genome else int(problem.space.dim)  # the genome emitter stores an id
+        space: Any = problem.space  # (a VectorSpace, but for the genome emitter)
+        dim = 1 if genome else int(space.dim)  # the genome emitter stores an id
         grid = cells * (8 * (dim + len(self.cfg.descriptors) + 3) + 5)
         filled = min(cells, params.population * params.generations) if genome else 0
         what = f"an archive of {cells:,} cells ({' x '.join(map(str, self.cfg.bins))})"
         return 2 * (grid + filled * int(genome_bytes)), what, "strategy.bins"
 
-    def _archive(self, problem, params, solution_dim: int, seed: int, learning: bool = False):
+    def _archive(self, problem: Problem, params: EvolutionParams, solution_dim: int, seed: int,
+                 learning: bool = False) -> Any:
         """pyribs' grid; `learning`: CMA-MAE's, with its learning rate and threshold."""
         from ribs.archives import GridArchive
 
@@ -262,7 +273,9 @@ class MapElites(Replayed):
                            extra_fields={"generation": ((), np.int64)}, **mae)
 
     # -- descriptors and objectives ------------------------------------------------------------
-    def place(self, problem, params, pop, fit, extra, generation):
+    def place(self, problem: Problem, params: EvolutionParams, pop: Population, fit: np.ndarray,
+              extra: dict[str, np.ndarray] | None, generation: int
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
         """(objective, descriptors, keep, lost): pyribs' objective (maximised), the descriptors,
         which genomes may enter (finite score, inside the grid or clipped) and how many with a
         finite score are left out for a NaN or infinite descriptor (an error under
@@ -312,7 +325,8 @@ class MapElites(Replayed):
         return np.where(keep, obj, 0.0), np.where(np.isfinite(d), d, lo), keep, int(lost.sum())
 
     # -- ask and tell ---------------------------------------------------------------------------
-    def start(self, problem, params, rng):
+    def start(self, problem: Problem, params: EvolutionParams,
+              rng: np.random.Generator) -> StrategyAsked:
         e = self.emitter(problem)
         seed = int(rng.integers(1, 2**31))
         if e == "genome":
@@ -321,14 +335,15 @@ class MapElites(Replayed):
                     "elites": None, "uids": np.zeros(0, np.int64), "next_uid": 0}
             return StrategyAsked(0, pop, draw_seed(rng), offspring=pop, rng=rng, data=data)
         k = self.cfg.emitters
-        space = problem.space
+        space: Any = problem.space  # a VectorSpace (the vector emitters)
         n = params.population // k
         init = space.low + rng.random((k, n, space.dim)) * (space.high - space.low)
         data = {"kind": e, "seed": seed, "init": init, "told": [], "handle": Handle(None)}
         data["handle"] = Handle(self._scheduler(problem, params, data))
         return self._ask_library(problem, 0, data, rng, None)
 
-    def ask(self, problem, params, state):
+    def ask(self, problem: Problem, params: EvolutionParams,
+            state: StrategyState) -> StrategyAsked:
         if state.finished:
             raise ValueError("the run is finished")
         if state.data["kind"] == "genome":
@@ -340,7 +355,8 @@ class MapElites(Replayed):
             raise AssertionError("scheduler out of step")
         return self._ask_library(problem, state.generation + 1, data, state.rng, state)
 
-    def _ask_genome(self, problem, params, state):
+    def _ask_genome(self, problem: Problem, params: EvolutionParams, state: StrategyState
+                    ) -> StrategyAsked:
         from evorobo.evolve.loop import vary
 
         d, rng, n = state.data, state.rng, params.population
@@ -353,7 +369,8 @@ class MapElites(Replayed):
         return StrategyAsked(state.generation + 1, kids, draw_seed(rng), offspring=kids,
                              parent=state, rng=rng, data=d)
 
-    def _ask_library(self, problem, generation, data, rng, parent):
+    def _ask_library(self, problem: Problem, generation: int, data: dict[str, Any],
+                     rng: np.random.Generator, parent: StrategyState | None) -> StrategyAsked:
         from evorobo.genomes.vector_space import VecPop
 
         x = np.asarray(data["handle"].obj.ask(), np.float64)
@@ -361,7 +378,9 @@ class MapElites(Replayed):
         return StrategyAsked(generation, pop, draw_seed(rng), offspring=pop, parent=parent,
                              rng=rng, data=data)
 
-    def tell(self, problem, params, asked, fitness, success=None, extra=None):
+    def tell(self, problem: Problem, params: EvolutionParams, asked: StrategyAsked,
+             fitness: ArrayLike, success: ArrayLike | None = None,
+             extra: dict[str, np.ndarray] | None = None) -> tuple[StrategyState, Record]:
         fit, ok, n_bad = clean_scores(problem, params, asked, fitness, success)
         obj, desc, keep, lost = self.place(problem, params, asked.pop, fit, extra,
                                            asked.generation)
@@ -380,11 +399,13 @@ class MapElites(Replayed):
         metrics = archive_metrics(self._archive_of(data), direction(problem, params))
         metrics["new_cells"] = added
         evaluations = (prev.evaluations if prev is not None else 0) + len(fit)
+        assert asked.rng is not None  # (start and ask give it)
         return advance(problem, params, prev, asked.pop, fit, ok, g, evaluations, asked.rng,
                        n_bad, data=data, metrics=metrics)
 
-    def _tell_genome(self, problem, asked, obj, desc, keep):
-        space = problem.space
+    def _tell_genome(self, problem: Problem, asked: StrategyAsked, obj: np.ndarray,
+                     desc: np.ndarray, keep: np.ndarray) -> tuple[dict[str, Any], int]:
+        space: Any = problem.space  # a VectorSpace (the vector emitters)
         d = asked.data
         archive = d["archive"]
         n = len(obj)
@@ -402,11 +423,12 @@ class MapElites(Replayed):
         return data, added
 
     # -- pyribs' scheduler (vector emitters) ---------------------------------------------------
-    def _scheduler(self, problem, params, data):
+    def _scheduler(self, problem: Problem, params: EvolutionParams, data: dict[str, Any]
+                   ) -> _Scheduler:
         from ribs.emitters import EvolutionStrategyEmitter, GaussianEmitter, IsoLineEmitter
         from ribs.schedulers import Scheduler
 
-        space = problem.space
+        space: Any = problem.space  # a VectorSpace (the vector emitters)
         cfg = self.cfg
         seeds = np.random.SeedSequence(data["seed"]).generate_state(cfg.emitters + 1)
         archive = self._archive(problem, params, space.dim, int(seeds[0]))
@@ -420,6 +442,7 @@ class MapElites(Replayed):
         emitters = []
         for k in range(cfg.emitters):
             s = int(seeds[k + 1])
+            e: Any  # pyribs' emitter
             if data["kind"] == "gaussian":
                 e = GaussianEmitter(archive, sigma=cfg.sigma * span,
                                     initial_solutions=data["init"][k], bounds=bounds,
@@ -443,7 +466,7 @@ class MapElites(Replayed):
             emitters.append(e)
         return _Scheduler(Scheduler(archive, emitters, result_archive=result))
 
-    def _live(self, problem, params, d) -> _Scheduler:
+    def _live(self, problem: Problem, params: EvolutionParams, d: dict[str, Any]) -> _Scheduler:
         h = d["handle"]
         if h.obj is None or h.obj.told != len(d["told"]):
             sched = self._scheduler(problem, params, d)  # replay (no evaluation)
@@ -454,11 +477,12 @@ class MapElites(Replayed):
         return h.obj
 
     @staticmethod
-    def _archive_of(data):
+    def _archive_of(data: dict[str, Any]) -> Any:
         return data["archive"] if data["kind"] == "genome" else data["handle"].obj.archive
 
     # -- results ---------------------------------------------------------------------------------
-    def elites(self, problem, params, state):
+    def elites(self, problem: Problem, params: EvolutionParams, state: StrategyState
+               ) -> tuple[Population, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(population of the elites, fitness, descriptors, cell index, generation), cells in
         ascending order."""
         from evorobo.genomes.vector_space import VecPop
@@ -482,7 +506,8 @@ class MapElites(Replayed):
                 np.asarray(el["index"][order], np.int64),
                 np.asarray(el["generation"][order], np.int64))
 
-    def store_rows(self, problem, params, state) -> dict:
+    def store_rows(self, problem: Problem, params: EvolutionParams, state: StrategyState
+                   ) -> dict[str, Any]:
         pop, fit, desc, cells, gens = self.elites(problem, params, state)
         archive = self._archive_of(state.data)
         grid = archive.int_to_grid_index(cells) if len(cells) else np.zeros((0, 0), int)
@@ -495,7 +520,8 @@ class MapElites(Replayed):
                             "bins": list(self.cfg.bins), "low": lo.tolist(), "high": hi.tolist(),
                             "rows": rows}}
 
-    def final_summary(self, problem, params, state) -> dict:
+    def final_summary(self, problem: Problem, params: EvolutionParams, state: StrategyState
+                      ) -> dict[str, Any]:
         out = super().final_summary(problem, params, state)
         pop, fit, *_ = self.elites(problem, params, state)
         from evorobo.evolve.selection import elite_indices
@@ -509,7 +535,7 @@ class MapElites(Replayed):
     def _history(self, d: dict) -> list:
         return [np.array([d["seed"]]), d["init"], *d["told"]]
 
-    def to_checkpoint(self, problem, state) -> dict:
+    def to_checkpoint(self, problem: Problem, state: StrategyState) -> dict[str, Any]:
         ribs = library("ribs", "qd", "MAP-Elites")
         d = state.data
         meta, arrays = self._checkpoint(problem, state)
@@ -528,7 +554,7 @@ class MapElites(Replayed):
             self._put_told(d, arrays, np.zeros((0, 1 + len(self.cfg.descriptors))))
         return {"meta": meta, "arrays": arrays}
 
-    def from_checkpoint(self, problem, checkpoint):
+    def from_checkpoint(self, problem: Problem, checkpoint: dict[str, Any]) -> StrategyState:
         ribs = library("ribs", "qd", "MAP-Elites")
         state = self._restored(problem, checkpoint)
         meta, arrays = checkpoint["meta"], checkpoint["arrays"]
