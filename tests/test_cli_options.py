@@ -185,9 +185,9 @@ def test_effort_on_a_task_without_success_test_is_a_note(tmp_path, capsys):
 def test_study_defaults_share_the_database(monkeypatch, tmp_path):
     """`study memory --quick --analyse-only` looks where `reproduce --quick` wrote: one file,
     and the experiment names keep the quick and full presets apart."""
-    from evorobo.studies import memory, symmetry
-    from evorobo.studies.memory.plan import make_specs
     from evorobo.studies.reproduce import study_args
+    from evorobo_studies import memory, symmetry
+    from evorobo_studies.memory.plan import make_specs
 
     monkeypatch.chdir(tmp_path)
     monkeypatch.delenv("EVOROBO_DB", raising=False)
@@ -264,7 +264,7 @@ def test_reproduce_json_is_the_only_stdout(tmp_path, monkeypatch, capsys):
         make(Path(args.db), only=1)
         return 0
 
-    monkeypatch.setitem(sys.modules, "evorobo.studies.memory",
+    monkeypatch.setitem(sys.modules, "evorobo_studies.memory",
                         stand_in_study("memory", add_arguments, run))
     db, out = tmp_path / "r.db", tmp_path / "rep"
     assert main(["reproduce", "--quick", "--only", "memory", "--db", str(db), "--out", str(out),

@@ -45,9 +45,9 @@ def run(a) -> int:
     from evorobo.errors import UserError
     from evorobo.files import check_output_dir, ensure_dir
     from evorobo.options import dumps
-    from evorobo.studies.modular import handbuilt_report as hr
-    from evorobo.studies.modular.handbuilt import STORED, load_summary
     from evorobo.tasks.modular.body import Body
+    from evorobo_studies.modular import handbuilt_report as hr
+    from evorobo_studies.modular.handbuilt import STORED, load_summary
 
     built = load_summary(a.handbuilt or STORED)
     if "bodies" not in built:

@@ -22,7 +22,6 @@ AREAS = [
     "evorobo.runs.cli",
     "evorobo.stats.cli",
     "evorobo.tasks.pursuit.cli",
-    "evorobo.studies.symmetry.commands",  # adds to `pursuit`: after it
     "evorobo.tasks.cli",
     "evorobo.studies.cli",
     "evorobo.studies.report_site",

@@ -221,7 +221,7 @@ def test_comparison_charts_keep_same_settings_together():
 
 
 def test_symmetry_figures_without_data_become_sentences():
-    from evorobo.studies.symmetry.page import figures_with_data as _symmetry_figures_with_data
+    from evorobo_studies.symmetry.page import figures_with_data as _symmetry_figures_with_data
 
     figs = ["/x/fig9_theta_cpa.png", "/x/fig10_theta_vs_fitness.png", "/x/table8_noise.png",
             "/x/fitness_curves.png"]

@@ -105,7 +105,7 @@ def make_pset(ant: AntSimulator) -> gp.PrimitiveSet:
     return pset
 
 
-_DEAP_NAME = {
+DEAP_NAME = {
     "if-food-ahead": "if_food_ahead",
     "progn2": "prog2",
     "progn3": "prog3",
@@ -121,7 +121,7 @@ def to_deap_string(code: np.ndarray) -> str:
     stack: list[int] = []
     for op in np.asarray(code).tolist():
         p = ANT_PSET.primitives[op]
-        name = _DEAP_NAME[p.name]
+        name = DEAP_NAME[p.name]
         if stack and out and not out[-1].endswith("("):
             out.append(", ")
         if p.arity:

@@ -1,8 +1,9 @@
-"""The studies: the protocol a study follows (`protocol.Study`), finding one by slug
-(`registry.load_study`: built-in or entry point `evorobo.studies`), and the built-in studies
-(memory, symmetry, modular, jefferson, baseline), each a module or a package (memory and
-baseline on the study driver, `driver`); the report with their pages
-(`build_report`)."""
+"""The studies floor: the protocol a study follows (`protocol.Study`), finding one by slug
+(`registry.load_study`: an entry point of the group `evorobo.studies`), the study driver a
+study may be built on (`driver`), `evorobo study`/`evorobo reproduce` (`cli`, `reproduce`) and
+the report with the studies' pages (`build_report`). The studies themselves (memory, symmetry,
+modular, jefferson, baseline) are the book, the package `evorobo_studies` beside this one,
+registered through the same entry points as any other package's: nothing here imports it."""
 from evorobo._lazy import lazy  # noqa: E402
 
 _NAMES = {
@@ -13,11 +14,6 @@ _NAMES = {
     "study_of": "evorobo.studies.registry",
     "report_pages": "evorobo.studies.registry",
     "build_report": "evorobo.studies.report_site",
-    "memory": "evorobo.studies.memory",
-    "symmetry": "evorobo.studies.symmetry",
-    "modular": "evorobo.studies.modular",
-    "jefferson": "evorobo.studies.jefferson",
-    "baseline": "evorobo.studies.baseline",
     "driver": "evorobo.studies.driver",
 }
 __all__ = list(_NAMES)

@@ -48,8 +48,8 @@ and the generic table) and the replays.
 A study whose command does more than one plan (several variants, a second mode) uses the
 pieces on their own: `add_options` (its own options placed among the shared ones with
 `before`), `preset`, `overridden`, `run_plan`, `analysed`, `write_files`. docs/tutorial.md
-section 9 builds a study with `drive` in three files; `evorobo.studies.memory` is a full one;
-`evorobo.studies.symmetry` (variants, `--illuminate`) and `evorobo.studies.modular` (its own
+section 9 builds a study with `drive` in three files; `evorobo_studies.memory` is a full one;
+`evorobo_studies.symmetry` (variants, `--illuminate`) and `evorobo_studies.modular` (its own
 command line, one task run and analysed after the other) use the pieces.
 """
 

@@ -2,9 +2,10 @@
 
 A study is an experiment plan with its analysis: `evorobo study SLUG` runs it, `evorobo
 reproduce` runs every study that takes part, `evorobo report` gives it a page, `evorobo bench
-scaling SLUG` times it. The built-in studies are the modules `evorobo.studies.SLUG` named in
-`evorobo.studies.registry.BUILTIN`; a package adds one through the `evorobo.studies` entry-point
-group (`[project.entry-points."evorobo.studies"] mystudy = "mypkg.mystudy"`).
+scaling SLUG` times it. A package adds one through the `evorobo.studies` entry-point group
+(`[project.entry-points."evorobo.studies"] mystudy = "mypkg.mystudy"`), as the book that comes
+with evorobo (the package `evorobo_studies`: memory, symmetry, modular, jefferson, baseline)
+does in evorobo's own pyproject.toml.
 
 A study module keeps its top level light (argparse and constants; numpy, the runner and the
 kernels are imported inside its functions): the CLI imports every study to list it.
@@ -19,8 +20,8 @@ from typing import Any, Protocol, runtime_checkable
 __all__ = ["Study", "REQUIRED", "OPTIONAL", "check_study", "PageContent"]
 
 REQUIRED = ("HELP", "add_arguments", "run")
-OPTIONAL = ("TITLE", "SUMMARY", "COMMAND", "PREFIXES", "REPRODUCE", "report_page",
-            "scaling_base")
+OPTIONAL = ("TITLE", "SUMMARY", "COMMAND", "PREFIXES", "REPRODUCE", "ORDER", "report_page",
+            "scaling_base", "add_commands")
 
 PageContent = dict[str, Any]
 """What `report_page` returns, all keys optional: `tables` (a list of `{"title", "headers",
@@ -64,6 +65,16 @@ class _Optional(Protocol):
     REPRODUCE: bool
     """Whether `evorobo reproduce` runs it (default False)."""
 
+    ORDER: int
+    """Its place among the studies (the report's pages, `evorobo reproduce`, `evorobo study
+    --help`): by ORDER, then by slug (default `registry.DEFAULT_ORDER`, after the book's)."""
+
+    def add_commands(self, hooks: Any) -> None:
+        """Commands of its own beyond `evorobo study SLUG`, added through the hooks the engine
+        opens (`evorobo.cli_hooks.CommandHooks`: `hooks.subcommands("pursuit")`,
+        `hooks.bench`); called once per `evorobo` command line, after every study's `study`
+        subcommand and `reproduce` are registered."""
+
     def report_page(self, db: Path, names: list[str], data: dict, figdir: Path) -> PageContent:
         """Its report page's contents for the experiments `names` of the database `db`;
         `data` holds the store's tables as pandas frames (`experiments`, `runs`, `generations`,
@@ -88,7 +99,7 @@ def check_study(obj, slug: str) -> None:
     if hasattr(obj, "report_section") and not hasattr(obj, "report_page"):
         # the member's name before 2026-12-17: said, not silently ignored (no page)
         raise TypeError(f"study {slug!r}: report_section is now called report_page")
-    for name in ("add_arguments", "run", "report_page", "scaling_base"):
+    for name in ("add_arguments", "run", "report_page", "scaling_base", "add_commands"):
         f = getattr(obj, name, None)
         if (f is not None or name in REQUIRED) and not callable(f):
             raise TypeError(f"study {slug!r}: {name} is not callable")
@@ -96,6 +107,9 @@ def check_study(obj, slug: str) -> None:
         v = getattr(obj, name, None)
         if v is not None and not isinstance(v, str):
             raise TypeError(f"study {slug!r}: {name} must be a string")
+    order = getattr(obj, "ORDER", 0)
+    if isinstance(order, bool) or not isinstance(order, int):
+        raise TypeError(f"study {slug!r}: ORDER must be an integer")
     p = getattr(obj, "PREFIXES", ())
     if not (isinstance(p, tuple) and all(isinstance(x, str) and x for x in p)):
         raise TypeError(f"study {slug!r}: PREFIXES must be a tuple of non-empty strings")

@@ -1,13 +1,20 @@
-"""The studies evorobo knows: the built-in ones (`evorobo.studies.SLUG`) and those a package
-registers in the `evorobo.studies` entry-point group. See `evorobo.studies.protocol`.
+"""The studies evorobo knows: those a package registers in the `evorobo.studies` entry-point
+group, the book's own (`evorobo_studies`, this distribution's pyproject.toml) as any other
+package's. See `evorobo.studies.protocol`.
 
 Everything above the studies (the CLI, `evorobo reproduce`, the report, `bench scaling`) finds a
-study here, by slug, and knows nothing else of it.
+study here, by slug, and knows nothing else of it; no engine module imports the book.
+
+Where the entry points come from: the installed distributions' metadata
+(`importlib.metadata.entry_points`), and, when evorobo runs from a source tree (its package
+folder under `src/` beside a `pyproject.toml` of the project `evorobo`), that pyproject's
+`[project.entry-points."evorobo.studies"]` table too: the one place the book's studies are
+listed, read whether or not this checkout is the one installed (`PYTHONPATH=src` beside
+another install). Where both name a study, the source tree's wins.
 """
 
 from __future__ import annotations
 
-import importlib
 from dataclasses import dataclass
 from types import ModuleType
 
@@ -15,8 +22,7 @@ from evorobo.errors import UserError
 from evorobo.studies.protocol import check_study
 
 ENTRY_POINT_GROUP = "evorobo.studies"
-# The built-in studies, in the order the report and `evorobo reproduce` show them.
-BUILTIN = ("memory", "symmetry", "modular", "jefferson", "baseline")
+DEFAULT_ORDER = 1000  # a study without ORDER comes after those with one (then by slug)
 
 
 @dataclass(frozen=True)
@@ -51,6 +57,10 @@ class StudyEntry:
         return bool(getattr(self.module, "REPRODUCE", False))
 
     @property
+    def order(self) -> int:
+        return int(getattr(self.module, "ORDER", DEFAULT_ORDER))
+
+    @property
     def has_page(self) -> bool:
         return getattr(self.module, "report_page", None) is not None
 
@@ -58,26 +68,51 @@ class StudyEntry:
         return any(str(experiment).startswith(p) for p in self.prefixes)
 
 
+def source_tree_entry_points() -> dict:
+    """The `evorobo.studies` entry points of the source tree evorobo runs from (its
+    pyproject.toml), or {} when it runs from an installed copy."""
+    import tomllib
+    from importlib.metadata import EntryPoint
+    from pathlib import Path
+
+    import evorobo
+
+    pyproject = Path(evorobo.__file__).resolve().parents[2] / "pyproject.toml"
+    if Path(evorobo.__file__).resolve().parents[1].name != "src" or not pyproject.is_file():
+        return {}
+    try:
+        project = tomllib.loads(pyproject.read_text()).get("project", {})
+    except (OSError, ValueError):
+        return {}
+    if project.get("name") != "evorobo":
+        return {}
+    table = project.get("entry-points", {}).get(ENTRY_POINT_GROUP, {})
+    return {name: EntryPoint(name, value, ENTRY_POINT_GROUP) for name, value in table.items()}
+
+
 def _entry_points() -> dict:
     from importlib.metadata import entry_points
 
-    return {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP)}
+    found = {ep.name: ep for ep in entry_points(group=ENTRY_POINT_GROUP)}
+    return {**found, **source_tree_entry_points()}
 
 
 def studies(broken: list | None = None) -> tuple[StudyEntry, ...]:
-    """Every study, built-in first (BUILTIN order), then the entry points (by name). A study
-    that fails to load raises, unless `broken` is a list: then it is skipped and `(slug,
-    reason)` appended (the report names it in its notes and shows the rest)."""
+    """Every study of the entry points, by `ORDER` (the book's: memory, symmetry, modular,
+    jefferson, baseline; a study without one after them), then by slug. A study that fails to
+    load raises, unless `broken` is a list: then it is skipped and `(slug, reason)` appended
+    (the report names it in its notes and shows the rest)."""
     out = []
-    for slug in list(BUILTIN) + sorted(set(_entry_points()) - set(BUILTIN)):
+    eps = _entry_points()
+    for slug in sorted(eps):
         try:
-            out.append(load_study(slug))
+            out.append(_load(slug, eps))
         except Exception as exc:
             if broken is None:
                 raise
             broken.append((slug, str(exc) if isinstance(exc, UserError)
                            else f"{type(exc).__name__}: {exc}"))
-    return tuple(out)
+    return tuple(sorted(out, key=lambda s: (s.order, s.slug)))
 
 
 def slugs() -> list[str]:
@@ -86,20 +121,19 @@ def slugs() -> list[str]:
 
 
 def load_study(slug: str) -> StudyEntry:
-    """The study `slug` (built-in, else an `evorobo.studies` entry point); an unknown one is a
-    one-line `UserError` listing the known."""
-    if slug in BUILTIN:
-        module = importlib.import_module(f"evorobo.studies.{slug}")
-    else:
-        eps = _entry_points()
-        if slug not in eps:
-            known = ", ".join(list(BUILTIN) + sorted(eps))
-            raise UserError(f"unknown study {slug!r} (choose {known})")
-        try:
-            module = eps[slug].load()
-        except Exception as exc:
-            raise UserError(f"study {slug!r}: entry point {eps[slug].value} failed to load: "
-                            f"{type(exc).__name__}: {exc}") from None
+    """The study `slug` (an `evorobo.studies` entry point); an unknown one is a one-line
+    `UserError` listing the known."""
+    return _load(slug, _entry_points())
+
+
+def _load(slug: str, eps: dict) -> StudyEntry:
+    if slug not in eps:
+        raise UserError(f"unknown study {slug!r} (choose {', '.join(sorted(eps))})")
+    try:
+        module = eps[slug].load()
+    except Exception as exc:
+        raise UserError(f"study {slug!r}: entry point {eps[slug].value} failed to load: "
+                        f"{type(exc).__name__}: {exc}") from None
     check_study(module, slug)
     return StudyEntry(slug, module)
 

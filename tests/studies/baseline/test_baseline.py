@@ -6,9 +6,9 @@ import json
 import pytest
 
 from evorobo.cli import main
-from evorobo.studies.baseline import VALIDATION
-from evorobo.studies.baseline.plan import validation_specs
 from evorobo.tasks.resolve import resolve_config
+from evorobo_studies.baseline import VALIDATION
+from evorobo_studies.baseline.plan import validation_specs
 
 
 def test_validation_configs_are_kozas_settings():
@@ -32,7 +32,7 @@ def test_validation_configs_are_kozas_settings():
 
 def test_deap_koza_run_is_reproducible():
     pytest.importorskip("deap")
-    from evorobo.studies.baseline.deap_koza import run
+    from evorobo_studies.baseline.deap_koza import run
 
     small = {"population": 30, "generations": 3}
     a = run("santafe", 400, 1, 0, small)

@@ -131,7 +131,7 @@ def test_truncation_selection_is_an_option_with_its_ratio(tmp_path):
     config are as before (no ratio in its name)."""
     import argparse
 
-    from evorobo.studies.jefferson import add_arguments, config
+    from evorobo_studies.jefferson import add_arguments, config
 
     p = argparse.ArgumentParser()
     add_arguments(p)
@@ -156,7 +156,7 @@ def test_truncation_selection_is_an_option_with_its_ratio(tmp_path):
 
 
 def test_summary_share_and_first_generation_on_hand_made_runs():
-    from evorobo.studies.jefferson.analysis import summary, summary_line
+    from evorobo_studies.jefferson.analysis import summary, summary_line
 
     runs = [{"first_perfect": {"generation": g}, "generations_run": g + 1}
             for g in (390, 251, 222)]
@@ -176,7 +176,7 @@ def test_summary_share_and_first_generation_on_hand_made_runs():
 def test_markdown_says_a_stopped_run_is_not_finished():
     """A run stopped before its limit (or not started) is not printed as a run that found no
     perfect ant: the summary leaves it out, and so does the line."""
-    from evorobo.studies.jefferson.analysis import markdown, summary
+    from evorobo_studies.jefferson.analysis import markdown, summary
 
     def run(index, gens, best):
         return {"index": index, "first_perfect": None, "generations_run": gens, "best": best,

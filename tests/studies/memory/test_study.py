@@ -8,9 +8,9 @@ import pytest
 from evorobo.cli import main
 from evorobo.stats import compare
 from evorobo.studies.driver import run_plan
-from evorobo.studies.memory import analysis, plan
-from evorobo.studies.memory.presets import FULL, QUICK
 from evorobo.tasks.resolve import resolve_config
+from evorobo_studies.memory import analysis, plan
+from evorobo_studies.memory.presets import FULL, QUICK
 
 TINY = dataclasses.replace(FULL, runs=3, population=20, generations=4, states=(1, 4),
                            trails=(("santafe", 600),), bootstrap=100)

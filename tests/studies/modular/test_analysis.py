@@ -1,4 +1,4 @@
-"""The modular study's post-run analysis (`evorobo.studies.modular.analysis`) on a tiny run."""
+"""The modular study's post-run analysis (`evorobo_studies.modular.analysis`) on a tiny run."""
 
 import pytest
 
@@ -19,8 +19,8 @@ def tiny_stairs():
 
 def test_analysis_gives_rates_with_intervals(tmp_path):
     from evorobo.runs.batch import run_experiment
-    from evorobo.studies.modular import stored_config
-    from evorobo.studies.modular.analysis import analyse_experiment
+    from evorobo_studies.modular import stored_config
+    from evorobo_studies.modular.analysis import analyse_experiment
 
     cfg = tiny_stairs()
     db = tmp_path / "m.db"

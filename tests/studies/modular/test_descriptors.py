@@ -2,10 +2,10 @@
 
 import numpy as np
 
-from evorobo.studies.modular.descriptors import describe
-from evorobo.studies.modular.shape import limbs, rear_support, symmetry_index, trunk
 from evorobo.tasks.modular.body import RIGID, BodyBuilder, ModuleSpec
 from evorobo.tasks.modular.sim import Episode
+from evorobo_studies.modular.descriptors import describe
+from evorobo_studies.modular.shape import limbs, rear_support, symmetry_index, trunk
 
 
 def built(max_modules, *attachments):
@@ -105,7 +105,7 @@ def synthetic(angle_of_t, axis, nrow=2000, spin_root=0.0):
 
 
 def test_whole_body_rotation_reads_rolling_and_turning():
-    from evorobo.studies.modular.motion import whole_body_rotation
+    from evorobo_studies.modular.motion import whole_body_rotation
 
     # two full rolls about world y over the rows after settling (row 100)
     body, sens = synthetic(lambda k: max(k - 100, 0) * 4 * np.pi / 1900, [0, 1, 0],
@@ -127,7 +127,7 @@ def test_whole_body_rotation_reads_rolling_and_turning():
 
 
 def test_rolling_after_a_quarter_turn_is_read_in_the_rest_frame():
-    from evorobo.studies.modular.motion import whole_body_rotation
+    from evorobo_studies.modular.motion import whole_body_rotation
 
     # first a quarter turn about world x (the cross stands up: its rest y now points along z),
     # then two rolls about world y; in the rest frame the roll axis stays y... and the
@@ -146,7 +146,7 @@ def test_rolling_after_a_quarter_turn_is_read_in_the_rest_frame():
     rot = whole_body_rotation(sens, n, 0.0235, 150)
     assert np.isclose(rot.roll_turns, 2.0, atol=0.02)
     assert abs(rot.roll_axis[2]) > 0.99  # world y = rest-frame z after the quarter turn
-    from evorobo.studies.modular.shape import perpendicular_legs
+    from evorobo_studies.modular.shape import perpendicular_legs
 
     legs, _, _ = perpendicular_legs(body, np.array(rot.roll_axis))
     assert legs == 2  # both 1-cube limbs (along x) are perpendicular to z
@@ -199,7 +199,7 @@ def test_rear_support_hook_up_post_and_none():
 
 
 def test_a_straight_chain_spinning_about_its_own_axis_is_seen():
-    from evorobo.studies.modular.motion import whole_body_rotation
+    from evorobo_studies.modular.motion import whole_body_rotation
 
     b = BodyBuilder(4)
     for k in range(3):
@@ -229,7 +229,7 @@ def _sens_from_poses(poses):
 
 
 def _motion(body, sens, half=0.0235):
-    from evorobo.studies.modular.motion import Motion, body_frames, whole_body_rotation
+    from evorobo_studies.modular.motion import Motion, body_frames, whole_body_rotation
 
     rows, _, _, frames = body_frames(sens, body.n_modules, half)
     rot = whole_body_rotation(sens, body.n_modules, half, 100)
@@ -254,8 +254,8 @@ def _bend_then_roll(body, rest, bent):
 
 
 def test_a_leg_held_perpendicular_only_in_motion_is_seen():
-    from evorobo.studies.modular.motion import legs_in_motion
-    from evorobo.studies.modular.shape import perpendicular_legs
+    from evorobo_studies.modular.motion import legs_in_motion
+    from evorobo_studies.modular.shape import perpendicular_legs
 
     body = _trunk_with_leg()
     s = 0.05
@@ -303,8 +303,8 @@ def test_a_leg_held_perpendicular_only_in_motion_is_seen():
 
 
 def test_a_leg_folded_onto_the_axis_in_motion_is_not_a_leg():
-    from evorobo.studies.modular.motion import legs_in_motion
-    from evorobo.studies.modular.shape import perpendicular_legs
+    from evorobo_studies.modular.motion import legs_in_motion
+    from evorobo_studies.modular.shape import perpendicular_legs
 
     body = _trunk_with_leg()
     s = 0.05
@@ -326,8 +326,8 @@ def _tail_body():
 
 
 def test_a_support_formed_only_in_motion_is_seen():
-    from evorobo.studies.modular.motion import support_in_motion
-    from evorobo.studies.modular.shape import support_at
+    from evorobo_studies.modular.motion import support_in_motion
+    from evorobo_studies.modular.shape import support_at
 
     body = _tail_body()
     assert rear_support(body) == ([5, 4], "post")

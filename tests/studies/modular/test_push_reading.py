@@ -1,4 +1,4 @@
-"""The push reading (`evorobo.studies.modular.push_reading`, `tools/modular_push_reading.py`):
+"""The push reading (`evorobo_studies.modular.push_reading`, `tools/modular_push_reading.py`):
 the same robots on a still floor and pushed, paired robot by robot; the legs against the
 leg-less control on what they keep."""
 
@@ -13,8 +13,8 @@ import pytest
 
 from evorobo.errors import UserError
 from evorobo.stats.compare import mann_whitney
-from evorobo.studies.modular import push_reading as pr
-from evorobo.studies.modular.handbuilt import STORED
+from evorobo_studies.modular import push_reading as pr
+from evorobo_studies.modular.handbuilt import STORED
 
 ROOT = Path(__file__).resolve().parents[3]
 spec = importlib.util.spec_from_file_location("modular_push_reading",
@@ -89,10 +89,10 @@ def test_the_tool_scores_each_robot_with_the_drawn_pushes_and_resumes(two_bodies
                                                                      monkeypatch, capsys):
     import dataclasses
 
-    from evorobo.studies.modular import rescore
     from evorobo.tasks.modular.body import Body
     from evorobo.tasks.modular.sim import run_episode
     from evorobo.tasks.modular.task import TaskConfig
+    from evorobo_studies.modular import rescore
 
     out = tmp_path / "out"
     args = ["--summary", str(two_bodies), "--every", "2", "--impulse", "0.4", "--poses", "1",

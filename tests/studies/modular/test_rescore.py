@@ -29,7 +29,7 @@ def stored_db(tmp_path_factory):
 
 def test_rescore_a_stored_database(stored_db, tmp_path, monkeypatch, capsys):
     from evorobo.runs.store import Store
-    from evorobo.studies.modular import rescore
+    from evorobo_studies.modular import rescore
 
     out = tmp_path / "out"
     assert main(["study", "modular", "--rescore", "--task", "stairs", "--db", str(stored_db),
@@ -55,7 +55,7 @@ def test_rescore_a_stored_database(stored_db, tmp_path, monkeypatch, capsys):
     assert "modular-stairs-tiny" in (out / "rescore-tables.md").read_text()
     assert "grid mean" in capsys.readouterr().out
     # the report's modular page shows the stored copy: its table and a figure
-    from evorobo.studies.modular import page
+    from evorobo_studies.modular import page
 
     monkeypatch.setattr(page, "ROBUST", out / "rescore-stored.json")
     (tmp_path / "fig").mkdir()

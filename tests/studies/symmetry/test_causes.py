@@ -6,11 +6,11 @@ our GP's mean; (b) search only on positive evidence; (c) a run is one observatio
 
 import pytest
 
-from evorobo.studies.symmetry import causes
-from evorobo.studies.symmetry import search as ss
-from evorobo.studies.symmetry import verdicts as vd
-from evorobo.studies.symmetry.presets import CHAPTER
-from evorobo.studies.symmetry.verdicts_stored import from_stored
+from evorobo_studies.symmetry import causes
+from evorobo_studies.symmetry import search as ss
+from evorobo_studies.symmetry import verdicts as vd
+from evorobo_studies.symmetry.presets import CHAPTER
+from evorobo_studies.symmetry.verdicts_stored import from_stored
 
 # the default model's B: cross4 best (0.107), Type II third (0.127); A: Type I forward far back
 B = {"cross4": {"rank": 1, "fitness": 0.107}, "other": {"rank": 2, "fitness": 0.110},
@@ -251,7 +251,7 @@ def _unmeasured(stored: dict) -> dict:
 
 
 def test_a_claim_measured_by_an_earlier_merge_is_kept_by_the_next():
-    from evorobo.studies.symmetry import stored as st
+    from evorobo_studies.symmetry import stored as st
 
     stored = st.load()
     rows = {r["key"]: r for r in stored["result"]["verdicts"]}
@@ -267,7 +267,7 @@ def test_a_claim_measured_by_an_earlier_merge_is_kept_by_the_next():
 
 
 def test_merge_causes_recomputes_every_stored_verdict_by_the_new_rules():
-    from evorobo.studies.symmetry import stored as st
+    from evorobo_studies.symmetry import stored as st
 
     stored = _unmeasured(st.load())
     seeded = {"seeded-II": {"B": {"kind": "II", "runs": 20, "kept_runs": 17, "share": 0.6,
@@ -308,10 +308,10 @@ def test_merge_causes_bad_input_is_one_line_exit_2(tmp_path, args):
     import subprocess
     import sys
 
-    from evorobo.studies.symmetry import stored as st
+    from evorobo_studies.symmetry import stored as st
 
     before = st.PATH.read_bytes()
-    r = subprocess.run([sys.executable, "-m", "evorobo.studies.symmetry.stored",
+    r = subprocess.run([sys.executable, "-m", "evorobo_studies.symmetry.stored",
                         "--merge-causes", *args], capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 2
     assert len([ln for ln in r.stderr.splitlines() if ln.strip()]) == 1, r.stderr
@@ -326,7 +326,7 @@ def test_an_untestable_claim_about_a_robot_says_what_the_model_alone_says():
 
 
 def test_merging_twice_gives_the_same_texts():
-    from evorobo.studies.symmetry import stored as st
+    from evorobo_studies.symmetry import stored as st
 
     once = st.merge_causes(st.load(), None, [], "t")
     twice = st.merge_causes(once, None, [], "t")

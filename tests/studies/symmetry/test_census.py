@@ -9,9 +9,9 @@ import sys
 import numpy as np
 import pytest
 
-from evorobo.studies.symmetry import census as cs
-from evorobo.studies.symmetry import census_summary as summ
 from evorobo.tasks.pursuit.model import Arena
+from evorobo_studies.symmetry import census as cs
+from evorobo_studies.symmetry import census_summary as summ
 
 # hand-made structures: the labeller reads them off the table's first entry (0..4)
 BY_FIRST = {0: "I-forward", 1: "I-backward", 2: "II", 3: "cross4", 4: "other"}
@@ -29,7 +29,7 @@ def fit_by_table(values):
 
 
 def entry(first, second, f, rank):
-    from evorobo.studies.symmetry.landscape_tables import table_json
+    from evorobo_studies.symmetry.landscape_tables import table_json
 
     return {"rank": rank, "fitness": f, "ci": [f - 0.01, f + 0.01], "type": "other",
             "table": table_json([first, second, 0, 0]), "morph": [45, 25, 0, 45, 25, 0]}
@@ -203,7 +203,7 @@ def test_census_command_on_a_hand_made_landscape(tmp_path):
 
 
 def test_the_model_check_sees_the_readings_of_issue_30():
-    from evorobo.studies.symmetry.search import reading_of
+    from evorobo_studies.symmetry.search import reading_of
 
     base = Arena("B", dt=0.02)
     for kw, name in (({}, "default"), ({"turn": "pivot"}, "pivot"),

@@ -7,10 +7,10 @@ import sys
 import numpy as np
 import pytest
 
-from evorobo.studies.symmetry.classify import classify, classify_states
-from evorobo.studies.symmetry.robot import analyse
 from evorobo.tasks.pursuit.genome import parse_tree, table_of
 from evorobo.tasks.pursuit.model import MOVE_B, MOVE_F, TURN_L, TURN_R, Arena
+from evorobo_studies.symmetry.classify import classify, classify_states
+from evorobo_studies.symmetry.robot import analyse
 
 TABLE3 = "(if (not L) TURN_L MOVE_F)"  # the chapter's Type I (Case A)
 TABLE4 = "(if L (if R TURN_L MOVE_F) (if (not R) TURN_R MOVE_B))"  # its Type II (Case B)

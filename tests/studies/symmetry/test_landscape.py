@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from evorobo.errors import UserError
-from evorobo.studies.symmetry import landscape as ls
-from evorobo.studies.symmetry import landscape_summary as lsum
-from evorobo.studies.symmetry import landscape_tables as lt
-from evorobo.studies.symmetry.robot import action_at
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW, Arena
+from evorobo_studies.symmetry import landscape as ls
+from evorobo_studies.symmetry import landscape_summary as lsum
+from evorobo_studies.symmetry import landscape_tables as lt
+from evorobo_studies.symmetry.robot import action_at
 
 pytest.importorskip("cma")
 

@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from evorobo.studies.symmetry import reading_test as rt
+from evorobo_studies.symmetry import reading_test as rt
 
 CHAPTER = {"fitness": {"A": 0.218, "B": 0.278}}
 
@@ -55,7 +55,7 @@ def test_nearest_is_the_reading_with_the_smallest_worst_shortfall_never_the_base
 
 
 def test_merge_causes_takes_the_rerun_readings_from_the_summary():
-    from evorobo.studies.symmetry import stored as st
+    from evorobo_studies.symmetry import stored as st
 
     stored = json.loads(json.dumps(st.load()))
     res = stored["result"]

@@ -8,11 +8,11 @@ import pytest
 
 from evorobo.errors import UserError
 from evorobo.runs.encoding import config_hash
-from evorobo.studies import symmetry
-from evorobo.studies.symmetry import landscape as ls
-from evorobo.studies.symmetry import search as ss
-from evorobo.studies.symmetry import variants as sv
 from evorobo.tasks.resolve import resolve_config
+from evorobo_studies import symmetry
+from evorobo_studies.symmetry import landscape as ls
+from evorobo_studies.symmetry import search as ss
+from evorobo_studies.symmetry import variants as sv
 
 NEW_KEYS = {"arc_inner", "target_drive", "sensor_detect", "sensor_range", "sensor_clip_deg"}
 
@@ -172,7 +172,7 @@ def test_landscape_reading_bad_input_is_one_line_exit_2_nothing_written(tmp_path
 
 
 def test_the_readings_table(tmp_path, capsys):
-    from evorobo.studies.symmetry import readings as rd
+    from evorobo_studies.symmetry import readings as rd
 
     def e(f, ty, rank):
         return {"fitness": f, "ci": [f - 0.01, f + 0.01], "type": ty, "table": {},
@@ -209,9 +209,9 @@ def test_the_analysis_geometry_reads_as_the_kernel(model):
     # is what the kernel reads, at random target places, without recognition error
     import numpy as np
 
-    from evorobo.studies.symmetry import robot
     from evorobo.tasks.pursuit import kernel
     from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW, Arena
+    from evorobo_studies.symmetry import robot
 
     arena = Arena("B", sensor_sd_deg=0.0, **model)
     assert robot.sensing(arena) == ({"disc": 0.06} if "sensor_detect" in model else {}) | (
@@ -236,8 +236,8 @@ def test_cross_points_under_disc_detection_are_those_of_the_widened_wedges():
 
     import numpy as np
 
-    from evorobo.studies.symmetry import robot
     from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW
+    from evorobo_studies.symmetry import robot
 
     def line_distance(c, pos, e):  # from point c to the line through pos in direction e
         return abs(math.cos(e) * (c[1] - pos[1]) - math.sin(e) * (c[0] - pos[0]))

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from evorobo.studies.symmetry import robot as an
 from evorobo.tasks.pursuit.genome import parse_tree, table_of
 from evorobo.tasks.pursuit.model import MOVE_B, MOVE_F, TURN_L, TURN_R
+from evorobo_studies.symmetry import robot as an
 
 TYPE_I = "(if (not L) TURN_L MOVE_F)"  # chapter Table 3
 TYPE_II = "(if L (if R TURN_L MOVE_F) (if (not R) TURN_R MOVE_B))"  # chapter Table 4

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from evorobo.runs.encoding import config_hash
-from evorobo.studies import symmetry
-from evorobo.studies.symmetry import search as ss
-from evorobo.studies.symmetry import variants as sv
 from evorobo.tasks.resolve import resolve_config
+from evorobo_studies import symmetry
+from evorobo_studies.symmetry import search as ss
+from evorobo_studies.symmetry import variants as sv
 
 
 def test_the_find_rule_is_15_percent_of_the_optimum():

@@ -11,10 +11,10 @@ import pytest
 from evorobo.config import section
 from evorobo.errors import UserError
 from evorobo.runs.encoding import config_hash
-from evorobo.studies import symmetry
-from evorobo.studies.symmetry import variants as sv
 from evorobo.tasks.pursuit.task import PursuitGenome, PursuitSpace
 from evorobo.tasks.resolve import resolve_config
+from evorobo_studies import symmetry
+from evorobo_studies.symmetry import variants as sv
 
 TABLE4 = "(if L (if R TURN_L MOVE_F) (if (not R) TURN_R MOVE_B))"
 POOL = [[60, 41, -38, 41, 14, -58], [50, 1, -53, 40, 26, -67], [43, 40, -72, 85, 39, -65]]
@@ -58,10 +58,10 @@ def test_seed_keys_are_checked():
 
 
 def test_the_seed_pool_classifies_as_its_type():
-    from evorobo.studies.symmetry.classify import classify, structure
-    from evorobo.studies.symmetry.seeding import seed_pool
     from evorobo.tasks.pursuit.genome import parse_tree, table_of
     from evorobo.tasks.pursuit.task import TaskConfig
+    from evorobo_studies.symmetry.classify import classify, structure
+    from evorobo_studies.symmetry.seeding import seed_pool
 
     task = symmetry.raw_config(symmetry.FULL, "x", "A", 0, 1)["task"]
     pool = seed_pool("I-forward", task, 5, n=6)

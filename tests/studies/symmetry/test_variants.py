@@ -9,11 +9,11 @@ import numpy as np
 import pytest
 
 from evorobo.runs.encoding import config_hash
-from evorobo.studies import symmetry
-from evorobo.studies.symmetry import variants as sv
 from evorobo.tasks.pursuit import draws, sim
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW
 from evorobo.tasks.resolve import resolve_config
+from evorobo_studies import symmetry
+from evorobo_studies.symmetry import variants as sv
 
 
 def names(params, prefix="symmetry"):
@@ -232,17 +232,17 @@ def test_a_variant_run_alone_is_labelled_as_itself(tmp_path):
 
 
 def test_the_stored_full_study_summary_is_complete():
-    from evorobo.studies.symmetry import stored as symmetry_stored
+    from evorobo_studies.symmetry import stored as symmetry_stored
 
     stored = symmetry_stored.load()
-    assert stored is not None, "src/evorobo/studies/data/symmetry_full.json is missing"
+    assert stored is not None, "src/evorobo_studies/data/symmetry_full.json is missing"
     res = stored["result"]
     p = res["params"]
     assert (p["runs"], p["population"], p["generations"]) == (20, 300, 300)
     assert sorted(res["noise"]["A"]) == [0, 25, 50, 75, 100] == sorted(res["noise"]["B"])
     assert len(res["verdicts"]) == len(sv.CLAIMS) and "baseline" in res["sensitivity"]
     # every verdict and cause by the rules judged against the model, with what would change it
-    from evorobo.studies.symmetry.causes import CAUSE_RULES
+    from evorobo_studies.symmetry.causes import CAUSE_RULES
 
     assert all(r["cause"] in CAUSE_RULES and r["change"] for r in res["verdicts"])
     assert "| cause | what would change it |" in res["verdicts_md"]
@@ -251,9 +251,9 @@ def test_the_stored_full_study_summary_is_complete():
 
 
 def test_the_report_shows_the_stored_full_study_beside_a_quick_run(tmp_path):
-    from evorobo.studies.symmetry import page as symmetry_section
-    from evorobo.studies.symmetry import search as symmetry_search
-    from evorobo.studies.symmetry import stored as symmetry_stored
+    from evorobo_studies.symmetry import page as symmetry_section
+    from evorobo_studies.symmetry import search as symmetry_search
+    from evorobo_studies.symmetry import stored as symmetry_stored
 
     sec = symmetry_section.stored_block(tmp_path)
     label = symmetry_stored.label(symmetry_stored.load())

@@ -9,11 +9,11 @@ from hypothesis import strategies as hs
 
 from evorobo.errors import UserError
 from evorobo.genomes.bits_space import pack_bits
-from evorobo.studies.jefferson.analysis import _run
 from evorobo.tasks.ant import bits as B
 from evorobo.tasks.ant.kernel import run_tables
 from evorobo.tasks.ant.trails import load_trail
 from evorobo.tasks.resolve import resolve_config, run_segment
+from evorobo_studies.jefferson.analysis import _run
 
 
 def test_genome_length_is_genesys_453_bits():

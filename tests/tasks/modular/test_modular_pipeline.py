@@ -6,8 +6,8 @@ import pytest
 
 from evorobo.cli import main
 from evorobo.errors import UserError
-from evorobo.studies.modular import raw_config
 from evorobo.tasks import resolve
+from evorobo_studies.modular import raw_config
 
 
 def tiny(arena, genome):

@@ -9,7 +9,6 @@ import pytest
 from mujoco import rollout
 
 from evorobo.errors import UserError
-from evorobo.studies.modular import raw_config
 from evorobo.tasks import resolve
 from evorobo.tasks.modular.body import RIGID, BodyBuilder, ModuleSpec
 from evorobo.tasks.modular.pushes import draw
@@ -22,6 +21,7 @@ from evorobo.tasks.modular.sim import (
     run_episode_loop,
     step_loop,
 )
+from evorobo_studies.modular import raw_config
 from tests.tasks.modular.modular_helpers import random_body
 
 

@@ -14,12 +14,12 @@ from mujoco import rollout
 from evorobo.cli import main
 from evorobo.errors import UserError
 from evorobo.runs.encoding import config_hash
-from evorobo.studies.modular import raw_config
 from evorobo.tasks import resolve
 from evorobo.tasks.modular.mjcf import compile_model, model_xml
 from evorobo.tasks.modular.robust import RobustSet, run_cells, run_robust
 from evorobo.tasks.modular.sim import STATE_SPEC, prepare, run_episode, score
 from evorobo.tasks.modular.task import TaskConfig
+from evorobo_studies.modular import raw_config
 from tests.tasks.modular.modular_helpers import random_body
 
 SHORT = {"duration": 1.0, "settle": 0.2}

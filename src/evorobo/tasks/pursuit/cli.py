@@ -1,6 +1,7 @@
 """`evorobo pursuit table|eval|dt-study`: the arena's own commands (`show`, `classify` and
 `landscape`, the symmetry study's analyses of the arena, are added by
-`evorobo.studies.symmetry.commands`; `evorobo bench pursuit` is in `evorobo.bench.cli`).
+the symmetry study through the command's hook, `evorobo.cli_hooks`; `evorobo bench pursuit` is
+in `evorobo.bench.cli`).
 
 Every option is declared once, in `cli_options` (`config.param`: type, default, range or
 choices, help), and checked before any work starts: a bad value gets one line naming the option
@@ -13,17 +14,18 @@ from __future__ import annotations
 import json
 
 from evorobo import options
+from evorobo.cli_hooks import open_subcommands
 from evorobo.options import add_params, checked, dumps
 from evorobo.tasks.pursuit import cli_options as opt
 
 
 def register(commands, bench, study) -> None:
-    """Add `pursuit table|eval|dt-study` (the symmetry study adds `show`, `classify` and
-    `landscape`: `evorobo.studies.symmetry.commands`)."""
+    """Add `pursuit table|eval|dt-study`, its subcommands open to other packages (the symmetry
+    study adds `show`, `classify`, `landscape` and `census`: `evorobo.cli_hooks`)."""
     p = commands.add_parser("pursuit", help="the symmetry study's arena: tables, evaluation")
     sub = p.add_subparsers(dest="pursuit", metavar="WHAT", parser_class=type(p))
     sub.required = True
-    p.subcommands = sub  # for the commands other floors add to `pursuit`
+    open_subcommands(p, sub)  # the symmetry study adds to `pursuit` (evorobo.cli_hooks)
 
     t = sub.add_parser("table", help="a tree's exact (L, R) -> action table as JSON")
     t.add_argument("--tree", required=True, help="S-expression, e.g. '(if (not L) TURN_L MOVE_F)'")

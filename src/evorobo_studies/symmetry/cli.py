@@ -1,0 +1,157 @@
+"""`evorobo study symmetry`: the command's options and its entry point, on the study driver
+(`evorobo.studies.driver`, the study in `study`). The work is elsewhere in the package: the
+plan (`plan`), the analysis of the stored runs (`analysis`), the tables and figures (`tables`,
+`figures`); `--variant` is `variants`, `--illuminate` is `illuminate`."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from evorobo_studies.symmetry.presets import QUICK_NOISE_RUNS, SymmetryParams
+
+
+def _cases_noise(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--cases", default=None, help="comma-separated cases (default A,B)")
+    p.add_argument("--noise", default=None,
+                   help="comma-separated G-P noise ratios in %% (default 0,25,50,75,100)")
+
+
+def _sizes_modes(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--generations", type=int, default=None)
+    p.add_argument("--population", type=int, default=None)
+    p.add_argument("--trials", type=int, default=None, help="trials per evaluation")
+    p.add_argument("--cull", type=float, default=None,
+                   help="share of each generation culled by truncation (default 0.8)")
+    p.add_argument("--noise-runs", type=int, default=None,
+                   help="runs for the noise ratios other than 0 (default: --runs)")
+    from evorobo_studies.symmetry.variants import VARIANTS
+
+    p.add_argument("--variant", default=None,
+                   help=f"comma-separated readings to run and compare ({', '.join(VARIANTS)}, "
+                        "or all; docs/symmetry-study.md); default baseline")
+    p.add_argument("--seed-share", type=float, default=None,
+                   help="the seeded-* variants' share of generation 0 seeded with the "
+                        "chapter's robot, in (0, 1] (default 0.1)")
+    p.add_argument("--illuminate", action="store_true",
+                   help="instead: MAP-Elites over the two sensor axes, cases A and B, beside "
+                        "the GP of the same budget (evorobo_studies.symmetry.illuminate)")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The driver's options (`evorobo.studies.driver.add_options`) with the study's own: the
+    cases and noise ratios, the sizes, `--noise-runs`, `--variant` and `--illuminate`."""
+    from evorobo.studies import driver
+    from evorobo_studies.symmetry.study import STUDY
+
+    driver.add_options(p, STUDY, quick="a reduced preset (a few minutes)",
+                       runs="runs per case and noise ratio",
+                       before={"--db": _cases_noise, "--out": _sizes_modes},
+                       helps={"--out": "folder for tables and figures",
+                              "--analyse-only": "analyse what the db holds"})
+
+
+def params_from_args(args) -> tuple[SymmetryParams, int | None]:
+    """The parameters of the options (the preset with `--runs`, `--cases`, `--noise`, ...:
+    `driver.preset`), `--workers` and `--seed` checked, and `--noise-runs`; a bad value is a
+    one-line `UserError`."""
+    from evorobo import options
+    from evorobo.errors import UserError
+    from evorobo.studies import driver
+    from evorobo_studies.symmetry.study import STUDY
+
+    params = driver.preset(STUDY, args)
+    options.check_workers(args.workers)
+    options.check_seed(getattr(args, "seed", None))
+    if args.noise_runs is not None and args.noise_runs < 1:
+        raise UserError(f"--noise-runs: must be at least 1, got {args.noise_runs}")
+    return params, args.noise_runs
+
+
+def run(args: argparse.Namespace) -> int:
+    """`evorobo study symmetry`: run (resuming) the experiments of each variant, analyse them,
+    write summary.json and tables.md and print the tables; `--illuminate` runs MAP-Elites
+    instead. The exit status."""
+    if getattr(args, "illuminate", False):
+        from evorobo_studies.symmetry.illuminate import run as illuminate
+
+        return illuminate(args)
+    from evorobo.options import results_console
+    from evorobo.studies import driver
+    from evorobo_studies.symmetry import variants as sv
+    from evorobo_studies.symmetry.study import STUDY
+
+    params, noise_runs = params_from_args(args)
+    if args.quick and noise_runs is None:
+        noise_runs = QUICK_NOISE_RUNS
+    names = sv.parse_variants(args.variant) if args.variant is not None else ["baseline"]
+    db = Path(args.db)
+    out = args.out or STUDY.default_out(db, args.quick)
+    prefix = STUDY.experiment_prefix(args.quick)
+    overrides = bool(getattr(args, "set", None)) or getattr(args, "seed", None) is not None
+    base = params  # the readings the variants are read against (the options', no variant's)
+    per_variant = {}
+    for name in names:
+        vp = sv.variant_params(params, name) if args.variant is not None else params
+        per_variant[name] = (vp, driver.overridden(STUDY.plan(vp, prefix, noise_runs), args))
+    params, specs = per_variant[names[0]]
+    t0 = time.perf_counter()
+    if not args.analyse_only:
+        todo = {s["name"]: s for _, sp in per_variant.values() for s in sp}
+        driver.run_plan(list(todo.values()), db, args.workers, quiet=args.quiet,
+                        title=STUDY.title, label=STUDY.label, max_segment=STUDY.max_segment)
+    seconds = time.perf_counter() - t0
+    compare = None if overrides else (prefix, noise_runs, base)
+    result = driver.analysed(lambda: STUDY.analyse(db, specs, params, out, compare=compare), db)
+    result["seconds_this_command"] = round(seconds, 1)
+    driver.write_files(out, STUDY.files(result), db)
+    con = results_console()
+    con.print(result["tables_md"], markup=False, highlight=False)
+    if args.quick:
+        con.print(stored_landscape(), markup=False, highlight=False)
+        con.print(stored_verdicts(), markup=False, highlight=False)
+    con.print(f"tables, figures and summary.json in {out}")
+    return 0
+
+
+def stored_landscape() -> str:
+    """The stored landscape summary (evorobo_studies.symmetry.search), for a quick run to show:
+    the optimum of each case, the best Type I and II, the chapter's robots; empty when none."""
+    from evorobo_studies.symmetry import search as ss
+
+    land = ss.load()
+    if not land:
+        return ""
+    return (f"\nFor comparison, not this run: the landscape of the pursuit task, stored summary "
+            f"of {land.get('date', '?')} (evorobo pursuit landscape):\n\n"
+            + ss.landscape_md(land))
+
+
+def stored_verdicts() -> str:
+    """The verdict table of the full study's stored summary, for a quick run to show beside its
+    own (evorobo_studies.symmetry.stored); empty when there is none."""
+    from evorobo_studies.symmetry import stored as symmetry_stored
+
+    stored = symmetry_stored.load()
+    res = (stored or {}).get("result", {})
+    md = res.get("verdicts_md") or ""
+    table = [ln for ln in md.splitlines() if ln.startswith("|")]
+    if not table:
+        return ""
+    out = (f"\nFor comparison, not this run: the {symmetry_stored.label(stored)} "
+           f"({symmetry_stored.settings(stored)}):\n\n" + "\n".join(table) + "\n")
+    for title, key in (("the seeded test", "seeded_md"),
+                       ("the GP under the readings that reorder B", "reading_test_md"),
+                       ("the structure census at the chapter's fitness", "census_md")):
+        blocks, cur = [], []
+        for ln in (res.get(key) or "").splitlines() + [""]:
+            if ln.startswith("|"):
+                cur.append(ln)
+            elif cur:
+                blocks.append("\n".join(cur))
+                cur = []
+        if blocks:
+            out += f"\nFor comparison, not this run: {title} (stored):\n\n" + \
+                "\n\n".join(blocks) + "\n"
+    return out
