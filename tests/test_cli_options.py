@@ -185,6 +185,7 @@ def test_effort_on_a_task_without_success_test_is_a_note(tmp_path, capsys):
 def test_study_defaults_share_the_database(monkeypatch, tmp_path):
     """`study memory --quick --analyse-only` looks where `reproduce --quick` wrote: one file,
     and the experiment names keep the quick and full presets apart."""
+    from evorobo.studies.registry import load_study
     from evorobo.studies.reproduce import study_args
     from evorobo_studies import memory, symmetry
     from evorobo_studies.memory.plan import make_specs
@@ -195,7 +196,7 @@ def test_study_defaults_share_the_database(monkeypatch, tmp_path):
     for study in ("memory", "symmetry", "modular"):
         args = p.parse_args(["study", study, "--quick"])
         assert args.db == Path("results/evorobo.db") and args.workers == 1
-    assert study_args(memory, Path("results/evorobo.db"), True, 1).db == Path(
+    assert study_args(load_study("memory"), Path("results/evorobo.db"), True, 1).db == Path(
         "results/evorobo.db")
     quick = {s["name"] for s in make_specs(memory.QUICK, "memory-quick")}
     full = {s["name"] for s in make_specs(memory.FULL, "memory")}

@@ -2,6 +2,11 @@
 `report/` imports no module of a task's own folder and no MuJoCo (docs/architecture.md, "Layout
 and floors"). No module is an exception: a package sits on one floor, whole.
 
+The engine and the book (docs/architecture.md, "The engine and the book"): no engine module
+imports the book (`evorobo_studies`), and the book imports only the engine's public names: a
+public module (no part of its dotted name starts with an underscore) and, from it, a name
+without a leading underscore that its `__all__` lists where it has one.
+
 Every module's imports are read with `ast` (no import runs): `import` and `from ... import`
 anywhere in the file (inside functions too) and `importlib.import_module("constant")`; a name
 taken from a package's lazy names (`_NAMES` in its `__init__`) counts as an import of the module
@@ -19,7 +24,8 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 # Floors, low to high: a module may import its own floor and the floors below it.
 FLOORS = [
     ("base", ["evorobo", "evorobo._lazy", "evorobo.errors", "evorobo.config", "evorobo.display",
-              "evorobo.files", "evorobo.options", "evorobo.signals"]),
+              "evorobo.files", "evorobo.options", "evorobo.signals", "evorobo.faces",
+              "evorobo.cli_hooks"]),
     ("genomes", ["evorobo.genomes"]),
     ("evolve", ["evorobo.evolve"]),
     ("tasks", ["evorobo.tasks"]),
@@ -252,3 +258,134 @@ def test_statistics_live_in_stats():
     bad = sorted((m, d) for m in modules() if not m.startswith("evorobo.stats")
                  for d in raw_imports(m) if d == "scipy" or d.startswith("scipy."))
     assert bad == []
+
+
+# -- the engine and the book ----------------------------------------------------------------
+BOOK = "evorobo_studies"
+# Imports from the book into the engine that are not public (module, name): may only shrink (it
+# is empty).
+KNOWN_PRIVATE: set[tuple[str, str]] = set()
+
+
+@cache
+def book_modules() -> dict[str, Path]:
+    out = {}
+    for path in sorted((SRC / BOOK).rglob("*.py")):
+        parts = list(path.relative_to(SRC).with_suffix("").parts)
+        out[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
+    return out
+
+
+@cache
+def declared_all(module: str) -> tuple[str, ...] | None:
+    """The names an engine module's `__all__` lists (a literal list or tuple, `list(_NAMES)`, or
+    a list with `*_NAMES`: the lazy names), or None when it has no `__all__`."""
+    path, _ = modules()[module]
+    tree = ast.parse(path.read_text(), str(path))
+    for node in tree.body:
+        if not (isinstance(node, ast.Assign)
+                and any(isinstance(t, ast.Name) and t.id == "__all__" for t in node.targets)):
+            continue
+        v = node.value
+        if isinstance(v, ast.Call) and getattr(v.func, "id", None) == "list":
+            return tuple(lazy_names(module))
+        assert isinstance(v, (ast.List, ast.Tuple)), f"{module}: __all__ is not a literal"
+        out = []
+        for e in v.elts:
+            if isinstance(e, ast.Starred):
+                out += list(lazy_names(module))
+            else:
+                out.append(e.value)
+        return tuple(out)
+    return None
+
+
+def book_imports(path: Path) -> set[tuple[str, str | None]]:
+    """What a book module takes from the engine: (module, None) for a module, (module, name) for
+    a name imported from a module (`from evorobo.x import name`, name not a module)."""
+    tree = ast.parse(path.read_text(), str(path))
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            found.update((a.name, None) for a in node.names
+                         if a.name == "evorobo" or a.name.startswith("evorobo."))
+        elif isinstance(node, ast.ImportFrom) and not node.level and node.module and (
+                node.module == "evorobo" or node.module.startswith("evorobo.")):
+            for a in node.names:
+                sub = f"{node.module}.{a.name}"
+                found.add((sub, None) if sub in modules() else (node.module, a.name))
+        elif (isinstance(node, ast.Call) and node.args
+              and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str)
+              and node.args[0].value.startswith("evorobo.")
+              and getattr(node.func, "attr", getattr(node.func, "id", None)) == "import_module"):
+            found.add((node.args[0].value, None))
+    return found
+
+
+def not_public(module: str, name: str | None) -> str | None:
+    """Why `module` (and `name` from it) is not a public name of the engine, or None."""
+    if module not in modules():
+        return "not a module of evorobo"
+    if any(part.startswith("_") for part in module.split(".")):
+        return "a private module"
+    if name is None:
+        return None
+    if name.startswith("_"):
+        return "a private name"
+    listed = declared_all(module)
+    if listed is not None and name not in listed:
+        return f"not in {module}.__all__"
+    return None
+
+
+def private_book_imports() -> set[tuple[str, str]]:
+    out = set()
+    for book, path in book_modules().items():
+        for module, name in book_imports(path):
+            why = not_public(module, name)
+            if why is not None:
+                out.add((book, f"{module}{'' if name is None else ':' + name} ({why})"))
+    return out
+
+
+def test_the_engine_never_imports_the_book():
+    bad = sorted((m, d) for m in modules() for d in raw_imports(m)
+                 if d == BOOK or d.startswith(BOOK + "."))
+    assert bad == []
+    # nor names a module of it in a string it could import by (an AREAS list, an entry point)
+    import re
+
+    dotted = re.compile(rf"{BOOK}(\.\w+)*(:\w+)?")
+    named = sorted((m, node.value) for m, (path, _) in modules().items()
+                   for node in ast.walk(ast.parse(path.read_text()))
+                   if isinstance(node, ast.Constant) and isinstance(node.value, str)
+                   and dotted.fullmatch(node.value))
+    assert named == []
+
+
+def test_the_book_imports_only_public_names():
+    assert len(book_modules()) > 50
+    found = private_book_imports()
+    new = sorted(found - KNOWN_PRIVATE)
+    assert new == [], f"the book imports the engine's non-public names: {new}"
+    gone = sorted(KNOWN_PRIVATE - found)
+    assert gone == [], f"these imports are gone: remove them from KNOWN_PRIVATE: {gone}"
+    assert KNOWN_PRIVATE == set()
+
+
+def test_a_private_import_from_the_book_is_seen(tmp_path):
+    probe = tmp_path / "probe.py"
+    probe.write_text("import importlib\nfrom evorobo._lazy import lazy\n"
+                     "from evorobo.bench.deap_ant import _secret, DEAP_NAME\n"
+                     "from evorobo.studies.driver import Recipe, not_listed\n"
+                     "from evorobo.stats import rates\n\n\n"
+                     "def f():\n    importlib.import_module('evorobo.tasks._hidden')\n")
+    got = {(m, n): not_public(m, n) for m, n in book_imports(probe)}
+    assert got == {("evorobo._lazy", "lazy"): "a private module",
+                   ("evorobo.bench.deap_ant", "_secret"): "a private name",
+                   ("evorobo.bench.deap_ant", "DEAP_NAME"): None,
+                   ("evorobo.studies.driver", "Recipe"): None,
+                   ("evorobo.studies.driver", "not_listed"):
+                       "not in evorobo.studies.driver.__all__",
+                   ("evorobo.stats.rates", None): None,
+                   ("evorobo.tasks._hidden", None): "not a module of evorobo"}

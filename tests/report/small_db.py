@@ -96,8 +96,9 @@ def make(db: Path, only: int | None = None) -> list[str]:
 
 def stand_in_study(name: str, add_arguments, run, help_text: str = "stand-in") -> types.ModuleType:
     """A module `reproduce` takes for the study `name` (put it in sys.modules as
-    evorobo.studies.<name>): its options from `add_arguments(parser)`, its work `run(args)`."""
-    mod = types.ModuleType(f"evorobo.studies.{name}")
+    evorobo_studies.<name>, the module its entry point names): its options from
+    `add_arguments(parser)`, its work `run(args)`."""
+    mod = types.ModuleType(f"evorobo_studies.{name}")
     mod.HELP, mod.add_arguments, mod.run = help_text, add_arguments, run
     mod.REPRODUCE = True
     return mod

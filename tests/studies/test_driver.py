@@ -41,7 +41,7 @@ def _lines(result, out, con):
     con.print(f"{len(result['names'])} experiment(s)", markup=False)
 
 
-STUB = driver.Study(name="stub", title="stub study", presets=driver.Presets(
+STUB = driver.Recipe(name="stub", title="stub study", presets=driver.Presets(
     full=Params(), quick=Params(runs=2, size=1)), plan=_plan, analyse=_analyse, files=_files,
     lines=_lines)
 
@@ -68,7 +68,7 @@ def test_preset_runs_and_own_options():
     with pytest.raises(UserError, match=r"^--runs: must be at least 2, got 1$"):
         driver.preset(STUB, _parse(["--runs", "1"])[1])
     seen = []
-    own = driver.Study(**{**STUB.__dict__, "configure": lambda p, a: seen.append(a) or p,
+    own = driver.Recipe(**{**STUB.__dict__, "configure": lambda p, a: seen.append(a) or p,
                           "with_runs": lambda p, n: Params(runs=n * 10)})
     assert driver.preset(own, _parse(["--runs", "3"], own)[1]) == Params(runs=30) and seen
 

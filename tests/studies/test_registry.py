@@ -54,6 +54,10 @@ def report_page(db, names, data, figdir):
 '''
 
 
+BOOK = ["memory", "symmetry", "modular", "jefferson", "baseline"]  # the book's, in order
+ENTRY_POINTS = registry._entry_points  # the real ones (the book's), before a test adds its own
+
+
 class _EntryPoint:
     def __init__(self, name, module):
         self.name, self.value, self._module = name, module, module
@@ -69,17 +73,17 @@ def user_study(tmp_path, monkeypatch):
     (tmp_path / "mystudy_mod.py").write_text(textwrap.dedent(USER_STUDY))
     monkeypatch.syspath_prepend(str(tmp_path))
     monkeypatch.setattr(registry, "_entry_points",
-                        lambda: {"mine": _EntryPoint("mine", "mystudy_mod")})
+                        lambda: {**ENTRY_POINTS(), "mine": _EntryPoint("mine", "mystudy_mod")})
     yield tmp_path
     sys.modules.pop("mystudy_mod", None)
 
 
 def test_builtin_studies_follow_the_protocol():
     found = registry.studies()
-    assert [s.slug for s in found][:len(registry.BUILTIN)] == list(registry.BUILTIN)
+    assert [s.slug for s in found][:len(BOOK)] == BOOK
     for s in found:
-        protocol.check_study(s.module, s.slug)
-        assert isinstance(s.module, protocol.Study)
+        protocol.check_study(s.module, s.slug)  # the book's studies are in the module form
+        assert isinstance(s, protocol.Study) and s.order < protocol.DEFAULT_ORDER
     pages = [s.slug for s in found if s.has_page]
     assert pages == ["memory", "symmetry", "modular", "jefferson"]
     assert [s.slug for s in found if s.reproduce] == ["memory", "symmetry", "modular"]
@@ -127,11 +131,92 @@ def test_a_users_study_runs_from_the_cli_and_gets_a_report_page(user_study, caps
 
 def test_a_broken_study_costs_only_itself(user_study, monkeypatch, capsys):
     monkeypatch.setattr(registry, "_entry_points",
-                        lambda: {"mine": _EntryPoint("mine", "no_such_module_here")})
+                        lambda: {**ENTRY_POINTS(),
+                                 "mine": _EntryPoint("mine", "no_such_module_here")})
     broken: list = []
-    assert [s.slug for s in registry.studies(broken)] == list(registry.BUILTIN)
+    assert [s.slug for s in registry.studies(broken)] == BOOK
     assert broken and broken[0][0] == "mine"
     with pytest.raises(SystemExit):  # the CLI still works; the broken study is named
         main(["study", "--help"])
     err = capsys.readouterr().err
     assert "study mine is not available" in err
+
+
+class _Tiny(protocol.Study):
+    """A study as a subclass: one FSM experiment, a page, its own `pursuit` subcommand."""
+
+    def __init__(self):
+        super().__init__("tiny", "a tiny study", title="Tiny: a study as a class",
+                         prefixes=("tiny-",), order=5)
+
+    def add_arguments(self, p):
+        from evorobo import options
+
+        options.add_db(p)
+
+    def run(self, args):
+        print("TINY-RAN")
+        return 0
+
+    def report_page(self, db, names, data, figdir):
+        return {"findings": ["TINY-FINDING"]}
+
+    def add_commands(self, hooks):
+        p = hooks.subcommands("pursuit").add_parser("tiny", help="the tiny study's own")
+        p.set_defaults(func=lambda args: print("TINY-PURSUIT") or 0)
+
+
+class _Loaded:
+    def __init__(self, name, obj):
+        self.name, self.value, self._obj = name, f"tests:{name}", obj
+
+    def load(self):
+        return self._obj
+
+
+def test_a_study_subclass_is_a_study_of_the_registry(monkeypatch, capsys):
+    tiny = _Tiny()
+    monkeypatch.setattr(registry, "_entry_points",
+                        lambda: {**ENTRY_POINTS(), "tiny": _Loaded("tiny", tiny)})
+    found = registry.studies()
+    assert found[0] is tiny and [s.slug for s in found[1:]] == BOOK  # order 5: first
+    assert tiny.has_page and not tiny.has_scaling and tiny.owns("tiny-x")
+    assert tiny.command == "evorobo study tiny" and tiny.summary == "a tiny study"
+    assert not protocol.Study("bare", "no page").has_page
+    assert main(["study", "tiny"]) == 0 and "TINY-RAN" in capsys.readouterr().out
+    assert main(["pursuit", "tiny"]) == 0 and "TINY-PURSUIT" in capsys.readouterr().out
+    # an entry point whose study has another slug is refused, naming both
+    monkeypatch.setattr(registry, "_entry_points", lambda: {"other": _Loaded("other", tiny)})
+    with pytest.raises(TypeError, match="'other'.*names the study 'tiny'"):
+        registry.load_study("other")
+
+
+def test_only_open_commands_take_a_studys_subcommands():
+    from evorobo.cli import build_parser
+    from evorobo.cli_hooks import CommandHooks
+
+    parser = build_parser()
+    commands = next(a for a in parser._actions if a.dest == "command")
+    hooks = CommandHooks(commands, None)
+    assert hooks.open() == ["pursuit"]
+    pursuit = commands.choices["pursuit"]
+    sub = next(a for a in pursuit._actions if a.dest == "pursuit")
+    # the arena's own, then the symmetry study's, added through the hook
+    assert list(sub.choices) == ["table", "eval", "dt-study", "show", "classify", "landscape",
+                                 "census"]
+    with pytest.raises(TypeError, match="evorobo run: no such command open.*open: pursuit"):
+        hooks.subcommands("run")
+
+
+def test_the_source_trees_pyproject_names_the_book():
+    import tomllib
+    from pathlib import Path
+
+    import evorobo
+
+    eps = registry.source_tree_entry_points()
+    root = Path(evorobo.__file__).resolve().parents[2]
+    table = tomllib.loads((root / "pyproject.toml").read_text())["project"]["entry-points"]
+    assert sorted(eps) == sorted(BOOK) == sorted(table["evorobo.studies"])
+    assert {ep.value for ep in eps.values()} == {f"evorobo_studies.{s}" for s in BOOK}
+    assert set(eps) <= set(registry._entry_points())

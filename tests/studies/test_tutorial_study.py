@@ -30,7 +30,8 @@ def tutorial(tmp_path, monkeypatch):
 
             return importlib.import_module("reach_study")
 
-    monkeypatch.setattr(registry, "_entry_points", lambda: {"reach": EntryPoint()})
+    book = registry._entry_points()
+    monkeypatch.setattr(registry, "_entry_points", lambda: {**book, "reach": EntryPoint()})
     before = set(sys.modules)
     yield files
     for name in set(sys.modules) - before:

@@ -88,7 +88,7 @@ def _study_content(study, db: Path, names: list[str], data: dict, figdir: Path) 
     """The study's own page content; if its analysis fails, the generic per-experiment table and
     why (a failing study costs only its own page)."""
     try:
-        return study.module.report_page(db, names, data, figdir)
+        return study.report_page(db, names, data, figdir)
     except Exception as exc:
         return {"tables": [blocks.generic_table(names, data, "Per experiment")],
                 "errors": [f"the study's analysis failed ({type(exc).__name__}: {exc}); "

@@ -31,8 +31,8 @@ def build(db: Path, out: Path, notes: list[str] | None = None, quiet: bool = Fal
     Args:
         notes: lines for the index page's notes.
         pages: the study pages, in the order shown: objects with `slug`, `title`, `summary`,
-            `command`, `owns(experiment_name)` and `module.report_page(db, names, data,
-            figdir)` (what `evorobo.studies.registry.report_pages` gathers; the studies floor
+            `command`, `owns(experiment_name)` and `report_page(db, names, data, figdir)`
+            (what `evorobo.studies.registry.report_pages` gathers; the studies floor
             hands them over, `evorobo.build_report` included). Without them the report has the
             experiments' pages only.
         skipped: notes on study pages that could not be gathered (after the database's own).

@@ -5,7 +5,7 @@ part, then the report), each study's own commands (its `add_commands`, given the
 imports no study).
 
 A study is found through `evorobo.studies.registry` (the built-in ones and the `evorobo.studies`
-entry points) and called through the study protocol (`evorobo.studies.protocol`): `HELP`,
+entry points) and called through the study base class (`evorobo.studies.protocol.Study`): `help`,
 `add_arguments(parser)`, `run(args) -> int`. Nothing here knows a study by name.
 """
 
@@ -29,10 +29,10 @@ def register(commands, bench, study) -> None:
     found = studies(broken)
     for s in found:
         p = study.add_parser(s.slug, help=s.help, description=s.help)
-        s.module.add_arguments(p)
+        s.add_arguments(p)
         if _runs_experiments(p):
             options.add_eval_workers(p)
-        p.set_defaults(func=_with_eval_workers(s.module.run))
+        p.set_defaults(func=_with_eval_workers(s.run))
     for slug, why in broken:  # an installed study that fails to load costs only itself
         print(f"evorobo: warning: study {slug} is not available: {why}", file=sys.stderr)
 
@@ -60,16 +60,13 @@ def register(commands, bench, study) -> None:
 
     hooks = CommandHooks(commands, bench)
     for s in found:
-        add = getattr(s.module, "add_commands", None)
-        if add is not None:
-            add(hooks)
+        s.add_commands(hooks)
 
     from evorobo.bench import scaling
 
     p = bench.add_parser("scaling", help="how a study's cost grows with its work (a table)",
                          description=scaling.__doc__.splitlines()[0])
-    scaling.add_arguments(p, [s.slug for s in found
-                              if getattr(s.module, "scaling_base", None)])
+    scaling.add_arguments(p, [s.slug for s in found if s.has_scaling])
     p.set_defaults(func=_bench_scaling)
 
 
@@ -78,7 +75,7 @@ def _bench_scaling(args) -> int:
     from evorobo.bench import scaling
     from evorobo.studies.registry import load_study
 
-    return scaling.run(args, lambda slug: load_study(slug).module.scaling_base())
+    return scaling.run(args, lambda slug: load_study(slug).scaling_base())
 
 
 def _runs_experiments(p) -> bool:

@@ -16,24 +16,24 @@ entry-point group) made of small modules, each with one job:
   a report page (`evorobo.studies.protocol.PageContent`);
 - `__init__.py`: the members of the study protocol (`evorobo.studies.protocol`: `HELP`,
   `add_arguments`, `run`, and for a page `TITLE`, `PREFIXES`, `report_page`), built here from
-  one `Study` (in `study.py` when the page module needs it too, which keeps imports acyclic):
+  one `Recipe` (in `study.py` when the page module needs it too, which keeps imports acyclic):
 
-      STUDY = driver.Study(name="tiny", title="tiny study", presets=presets.PRESETS,
+      RECIPE = driver.Recipe(name="tiny", title="tiny study", presets=presets.PRESETS,
                            plan=plan.plan, analyse=analysis.analyse, files=analysis.files)
 
       def add_arguments(p):
-          driver.add_options(p, STUDY, quick="...", runs="...")
+          driver.add_options(p, RECIPE, quick="...", runs="...")
 
       def run(args):
-          return driver.drive(STUDY, args)
+          return driver.drive(RECIPE, args)
 
       def report_page(db, names, data, figdir):
-          return driver.report_page(STUDY, page.content, db, names, data, figdir)
+          return driver.report_page(RECIPE, page.content, db, names, data, figdir)
 
 `drive` is the whole command: the preset (`--quick`, `--runs`, the study's own options through
-`Study.configure`), the checks (`--workers`, `--seed`), the plan with `--set` and `--seed`
+`Recipe.configure`), the checks (`--workers`, `--seed`), the plan with `--set` and `--seed`
 applied to every experiment (each renamed after them: `options.study_overrides`), the batch
-runner (resuming what the database holds), an optional step after it (`Study.extra`), the
+runner (resuming what the database holds), an optional step after it (`Recipe.extra`), the
 analysis (a damaged database is a one-line error), the output files (written together or not
 at all, next to the database in `NAME[-quick]/` unless `--out` says otherwise) and the study's
 lines on stdout, closed by the line naming the files. `report_page` gives a study its
@@ -66,7 +66,7 @@ from typing import Any
 
 from evorobo import options
 
-__all__ = ["Presets", "Ran", "Study", "add_options", "drive", "overridden", "run_plan",
+__all__ = ["Presets", "Ran", "Recipe", "add_options", "drive", "overridden", "run_plan",
            "analysed", "write_files", "Found", "failed", "study_page", "report_page", "preset",
            "preset_result"]
 
@@ -82,7 +82,7 @@ class Presets:
 @dataclass(frozen=True)
 class Ran:
     """What `drive` ran: seconds of runs (None with `--analyse-only`), workers, the extra step's
-    own record (`Study.extra`) and the output folder."""
+    own record (`Recipe.extra`) and the output folder."""
 
     seconds: float | None
     workers: int
@@ -104,8 +104,8 @@ def _no_lines(result: dict, out: Path, console) -> None:
 
 
 @dataclass(frozen=True)
-class Study:
-    """What the driver needs of a study.
+class Recipe:
+    """What the driver needs of a study: its recipe (presets, plan, analysis and the hooks).
 
     Args:
         name: the experiments' prefix and the default output folder (`-quick` appended for the
@@ -165,7 +165,7 @@ class Study:
 # -- options --------------------------------------------------------------------------------------
 
 
-def add_options(p: argparse.ArgumentParser, study: Study, quick: str, runs: str,
+def add_options(p: argparse.ArgumentParser, study: Recipe, quick: str, runs: str,
                 seed: int | None = None,
                 before: dict[str, Callable[[argparse.ArgumentParser], None]] | None = None,
                 helps: dict[str, str] | None = None) -> None:
@@ -208,9 +208,9 @@ def add_options(p: argparse.ArgumentParser, study: Study, quick: str, runs: str,
                               "after it")
 
 
-def preset(study: Study, args: argparse.Namespace):
+def preset(study: Recipe, args: argparse.Namespace):
     """The parameters `args` ask for: the quick or full preset, with `--runs` (at least
-    `Study.min_runs`) and the study's own options (`Study.configure`)."""
+    `Recipe.min_runs`) and the study's own options (`Recipe.configure`)."""
     from evorobo.errors import UserError
 
     params = study.presets.quick if args.quick else study.presets.full
@@ -288,7 +288,7 @@ def _one_thread(on: bool):
         numba.set_num_threads(threads)
 
 
-def drive(study: Study, args: argparse.Namespace) -> int:
+def drive(study: Recipe, args: argparse.Namespace) -> int:
     """The whole `evorobo study NAME` command (see the module's docstring); the exit status."""
     params = preset(study, args)
     workers = options.check_workers(args.workers)
@@ -298,7 +298,7 @@ def drive(study: Study, args: argparse.Namespace) -> int:
         return _drive(study, args, params, workers)
 
 
-def _drive(study: Study, args: argparse.Namespace, params, workers: int) -> int:
+def _drive(study: Recipe, args: argparse.Namespace, params, workers: int) -> int:
     db = Path(args.db)
     out = args.out or study.default_out(db, args.quick)
     specs = overridden(study.plan(params, study.experiment_prefix(args.quick)), args)
@@ -326,7 +326,7 @@ def _drive(study: Study, args: argparse.Namespace, params, workers: int) -> int:
 # -- the report page ------------------------------------------------------------------------------
 
 
-def preset_result(study: Study, db: Path, out: Path, quick: bool) -> dict:
+def preset_result(study: Recipe, db: Path, out: Path, quick: bool) -> dict:
     """The analysis of one preset as it stands in the database (its figures into `out`)."""
     params = study.presets.quick if quick else study.presets.full
     specs = study.plan(params, study.experiment_prefix(quick))
@@ -413,7 +413,7 @@ def study_page(found: list[Found], content: Callable[[dict, str], dict], names: 
     return sec
 
 
-def report_page(study: Study, content: Callable[[dict, str], dict], db: Path,
+def report_page(study: Recipe, content: Callable[[dict, str], dict], db: Path,
                 names: list[str], data: dict, figdir: Path, *,
                 result: Callable[[Path, Path, bool], dict] | None = None,
                 captions: Callable[[dict, str], dict] | None = None,

@@ -15,57 +15,13 @@ another install). Where both name a study, the source tree's wins.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from types import ModuleType
-
 from evorobo.errors import UserError
-from evorobo.studies.protocol import check_study
+from evorobo.studies.protocol import DEFAULT_ORDER, Study
+
+__all__ = ["ENTRY_POINT_GROUP", "DEFAULT_ORDER", "studies", "slugs", "load_study", "study_of",
+           "report_pages", "source_tree_entry_points"]
 
 ENTRY_POINT_GROUP = "evorobo.studies"
-DEFAULT_ORDER = 1000  # a study without ORDER comes after those with one (then by slug)
-
-
-@dataclass(frozen=True)
-class StudyEntry:
-    """A loaded study: its slug and module, with the optional members filled in."""
-
-    slug: str
-    module: ModuleType
-
-    @property
-    def help(self) -> str:
-        return self.module.HELP
-
-    @property
-    def title(self) -> str:
-        return getattr(self.module, "TITLE", None) or self.slug
-
-    @property
-    def summary(self) -> str:
-        return getattr(self.module, "SUMMARY", None) or self.module.HELP
-
-    @property
-    def command(self) -> str:
-        return getattr(self.module, "COMMAND", None) or f"evorobo study {self.slug}"
-
-    @property
-    def prefixes(self) -> tuple[str, ...]:
-        return tuple(getattr(self.module, "PREFIXES", ()))
-
-    @property
-    def reproduce(self) -> bool:
-        return bool(getattr(self.module, "REPRODUCE", False))
-
-    @property
-    def order(self) -> int:
-        return int(getattr(self.module, "ORDER", DEFAULT_ORDER))
-
-    @property
-    def has_page(self) -> bool:
-        return getattr(self.module, "report_page", None) is not None
-
-    def owns(self, experiment: str) -> bool:
-        return any(str(experiment).startswith(p) for p in self.prefixes)
 
 
 def source_tree_entry_points() -> dict:
@@ -97,8 +53,8 @@ def _entry_points() -> dict:
     return {**found, **source_tree_entry_points()}
 
 
-def studies(broken: list | None = None) -> tuple[StudyEntry, ...]:
-    """Every study of the entry points, by `ORDER` (the book's: memory, symmetry, modular,
+def studies(broken: list | None = None) -> tuple[Study, ...]:
+    """Every study of the entry points, by `order` (the book's: memory, symmetry, modular,
     jefferson, baseline; a study without one after them), then by slug. A study that fails to
     load raises, unless `broken` is a list: then it is skipped and `(slug, reason)` appended
     (the report names it in its notes and shows the rest)."""
@@ -120,13 +76,13 @@ def slugs() -> list[str]:
     return [s.slug for s in studies()]
 
 
-def load_study(slug: str) -> StudyEntry:
+def load_study(slug: str) -> Study:
     """The study `slug` (an `evorobo.studies` entry point); an unknown one is a one-line
     `UserError` listing the known."""
     return _load(slug, _entry_points())
 
 
-def _load(slug: str, eps: dict) -> StudyEntry:
+def _load(slug: str, eps: dict) -> Study:
     if slug not in eps:
         raise UserError(f"unknown study {slug!r} (choose {', '.join(sorted(eps))})")
     try:
@@ -134,16 +90,20 @@ def _load(slug: str, eps: dict) -> StudyEntry:
     except Exception as exc:
         raise UserError(f"study {slug!r}: entry point {eps[slug].value} failed to load: "
                         f"{type(exc).__name__}: {exc}") from None
-    check_study(module, slug)
-    return StudyEntry(slug, module)
+    if isinstance(module, Study):
+        if module.slug != slug:
+            raise TypeError(f"study {slug!r}: entry point {eps[slug].value} names the study "
+                            f"{module.slug!r}")
+        return module
+    return Study.from_module(module, slug)
 
 
-def study_of(experiment: str) -> StudyEntry | None:
+def study_of(experiment: str) -> Study | None:
     """The study an experiment name belongs to (the first whose prefix matches), or None."""
     return next((s for s in studies() if s.owns(experiment)), None)
 
 
-def report_pages(skipped: list[str] | None = None) -> list[StudyEntry]:
+def report_pages(skipped: list[str] | None = None) -> list[Study]:
     """The studies with a report page (`report_page`), in `studies()` order: the `pages` of
     `evorobo.report.site.build`. A study that cannot be loaded is left out and named in
     `skipped` (when given), as the report's notes say it."""

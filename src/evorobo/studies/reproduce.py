@@ -28,12 +28,13 @@ def study_order() -> tuple[str, ...]:
     return tuple(s.slug for s in studies() if s.reproduce)
 
 
-def study_args(module, db: Path, quick: bool, workers: int,
-               quiet: bool = False, slug: str | None = None) -> argparse.Namespace:
-    """The study's own argument parser, given the arguments `reproduce` passes down."""
-    slug = slug or module.__name__.rsplit(".", 1)[-1]
+def study_args(study, db: Path, quick: bool, workers: int,
+               quiet: bool = False) -> argparse.Namespace:
+    """The study's own argument parser (a `Study`'s), given the arguments `reproduce` passes
+    down."""
+    slug = study.slug
     p = argparse.ArgumentParser(prog=f"evorobo study {slug}")
-    module.add_arguments(p)
+    study.add_arguments(p)
     argv = ["--db", str(db), "--workers", str(workers)] + (["--quick"] if quick else [])
     known = {a.dest for a in p._actions}
     for flag in ("db", "workers", "quick"):
@@ -50,7 +51,7 @@ def run_study(name: str, db: Path, quick: bool, workers: int,
     from evorobo.studies.registry import load_study
 
     try:
-        module = load_study(name).module
+        study = load_study(name)
     except ModuleNotFoundError as exc:
         return "missing", f"study {name}: {exc}"
     except UserError as exc:
@@ -58,8 +59,8 @@ def run_study(name: str, db: Path, quick: bool, workers: int,
     except Exception as exc:
         return "failed", f"cannot load study {name}: {type(exc).__name__}: {exc}"
     try:
-        args = study_args(module, db, quick, workers, quiet, slug=name)
-        rc = int(module.run(args) or 0)
+        args = study_args(study, db, quick, workers, quiet)
+        rc = int(study.run(args) or 0)
     except SystemExit as exc:  # an argparse refusal inside the study
         return "failed", f"exited with status {exc.code}"
     except UserError as exc:

@@ -25,7 +25,7 @@ from evorobo_studies.baseline.presets import (
     VALIDATION_SEED,
 )
 
-__all__ = ["HELP", "STUDY", "add_arguments", "run", "VALIDATION", "VALIDATION_QUICK"]
+__all__ = ["HELP", "RECIPE", "add_arguments", "run", "VALIDATION", "VALIDATION_QUICK"]
 
 HELP = ("the memory study's GP baseline: Koza's 1992 settings in evorobo and DEAP, and the "
         "study's GP at 400 and 600 steps")
@@ -82,7 +82,7 @@ def _analyse(db: Path, specs: list[dict], vp, out: Path) -> dict:
     return analyse_validation(db, specs, vp, out)
 
 
-STUDY = driver.Study(name="memory-validation", prefix="memval", title="memory validation",
+RECIPE = driver.Recipe(name="memory-validation", prefix="memval", title="memory validation",
                      presets=PRESETS, plan=plan.validation_specs, analyse=_analyse,
                      files=_files, lines=_lines, record=_record, with_runs=_with_runs,
                      configure=_configure, extra=_deap, say_seconds=False)
@@ -92,7 +92,7 @@ STUDY = driver.Study(name="memory-validation", prefix="memval", title="memory va
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The driver's options, `--deap-runs`, and `--power` with its own."""
-    driver.add_options(p, STUDY, quick="a small version (a few runs of each, no DEAP)",
+    driver.add_options(p, RECIPE, quick="a small version (a few runs of each, no DEAP)",
                        runs="runs of each experiment (DEAP's at most as many; with --power: "
                             "evorobo's, default 200)",
                        seed=VALIDATION_SEED)
@@ -119,10 +119,10 @@ def run(args: argparse.Namespace) -> int:
     from evorobo.errors import UserError
 
     if getattr(args, "power", False):
-        from evorobo_studies.baseline.power import STUDY as POWER
+        from evorobo_studies.baseline.power import RECIPE as POWER
 
         return driver.drive(POWER, args)
     for flag in ("cross_runs", "margin", "deap_evaluator"):
         if getattr(args, flag, None) is not None:
             raise UserError(f"--{flag.replace('_', '-')}: only with --power")
-    return driver.drive(STUDY, args)
+    return driver.drive(RECIPE, args)

@@ -230,7 +230,7 @@ def configure(pp: PowerParams, args: argparse.Namespace) -> PowerParams:
 
 
 def _extra(args: argparse.Namespace, pp: PowerParams, db: Path, workers: int) -> dict:
-    prefix = STUDY.experiment_prefix(args.quick)
+    prefix = RECIPE.experiment_prefix(args.quick)
     return {"deap": run_deap(db, pp, prefix, workers, args.quiet, getattr(args, "seed", None))}
 
 
@@ -261,7 +261,7 @@ def _with_runs(pp: PowerParams, runs: int) -> PowerParams:
     return dataclasses.replace(pp, runs=runs)
 
 
-STUDY = driver.Study(name="memory-power", prefix="mempow", title="evorobo against DEAP",
+RECIPE = driver.Recipe(name="memory-power", prefix="mempow", title="evorobo against DEAP",
                      presets=PRESETS, plan=plan, analyse=_analyse, files=_files, lines=_lines,
                      record=_record, with_runs=_with_runs, configure=configure, extra=_extra,
                      say_seconds=False)

@@ -21,9 +21,9 @@ from evorobo.studies import driver
 from evorobo_studies.memory.page import report_page
 from evorobo_studies.memory.plan import scaling_base
 from evorobo_studies.memory.presets import FULL, QUICK, MemoryParams
-from evorobo_studies.memory.study import STUDY
+from evorobo_studies.memory.study import RECIPE
 
-__all__ = ["HELP", "TITLE", "SUMMARY", "COMMAND", "PREFIXES", "REPRODUCE", "STUDY",
+__all__ = ["HELP", "TITLE", "SUMMARY", "COMMAND", "PREFIXES", "REPRODUCE", "RECIPE",
            "add_arguments", "run", "report_page", "scaling_base", "MemoryParams", "FULL",
            "QUICK"]
 
@@ -41,7 +41,7 @@ REPRODUCE = True
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The driver's options, then `--validate` (with `--deap-runs`) and `--pareto`."""
-    driver.add_options(p, STUDY,
+    driver.add_options(p, RECIPE,
                        quick="a small version (8 runs per structure, 7 FSM sizes, small budget)",
                        runs="runs per structure and trail")
     p.add_argument("--validate", action="store_true",
@@ -58,11 +58,11 @@ def run(args: argparse.Namespace) -> int:
     """`evorobo study memory`: the study, or with `--validate` the study `baseline`, or with
     `--pareto` the Pareto front."""
     if getattr(args, "validate", False):
-        from evorobo_studies.baseline import STUDY as BASELINE
+        from evorobo_studies.baseline import RECIPE as BASELINE
 
         return driver.drive(BASELINE, args)
     if getattr(args, "pareto", False):
-        from evorobo_studies.memory.pareto import STUDY as PARETO
+        from evorobo_studies.memory.pareto import RECIPE as PARETO
 
         return driver.drive(PARETO, args)
-    return driver.drive(STUDY, args)
+    return driver.drive(RECIPE, args)

@@ -74,6 +74,6 @@ def _effort(x) -> str:
 def report_page(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
     """The study's report page (`evorobo.studies.protocol.Study.report_page`)."""
     from evorobo.studies.driver import report_page as frame
-    from evorobo_studies.memory.study import STUDY
+    from evorobo_studies.memory.study import RECIPE
 
-    return frame(STUDY, content, db, names, data, figdir, captions=captions, replays=replays)
+    return frame(RECIPE, content, db, names, data, figdir, captions=captions, replays=replays)

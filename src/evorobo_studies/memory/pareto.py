@@ -17,7 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from evorobo.studies.driver import Presets, Ran, Study
+from evorobo.studies.driver import Presets, Ran, Recipe
 
 
 @dataclass(frozen=True)
@@ -266,7 +266,7 @@ def figures(result: dict, out: Path) -> list[str]:
     return made
 
 
-STUDY = Study(name="memory-pareto", prefix="mempareto", title="memory study, Pareto",
+RECIPE = Recipe(name="memory-pareto", prefix="mempareto", title="memory study, Pareto",
               presets=Presets(full=FULL, quick=QUICK), plan=plan, analyse=analyse, files=files,
               lines=_lines, record=_record)
 """`evorobo study memory --pareto` on the study driver."""

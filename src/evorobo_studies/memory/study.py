@@ -1,4 +1,4 @@
-"""The memory study for the study driver (`evorobo.studies.driver.Study`): what it is made of,
+"""The memory study for the study driver (`evorobo.studies.driver.Recipe`): what it is made of,
 in one place (the package's `run` and its report page both use it)."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ from evorobo_studies.memory.presets import PRESETS
 
 # One database for every command (evorobo.options: results/evorobo.db or $EVOROBO_DB); the
 # experiment names keep the presets apart: memory-*, memory-quick-*, memval-*, memval-quick-*.
-STUDY = driver.Study(name="memory", title="memory study", presets=PRESETS,
+RECIPE = driver.Recipe(name="memory", title="memory study", presets=PRESETS,
                      plan=plan.make_specs, analyse=analysis.analyse, files=analysis.files,
                      lines=tables.lines, label=plan.label, one_thread_quick=True)
 """The study for the driver. --quick with one worker runs in this process on one thread: its

@@ -65,7 +65,7 @@ def scaling_base() -> dict:
 
 
 _NAMES = {
-    "STUDY": "evorobo_studies.modular.study",
+    "RECIPE": "evorobo_studies.modular.study",
     "ModularParams": "evorobo_studies.modular.presets",
     "FULL": "evorobo_studies.modular.presets",
     "QUICK": "evorobo_studies.modular.presets",

@@ -115,22 +115,22 @@ def run(args) -> int:
     from evorobo.options import check_seed, check_workers
     from evorobo.studies import driver
     from evorobo_studies.modular.plan import stored_config, tasks_of
-    from evorobo_studies.modular.study import STUDY
+    from evorobo_studies.modular.study import RECIPE
     from evorobo_studies.modular.tables import print_summary
 
     check_workers(args.workers)
     check_seed(args.seed)
     if args.gifs < 0:
         raise UserError("--gifs: must be at least 0")
-    preset = STUDY.presets.quick if args.quick else STUDY.presets.full
+    preset = RECIPE.presets.quick if args.quick else RECIPE.presets.full
     runs = args.runs if args.runs is not None else preset.runs
-    if runs < STUDY.min_runs:
-        raise UserError(f"--runs: must be at least {STUDY.min_runs}")
+    if runs < RECIPE.min_runs:
+        raise UserError(f"--runs: must be at least {RECIPE.min_runs}")
     out = args.out or Path(args.db).parent / ("modular-quick" if args.quick else "modular")
     params = dataclasses.replace(preset, runs=runs, seed=args.seed, tasks=tasks_of(args.task),
                                  sets=tuple(args.set))
     # every config is resolved before anything is run or written
-    specs = STUDY.plan(params, STUDY.name)
+    specs = RECIPE.plan(params, RECIPE.name)
     if args.analyse:
         specs = [{**s, "config": stored_config(args.db, s["name"])} for s in specs]
     quiet = getattr(args, "quiet", False)
@@ -139,13 +139,13 @@ def run(args) -> int:
         t0 = time.perf_counter()
         if not args.analyse:
             driver.run_plan([spec], args.db, args.workers, quiet=quiet, title=None,
-                            max_segment=STUDY.max_segment)  # one at a time: no "1/1" line
+                            max_segment=RECIPE.max_segment)  # one at a time: no "1/1" line
         wall = time.perf_counter() - t0
         summaries.update(driver.analysed(
-            lambda spec=spec: STUDY.analyse(args.db, [spec], params, out,
+            lambda spec=spec: RECIPE.analyse(args.db, [spec], params, out,
                                             media=not args.no_media, gifs=args.gifs,
                                             progress=not quiet), args.db))
         summaries[spec["task"]]["wall_seconds_this_command"] = wall
-    driver.write_files(out, STUDY.files(summaries), args.db)
+    driver.write_files(out, RECIPE.files(summaries), args.db)
     print_summary(summaries)  # the result: printed with --quiet too
     return 0

@@ -1,4 +1,4 @@
-"""The modular study for the study driver (`evorobo.studies.driver.Study`): what it is made of,
+"""The modular study for the study driver (`evorobo.studies.driver.Recipe`): what it is made of,
 in one place."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ from evorobo.studies import driver
 from evorobo_studies.modular import analysis, plan
 from evorobo_studies.modular.presets import FULL_PARAMS, QUICK_PARAMS
 
-STUDY = driver.Study(name="modular", title="modular study",
+RECIPE = driver.Recipe(name="modular", title="modular study",
                      presets=driver.Presets(full=FULL_PARAMS, quick=QUICK_PARAMS),
                      plan=plan.specs, analyse=analysis.analyse, files=analysis.files,
                      min_runs=1, max_segment=SEGMENT_GENERATIONS)

@@ -62,7 +62,7 @@ def scaling_base() -> dict:
 
 
 _NAMES = {
-    "STUDY": "evorobo_studies.symmetry.study",
+    "RECIPE": "evorobo_studies.symmetry.study",
     "SymmetryParams": "evorobo_studies.symmetry.presets",
     "FULL": "evorobo_studies.symmetry.presets",
     "QUICK": "evorobo_studies.symmetry.presets",

@@ -43,9 +43,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     """The driver's options (`evorobo.studies.driver.add_options`) with the study's own: the
     cases and noise ratios, the sizes, `--noise-runs`, `--variant` and `--illuminate`."""
     from evorobo.studies import driver
-    from evorobo_studies.symmetry.study import STUDY
+    from evorobo_studies.symmetry.study import RECIPE
 
-    driver.add_options(p, STUDY, quick="a reduced preset (a few minutes)",
+    driver.add_options(p, RECIPE, quick="a reduced preset (a few minutes)",
                        runs="runs per case and noise ratio",
                        before={"--db": _cases_noise, "--out": _sizes_modes},
                        helps={"--out": "folder for tables and figures",
@@ -59,9 +59,9 @@ def params_from_args(args) -> tuple[SymmetryParams, int | None]:
     from evorobo import options
     from evorobo.errors import UserError
     from evorobo.studies import driver
-    from evorobo_studies.symmetry.study import STUDY
+    from evorobo_studies.symmetry.study import RECIPE
 
-    params = driver.preset(STUDY, args)
+    params = driver.preset(RECIPE, args)
     options.check_workers(args.workers)
     options.check_seed(getattr(args, "seed", None))
     if args.noise_runs is not None and args.noise_runs < 1:
@@ -80,32 +80,32 @@ def run(args: argparse.Namespace) -> int:
     from evorobo.options import results_console
     from evorobo.studies import driver
     from evorobo_studies.symmetry import variants as sv
-    from evorobo_studies.symmetry.study import STUDY
+    from evorobo_studies.symmetry.study import RECIPE
 
     params, noise_runs = params_from_args(args)
     if args.quick and noise_runs is None:
         noise_runs = QUICK_NOISE_RUNS
     names = sv.parse_variants(args.variant) if args.variant is not None else ["baseline"]
     db = Path(args.db)
-    out = args.out or STUDY.default_out(db, args.quick)
-    prefix = STUDY.experiment_prefix(args.quick)
+    out = args.out or RECIPE.default_out(db, args.quick)
+    prefix = RECIPE.experiment_prefix(args.quick)
     overrides = bool(getattr(args, "set", None)) or getattr(args, "seed", None) is not None
     base = params  # the readings the variants are read against (the options', no variant's)
     per_variant = {}
     for name in names:
         vp = sv.variant_params(params, name) if args.variant is not None else params
-        per_variant[name] = (vp, driver.overridden(STUDY.plan(vp, prefix, noise_runs), args))
+        per_variant[name] = (vp, driver.overridden(RECIPE.plan(vp, prefix, noise_runs), args))
     params, specs = per_variant[names[0]]
     t0 = time.perf_counter()
     if not args.analyse_only:
         todo = {s["name"]: s for _, sp in per_variant.values() for s in sp}
         driver.run_plan(list(todo.values()), db, args.workers, quiet=args.quiet,
-                        title=STUDY.title, label=STUDY.label, max_segment=STUDY.max_segment)
+                        title=RECIPE.title, label=RECIPE.label, max_segment=RECIPE.max_segment)
     seconds = time.perf_counter() - t0
     compare = None if overrides else (prefix, noise_runs, base)
-    result = driver.analysed(lambda: STUDY.analyse(db, specs, params, out, compare=compare), db)
+    result = driver.analysed(lambda: RECIPE.analyse(db, specs, params, out, compare=compare), db)
     result["seconds_this_command"] = round(seconds, 1)
-    driver.write_files(out, STUDY.files(result), db)
+    driver.write_files(out, RECIPE.files(result), db)
     con = results_console()
     con.print(result["tables_md"], markup=False, highlight=False)
     if args.quick:

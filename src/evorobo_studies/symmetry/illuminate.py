@@ -79,7 +79,7 @@ def run(args) -> int:
     from evorobo import options
     from evorobo.errors import UserError
     from evorobo.studies import driver
-    from evorobo_studies.symmetry.study import STUDY
+    from evorobo_studies.symmetry.study import RECIPE
 
     params = QUICK if args.quick else FULL
     kw = {}
@@ -108,7 +108,7 @@ def run(args) -> int:
             items.append({"label": f"case {p['case']}: GP (the study)",
                           "config": p["gp"]["config"]})
         driver.run_plan(items, db, workers, quiet=args.quiet,
-                        title="symmetry study, illuminated", max_segment=STUDY.max_segment)
+                        title="symmetry study, illuminated", max_segment=RECIPE.max_segment)
     seconds = time.perf_counter() - t0
     result = driver.analysed(lambda: analyse(db, plan, params), db)
     result["seconds_running"] = None if args.analyse_only else round(seconds, 1)

@@ -1,4 +1,4 @@
-"""The symmetry study for the study driver (`evorobo.studies.driver.Study`): what it is made of,
+"""The symmetry study for the study driver (`evorobo.studies.driver.Recipe`): what it is made of,
 in one place (the command, `--illuminate` and `run_specs` use it): the preset with the study's
 own options (`configure`), the files of a result (`files`)."""
 
@@ -67,7 +67,7 @@ def files(result: dict) -> dict[str, str]:
             "tables.md": result["tables_md"]}
 
 
-STUDY = driver.Study(name="symmetry", title="symmetry study",
+RECIPE = driver.Recipe(name="symmetry", title="symmetry study",
                      presets=driver.Presets(full=FULL, quick=QUICK), plan=plan.make_specs,
                      analyse=analysis.analyse, files=files, label=plan.label,
                      configure=configure, min_runs=1, max_segment=50)
@@ -78,5 +78,5 @@ next to the database; runs stored in segments of at most 50 generations."""
 def run_specs(specs: list[dict], db: Path, workers: int, quiet: bool = False) -> None:
     """Run (resuming) the experiments of `specs` into `db` (`evorobo.studies.driver.run_plan`
     with the study's title, labels and segments)."""
-    driver.run_plan(specs, db, workers, quiet=quiet, title=STUDY.title, label=STUDY.label,
-                    max_segment=STUDY.max_segment)
+    driver.run_plan(specs, db, workers, quiet=quiet, title=RECIPE.title, label=RECIPE.label,
+                    max_segment=RECIPE.max_segment)
