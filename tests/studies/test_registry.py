@@ -220,3 +220,24 @@ def test_the_source_trees_pyproject_names_the_book():
     assert sorted(eps) == sorted(BOOK) == sorted(table["evorobo.studies"])
     assert {ep.value for ep in eps.values()} == {f"evorobo_studies.{s}" for s in BOOK}
     assert set(eps) <= set(registry._entry_points())
+
+
+def test_the_one_file_study_example_runs_and_gets_a_page(tmp_path, monkeypatch, capsys):
+    # examples/own_study.py, the file docs/architecture.md says to copy, as its entry point
+    # (`few-states = "mypkg.own_study:STUDY"`) would register it
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "examples" / "own_study.py"
+    spec = importlib.util.spec_from_file_location("own_study_example", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    monkeypatch.setattr(registry, "_entry_points",
+                        lambda: {**ENTRY_POINTS(), "few-states": _Loaded("few-states", mod.STUDY)})
+    db, out = tmp_path / "r.db", tmp_path / "site"
+    assert main(["study", "few-states", "--quick", "--db", str(db), "--quiet"]) == 0
+    text = capsys.readouterr().out
+    assert "2 states: best food" in text and "4 states: best food" in text and "(2 runs)" in text
+    assert main(["report", "--db", str(db), "--out", str(out)]) == 0
+    page = (out / "study-few-states.html").read_text()
+    assert "Few states" in page and "few-states-4" in page
