@@ -47,6 +47,7 @@ from packaging.requirements import Requirement
 
 ROOT = Path(__file__).resolve().parents[1]
 PKG = ROOT / "src" / "evorobo"
+PACKAGES = (PKG, ROOT / "src" / "evorobo_studies")  # the engine and the book
 
 
 def clean_env() -> dict[str, str]:
@@ -64,8 +65,8 @@ def run(cmd, cwd, timeout=300) -> subprocess.CompletedProcess:
 
 
 def data_files() -> set[str]:
-    """Every file of the package in the checkout that is not Python source (its data)."""
-    return {p.relative_to(PKG.parent).as_posix() for p in PKG.rglob("*")
+    """Every file of the packages in the checkout that is not Python source (their data)."""
+    return {p.relative_to(PKG.parent).as_posix() for pkg in PACKAGES for p in pkg.rglob("*")
             if p.is_file() and p.suffix not in (".py", ".pyc", ".nbi", ".nbc")
             and "__pycache__" not in p.parts}
 
@@ -121,6 +122,14 @@ def test_the_wheel_carries_the_package_data(wheel):
     assert sorted(want - names) == [], "data files missing from the wheel"
     for name in want:
         assert (wheel["site"] / name).is_file(), name
+
+
+def test_the_installed_wheel_finds_the_books_studies(wheel):
+    # from its metadata's entry points (no source tree beside the installed package)
+    code = ("from evorobo.studies.registry import studies, source_tree_entry_points; "
+            "print(source_tree_entry_points(), [s.slug for s in studies()])")
+    out = run([wheel["python"], "-c", code], cwd=wheel["tmp"]).stdout.strip()
+    assert out == "{} ['memory', 'symmetry', 'modular', 'jefferson', 'baseline']"
 
 
 def test_the_wheel_metadata_names_the_dependencies(wheel):

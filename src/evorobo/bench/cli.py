@@ -1,6 +1,7 @@
 """`evorobo bench ant|run|pursuit|modular|strategies`: the benchmarks against peers (`bench
 parallel` and `bench scaling`, `evorobo.bench.parallel` and `evorobo.bench.scaling`, time the
-studies' own set-ups and are registered by `evorobo.studies.cli`, which hands the set-ups over).
+studies' own set-ups and are registered with them: `bench scaling` by `evorobo.studies.cli`,
+`bench parallel` by the book's modular study through `evorobo.cli_hooks`).
 
 Each benchmark's options are declared once, with `config.param` (type, default, range, help):
 `options.add_params` builds the parser's options from them and `options.checked` checks the

@@ -98,8 +98,8 @@ def bench_parallel(generations: int = 20, repeats: int = 2, pursuit_generations:
     """`evorobo bench parallel`: one modular run and pursuit runs of several populations on 1 and 2
     evaluation workers, side by side; seconds, speed-ups and the break-even population.
     `modular_config(generations, seed, cache=False)` and `pursuit_config(generations,
-    population, seed)` give the raw configs timed: the studies' set-ups, handed over by
-    `evorobo.studies.cli` (this floor imports no study)."""
+    population, seed)` give the raw configs timed: the studies' set-ups, handed over by the
+    command the book registers (`evorobo bench parallel`; this floor imports no study)."""
     from rich.console import Console
     from rich.progress import Progress
 
