@@ -65,9 +65,9 @@ def run(a) -> int:
     from evorobo.files import check_output_dir, ensure_dir
     from evorobo.options import check_workers, dumps
     from evorobo_studies.modular import push_reading as pr
-    from evorobo_studies.modular import rescore as rs
-    from evorobo_studies.modular.handbuilt import STORED, load_summary
-    from evorobo_studies.modular.rescore_report import rescore_stats
+    from evorobo_studies.modular.handbuilt.analysis import STORED, load_summary
+    from evorobo_studies.modular.rescore import analysis as rs
+    from evorobo_studies.modular.rescore.report import rescore_stats
 
     check_workers(a.workers)
     if (a.impulse is None) == (a.dv is None):

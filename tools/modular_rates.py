@@ -46,8 +46,8 @@ def run(a) -> int:
     from evorobo.files import check_output_dir, ensure_dir
     from evorobo.options import dumps
     from evorobo.tasks.modular.body import Body
-    from evorobo_studies.modular import handbuilt_report as hr
-    from evorobo_studies.modular.handbuilt import STORED, load_summary
+    from evorobo_studies.modular.handbuilt import report as hr
+    from evorobo_studies.modular.handbuilt.analysis import STORED, load_summary
 
     built = load_summary(a.handbuilt or STORED)
     if "bodies" not in built:

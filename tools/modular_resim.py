@@ -34,7 +34,7 @@ def sets_of(experiment: str, arena: str) -> list[str]:
 
 def robots(summary: dict) -> list[tuple[str, dict, dict, float]]:
     """(label, task section, body JSON, stored fitness) of every best robot of a summary."""
-    from evorobo_studies.modular.handbuilt import task_section
+    from evorobo_studies.modular.handbuilt.analysis import task_section
 
     if "bodies" in summary:  # hand-built: the best of each body's CMA-ES runs
         return [(name, summary["arenas"][b["task"]]["task"], b["best_body"],

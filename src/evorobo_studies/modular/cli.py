@@ -90,17 +90,17 @@ def run(args) -> int:
                         "experiments" + (" (--workers N runs N of its jobs at once)"
                                          if which != "--step-study" else ""))
     if args.rescore:
-        from evorobo_studies.modular.rescore import run_command as rescore_command
+        from evorobo_studies.modular.rescore.analysis import run_command as rescore_command
 
         if args.analyse:
             raise UserError("--analyse: --rescore re-reads its finished robots itself")
         return rescore_command(args)
     if args.hand_built:
-        from evorobo_studies.modular.handbuilt import run_command
+        from evorobo_studies.modular.handbuilt.analysis import run_command
 
         return run_command(args)
     if args.step_study:
-        from evorobo_studies.modular.steps import run_command as step_command
+        from evorobo_studies.modular.steps.analysis import run_command as step_command
 
         if args.analyse:
             raise UserError("--analyse: the step study has nothing stored to analyse")

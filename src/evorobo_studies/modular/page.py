@@ -111,13 +111,13 @@ def replays(names: list[str], data: dict) -> list:
 
 
 def handbuilt_block(figdir: Path) -> dict:
-    """The hand-built robots (stored summary, evorobo_studies.modular.handbuilt) as a part of
-    the page: their best fitness with intervals beside the evolved bests and random genomes,
-    their bodies, and a replay of each task's best hand-built robot, beside the evolved ones
-    above (empty without a stored summary)."""
+    """The hand-built robots (stored summary, evorobo_studies.modular.handbuilt.analysis) as a
+    part of the page: their best fitness with intervals beside the evolved bests and random
+    genomes, their bodies, and a replay of each task's best hand-built robot, beside the
+    evolved ones above (empty without a stored summary)."""
     from evorobo.report.blocks import replay
     from evorobo.report.html import fmt
-    from evorobo_studies.modular import handbuilt as mh
+    from evorobo_studies.modular.handbuilt import analysis as mh
 
     stored = mh.load_stored()
     if not stored:
@@ -221,7 +221,7 @@ def robust_block(figdir: Path) -> dict:
     group's fitness before and under the perturbation grid and whether its finding survives,
     the hand-built bodies against their control, the findings' existence by budget, and a
     figure per task (empty without a stored summary)."""
-    from evorobo_studies.modular import rescore_report as rr
+    from evorobo_studies.modular.rescore import report as rr
 
     stored = load_robust()
     if not stored:

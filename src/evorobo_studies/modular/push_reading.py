@@ -60,7 +60,7 @@ def pair(calm: dict, pushed: dict) -> list[dict]:
 
 def groups(rows: list[dict]) -> list[dict]:
     """Per group: calm, pushed, drop and retained share (means with t intervals)."""
-    from evorobo_studies.modular.handbuilt_report import fitness_stats
+    from evorobo_studies.modular.handbuilt.report import fitness_stats
 
     out: dict[str, list[dict]] = {}
     for r in rows:
@@ -79,7 +79,7 @@ def contrasts(rows: list[dict]) -> list[dict]:
     (role "finding") pooled, and each, against the control, on the retained share and on the
     pushed mean."""
     from evorobo.stats.compare import holm
-    from evorobo_studies.modular.rescore_report import contrast
+    from evorobo_studies.modular.rescore.report import contrast
 
     out = []
     built = [r for r in rows if r.get("body_name")]
@@ -161,7 +161,7 @@ def push_size(p: dict) -> str:
 
 
 def _ci(st: dict) -> str:
-    from evorobo_studies.modular.rescore_report import _ci as ci
+    from evorobo_studies.modular.rescore.report import _ci as ci
 
     return ci(st)
 
@@ -208,7 +208,7 @@ def markdown(summary: dict) -> str:
 
 def robot_lines(summary: dict) -> list[str]:
     """The hand-built robots one by one, over the start poses (each with its push draw)."""
-    from evorobo_studies.modular.handbuilt_report import fitness_stats
+    from evorobo_studies.modular.handbuilt.report import fitness_stats
 
     rows = [r for r in summary["robots"] if r.get("body_name") and "calm_poses" in r]
     if not rows:
@@ -248,7 +248,7 @@ def paired_lines(summary: dict) -> list[str]:
 
 
 def _diff_cell(m: dict) -> str:
-    from evorobo_studies.modular.rescore_report import _f
+    from evorobo_studies.modular.rescore.report import _f
 
     lo, hi = m["ci"]
     return f"{_f(m['difference'])} [{_f(lo)}, {_f(hi)}]"
@@ -256,7 +256,7 @@ def _diff_cell(m: dict) -> str:
 
 def _p_cell(m: dict, test: str) -> str:
     """The test's p, Holm's adjusted p beside it where there is one."""
-    from evorobo_studies.modular.rescore_report import _p
+    from evorobo_studies.modular.rescore.report import _p
 
     h = m.get("holm_p")
     return _p(m[test]) + ("" if h is None else f" ({_p(h)})")

@@ -74,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     write summary.json and tables.md and print the tables; `--illuminate` runs MAP-Elites
     instead. The exit status."""
     if getattr(args, "illuminate", False):
-        from evorobo_studies.symmetry.illuminate import run as illuminate
+        from evorobo_studies.symmetry.illuminate.analysis import run as illuminate
 
         return illuminate(args)
     from evorobo.options import results_console

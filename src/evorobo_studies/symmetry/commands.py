@@ -231,7 +231,7 @@ def _landscape(args) -> int:
     from evorobo.files import check_output_dir, ensure_dir, write_outputs
     from evorobo.tasks.pursuit.model import INTEGRATORS, Arena
     from evorobo.tasks.pursuit.sim import target_speed
-    from evorobo_studies.symmetry import landscape as ls
+    from evorobo_studies.symmetry.landscape import analysis as ls
 
     o = checked(opt.Landscape, args)
     cases = opt.cases_of(o.case, "--case")
@@ -286,7 +286,7 @@ def find_landscape(case: str, arena, path=None) -> tuple[dict | None, str]:
     from pathlib import Path
 
     import evorobo
-    from evorobo_studies.symmetry.census import same_model
+    from evorobo_studies.symmetry.census.analysis import same_model
 
     if path is not None:
         p = Path(path)
@@ -326,8 +326,8 @@ def _census(args) -> int:
 
     from evorobo.files import check_output_dir, ensure_dir, write_outputs
     from evorobo.tasks.pursuit.model import INTEGRATORS, Arena
-    from evorobo_studies.symmetry import census as cs
-    from evorobo_studies.symmetry import census_summary as summ
+    from evorobo_studies.symmetry.census import analysis as cs
+    from evorobo_studies.symmetry.census import summary as summ
 
     o = checked(opt.Census, args)
     cases = opt.cases_of(o.case, "--case")

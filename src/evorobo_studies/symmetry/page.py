@@ -243,7 +243,7 @@ def landscape_block(sec: dict, figdir: Path, res: dict) -> None:
 
     what = f"landscape, stored summary of {land.get('date', '?')}"
     full = symmetry_stored.label(symmetry_stored.load() or {})
-    from evorobo_studies.symmetry import census_summary as cs
+    from evorobo_studies.symmetry.census import summary as cs
 
     census = land["readings"]["default"].get("census") or {}
     for title, md in ((f"Landscape of the pursuit task under each motor reading ({what})",
@@ -259,7 +259,7 @@ def landscape_block(sec: dict, figdir: Path, res: dict) -> None:
         table = md_table(f"{title}\n\n{md}") if md else None
         if table is not None:
             sec["tables"].append(table)
-    from evorobo_studies.symmetry import landscape_summary as ls
+    from evorobo_studies.symmetry.landscape import summary as ls
 
     elites = {c: {"elites": v["fitness_elites"], "best": v["fitness_best_per_run"]}
               for c, v in (res.get("cases") or {}).items()}

@@ -1,8 +1,8 @@
 """Model or search: the symmetry study's runs measured against the landscape
 (docs/symmetry-study.md, "Model or search").
 
-The landscape (`evorobo pursuit landscape`, evorobo_studies.symmetry.landscape) gives each case's
-optimum over every decision table and morphology. Against it:
+The landscape (`evorobo pursuit landscape`, evorobo_studies.symmetry.landscape.analysis) gives
+each case's optimum over every decision table and morphology. Against it:
 
 - **Find rule.** A run *finds* the optimum when its best final elite, re-measured on the
   landscape's validation trials (the same trials that measured the optimum, so the comparison
@@ -154,7 +154,7 @@ def store(dirs: list[str], commands: dict | None = None) -> dict:
 def landscape_md(stored: dict) -> str:
     """Per reading and case: the optimum, the best Type I and Type II, the chapter's robots
     free and constrained (fitness [95 %], lower is better)."""
-    from evorobo_studies.symmetry.landscape_tables import CLASS_NAMES
+    from evorobo_studies.symmetry.landscape.tables import CLASS_NAMES
 
     def cell(e):
         if not e:
@@ -205,7 +205,7 @@ def compact_census(res: dict) -> dict:
 def reading_of(model: dict) -> str | None:
     """The READINGS name whose motor reading a model is, the rest of it at the defaults."""
     from evorobo.tasks.pursuit.model import Arena
-    from evorobo_studies.symmetry.census import model_of
+    from evorobo_studies.symmetry.census.analysis import model_of
 
     base = model_of(Arena(model.get("case", "A"), dt=model.get("dt", 0.05)))
     base.update(_MODEL_DEFAULTS)  # a model lists the readings never tried only off their defaults
@@ -241,8 +241,8 @@ def store_census(stored: dict, d: Path, command: str | None = None) -> dict:
 
 def census_md(by_case: dict) -> str:
     """The stored census of a reading (case -> compact census) as its two tables."""
-    from evorobo_studies.symmetry.census_summary import basins_md
-    from evorobo_studies.symmetry.census_summary import census_md as shares_md
+    from evorobo_studies.symmetry.census.summary import basins_md
+    from evorobo_studies.symmetry.census.summary import census_md as shares_md
 
     if not by_case:
         return ""
@@ -317,7 +317,7 @@ def run_rows(store, name: str, arena, optimum: float, validate_trials: int,
              effort: bool = True) -> list[dict]:
     """Per run of experiment `name`: its best final elite re-measured on the validation trials,
     whether it finds the optimum, and the first generation whose best does (-1: none)."""
-    from evorobo_studies.symmetry.landscape import VALIDATE_SEED, trial_fitness
+    from evorobo_studies.symmetry.landscape.analysis import VALIDATE_SEED, trial_fitness
 
     el = store.elites(name)
     top = el[el["kind"] == "top"]
@@ -341,7 +341,7 @@ def run_rows(store, name: str, arena, optimum: float, validate_trials: int,
 
 def _first_success(best, arena, optimum, validate_trials, cache) -> int:
     """The first generation whose stored best is within the margin of the optimum."""
-    from evorobo_studies.symmetry.landscape import VALIDATE_SEED, trial_fitness
+    from evorobo_studies.symmetry.landscape.analysis import VALIDATE_SEED, trial_fitness
 
     best = best.sort_values("generation")
     keys = [json.dumps(g, sort_keys=True) for g in best["genome"]]
@@ -449,7 +449,7 @@ def elite_means(cases: dict) -> dict:
 def redraw(d: Path, elites: dict, chapter: dict) -> str:
     """A landscape folder's figure drawn again from its JSON files (the figure's code may have
     changed since the landscape ran; the numbers do not)."""
-    from evorobo_studies.symmetry.landscape_summary import figure
+    from evorobo_studies.symmetry.landscape.summary import figure
 
     res = {c: json.loads((d / f"landscape_{c}.json").read_text()) for c in ("A", "B")
            if (d / f"landscape_{c}.json").exists()}

@@ -18,7 +18,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from evorobo_studies.symmetry.landscape_tables import CHAPTER_TREES
+from evorobo_studies.symmetry.landscape.tables import CHAPTER_TREES
 
 SEED_CASE = {"II": "B", "I-forward": "A"}  # the structure seeded -> its case
 SEED_TREES = {k: CHAPTER_TREES[c] for k, c in SEED_CASE.items()}

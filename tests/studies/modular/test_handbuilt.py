@@ -46,7 +46,7 @@ def test_hand_built_runs_are_the_same_with_any_workers_and_resume(tmp_path, caps
     for f in ("fitness", "curves", "bodies"):
         assert (a / f"handbuilt-plane-{f}.png").stat().st_size > 1000
     # the report's modular page shows the stored summary: table, bodies, a replay
-    from evorobo_studies.modular import handbuilt as mh
+    from evorobo_studies.modular.handbuilt import analysis as mh
     from evorobo_studies.modular.page import handbuilt_block
 
     monkeypatch.setattr(mh, "STORED", a / "handbuilt-stored.json")
@@ -128,7 +128,7 @@ def test_hand_built_under_the_robust_fitness(tmp_path):
     from evorobo.tasks.modular.body import Body
     from evorobo.tasks.modular.robust import run_cells
     from evorobo.tasks.modular.task import TaskConfig
-    from evorobo_studies.modular.handbuilt import task_section
+    from evorobo_studies.modular.handbuilt.analysis import task_section
 
     out = tmp_path / "r"
     sets = ["--set", "task.robust=true", "--set", "task.robust_design=latin"]

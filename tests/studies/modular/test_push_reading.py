@@ -14,7 +14,7 @@ import pytest
 from evorobo.errors import UserError
 from evorobo.stats.compare import mann_whitney
 from evorobo_studies.modular import push_reading as pr
-from evorobo_studies.modular.handbuilt import STORED
+from evorobo_studies.modular.handbuilt.analysis import STORED
 
 ROOT = Path(__file__).resolve().parents[3]
 spec = importlib.util.spec_from_file_location("modular_push_reading",
@@ -92,7 +92,7 @@ def test_the_tool_scores_each_robot_with_the_drawn_pushes_and_resumes(two_bodies
     from evorobo.tasks.modular.body import Body
     from evorobo.tasks.modular.sim import run_episode
     from evorobo.tasks.modular.task import TaskConfig
-    from evorobo_studies.modular import rescore
+    from evorobo_studies.modular.rescore import analysis as rescore
 
     out = tmp_path / "out"
     args = ["--summary", str(two_bodies), "--every", "2", "--impulse", "0.4", "--poses", "1",

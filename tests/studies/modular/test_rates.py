@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from evorobo_studies.modular import handbuilt_report as hr
 from evorobo_studies.modular.analysis import rate
+from evorobo_studies.modular.handbuilt import report as hr
 
 ROOT = Path(__file__).resolve().parents[3]
 spec = importlib.util.spec_from_file_location("modular_rates", ROOT / "tools" / "modular_rates.py")
@@ -108,7 +108,7 @@ def test_the_two_tables_rates_are_reconciled_run_by_run_with_the_cause():
 
 
 def test_the_tool_refuses_bad_input_in_one_line_and_writes_nothing(tmp_path, capsys):
-    from evorobo_studies.modular.handbuilt import STORED
+    from evorobo_studies.modular.handbuilt.analysis import STORED
 
     out = tmp_path / "out"
     assert tool.main(["--main", str(STORED), "--out", str(out)]) == 2

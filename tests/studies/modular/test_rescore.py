@@ -29,7 +29,7 @@ def stored_db(tmp_path_factory):
 
 def test_rescore_a_stored_database(stored_db, tmp_path, monkeypatch, capsys):
     from evorobo.runs.store import Store
-    from evorobo_studies.modular import rescore
+    from evorobo_studies.modular.rescore import analysis as rescore
 
     out = tmp_path / "out"
     assert main(["study", "modular", "--rescore", "--task", "stairs", "--db", str(stored_db),

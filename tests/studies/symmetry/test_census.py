@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from evorobo.tasks.pursuit.model import Arena
-from evorobo_studies.symmetry import census as cs
-from evorobo_studies.symmetry import census_summary as summ
+from evorobo_studies.symmetry.census import analysis as cs
+from evorobo_studies.symmetry.census import summary as summ
 
 # hand-made structures: the labeller reads them off the table's first entry (0..4)
 BY_FIRST = {0: "I-forward", 1: "I-backward", 2: "II", 3: "cross4", 4: "other"}
@@ -29,7 +29,7 @@ def fit_by_table(values):
 
 
 def entry(first, second, f, rank):
-    from evorobo_studies.symmetry.landscape_tables import table_json
+    from evorobo_studies.symmetry.landscape.tables import table_json
 
     return {"rank": rank, "fitness": f, "ci": [f - 0.01, f + 0.01], "type": "other",
             "table": table_json([first, second, 0, 0]), "morph": [45, 25, 0, 45, 25, 0]}

@@ -41,7 +41,7 @@ def test_the_landscape_beside_the_map_is_the_one_of_the_same_model():
     import dataclasses
 
     from evorobo.tasks.pursuit.model import Arena
-    from evorobo_studies.symmetry.illuminate import landscape_kinds, markdown
+    from evorobo_studies.symmetry.illuminate.analysis import landscape_kinds, markdown
 
     study = dataclasses.replace(Arena("B"), dt=0.02)  # the symmetry study's step
     land = landscape_kinds("B", study)

@@ -10,9 +10,9 @@ import pytest
 
 from evorobo.errors import UserError
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW, Arena
-from evorobo_studies.symmetry import landscape as ls
-from evorobo_studies.symmetry import landscape_summary as lsum
-from evorobo_studies.symmetry import landscape_tables as lt
+from evorobo_studies.symmetry.landscape import analysis as ls
+from evorobo_studies.symmetry.landscape import summary as lsum
+from evorobo_studies.symmetry.landscape import tables as lt
 from evorobo_studies.symmetry.robot import action_at
 
 pytest.importorskip("cma")

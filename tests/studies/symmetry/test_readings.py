@@ -10,9 +10,9 @@ from evorobo.errors import UserError
 from evorobo.runs.encoding import config_hash
 from evorobo.tasks.resolve import resolve_config
 from evorobo_studies import symmetry
-from evorobo_studies.symmetry import landscape as ls
 from evorobo_studies.symmetry import search as ss
 from evorobo_studies.symmetry import variants as sv
+from evorobo_studies.symmetry.landscape import analysis as ls
 
 NEW_KEYS = {"arc_inner", "target_drive", "sensor_detect", "sensor_range", "sensor_clip_deg"}
 

@@ -10,7 +10,7 @@ import math
 import numpy as np
 
 from evorobo.tasks.pursuit.model import Arena
-from evorobo_studies.symmetry.landscape_tables import CLASS_NAMES, STATES
+from evorobo_studies.symmetry.landscape.tables import CLASS_NAMES, STATES
 
 
 # -- an optimum: its class, its interval, the model ----------------------------------------------

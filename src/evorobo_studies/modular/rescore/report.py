@@ -28,7 +28,7 @@ READINGS = {"plane": ("finding", "finding_rest", "finding_motion", "rolls_once",
 
 
 def _stats(values) -> dict:
-    from evorobo_studies.modular.handbuilt_report import fitness_stats
+    from evorobo_studies.modular.handbuilt.report import fitness_stats
 
     return fitness_stats([v for v in values if v is not None])
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 
-from evorobo_studies.symmetry.census import LABELS
+from evorobo_studies.symmetry.census.analysis import LABELS
 from evorobo_studies.symmetry.classify import STRUCTURES
 
 SOURCES = {"random": "uniform random robots", "optima": "landscape class optima",

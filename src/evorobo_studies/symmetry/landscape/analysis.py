@@ -48,14 +48,14 @@ from evorobo.errors import UserError
 from evorobo.tasks.pursuit.model import Arena
 
 # figure and summary_md: what `evorobo pursuit landscape` draws and prints of a landscape
-from evorobo_studies.symmetry.landscape_summary import (  # noqa: F401
+from evorobo_studies.symmetry.landscape.summary import (  # noqa: F401
     classify_label,
     figure,
     interval,
     model_json,
     summary_md,
 )
-from evorobo_studies.symmetry.landscape_tables import (
+from evorobo_studies.symmetry.landscape.tables import (
     CHAPTER_TREES,
     TYPE_I_AXIS,
     TYPE_II_THETA,

@@ -198,7 +198,7 @@ def run_command(args) -> int:
     table; the exit status."""
     from evorobo.errors import UserError
     from evorobo.files import check_output_dir
-    from evorobo_studies.modular.handbuilt import load_summary, task_section
+    from evorobo_studies.modular.handbuilt.analysis import load_summary, task_section
 
     tasks = ("plane", "stairs") if args.task == "both" else (args.task,)
     for o in args.set:

@@ -1,6 +1,7 @@
-"""The tables and morphologies of the pursuit landscape (`evorobo_studies.symmetry.landscape`):
-the 625 decision tables, their mirror classes, the morphology parametrisations searched, and
-the chapter's arrangements (Type I's sensor axis, Type II's cross point) as constraints."""
+"""The tables and morphologies of the pursuit landscape
+(`evorobo_studies.symmetry.landscape.analysis`): the 625 decision tables, their mirror classes,
+the morphology parametrisations searched, and the chapter's arrangements (Type I's sensor axis,
+Type II's cross point) as constraints."""
 
 from __future__ import annotations
 

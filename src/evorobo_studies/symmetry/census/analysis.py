@@ -93,7 +93,7 @@ def parse_band(text, case: str) -> tuple[float, float]:
 def measure(tables, morphs, arena: Arena, seed: int, trials: int) -> np.ndarray:
     """Mean fitness on the trials of `seed`, each robot with the sensor errors of key 0 (so a
     robot's value does not depend on its place in the batch), in kernel calls of 4,000."""
-    from evorobo_studies.symmetry.landscape import trial_fitness
+    from evorobo_studies.symmetry.landscape.analysis import trial_fitness
 
     tables = np.asarray(tables, np.int8).reshape(-1, 4)
     morphs = np.asarray(morphs, float).reshape(-1, 6)
@@ -342,7 +342,7 @@ def basin_items(land: dict | None, band) -> list[dict]:
 
 def _table(t) -> list[int]:
     from evorobo.tasks.pursuit.model import ACTIONS
-    from evorobo_studies.symmetry.landscape_tables import STATES
+    from evorobo_studies.symmetry.landscape.tables import STATES
 
     if isinstance(t, dict):
         return [ACTIONS.index(t[s]) for s in STATES]
@@ -355,7 +355,7 @@ def _quantiles(v) -> list[float] | None:
 
 def model_of(arena: Arena) -> dict:
     """The readings a census, a landscape and a GP run must share (the landscape's model)."""
-    from evorobo_studies.symmetry.landscape_summary import model_json
+    from evorobo_studies.symmetry.landscape.summary import model_json
 
     return model_json(arena)
 

@@ -38,7 +38,7 @@ ROBUST_KEYS = ("robust", "robust_steps", "robust_frictions", "robust_poses", "ro
 
 
 def _flags(d: dict, arena: str) -> dict:
-    from evorobo_studies.modular.handbuilt_report import FINDINGS
+    from evorobo_studies.modular.handbuilt.report import FINDINGS
 
     return {k: bool(t(d)) for k, t in FINDINGS[arena].items()}
 
@@ -120,7 +120,7 @@ def robots_from_summary(summary: dict, sets: list[str], more: str = "") -> list[
     """The robots of an evolved or hand-built summary (`handbuilt.load_summary`); an evolved
     one is re-scored in its task's full set-up with the non-grid `--set` overrides, a
     hand-built body's group is named by `source_of`."""
-    from evorobo_studies.modular.handbuilt import task_section
+    from evorobo_studies.modular.handbuilt.analysis import task_section
 
     if "bodies" not in summary:
         arena = summary["arena"]
@@ -243,8 +243,8 @@ def run_command(args) -> int:
     from evorobo.errors import UserError
     from evorobo.files import check_output_dir
     from evorobo.options import check_workers
-    from evorobo_studies.modular.handbuilt import STORED, load_summary
-    from evorobo_studies.modular.rescore_report import files, markdown, rescore_stats
+    from evorobo_studies.modular.handbuilt.analysis import STORED, load_summary
+    from evorobo_studies.modular.rescore.report import files, markdown, rescore_stats
 
     check_workers(args.workers)
     for o in args.set:

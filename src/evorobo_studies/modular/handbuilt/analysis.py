@@ -34,7 +34,7 @@ import numpy as np
 
 from evorobo.runs.executors import run_each
 
-STORED = Path(__file__).parents[1] / "data" / "modular_handbuilt.json"
+STORED = Path(__file__).parents[2] / "data" / "modular_handbuilt.json"
 BUDGET = 3600  # the study's evaluations per evolutionary run (population 60 x 60 generations)
 RUNS = 3  # CMA-ES runs (seeds) per body
 SIGMA0 = 0.3
@@ -244,7 +244,7 @@ def run_command(args) -> int:
 
         ensure_dir(Path(out) / "runs")  # checked by plan(); made only once the work starts
         results = run_jobs(jobs, out, args.workers, quiet)
-    from evorobo_studies.modular.handbuilt_report import analyse, print_summary
+    from evorobo_studies.modular.handbuilt.report import analyse, print_summary
 
     summary = analyse(bodies, sections, results, out, evolved, media=not args.no_media,
                       gifs=args.gifs, progress=not quiet)
