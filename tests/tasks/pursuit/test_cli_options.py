@@ -35,10 +35,12 @@ def test_individual_describes_its_arena():
 def test_every_model_option_reaches_every_command_that_takes_model_options():
     # one table (cli_options.Model): a reading added there is an option of each such command
     from evorobo.cli import build_parser
+    from evorobo.cli_hooks import CommandHooks
 
     parser = build_parser()
     commands = parser._subparsers._group_actions[0].choices
-    pursuit = commands["pursuit"].subcommands.choices
+    pursuit = CommandHooks(parser._subparsers._group_actions[0], None).subcommands(
+        "pursuit").choices
     bench = commands["bench"]._subparsers._group_actions[0].choices
     takers = {name: pursuit[name] for name in ("eval", "show", "classify", "dt-study",
                                                 "landscape", "census")}
