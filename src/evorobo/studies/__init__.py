@@ -1,4 +1,4 @@
-"""The studies floor: the protocol a study follows (`protocol.Study`), finding one by slug
+"""The studies floor: the study base class (`protocol.Study`), finding one by slug
 (`registry.load_study`: an entry point of the group `evorobo.studies`), the study driver a
 study may be built on (`driver`), `evorobo study`/`evorobo reproduce` (`cli`, `reproduce`) and
 the report with the studies' pages (`build_report`). The studies themselves (memory, symmetry,
