@@ -192,6 +192,62 @@ def _pick(code, n, arity, ret, want, internal_prob, st):
 
 
 @njit(cache=True)
+def _pick_deap(a, na, b, nb, arity, ret, internal_prob, c1, c2, st):
+    """DEAP's `cxOnePointLeafBiased` point rule: (p1, p2), or (-1, -1) when nothing is crossed.
+
+    Nothing is crossed when either tree is a single node (no draw is made then). Otherwise each
+    tree draws its kind on its own, internal with probability internal_prob (DEAP: a terminal
+    when random() < termpb = 1 - internal_prob), and lists its nodes of that kind below the
+    root (index >= 1: the root is never a point); a return type both lists hold is drawn
+    uniformly among those they share (DEAP's `random.choice` over the common types), then a node
+    of it uniformly in each tree. No common type (in particular a list that is empty): nothing
+    is crossed. No fallback to the other kind. `c1`, `c2` (int64[types]) are scratch."""
+    if na < 2 or nb < 2:
+        return -1, -1
+    int1 = uniform(st) < internal_prob
+    int2 = uniform(st) < internal_prob
+    c1[:] = 0
+    c2[:] = 0
+    for i in range(1, na):
+        op = a[_U(i)]
+        if (arity[op] > 0) == int1:
+            c1[ret[op]] += 1
+    for i in range(1, nb):
+        op = b[_U(i)]
+        if (arity[op] > 0) == int2:
+            c2[ret[op]] += 1
+    n_common = 0
+    for t in range(c1.shape[0]):
+        if c1[t] > 0 and c2[t] > 0:
+            n_common += 1
+    if n_common == 0:
+        return -1, -1
+    j = below(st, n_common)
+    want = -1
+    for t in range(c1.shape[0]):
+        if c1[t] > 0 and c2[t] > 0:
+            if j == 0:
+                want = t
+                break
+            j -= 1
+    p1 = _nth(a, na, arity, ret, want, int1, below(st, c1[want]))
+    p2 = _nth(b, nb, arity, ret, want, int2, below(st, c2[want]))
+    return p1, p2
+
+
+@njit(cache=True)
+def _nth(code, n, arity, ret, want, internal, j):
+    """The j-th node (0-based, index >= 1) of return type `want` and the given kind."""
+    for i in range(1, n):
+        op = code[_U(i)]
+        if ret[op] == want and (arity[op] > 0) == internal:
+            if j == 0:
+                return i
+            j -= 1
+    return -1
+
+
+@njit(cache=True)
 def _subtree(code, p, arity, depth, rem):
     """(end, height) of the subtree rooted at p, scanning only that subtree."""
     end, h, _ = prefix_walk(code, p, code.shape[0], arity, depth, rem, True)
@@ -260,13 +316,19 @@ def _keep_marks(dst, marks, a, na, p, e, m):
 
 @njit(cache=True)
 def vary_population(code, length, idx, ops, seed, max_depth, max_size, internal_prob,
-                    mut_depth, point_share, tries, arity, ret, argt, pmin, tmin, by_type,
-                    n_by_type, alt, n_alt, minh, out, out_len, same, marks, out_marks, inherit):
+                    mut_depth, point_share, tries, deap_points, arity, ret, argt, pmin, tmin,
+                    by_type, n_by_type, alt, n_alt, minh, out, out_len, same, marks, out_marks,
+                    inherit):
     """Offspring i from parent idx[i] (a row of code) by ops[i]: copy, mutation (subtree or
     point), or subtree crossover with its mate (pairs 2k, 2k+1 both marked OP_CROSS). A
     crossover child that would break a limit after `tries` draws is replaced by its parent
     (Koza; DEAP's staticLimit draws either parent). same[i] is set when child i is certainly
     identical to its parent (a copy, a refused crossover, a swap of equal subtrees).
+
+    The crossover points: Koza's rule (`_pick`: any node, the root included, internal with
+    probability internal_prob, the other kind where a tree has none of the drawn one), or, with
+    `deap_points`, DEAP's `cxOnePointLeafBiased` (`_pick_deap`: never the root, no fallback; a
+    draw with nothing to cross leaves both children copies of their parents, whatever `tries`).
 
     `marks` (uint8[parents, W], or no rows: none known) says which leaves of each parent its
     score depended on (an evaluator's by-product, e.g. the leaves an ant ran). A child whose
@@ -282,6 +344,8 @@ def vary_population(code, length, idx, ops, seed, max_depth, max_size, internal_
     scratch = np.empty(W, np.int64)
     slot_t = np.empty(W + 64, np.int64)
     slot_d = np.empty(W + 64, np.int64)
+    c1 = np.zeros(by_type.shape[0], np.int64)  # per-type counts (DEAP's rule)
+    c2 = np.zeros(by_type.shape[0], np.int64)
     i = 0
     st = np.empty(1, np.uint64)
     while i < n:
@@ -295,10 +359,15 @@ def vary_population(code, length, idx, ops, seed, max_depth, max_size, internal_
             done1 = False
             done2 = False
             for attempt in range(tries):
-                p1 = _pick(a, na, arity, ret, -1, internal_prob, st)
-                p2 = _pick(b, nb, arity, ret, ret[a[p1]], internal_prob, st)
-                if p2 < 0:
-                    continue
+                if deap_points:
+                    p1, p2 = _pick_deap(a, na, b, nb, arity, ret, internal_prob, c1, c2, st)
+                    if p1 < 0:
+                        break  # DEAP crosses nothing: both children are copies
+                else:
+                    p1 = _pick(a, na, arity, ret, -1, internal_prob, st)
+                    p2 = _pick(b, nb, arity, ret, ret[a[p1]], internal_prob, st)
+                    if p2 < 0:
+                        continue
                 e1, h1 = _subtree(a, p1, arity, dA, scratch)
                 e2, h2 = _subtree(b, p2, arity, dA, scratch)
                 # A child's depth is max(depth outside the swapped subtree, depth at the point +

@@ -17,6 +17,7 @@ from evorobo.genomes.space import OP_MUTATE, SpaceBase
 
 _NO_MARKS = np.zeros((0, 1), np.uint8)
 INIT_DEPTHS = ("ramped", "random")
+CROSSOVER_POINTS = ("koza", "deap")
 
 
 @dataclass(frozen=True)
@@ -37,6 +38,14 @@ class GPConfig:
                                   "genHalfAndHalf)")
     internal_prob: float = param(0.9, min=0.0, max=1.0,
                                  help="probability a crossover point is an internal node")
+    crossover_points: str = param("koza", choices=CROSSOVER_POINTS, omit_default=True,
+                                  help="koza: each parent's point is any node, the root "
+                                       "included, internal with probability internal_prob, "
+                                       "the other kind where it has none of the drawn one; "
+                                       "deap: DEAP's cxOnePointLeafBiased (never the root; "
+                                       "each parent draws its kind and a node of it below "
+                                       "its root; where either has none, or is one node, "
+                                       "nothing is crossed and both children are copies)")
     mutation_depth: int = param(4, min=0, max=64, help="depth of subtrees grown by mutation")
     point_mutation: float = param(0.0, min=0.0, max=1.0,
                                   help="share of mutations that are point mutations")
@@ -159,7 +168,8 @@ class GPSpace(SpaceBase):
             out_marks = np.empty((n, width), np.uint8)
         gp_ops.vary_population(parents.code, parents.length, idx, ops,
                                draw_seed(rng), c.max_depth, c.max_size, c.internal_prob,
-                               c.mutation_depth, c.point_mutation, c.crossover_tries, self.arity,
+                               c.mutation_depth, c.point_mutation, c.crossover_tries,
+                               c.crossover_points == "deap", self.arity,
                                self.ret, self.argt, self.pmin, self.tmin, self.by_type,
                                self.n_by_type, self.alt, self.n_alt, self.minh, out, out_len,
                                same, marks, out_marks, inherit)

@@ -2,18 +2,21 @@
 600 steps, where about 13 % of runs succeed (docs/memory-study.md, "evorobo against DEAP, with
 power"). `evorobo study baseline --power`.
 
-Four experiments, 51 generations each, population 500, seed 1992:
+Six experiments, 51 generations each, population 500, seed 1992:
 
 - evorobo at Koza's settings (`plan.koza_config`: its first runs are the validation's);
 - the same with DEAP's initialisation (`genome.init_depths = "random"`: each tree draws its
   depth and method, as `genHalfAndHalf` does);
+- the same with DEAP's crossover points (`genome.crossover_points = "deap"`: its
+  `cxOnePointLeafBiased`, never the root, nothing crossed where a parent lacks the drawn kind),
+  and with both DEAP's crossover points and its initialisation;
 - DEAP at Koza's settings (`deap_koza`), its own `genHalfAndHalf`;
 - DEAP with evorobo's initialisation (`deap_koza`'s `init = "ramped"`).
 
 The evorobo runs go to the results store, DEAP's to a JSON-lines file beside it (one line per
 run, so an interrupted command resumes). The analysis (`power_report`) tests P(M, 50) for
 equivalence within a margin (`evorobo.stats.equivalence`), compares the food eaten, and reads
-the initialisation crosses against the plain comparison.
+the initialisation and crossover crosses against the plain comparison.
 """
 
 from __future__ import annotations
@@ -60,25 +63,34 @@ PRESETS = driver.Presets(full=POWER, quick=POWER_QUICK)
 KINDS = {
     "evorobo": ("evorobo, Koza settings", None, "ramped"),
     "evorobo-deapinit": ("evorobo with DEAP's initialisation", None, "random"),
+    "evorobo-deapcx": ("evorobo with DEAP's crossover", None, "ramped"),
+    "evorobo-deapboth": ("evorobo with DEAP's crossover and initialisation", None, "random"),
     "deap": ("DEAP, Koza settings", "deap", None),
     "deap-ramped": ("DEAP with evorobo's initialisation", "ramped", None),
 }
 
 
+# the evorobo kinds with DEAP's crossover points (`genome.crossover_points = "deap"`)
+DEAP_CX = ("evorobo-deapcx", "evorobo-deapboth")
+EVOROBO_KINDS = ("evorobo", "evorobo-deapinit", *DEAP_CX)
+
+
 def _suffix(kind: str) -> str:
-    return {"evorobo": "", "evorobo-deapinit": "-deapinit", "deap": "", "deap-ramped": "-ramped"}[
-        kind]
+    return {"evorobo": "", "evorobo-deapinit": "-deapinit", "evorobo-deapcx": "-deapcx",
+            "evorobo-deapboth": "-deapboth", "deap": "", "deap-ramped": "-ramped"}[kind]
 
 
 def plan(pp: PowerParams, prefix: str = "mempow") -> list[dict]:
-    """The two evorobo experiments (the DEAP ones are `deap_specs`)."""
+    """The four evorobo experiments (the DEAP ones are `deap_specs`)."""
     specs = []
-    for kind in ("evorobo", "evorobo-deapinit"):
+    for kind in EVOROBO_KINDS:
         name = f"{prefix}-santafe-koza-{pp.steps}{_suffix(kind)}"
         cfg = koza_config(name, pp.steps, pp.runs, pp.seed)
         cfg["evolution"].update(population=pp.population, generations=pp.generations)
         if KINDS[kind][2] != "ramped":
             cfg["genome"]["init_depths"] = KINDS[kind][2]
+        if kind in DEAP_CX:
+            cfg["genome"]["crossover_points"] = "deap"
         specs.append({"name": name, "label": KINDS[kind][0], "kind": kind, "config": cfg})
     return specs
 

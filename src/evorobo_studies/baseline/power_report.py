@@ -1,6 +1,7 @@
 """The powered comparison's analysis (`power`): per experiment the success rate P(M, 50) with
 its intervals, Koza's effort, the food eaten and the CPU time; the TOST of evorobo against
-DEAP, the food compared, the initialisation crosses read; its markdown and figure."""
+DEAP, the food compared, the initialisation and crossover crosses read; its markdown and
+figure."""
 
 from __future__ import annotations
 
@@ -68,7 +69,7 @@ def success_test(a: dict, b: dict, pp) -> dict:
 
 def analyse(db: Path, specs: list[dict], dspecs: list[dict], recs: list[dict], pp,
             out: Path) -> dict:
-    """Rows of the four experiments (those with runs; `recs` the stored DEAP runs), the tests,
+    """Rows of the six experiments (those with runs; `recs` the stored DEAP runs), the tests,
     the figure, the markdown."""
     from evorobo.runs.store import Store
     from evorobo_studies.baseline.analysis import stored_runs
@@ -99,12 +100,19 @@ def analyse(db: Path, specs: list[dict], dspecs: list[dict], recs: list[dict], p
     pairs = {"evorobo-deapinit vs deap": ("evorobo-deapinit", "deap"),
              "deap-ramped vs evorobo": ("deap-ramped", "evorobo"),
              "evorobo vs evorobo-deapinit": ("evorobo", "evorobo-deapinit"),
-             "deap vs deap-ramped": ("deap", "deap-ramped")}
+             "deap vs deap-ramped": ("deap", "deap-ramped"),
+             # DEAP's crossover points in evorobo (`genome.crossover_points = "deap"`)
+             "evorobo-deapcx vs deap": ("evorobo-deapcx", "deap"),
+             "evorobo-deapcx vs deap-ramped": ("evorobo-deapcx", "deap-ramped"),
+             "evorobo-deapboth vs deap": ("evorobo-deapboth", "deap"),
+             "evorobo-deapcx vs evorobo": ("evorobo-deapcx", "evorobo"),
+             "evorobo-deapboth vs evorobo-deapinit": ("evorobo-deapboth", "evorobo-deapinit")}
     cross = {}
     for key, (a, b) in pairs.items():
         if a in rows and b in rows:
             cross[key] = {"food": food_test(rows[a], rows[b], pp.level),
-                          "success": success_test(rows[a], rows[b], pp)}
+                          "success": success_test(rows[a], rows[b], pp),
+                          "against_deap": a.startswith("deap") != b.startswith("deap")}
     result = {"params": dataclasses.asdict(pp), "rows": rows, "tests": tests, "cross": cross}
     result["reading"] = reading(result)
     result["figures"] = figures(result, out)
@@ -153,7 +161,33 @@ def reading(res: dict) -> list[str]:
                        f"{' and ' if all(sig) else ''}"
                        f"{'DEAP with evorobo init against evorobo' if sig[1] else ''}): the "
                        "initialisation alone does not account for the difference.")
+    if "evorobo-deapcx vs evorobo" in c and "evorobo-deapcx vs deap" in c:
+        g = res["params"]["generations"] - 1
+        own, dp = c["evorobo-deapcx vs evorobo"], c["evorobo-deapcx vs deap"]
+        moved = (own["success"]["difference"]["fisher_p"] < 0.05
+                 or own["food"]["mann_whitney_p"] < 0.05)
+        still = (dp["success"]["difference"]["fisher_p"] < 0.05
+                 or dp["food"]["mann_whitney_p"] < 0.05)
+        out.append(
+            f"DEAP's crossover points in evorobo: against evorobo's own rule P(M, {g}) "
+            f"{_diff(own['success'])}, food {_food(own['food'])}; against DEAP P(M, {g}) "
+            f"{_diff(dp['success'])}, food {_food(dp['food'])}; "
+            + ("the crossover rule moves evorobo significantly" if moved else
+               "the crossover rule does not move evorobo significantly")
+            + (", and with it evorobo still differs significantly from DEAP." if still else
+               ", and with it evorobo does not differ significantly from DEAP."))
     return out
+
+
+def _diff(t: dict) -> str:
+    d = t["difference"]
+    return (f"{d['difference']:+.3f} [{d['difference_ci'][0]:+.3f}, "
+            f"{d['difference_ci'][1]:+.3f}] (Fisher p = {d['fisher_p']:.3g})")
+
+
+def _food(f: dict) -> str:
+    return (f"{f['difference']:+.2f} [{f['difference_ci'][0]:+.2f}, "
+            f"{f['difference_ci'][1]:+.2f}] (Mann-Whitney p = {f['mann_whitney_p']:.3g})")
 
 
 def _fmt_e(x) -> str:
@@ -200,7 +234,8 @@ def markdown(res: dict) -> str:
         lines.append(_food_line(tests["food"]))
     for key, c in res["cross"].items():
         lines.append(f"- {key}: " + _food_line(c["food"], bullet=False) + " "
-                     + _diff_line(c["success"], g))
+                     + _diff_line(c["success"], g)
+                     + (" " + _tost_line(c["success"]) if c.get("against_deap") else ""))
     lines += [""] + res["reading"]
     return "\n".join(lines) + "\n"
 
@@ -230,6 +265,15 @@ def _diff_line(t: dict, g: int) -> str:
     d = t["difference"]
     return (f"P(M, {g}) difference {d['difference']:+.3f} [{d['difference_ci'][0]:+.3f}, "
             f"{d['difference_ci'][1]:+.3f}] (Newcombe), Fisher p = {d['fisher_p']:.3g}.")
+
+
+def _tost_line(t: dict) -> str:
+    s = t["tost"]
+    if s["p_value"] != s["p_value"]:
+        return "TOST undefined (no success on either side)."
+    return (f"TOST within +-{s['margin']:g}: p = {s['p_value']:.3g} "
+            f"({'equivalent' if s['equivalent'] else 'not shown equivalent'}; 90 % interval "
+            f"[{s['ci'][0]:+.3f}, {s['ci'][1]:+.3f}]).")
 
 
 def figures(res: dict, out: Path) -> list[str]:

@@ -13,17 +13,22 @@ from evorobo_studies.baseline import power
 from evorobo_studies.baseline.plan import koza_config
 
 
-def test_the_evorobo_experiments_are_kozas_settings_with_either_initialisation():
-    plain, crossed = power.plan(power.POWER)
+def test_the_evorobo_experiments_are_kozas_settings_with_either_initialisation_and_crossover():
+    plain, crossed, cx, both = power.plan(power.POWER)
     assert plain["name"] == "mempow-santafe-koza-600"
     assert crossed["name"] == "mempow-santafe-koza-600-deapinit"
+    assert cx["name"] == "mempow-santafe-koza-600-deapcx"
+    assert both["name"] == "mempow-santafe-koza-600-deapboth"
     ref = resolve_config(koza_config("x", 600, 200))
-    a, b = resolve_config(plain["config"]), resolve_config(crossed["config"])
-    for c in (a, b):
+    a, b, c_, d_ = (resolve_config(s["config"]) for s in (plain, crossed, cx, both))
+    for c in (a, b, c_, d_):
         assert c["evolution"] == ref["evolution"] and c["task"] == ref["task"]
         assert c["experiment"]["seed"] == 1992 and c["experiment"]["runs"] == 200
     assert a["genome"] == ref["genome"]  # the validation's runs, first 200 of them
+    assert "crossover_points" not in a["genome"]  # the default is not written: names, hashes
     assert b["genome"] == {**ref["genome"], "init_depths": "random"}
+    assert c_["genome"] == {**ref["genome"], "crossover_points": "deap"}
+    assert d_["genome"] == {**ref["genome"], "init_depths": "random", "crossover_points": "deap"}
     d = power.deap_specs(power.POWER, "mempow")
     assert [(s["name"], s["init"], s["runs"]) for s in d] == [
         ("mempow-deap-koza-600", "deap", 200), ("mempow-deap-koza-600-ramped", "ramped", 200)]
@@ -56,14 +61,31 @@ def test_quick_end_to_end_and_resume(tmp_path, capsys):
     assert main(args) == 0
     out = tmp_path / "memory-power-quick"
     res = json.loads((out / "power.json").read_text())
-    assert list(res["rows"]) == ["evorobo", "evorobo-deapinit", "deap", "deap-ramped"]
-    assert [r["runs"] for r in res["rows"].values()] == [4, 4, 2, 2]
+    assert list(res["rows"]) == ["evorobo", "evorobo-deapinit", "evorobo-deapcx",
+                                 "evorobo-deapboth", "deap", "deap-ramped"]
+    assert [r["runs"] for r in res["rows"].values()] == [4, 4, 4, 4, 2, 2]
     assert set(res["cross"]) == {"evorobo-deapinit vs deap", "deap-ramped vs evorobo",
-                                 "evorobo vs evorobo-deapinit", "deap vs deap-ramped"}
+                                 "evorobo vs evorobo-deapinit", "deap vs deap-ramped",
+                                 "evorobo-deapcx vs deap", "evorobo-deapcx vs deap-ramped",
+                                 "evorobo-deapboth vs deap", "evorobo-deapcx vs evorobo",
+                                 "evorobo-deapboth vs evorobo-deapinit"}
+    assert res["cross"]["evorobo-deapcx vs deap"]["against_deap"]
+    assert not res["cross"]["evorobo-deapcx vs evorobo"]["against_deap"]
+    # the runs with DEAP's crossover are other runs than evorobo's own (the same seed)
+    assert (res["rows"]["evorobo-deapcx"]["best"] != res["rows"]["evorobo"]["best"]
+            or res["rows"]["evorobo-deapcx"]["first_success"]
+            != res["rows"]["evorobo"]["first_success"])
     tost = res["tests"]["success"]["tost"]
     assert tost["margin"] == 0.05 and "equivalent" in tost
     assert (out / "power_curves.png").stat().st_size > 5000
-    assert "DEAP with evorobo's initialisation" in (out / "power.md").read_text()
+    md = (out / "power.md").read_text()
+    assert "DEAP with evorobo's initialisation" in md
+    assert "evorobo with DEAP's crossover and initialisation" in md
+    line = next(x for x in md.splitlines() if x.startswith("- evorobo-deapcx vs deap: "))
+    assert "TOST" in line  # (undefined here: no success in the quick runs)
+    line = next(x for x in md.splitlines() if x.startswith("- evorobo-deapcx vs evorobo: "))
+    assert "TOST" not in line
+    assert "DEAP's crossover points in evorobo: against evorobo's own rule" in md
     lines = (tmp_path / "p-deap-power.jsonl").read_text().splitlines()
     assert len(lines) == 4
     # a second call runs nothing more, and the analysis alone gives the same numbers
