@@ -102,7 +102,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--power", action="store_true",
                    help="instead: evorobo against DEAP at Koza's settings and 600 steps, with "
                         "power (P(M, 50) by two one-sided tests, food, the initialisations "
-                        "crossed); its files in memory-power/")
+                        "and DEAP's crossover rule crossed); its files in memory-power/")
     p.add_argument("--cross-runs", type=int, default=None,
                    help="with --power: DEAP runs with evorobo's initialisation (default 200)")
     p.add_argument("--margin", type=float, default=None,
