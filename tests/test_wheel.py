@@ -116,7 +116,7 @@ def test_the_wheel_carries_the_package_data(wheel):
     for part in ("evorobo/data/trails/santafe.txt", "evorobo/report/static/report.css",
                  "evorobo/report/static/replay.js", "evorobo/tasks/ant/player.js",
                  "evorobo/tasks/modular/player.js", "evorobo/tasks/pursuit/player.js",
-                 "evorobo_studies/data/symmetry_full.json",
+                 "evorobo_studies/symmetry/data/symmetry_full.json",
                  "evorobo/tasks/modular/data/handbuilt.json"):
         assert part in want
     assert sorted(want - names) == [], "data files missing from the wheel"

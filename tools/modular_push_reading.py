@@ -1,6 +1,6 @@
 """The push reading of the modular study (issue 31, item 4): the stored best robots re-scored
 on a grid of start poses on a still floor and under pushes, paired robot by robot
-(`evorobo_studies.modular.push_reading`).
+(`evorobo_studies.modular.rescore.push_reading`).
 
     python tools/modular_push_reading.py \
         --summary results/modular-handbuilt-robust/handbuilt-summary.json --stored \
@@ -64,9 +64,9 @@ def run(a) -> int:
     from evorobo.errors import UserError
     from evorobo.files import check_output_dir, ensure_dir
     from evorobo.options import check_workers, dumps
-    from evorobo_studies.modular import push_reading as pr
     from evorobo_studies.modular.handbuilt.analysis import STORED, load_summary
     from evorobo_studies.modular.rescore import analysis as rs
+    from evorobo_studies.modular.rescore import push_reading as pr
     from evorobo_studies.modular.rescore.report import rescore_stats
 
     check_workers(a.workers)

@@ -6,7 +6,8 @@ the stored value: the check to run after a MuJoCo upgrade (issue 29).
 
 Reads the evolved experiments' summaries (`docs/figures/modular/modular-*-summary.json`: each
 run's best body and fitness) and the hand-built robots' stored summary
-(`src/evorobo_studies/data/modular_handbuilt.json`: each body's best CMA-ES run), rebuilds each
+(`src/evorobo_studies/modular/handbuilt/data/modular_handbuilt.json`: each body's best CMA-ES
+run), rebuilds each
 task's set-up (an evolved experiment's `--set task.*` overrides are read from its name), runs
 one episode per robot and prints stored and new fitness side by side. A robot "equals" when
 the two floats are the same bit for bit. Nothing is written. Exit 0 (a difference is a
@@ -22,7 +23,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT = sorted((ROOT / "docs/figures/modular").glob("modular-*-summary.json")) + [
-    ROOT / "src/evorobo_studies/data/modular_handbuilt.json"]
+    ROOT / "src/evorobo_studies/modular/handbuilt/data/modular_handbuilt.json"]
 
 
 def sets_of(experiment: str, arena: str) -> list[str]:

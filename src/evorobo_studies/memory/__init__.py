@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
 
         return driver.drive(BASELINE, args)
     if getattr(args, "pareto", False):
-        from evorobo_studies.memory.pareto import RECIPE as PARETO
+        from evorobo_studies.memory.pareto.analysis import RECIPE as PARETO
 
         return driver.drive(PARETO, args)
     return driver.drive(RECIPE, args)

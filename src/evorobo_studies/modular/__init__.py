@@ -4,9 +4,9 @@ The chapter (Tohge, Shimada, Iba; only its conclusion is in the source) reports 
 GA's plane robot rotated its body by extending legs perpendicular to the rotation axis, and that
 GP's stair robot fitted the stair gap with a flat or hook-shaped support at its back. This study
 runs both set-ups through the batch runner (results in the same store as the other studies),
-then measures the descriptors of the best bodies (`evorobo_studies.modular.descriptors`) and reports
-how often those findings appear among each run's final elites, with fitness curves, a picture
-and a GIF of each run's best robot.
+then measures the descriptors of the best bodies (`evorobo_studies.modular.analysis.descriptors`)
+and reports how often those findings appear among each run's final elites, with fitness
+curves, a picture and a GIF of each run's best robot.
 
 The package: `presets` (the full and quick set-ups), `plan` (each task's experiment config),
 `analysis` (the store -> a JSON-ready summary of each experiment), `tables` (the summary as
@@ -75,8 +75,8 @@ _NAMES = {
     "variant": "evorobo_studies.modular.presets",
     "stored_config": "evorobo_studies.modular.plan",
     "analyse_experiment": "evorobo_studies.modular.analysis",
-    "describe": "evorobo_studies.modular.descriptors",
-    "Descriptors": "evorobo_studies.modular.descriptors",
+    "describe": "evorobo_studies.modular.analysis.descriptors",
+    "Descriptors": "evorobo_studies.modular.analysis.descriptors",
 }
 __getattr__, __dir__ = lazy(__name__, _NAMES)
 __all__ = ["HELP", "TITLE", "SUMMARY", "COMMAND", "PREFIXES", "REPRODUCE", "add_arguments",

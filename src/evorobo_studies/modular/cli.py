@@ -114,9 +114,9 @@ def run(args) -> int:
 
     from evorobo.options import check_seed, check_workers
     from evorobo.studies import driver
+    from evorobo_studies.modular.analysis.tables import print_summary
     from evorobo_studies.modular.plan import stored_config, tasks_of
     from evorobo_studies.modular.study import RECIPE
-    from evorobo_studies.modular.tables import print_summary
 
     check_workers(args.workers)
     check_seed(args.seed)

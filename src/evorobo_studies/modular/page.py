@@ -102,7 +102,8 @@ def table(rows: list) -> dict:
         "rows": rows,
         "note": "Fitness: plane, metres travelled by the centre of mass after settling; stairs, "
                 "height reached (weighted) plus forward progress. The finding is measured from "
-                "each body by evorobo_studies.modular.descriptors; the source gives no numbers."}
+                "each body by evorobo_studies.modular.analysis.descriptors; the source gives no "
+                "numbers."}
 
 
 def replays(names: list[str], data: dict) -> list:
@@ -202,7 +203,7 @@ def modular_source(name: str) -> str:
     return "–"
 
 
-ROBUST = Path(__file__).parents[1] / "data" / "modular_robust.json"
+ROBUST = Path(__file__).parent / "rescore" / "data" / "modular_robust.json"
 
 
 def load_robust(path: Path | None = None) -> dict | None:

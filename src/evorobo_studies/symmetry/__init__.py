@@ -41,9 +41,9 @@ def report_page(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
 
 
 def add_commands(hooks) -> None:
-    """`evorobo pursuit show|classify|landscape|census` (`evorobo_studies.symmetry.commands`),
+    """`evorobo pursuit show|classify|landscape|census` (`evorobo_studies.symmetry.study.commands`),
     added to the arena's command through its hook (`evorobo.cli_hooks`)."""
-    from evorobo_studies.symmetry.commands import add_commands as add
+    from evorobo_studies.symmetry.study.commands import add_commands as add
 
     add(hooks)
 
@@ -72,16 +72,16 @@ _NAMES = {
     "name_suffix": "evorobo_studies.symmetry.plan",
     "raw_config": "evorobo_studies.symmetry.plan",
     "run_specs": "evorobo_studies.symmetry.study",
-    "OLD_TASK_DEFAULTS": "evorobo_studies.symmetry.stored_config",
-    "stored_task": "evorobo_studies.symmetry.stored_config",
+    "OLD_TASK_DEFAULTS": "evorobo_studies.symmetry.analysis.stored_config",
+    "stored_task": "evorobo_studies.symmetry.analysis.stored_config",
     "elite_rows": "evorobo_studies.symmetry.analysis",
     "by_reading": "evorobo_studies.symmetry.analysis",
     "analyse": "evorobo_studies.symmetry.analysis",
     "compare_variants": "evorobo_studies.symmetry.analysis",
     "model_or_search": "evorobo_studies.symmetry.analysis",
-    "examples": "evorobo_studies.symmetry.figures",
-    "result_figures": "evorobo_studies.symmetry.figures",
-    "tables_md": "evorobo_studies.symmetry.tables",
+    "examples": "evorobo_studies.symmetry.analysis.figures",
+    "result_figures": "evorobo_studies.symmetry.analysis.figures",
+    "tables_md": "evorobo_studies.symmetry.analysis.tables",
     "params_from_args": "evorobo_studies.symmetry.cli",
     "stored_landscape": "evorobo_studies.symmetry.cli",
     "stored_verdicts": "evorobo_studies.symmetry.cli",

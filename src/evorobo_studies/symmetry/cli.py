@@ -26,7 +26,7 @@ def _sizes_modes(p: argparse.ArgumentParser) -> None:
                    help="share of each generation culled by truncation (default 0.8)")
     p.add_argument("--noise-runs", type=int, default=None,
                    help="runs for the noise ratios other than 0 (default: --runs)")
-    from evorobo_studies.symmetry.variants import VARIANTS
+    from evorobo_studies.symmetry.variants.analysis import VARIANTS
 
     p.add_argument("--variant", default=None,
                    help=f"comma-separated readings to run and compare ({', '.join(VARIANTS)}, "
@@ -79,8 +79,8 @@ def run(args: argparse.Namespace) -> int:
         return illuminate(args)
     from evorobo.options import results_console
     from evorobo.studies import driver
-    from evorobo_studies.symmetry import variants as sv
     from evorobo_studies.symmetry.study import RECIPE
+    from evorobo_studies.symmetry.variants import analysis as sv
 
     params, noise_runs = params_from_args(args)
     if args.quick and noise_runs is None:
@@ -116,9 +116,10 @@ def run(args: argparse.Namespace) -> int:
 
 
 def stored_landscape() -> str:
-    """The stored landscape summary (evorobo_studies.symmetry.search), for a quick run to show:
-    the optimum of each case, the best Type I and II, the chapter's robots; empty when none."""
-    from evorobo_studies.symmetry import search as ss
+    """The stored landscape summary (evorobo_studies.symmetry.search.analysis), for a quick run
+    to show: the optimum of each case, the best Type I and II, the chapter's robots; empty when
+    none."""
+    from evorobo_studies.symmetry.search import analysis as ss
 
     land = ss.load()
     if not land:
@@ -130,8 +131,8 @@ def stored_landscape() -> str:
 
 def stored_verdicts() -> str:
     """The verdict table of the full study's stored summary, for a quick run to show beside its
-    own (evorobo_studies.symmetry.stored); empty when there is none."""
-    from evorobo_studies.symmetry import stored as symmetry_stored
+    own (evorobo_studies.symmetry.analysis.stored); empty when there is none."""
+    from evorobo_studies.symmetry.analysis import stored as symmetry_stored
 
     stored = symmetry_stored.load()
     res = (stored or {}).get("result", {})

@@ -191,12 +191,12 @@ def result_tables(res: dict, label: str, ch: dict) -> list[dict]:
 
 
 def stored_block(figdir: Path) -> dict:
-    """The full study's stored summary (evorobo_studies.symmetry.stored), beside the runs of
-    this database, as a part of the page: its tables, sensitivity and verdicts, and Figs. 9, 10
+    """The full study's stored summary (evorobo_studies.symmetry.analysis.stored), beside the runs
+    of this database, as a part of the page: its tables, sensitivity and verdicts, and Figs. 9, 10
     and Table 8 drawn again from it (empty without a stored summary). Clearly labelled: these
     are not this database's runs."""
-    from evorobo_studies.symmetry import stored as symmetry_stored
-    from evorobo_studies.symmetry.figures import result_figures
+    from evorobo_studies.symmetry.analysis import stored as symmetry_stored
+    from evorobo_studies.symmetry.analysis.figures import result_figures
 
     stored = symmetry_stored.load()
     if stored is None:
@@ -206,7 +206,7 @@ def stored_block(figdir: Path) -> dict:
     sec["findings"].append(
         f"Beside this database's runs: the {label} ({symmetry_stored.settings(stored)}). "
         "Its numbers come from the summary kept in evorobo "
-        "(evorobo_studies/data/symmetry_full.json), not from this database; "
+        "(evorobo_studies/symmetry/data/symmetry_full.json), not from this database; "
         "docs/symmetry-study.md explains them.")
     sec["tables"] += result_tables(res, label, CHAPTER)
     for key in ("sensitivity_md", "verdicts_md", "seeded_md", "reading_test_md"):
@@ -231,15 +231,15 @@ def stored_block(figdir: Path) -> dict:
 
 
 def landscape_block(sec: dict, figdir: Path, res: dict) -> None:
-    """The stored landscape (evorobo_studies.symmetry.search): its table under each motor
+    """The stored landscape (evorobo_studies.symmetry.search.analysis): its table under each motor
     reading, the search readings against it, the motor evidence, and the figure of every
     table's optimum beside the GP elites."""
-    from evorobo_studies.symmetry import search as ss
+    from evorobo_studies.symmetry.search import analysis as ss
 
     land = ss.load()
     if not land or "default" not in land.get("readings", {}):
         return
-    from evorobo_studies.symmetry import stored as symmetry_stored
+    from evorobo_studies.symmetry.analysis import stored as symmetry_stored
 
     what = f"landscape, stored summary of {land.get('date', '?')}"
     full = symmetry_stored.label(symmetry_stored.load() or {})

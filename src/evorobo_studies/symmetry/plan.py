@@ -26,7 +26,7 @@ def make_specs(params: SymmetryParams, prefix: str, noise_runs: int | None = Non
 
 def name_suffix(params: SymmetryParams, ratio: int) -> str:
     """The experiment name's suffix naming the readings of a variant (`variants.name_suffix`)."""
-    from evorobo_studies.symmetry.variants import name_suffix as suffix
+    from evorobo_studies.symmetry.variants.analysis import name_suffix as suffix
 
     return suffix(params, ratio)
 
@@ -48,7 +48,7 @@ def raw_config(params: SymmetryParams, name: str, case: str, ratio: int, runs: i
     if params.mutation_depth != 3:
         genome["mutation_depth"] = params.mutation_depth
     if params.seed_kind:  # the seeded test: the chapter's robot in generation 0
-        from evorobo_studies.symmetry.seeding import SEED_TREES, seed_pool
+        from evorobo_studies.symmetry.variants.seeding import SEED_TREES, seed_pool
 
         genome.update(seed_tree=SEED_TREES[params.seed_kind],
                       seed_morphs=[list(m) for m in seed_pool(params.seed_kind, task,

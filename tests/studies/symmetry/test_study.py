@@ -4,7 +4,7 @@ import dataclasses
 
 from evorobo.tasks.pursuit.genome import parse_tree, table_of
 from evorobo_studies import symmetry
-from evorobo_studies.symmetry.robot import analyse
+from evorobo_studies.symmetry.analysis.robot import analyse
 
 TINY = dataclasses.replace(symmetry.QUICK, runs=2, population=16, generations=3, top_k=3, trials=1,
                            reeval_trials=2, noise=(0,), cases=("B",))

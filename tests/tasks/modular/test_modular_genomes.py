@@ -8,7 +8,7 @@ from evorobo.genomes.gp_space import GPSpace
 from evorobo.tasks.modular import encode_gp, encode_messy
 from evorobo.tasks.modular.body import check_body
 from evorobo.tasks.modular.task import BodyGPConfig, MessyConfig, TaskConfig, messy_space
-from evorobo_studies.modular.shape import symmetry_index
+from evorobo_studies.modular.analysis.shape import symmetry_index
 
 PSET = encode_gp.MODULAR_PSET
 GP = GPSpace(PSET, BodyGPConfig(max_depth=8, max_size=200, init_max_depth=5))

@@ -10,7 +10,7 @@ from evorobo.errors import UserError
 from evorobo.tasks.modular import encode_gp, encode_messy
 from evorobo.tasks.modular import handbuilt as hb
 from evorobo.tasks.modular.body import check_body
-from evorobo_studies.modular.shape import limbs, perpendicular_legs, rear_support, trunk
+from evorobo_studies.modular.analysis.shape import limbs, perpendicular_legs, rear_support, trunk
 
 CAPS = {"plane": 8, "stairs": 12}  # the study's module caps
 BODIES = hb.load()

@@ -99,7 +99,7 @@ def test_show_out_on_an_unwritable_location(tmp_path, capsys):
 
 
 def test_show_failure_midway_leaves_nothing(tmp_path, capsys, monkeypatch):
-    from evorobo_studies.symmetry import pictures
+    from evorobo_studies.symmetry.analysis import pictures
 
     def broken(rows, arena, path, **kw):
         raise OSError(28, "No space left on device")

@@ -13,7 +13,7 @@ E="nice -n 15 .venv/bin/evorobo study symmetry --db $DB --quiet --workers 1"
 # 0. The census without GP runs (random robots, the landscape's class optima, basin widths):
 #    what docs/symmetry-study.md reports as measured, stored beside the default landscape.
 nice -n 15 .venv/bin/evorobo pursuit census --case A,B --out "$CENSUS"
-.venv/bin/python -m evorobo_studies.symmetry.search census "$CENSUS" \
+.venv/bin/python -m evorobo_studies.symmetry.search.analysis census "$CENSUS" \
     "evorobo pursuit census --case A,B --out $CENSUS"
 
 # 1. The baseline at full size, noise 0 % (40 runs, about 14 CPU-s each): equal to the stored
@@ -26,14 +26,14 @@ $E --variant seeded-II,seeded-I --noise 0 --out "$OUT/seeded"
 
 # 3. The census again with the runs' per-generation bests from step 1 (the GP source).
 nice -n 15 .venv/bin/evorobo pursuit census --case A,B --gp-db "$DB" --out "$CENSUS"
-.venv/bin/python -m evorobo_studies.symmetry.search census "$CENSUS" \
+.venv/bin/python -m evorobo_studies.symmetry.search.analysis census "$CENSUS" \
     "evorobo pursuit census --case A,B --gp-db $DB --out $CENSUS"
 
 # 4. The verdicts and causes by the new rules: the baseline's claims from its runs again, the
 #    seeded summaries, every stored variant's claims from its stored texts, merged into
-#    src/evorobo_studies/data/symmetry_full.json.
+#    src/evorobo_studies/symmetry/data/symmetry_full.json.
 $E --variant baseline,seeded-II,seeded-I --noise 0 --analyse-only --out "$OUT/all"
-.venv/bin/python -m evorobo_studies.symmetry.stored --merge-causes "$OUT/all/summary.json" "$DB"
+.venv/bin/python -m evorobo_studies.symmetry.analysis.stored --merge-causes "$OUT/all/summary.json" "$DB"
 
 # 5. The GP under the readings that reorder B, 20 runs per case each (about 14 CPU-s a run),
 #    into the same database; then the verdicts and causes again with them (their claims and
@@ -46,7 +46,7 @@ for v in pivot sd3 walk-target heading-axis target-drive; do
 done
 $E --variant baseline,pivot,sd3,walk-target,heading-axis,target-drive --runs 20 --analyse-only \
     --out "$OUT/readings"
-.venv/bin/python -m evorobo_studies.symmetry.stored --merge-causes "$OUT/readings/summary.json" "$DB"
+.venv/bin/python -m evorobo_studies.symmetry.analysis.stored --merge-causes "$OUT/readings/summary.json" "$DB"
 
 # 6. The census under the readings that reorder B (no stored landscape for sd3, target-drive
 #    and the heading walk: random robots only, or pass --landscape a folder of that reading).

@@ -19,7 +19,7 @@ $L --turn pivot --out "$LS/pivot"
 $L --backward-speed 0.5 --out "$LS/back50"
 $L --stop brake --out "$LS/brake"
 $L --seed 2021 --out "$LS/default-seed2021"    # the search's own spread (not stored)
-.venv/bin/python -m evorobo_studies.symmetry.search store "$LS/default" "$LS/pivot" \
+.venv/bin/python -m evorobo_studies.symmetry.search.analysis store "$LS/default" "$LS/pivot" \
     "$LS/back50" "$LS/brake"
 
 # 2. The search readings at full size: 20 runs per case, population 300, 300 generations,
@@ -33,6 +33,6 @@ done
 #    landscape, merged into the full study's stored summary (with the verdicts' causes).
 $E --variant baseline,mut-node,mut60,morph-uniform,mutdepth1 --noise 0 --analyse-only \
    --out "$OUT/all"
-.venv/bin/python -m evorobo_studies.symmetry.stored --merge-search "$OUT/all/summary.json" "$DB"
-.venv/bin/python -m evorobo_studies.symmetry.stored --figures "$LS/default" "$LS/pivot" \
+.venv/bin/python -m evorobo_studies.symmetry.analysis.stored --merge-search "$OUT/all/summary.json" "$DB"
+.venv/bin/python -m evorobo_studies.symmetry.analysis.stored --figures "$LS/default" "$LS/pivot" \
     "$LS/back50" "$LS/brake" "$LS/default-seed2021"

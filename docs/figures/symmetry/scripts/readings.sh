@@ -11,7 +11,7 @@ L=docs/figures/symmetry/landscape
 C=docs/figures/symmetry/census
 E=".venv/bin/evorobo"
 READINGS="pivot-back50 arc50 sd3 sd5 disc range1 target-drive walk-target old-model"
-opts() { .venv/bin/python -c "import sys; from evorobo_studies.symmetry.variants import landscape_options; print(' '.join(landscape_options(sys.argv[1])))" "$1"; }
+opts() { .venv/bin/python -c "import sys; from evorobo_studies.symmetry.variants.analysis import landscape_options; print(' '.join(landscape_options(sys.argv[1])))" "$1"; }
 
 # 1. Each reading's landscape, both cases into its folder (each case's searches are seeded by
 #    the seed alone, so this gives what the session's one-case-a-command runs, joined into one
@@ -27,10 +27,10 @@ for r in $READINGS back50 brake; do
 done
 
 # 3. The stored landscape summary, with every census added to it.
-.venv/bin/python -m evorobo_studies.symmetry.search store $L/default $L/pivot $L/back50 $L/brake \
+.venv/bin/python -m evorobo_studies.symmetry.search.analysis store $L/default $L/pivot $L/back50 $L/brake \
     $(for r in $READINGS; do printf '%s ' "$L/$r"; done)
 for d in default pivot sd3 target-drive heading-walk sd5 disc range1 arc50 pivot-back50 old-model back50 brake; do
-    .venv/bin/python -m evorobo_studies.symmetry.search census "$C/$d" "evorobo pursuit census ... --out $C/$d"
+    .venv/bin/python -m evorobo_studies.symmetry.search.analysis census "$C/$d" "evorobo pursuit census ... --out $C/$d"
 done
 
 # 4. The GP, 20 runs a case, under every reading where Type II is B's landscape optimum that had
@@ -43,4 +43,4 @@ for v in back50 brake arc50 pivot-back50 heading-axis old-model range1 seeded-II
 done
 $E study symmetry --variant baseline,pivot,sd3,walk-target,back50,brake,arc50,pivot-back50,heading-axis,old-model,range1,seeded-II-walk \
     --runs 20 --noise 0 --analyse-only --db "$DB" --out "$OUT/readings"
-.venv/bin/python -m evorobo_studies.symmetry.stored --merge-causes "$OUT/readings/summary.json" "$DB"
+.venv/bin/python -m evorobo_studies.symmetry.analysis.stored --merge-causes "$OUT/readings/summary.json" "$DB"

@@ -33,4 +33,4 @@ $E --variant gp-scale --runs 20 --noise-runs 10 --out "$OUT/gp-scale"
 # 4. Every variant in one sensitivity and verdict table (analysis only, under a minute), then
 #    the compact summary kept in evorobo (the report and quick runs show it beside theirs).
 $E --variant all --analyse-only --out "$OUT/all"
-.venv/bin/python -m evorobo_studies.symmetry.stored "$OUT/all/summary.json" "$DB"
+.venv/bin/python -m evorobo_studies.symmetry.analysis.stored "$OUT/all/summary.json" "$DB"

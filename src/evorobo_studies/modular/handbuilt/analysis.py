@@ -34,7 +34,7 @@ import numpy as np
 
 from evorobo.runs.executors import run_each
 
-STORED = Path(__file__).parents[2] / "data" / "modular_handbuilt.json"
+STORED = Path(__file__).parent / "data" / "modular_handbuilt.json"
 BUDGET = 3600  # the study's evaluations per evolutionary run (population 60 x 60 generations)
 RUNS = 3  # CMA-ES runs (seeds) per body
 SIGMA0 = 0.3

@@ -5,7 +5,8 @@ experiments given (re-measured with today's detectors) and 50 random genomes of 
 
 Files in OUT: `handbuilt-summary.json` (everything), `handbuilt-tables.md` (the tables the
 docs show), `handbuilt-stored.json` (the compact copy kept in the package for the report:
-`evorobo_studies/data/modular_handbuilt.json`), per task `handbuilt-ARENA-fitness.png` (every
+`evorobo_studies/modular/handbuilt/data/modular_handbuilt.json`), per task
+`handbuilt-ARENA-fitness.png` (every
 run's best fitness: random, evolved, hand-built), `handbuilt-ARENA-curves.png` (best so far
 against evaluations) and `handbuilt-ARENA-bodies.png` (rest poses), and with media a picture
 of each body's best robot and GIFs of the `gifs` best bodies per task.
@@ -69,7 +70,7 @@ def measure(body, task) -> dict:
     """A robot's descriptors (`describe`, the task's own episode) with its fitness; under the
     robust fitness (`[task] robust`) `fitness` is the robust score, `worst` its worst cell and
     `nominal_fitness` the fitness of the task's own episode, where the findings are read."""
-    from evorobo_studies.modular.descriptors import describe
+    from evorobo_studies.modular.analysis.descriptors import describe
 
     d = describe(body, task.spec, task.episode).to_json()
     rset = task.robust_set

@@ -162,7 +162,7 @@ def rescore_robot(robot: dict, grid) -> dict:
     """Every cell of `grid` for one robot: fitness and the findings read in that cell."""
     from evorobo.tasks.modular.body import Body
     from evorobo.tasks.modular.task import TaskConfig
-    from evorobo_studies.modular.descriptors import describe
+    from evorobo_studies.modular.analysis.descriptors import describe
 
     t0, c0 = time.perf_counter(), time.process_time()
     task = TaskConfig(**robot["task"])

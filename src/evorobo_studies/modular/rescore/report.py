@@ -12,7 +12,8 @@ and adds, per arena:
 
 Files: `rescore.json` (every cell of every robot), `rescore-tables.md` (group, per-robot and
 grid tables), `rescore-stored.json` (the compact copy the report shows, kept in the package as
-`evorobo_studies/data/modular_robust.json`) and `rescore-ARENA.png` (each robot's nominal
+`evorobo_studies/modular/rescore/data/modular_robust.json`) and `rescore-ARENA.png` (each
+robot's nominal
 fitness against its grid mean and worst, by group).
 """
 

@@ -57,7 +57,7 @@ def measure(body, section: dict, dt: float) -> dict:
     """The descriptors of `body` simulated at integration step `dt` in the set-up `section`,
     with the CPU seconds it took."""
     from evorobo.tasks.modular.task import TaskConfig
-    from evorobo_studies.modular.descriptors import describe
+    from evorobo_studies.modular.analysis.descriptors import describe
 
     task = TaskConfig(**section)
     ep = dataclasses.replace(task.episode, timestep=dt)

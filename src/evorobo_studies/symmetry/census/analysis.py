@@ -37,7 +37,7 @@ import numpy as np
 
 from evorobo.errors import UserError
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW, STOP, Arena
-from evorobo_studies.symmetry.classify import STRUCTURES
+from evorobo_studies.symmetry.analysis.classify import STRUCTURES
 
 BANDS = {"A": (0.17, 0.27), "B": (0.23, 0.33)}  # the chapter's Table 2 (0.218, 0.278) +- 0.05
 SCREEN_SEED = 10**9 + 31
@@ -116,7 +116,7 @@ class Labeller:
         self.arena, self.trials, self.cache = arena, trials, {}
 
     def __call__(self, table, morph) -> str:
-        from evorobo_studies.symmetry.classify import classify, structure
+        from evorobo_studies.symmetry.analysis.classify import classify, structure
 
         key = (tuple(int(a) for a in table), tuple(round(float(v), 9) for v in morph))
         if key not in self.cache:
@@ -266,7 +266,7 @@ def stored_bests(db, experiment: str, arena: Arena) -> dict:
     """run -> [(generation, genome)] of `experiment`'s stored best of every generation; the
     experiment must have run under the census's model (else a one-line error)."""
     from evorobo.runs.store import Store
-    from evorobo_studies.symmetry.stored_config import stored_task
+    from evorobo_studies.symmetry.analysis.stored_config import stored_task
 
     with Store(db, readonly=True) as store:
         configs = store.experiments().set_index("name")["config"].to_dict()

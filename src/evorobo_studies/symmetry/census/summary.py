@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import math
 
+from evorobo_studies.symmetry.analysis.classify import STRUCTURES
 from evorobo_studies.symmetry.census.analysis import LABELS
-from evorobo_studies.symmetry.classify import STRUCTURES
 
 SOURCES = {"random": "uniform random robots", "optima": "landscape class optima",
            "gp": "GP runs, best of every generation"}

@@ -140,8 +140,8 @@ def analyse(db: Path, plan: list[dict], params: IlluminateParams) -> dict:
     from evorobo.tasks.pursuit import sim
     from evorobo.tasks.pursuit.genome import parse_tree, table_of
     from evorobo_studies.symmetry.analysis import elite_rows
-    from evorobo_studies.symmetry.classify import classify
-    from evorobo_studies.symmetry.stored_config import stored_task
+    from evorobo_studies.symmetry.analysis.classify import classify
+    from evorobo_studies.symmetry.analysis.stored_config import stored_task
 
     cases = []
     with Store(db, readonly=True) as store:
@@ -235,9 +235,9 @@ LANDSCAPE_KINDS = {"I": ("I",), "II": ("II",), "other": ("other", "cross4")}
 
 def landscape_kinds(case: str, arena) -> dict | None:
     """The best robot of each kind in the stored landscape of the pursuit task (every decision
-    table with its morphology optimised: `evorobo_studies.symmetry.search`), for the map to be
-    read against; None when no landscape was stored for this case under this arena's model."""
-    from evorobo_studies.symmetry import search as symmetry_search
+    table with its morphology optimised: `evorobo_studies.symmetry.search.analysis`), for the map
+    to be read against; None when no landscape was stored for this case under this arena's model."""
+    from evorobo_studies.symmetry.search import analysis as symmetry_search
 
     stored = symmetry_search.load() or {}
     for reading in (stored.get("readings") or {}).values():

@@ -46,6 +46,7 @@ import numpy as np
 
 from evorobo.errors import UserError
 from evorobo.tasks.pursuit.model import Arena
+from evorobo_studies.symmetry.analysis.robot import sensing
 
 # figure and summary_md: what `evorobo pursuit landscape` draws and prints of a landscape
 from evorobo_studies.symmetry.landscape.summary import (  # noqa: F401
@@ -69,7 +70,6 @@ from evorobo_studies.symmetry.landscape.tables import (
     type_ii_feasible,
     x_of,
 )
-from evorobo_studies.symmetry.robot import sensing
 
 SELECT_SEED = 10**9 + 13  # the selection trials, shared by every table
 VALIDATE_SEED = 10**9 + 11  # the validation trials, shared by every table (and the GP elites)

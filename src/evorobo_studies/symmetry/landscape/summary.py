@@ -16,7 +16,7 @@ from evorobo_studies.symmetry.landscape.tables import CLASS_NAMES, STATES
 # -- an optimum: its class, its interval, the model ----------------------------------------------
 def classify_label(table, morph, arena: Arena, trials: int) -> dict:
     """The class of one optimum on the states it meets (classify.classify)."""
-    from evorobo_studies.symmetry.classify import classify
+    from evorobo_studies.symmetry.analysis.classify import classify
 
     res = classify(np.asarray(table, np.int8), morph, arena, trials=trials)
     kind = res.kind

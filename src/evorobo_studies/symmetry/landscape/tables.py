@@ -148,7 +148,7 @@ def type_ii_feasible(table, morph, sensor_axis: str, **sensing) -> tuple[bool, f
     """(feasible, how far off): a functionally symmetric actual cross point within
     TYPE_II_THETA deg of the heading, from the sensor geometry (`sensing`: the arena's sensor
     readings, `robot.sensing(arena)`)."""
-    from evorobo_studies.symmetry.robot import analyse
+    from evorobo_studies.symmetry.analysis.robot import analyse
 
     res = analyse(table, morph, sensor_axis=sensor_axis, **sensing)
     if not res.symmetric or res.theta_cpa is None:
