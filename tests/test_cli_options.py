@@ -265,7 +265,7 @@ def test_reproduce_json_is_the_only_stdout(tmp_path, monkeypatch, capsys):
         make(Path(args.db), only=1)
         return 0
 
-    monkeypatch.setitem(sys.modules, "evorobo_studies.memory",
+    monkeypatch.setitem(sys.modules, "evorobo_studies.memory.study",
                         stand_in_study("memory", add_arguments, run))
     db, out = tmp_path / "r.db", tmp_path / "rep"
     assert main(["reproduce", "--quick", "--only", "memory", "--db", str(db), "--out", str(out),

@@ -96,9 +96,14 @@ def make(db: Path, only: int | None = None) -> list[str]:
 
 def stand_in_study(name: str, add_arguments, run, help_text: str = "stand-in") -> types.ModuleType:
     """A module `reproduce` takes for the study `name` (put it in sys.modules as
-    evorobo_studies.<name>, the module its entry point names): its options from
+    evorobo_studies.<name>.study, the module its entry point names, `...study:STUDY`): its
+    `STUDY` a study in the module form (`Study.from_module`), its options from
     `add_arguments(parser)`, its work `run(args)`."""
-    mod = types.ModuleType(f"evorobo_studies.{name}")
-    mod.HELP, mod.add_arguments, mod.run = help_text, add_arguments, run
-    mod.REPRODUCE = True
+    from evorobo.studies.protocol import Study
+
+    form = types.ModuleType(f"stand_in_{name}")
+    form.HELP, form.add_arguments, form.run = help_text, add_arguments, run
+    form.REPRODUCE = True
+    mod = types.ModuleType(f"evorobo_studies.{name}.study")
+    mod.STUDY = Study.from_module(form, name)
     return mod

@@ -123,9 +123,9 @@ def test_reproduce_goes_on_when_a_study_fails(tmp_path, monkeypatch, capsys):
 
         return stand_in_study(name, add_arguments, run, "a stand-in study")
 
-    monkeypatch.setitem(sys.modules, "evorobo_studies.memory", fake("memory", False))
-    monkeypatch.setitem(sys.modules, "evorobo_studies.symmetry", fake("symmetry", True))
-    monkeypatch.setitem(sys.modules, "evorobo_studies.modular", None)  # import fails
+    monkeypatch.setitem(sys.modules, "evorobo_studies.memory.study", fake("memory", False))
+    monkeypatch.setitem(sys.modules, "evorobo_studies.symmetry.study", fake("symmetry", True))
+    monkeypatch.setitem(sys.modules, "evorobo_studies.modular.study", None)  # import fails
     monkeypatch.setattr(reproduce, "study_order", lambda: ("memory", "symmetry", "modular"))
     db, out = tmp_path / "r.db", tmp_path / "rep"
     rc = reproduce.reproduce(db, out, quick=True, workers=1)
@@ -159,7 +159,7 @@ def test_reproduce_resumes_what_is_done(tmp_path, monkeypatch, capsys):
         make(Path(args.db), only=1)
         return 0
 
-    monkeypatch.setitem(sys.modules, "evorobo_studies.memory",
+    monkeypatch.setitem(sys.modules, "evorobo_studies.memory.study",
                         stand_in_study("memory", add_arguments, run))
     db, out = tmp_path / "r.db", tmp_path / "rep"
     assert reproduce.reproduce(db, out, quick=True, workers=1, only=["memory"]) == 0

@@ -82,8 +82,11 @@ def test_builtin_studies_follow_the_protocol():
     found = registry.studies()
     assert [s.slug for s in found][:len(BOOK)] == BOOK
     for s in found:
-        protocol.check_study(s.module, s.slug)  # the book's studies are in the module form
+        # the book's studies are `Study` subclasses, each its package's `study.STUDY`
         assert isinstance(s, protocol.Study) and s.order < protocol.DEFAULT_ORDER
+        assert type(s) is not protocol.Study and not hasattr(s, "module")
+        assert type(s).__module__ == f"evorobo_studies.{s.slug}.study"
+        assert sys.modules[f"evorobo_studies.{s.slug}.study"].STUDY is s
     pages = [s.slug for s in found if s.has_page]
     assert pages == ["memory", "symmetry", "modular", "jefferson"]
     assert [s.slug for s in found if s.reproduce] == ["memory", "symmetry", "modular"]
@@ -218,7 +221,7 @@ def test_the_source_trees_pyproject_names_the_book():
     root = Path(evorobo.__file__).resolve().parents[2]
     table = tomllib.loads((root / "pyproject.toml").read_text())["project"]["entry-points"]
     assert sorted(eps) == sorted(BOOK) == sorted(table["evorobo.studies"])
-    assert {ep.value for ep in eps.values()} == {f"evorobo_studies.{s}" for s in BOOK}
+    assert {ep.value for ep in eps.values()} == {f"evorobo_studies.{s}.study:STUDY" for s in BOOK}
     assert set(eps) <= set(registry._entry_points())
 
 

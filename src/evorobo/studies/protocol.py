@@ -4,9 +4,11 @@ study may take instead (a module with the same members, read into a `Study`).
 A study is an experiment plan with its analysis: `evorobo study SLUG` runs it, `evorobo
 reproduce` runs every study that takes part, `evorobo report` gives it a page, `evorobo bench
 scaling SLUG` times it. A package adds one through the `evorobo.studies` entry-point group
-(`[project.entry-points."evorobo.studies"] mystudy = "mypkg.mystudy"`), as the book that comes
-with evorobo (the package `evorobo_studies`: memory, symmetry, modular, jefferson, baseline)
-does in evorobo's own pyproject.toml.
+(`[project.entry-points."evorobo.studies"] mystudy = "mypkg.mystudy:STUDY"`, a `Study`
+instance, or `"mypkg.mystudy"`, a module in the module form), as the book that comes with
+evorobo (the package `evorobo_studies`: memory, symmetry, modular, jefferson, baseline, each a
+`Study` subclass's instance, `evorobo_studies.SLUG.study:STUDY`) does in evorobo's own
+pyproject.toml.
 
 The module form: required `HELP` (the `help`), `add_arguments(parser)`, `run(args) -> int`;
 optional `TITLE`, `SUMMARY`, `COMMAND`, `PREFIXES`, `REPRODUCE`, `ORDER` (the attributes of the
@@ -48,8 +50,8 @@ class Study:
     module with the same members in the module form (`HELP`, `TITLE`, `SUMMARY`, `COMMAND`,
     `PREFIXES`, `REPRODUCE`, `ORDER` and the functions `add_arguments`, `run`, `report_page`,
     `scaling_base`, `add_commands`; see the module's docstring), which the registry reads into
-    a `Study` (`Study.from_module`): the book's studies are modules.
-    """
+    a `Study` (`Study.from_module`). The book's studies are subclasses
+    (`evorobo_studies.SLUG.study.STUDY`)."""
 
     slug: str
     """Its name: `evorobo study SLUG`, `study-SLUG.html` (the entry point's name)."""

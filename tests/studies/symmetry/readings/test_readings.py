@@ -274,7 +274,6 @@ def test_the_study_runs_model_reading_variants(tmp_path):
     # the whole pipeline (runs, stored configs, re-measurement, classification under the
     # reading): 2 runs of 8 robots for 1 generation, case B
     from evorobo.runs.store import Store
-
     from tests.studies.symmetry.variants.test_variants import run_tiny_study, sensitivity_rows
 
     r = run_tiny_study(tmp_path, "pivot-back50,disc")

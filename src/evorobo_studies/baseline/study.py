@@ -1,14 +1,6 @@
-"""The baseline study: the memory study's GP validated (docs/memory-study.md, "Validating the
-GP baseline").
-
-GP at Koza's (1992) own settings on Santa Fe at 400 and 600 steps, in evorobo and in DEAP
-(`deap_koza`; DEAP is a `bench` extra), beside the memory study's GP at both step limits and
-two of its FSM sizes at 400 steps: success rates, Koza's effort with intervals, the success
-curves, and tests between them. `evorobo study baseline`, also `evorobo study memory
---validate`. The package, on the study driver (`evorobo.studies.driver`): `presets`
-(`ValidationParams`), `plan`, `analysis` (store -> result, and DEAP's runs), `report` (its
-markdown and figure), `deap_koza` (the DEAP twin).
-"""
+"""The baseline study as a `Study` (`evorobo.studies.protocol`): what the CLI knows of it
+(`STUDY`, the entry point), its options and `run` (the validation on the study driver, or with
+`--power` the powered comparison, `power`), and its recipe for the driver (`RECIPE`)."""
 
 from __future__ import annotations
 
@@ -17,19 +9,9 @@ import dataclasses
 from pathlib import Path
 
 from evorobo.studies import driver
+from evorobo.studies.protocol import Study
 from evorobo_studies.baseline import plan
-from evorobo_studies.baseline.presets import (
-    PRESETS,
-    VALIDATION,
-    VALIDATION_QUICK,
-    VALIDATION_SEED,
-)
-
-__all__ = ["HELP", "RECIPE", "add_arguments", "run", "VALIDATION", "VALIDATION_QUICK"]
-
-HELP = ("the memory study's GP baseline: Koza's 1992 settings in evorobo and DEAP, and the "
-        "study's GP at 400 and 600 steps")
-ORDER = 50  # its place in the registry's order (the report, `evorobo reproduce`)
+from evorobo_studies.baseline.presets import PRESETS, VALIDATION_SEED
 
 
 def _with_runs(vp, runs: int):
@@ -126,3 +108,21 @@ def run(args: argparse.Namespace) -> int:
         if getattr(args, flag, None) is not None:
             raise UserError(f"--{flag.replace('_', '-')}: only with --power")
     return driver.drive(RECIPE, args)
+
+
+class BaselineStudy(Study):
+    """`evorobo study baseline` (no report page: its experiments are the memory study's
+    baseline, shown with the generic tables)."""
+
+    def add_arguments(self, p: argparse.ArgumentParser) -> None:
+        add_arguments(p)
+
+    def run(self, args: argparse.Namespace) -> int:
+        return run(args)
+
+
+STUDY = BaselineStudy(
+    "baseline",
+    "the memory study's GP baseline: Koza's 1992 settings in evorobo and DEAP, and the study's "
+    "GP at 400 and 600 steps", order=50)
+"""The baseline study (the `evorobo.studies` entry point `baseline`)."""

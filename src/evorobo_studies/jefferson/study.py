@@ -1,36 +1,16 @@
-"""`evorobo study jefferson`: Jefferson et al. (1991) at their own scale, 65,536 bit-string FSM
-ants (32 states, Genesys's 453-bit encoding) on the John Muir trail, fitness the food eaten in
-200 time steps.
-
-The study is one experiment of the normal engine: the ant task with `[genome] kind = "bits"`
-(`evorobo.tasks.ant.bits`, varied by `evorobo.genomes.bits_space`), run by the batch runner into
-the results store (`--db`; a killed command resumes where its last segment ended, and the
-results do not depend on `--workers` or `--eval-workers`). Its analysis (`analysis`) reads the
-store: the fitness curves, the seconds a generation took, and the first perfect ant, minimised
-(unreachable states removed, equivalent states merged) and shrunk on the trail to say how many
-states it needs. What of the setup comes from the public record and what is ours:
-docs/memory-study.md. The package: `presets` (the experiment), `plan` (the options as
-overrides), `analysis` (store -> result, tables, figure), `page` (its report page).
-"""
+"""The Jefferson study as a `Study` (`evorobo.studies.protocol`): what the CLI and the report
+know of it (`STUDY`, the entry point), its options (`add_arguments`: the shared ones and one per
+setting of the experiment) and `run` (the experiment run or resumed, analysed from the store,
+its files written together)."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
+from evorobo.studies.protocol import PageContent, Study
 from evorobo_studies.jefferson.plan import config
 from evorobo_studies.jefferson.presets import SEED
-
-HELP = "Jefferson et al.'s Tracker: 65,536 FSM ants on John Muir, to the first perfect ant"
-ORDER = 40  # its place in the registry's order (the report, `evorobo reproduce`)
-
-# The study protocol (evorobo.studies.protocol): its report page.
-TITLE = "Jefferson: 65,536 bit-string FSM ants on John Muir"
-SUMMARY = ("Jefferson et al. (1991), Genesys/Tracker: a genetic algorithm on 453-bit strings "
-           "encoding 32-state machines evolves an ant that eats all 89 pellets of the John Muir "
-           "trail within 200 steps; how many states does that ant need?")
-COMMAND = "evorobo study jefferson --quick"
-PREFIXES = ("jefferson",)
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -113,8 +93,28 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def report_page(db: Path, names: list[str], data: dict, figdir: Path) -> dict:
-    """Its report page (`page.report_page`)."""
-    from evorobo_studies.jefferson.page import report_page
+class JeffersonStudy(Study):
+    """`evorobo study jefferson`."""
 
-    return report_page(db, names, data, figdir)
+    def add_arguments(self, p: argparse.ArgumentParser) -> None:
+        add_arguments(p)
+
+    def run(self, args: argparse.Namespace) -> int:
+        return run(args)
+
+    def report_page(self, db: Path, names: list[str], data: dict, figdir: Path) -> PageContent:
+        """Its report page (`page.report_page`)."""
+        from evorobo_studies.jefferson.page import report_page
+
+        return report_page(db, names, data, figdir)
+
+
+STUDY = JeffersonStudy(
+    "jefferson",
+    "Jefferson et al.'s Tracker: 65,536 FSM ants on John Muir, to the first perfect ant",
+    title="Jefferson: 65,536 bit-string FSM ants on John Muir",
+    summary=("Jefferson et al. (1991), Genesys/Tracker: a genetic algorithm on 453-bit strings "
+             "encoding 32-state machines evolves an ant that eats all 89 pellets of the John "
+             "Muir trail within 200 steps; how many states does that ant need?"),
+    command="evorobo study jefferson --quick", prefixes=("jefferson",), order=40)
+"""The Jefferson study (the `evorobo.studies` entry point `jefferson`)."""
