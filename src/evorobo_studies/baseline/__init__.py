@@ -1,0 +1,26 @@
+"""The baseline study: the memory study's GP validated (docs/memory-study.md, "Validating the
+GP baseline").
+
+GP at Koza's (1992) own settings on Santa Fe at 400 and 600 steps, in evorobo and in DEAP
+(`deap_koza`; DEAP is a `bench` extra), beside the memory study's GP at both step limits and
+two of its FSM sizes at 400 steps: success rates, Koza's effort with intervals, the success
+curves, and tests between them. `evorobo study baseline`, also `evorobo study memory
+--validate`. The package, on the study driver (`evorobo.studies.driver`): `study` (the
+`Study`: its options and `run`, and the driver's `RECIPE`), `presets` (`ValidationParams`),
+`plan`, `analysis` (store -> result, and DEAP's runs), `report` (its markdown and figure),
+`deap_koza` (the DEAP twin); `--power` is `power` (with `power_report`). It has no report
+page.
+
+This module keeps its top level light and names the package's public definitions lazily.
+"""
+
+from evorobo.faces import lazy
+
+_NAMES = {
+    "STUDY": "evorobo_studies.baseline.study",
+    "RECIPE": "evorobo_studies.baseline.study",
+    "VALIDATION": "evorobo_studies.baseline.presets",
+    "VALIDATION_QUICK": "evorobo_studies.baseline.presets",
+}
+__getattr__, __dir__ = lazy(__name__, _NAMES)
+__all__ = list(_NAMES)
