@@ -187,7 +187,8 @@ def test_study_defaults_share_the_database(monkeypatch, tmp_path):
     and the experiment names keep the quick and full presets apart."""
     from evorobo.studies.registry import load_study
     from evorobo.studies.reproduce import study_args
-    from evorobo_studies import memory, symmetry
+    from evorobo_studies import symmetry
+    from evorobo_studies.memory import presets as memory
     from evorobo_studies.memory.plan import make_specs
 
     monkeypatch.chdir(tmp_path)

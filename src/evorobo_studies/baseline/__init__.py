@@ -11,16 +11,5 @@ curves, and tests between them. `evorobo study baseline`, also `evorobo study me
 `deap_koza` (the DEAP twin); `--power` is `power` (with `power_report`). It has no report
 page.
 
-This module keeps its top level light and names the package's public definitions lazily.
+This module is only the package's map: the CLI imports the study (`study`) to list it.
 """
-
-from evorobo.faces import lazy
-
-_NAMES = {
-    "STUDY": "evorobo_studies.baseline.study",
-    "RECIPE": "evorobo_studies.baseline.study",
-    "VALIDATION": "evorobo_studies.baseline.presets",
-    "VALIDATION_QUICK": "evorobo_studies.baseline.presets",
-}
-__getattr__, __dir__ = lazy(__name__, _NAMES)
-__all__ = list(_NAMES)

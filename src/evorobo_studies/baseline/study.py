@@ -72,53 +72,45 @@ RECIPE = driver.Recipe(name="memory-validation", prefix="memval", title="memory 
 `memory-validation[-quick]/` next to the database."""
 
 
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    """The driver's options, `--deap-runs`, and `--power` with its own."""
-    driver.add_options(p, RECIPE, quick="a small version (a few runs of each, no DEAP)",
-                       runs="runs of each experiment (DEAP's at most as many; with --power: "
-                            "evorobo's, default 200)",
-                       seed=VALIDATION_SEED)
-    p.add_argument("--deap-runs", type=int, default=None,
-                   help="DEAP runs (default 100; 0 in quick mode; with --power: 200, DEAP's "
-                        "own initialisation)")
-    p.add_argument("--power", action="store_true",
-                   help="instead: evorobo against DEAP at Koza's settings and 600 steps, with "
-                        "power (P(M, 50) by two one-sided tests, food, the initialisations "
-                        "crossed); its files in memory-power/")
-    p.add_argument("--cross-runs", type=int, default=None,
-                   help="with --power: DEAP runs with evorobo's initialisation (default 200)")
-    p.add_argument("--margin", type=float, default=None,
-                   help="with --power: the equivalence margin of P(M, 50) (default 0.05)")
-    p.add_argument("--deap-evaluator", choices=("kernel", "deap"), default=None,
-                   help="with --power: who scores DEAP's trees: kernel (evorobo's ant kernel, "
-                        "the default: the same food, about 4 times cheaper) or deap (its "
-                        "Python ant)")
-
-
-def run(args: argparse.Namespace) -> int:
-    """`evorobo study baseline` (the same as `evorobo study memory --validate`); with `--power`
-    the powered comparison (`power`)."""
-    from evorobo.errors import UserError
-
-    if getattr(args, "power", False):
-        from evorobo_studies.baseline.power import RECIPE as POWER
-
-        return driver.drive(POWER, args)
-    for flag in ("cross_runs", "margin", "deap_evaluator"):
-        if getattr(args, flag, None) is not None:
-            raise UserError(f"--{flag.replace('_', '-')}: only with --power")
-    return driver.drive(RECIPE, args)
-
-
 class BaselineStudy(Study):
     """`evorobo study baseline` (no report page: its experiments are the memory study's
     baseline, shown with the generic tables)."""
 
     def add_arguments(self, p: argparse.ArgumentParser) -> None:
-        add_arguments(p)
+        """The driver's options, `--deap-runs`, and `--power` with its own."""
+        driver.add_options(p, RECIPE, quick="a small version (a few runs of each, no DEAP)",
+                           runs="runs of each experiment (DEAP's at most as many; with --power: "
+                                "evorobo's, default 200)",
+                           seed=VALIDATION_SEED)
+        p.add_argument("--deap-runs", type=int, default=None,
+                       help="DEAP runs (default 100; 0 in quick mode; with --power: 200, DEAP's "
+                            "own initialisation)")
+        p.add_argument("--power", action="store_true",
+                       help="instead: evorobo against DEAP at Koza's settings and 600 steps, with "
+                            "power (P(M, 50) by two one-sided tests, food, the initialisations "
+                            "crossed); its files in memory-power/")
+        p.add_argument("--cross-runs", type=int, default=None,
+                       help="with --power: DEAP runs with evorobo's initialisation (default 200)")
+        p.add_argument("--margin", type=float, default=None,
+                       help="with --power: the equivalence margin of P(M, 50) (default 0.05)")
+        p.add_argument("--deap-evaluator", choices=("kernel", "deap"), default=None,
+                       help="with --power: who scores DEAP's trees: kernel (evorobo's ant kernel, "
+                            "the default: the same food, about 4 times cheaper) or deap (its "
+                            "Python ant)")
 
     def run(self, args: argparse.Namespace) -> int:
-        return run(args)
+        """`evorobo study baseline` (the same as `evorobo study memory --validate`); with `--power`
+        the powered comparison (`power`)."""
+        from evorobo.errors import UserError
+
+        if getattr(args, "power", False):
+            from evorobo_studies.baseline.power import RECIPE as POWER
+
+            return driver.drive(POWER, args)
+        for flag in ("cross_runs", "margin", "deap_evaluator"):
+            if getattr(args, flag, None) is not None:
+                raise UserError(f"--{flag.replace('_', '-')}: only with --power")
+        return driver.drive(RECIPE, args)
 
 
 STUDY = BaselineStudy(

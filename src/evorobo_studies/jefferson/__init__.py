@@ -15,17 +15,5 @@ The package, in the book's shape (docs/architecture.md, "The engine and the book
 `Study`: its options and `run`), `presets` (the experiment), `plan` (the options as
 overrides), `analysis` (store -> result, tables, figure), `page` (its report page).
 
-This module keeps its top level light and names the package's public definitions lazily.
+This module is only the package's map: the CLI imports the study (`study`) to list it.
 """
-
-from evorobo.faces import lazy
-
-_NAMES = {
-    "STUDY": "evorobo_studies.jefferson.study",
-    "add_arguments": "evorobo_studies.jefferson.study",
-    "run": "evorobo_studies.jefferson.study",
-    "config": "evorobo_studies.jefferson.plan",
-    "SEED": "evorobo_studies.jefferson.presets",
-}
-__getattr__, __dir__ = lazy(__name__, _NAMES)
-__all__ = list(_NAMES)

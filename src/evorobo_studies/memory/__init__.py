@@ -15,17 +15,5 @@ experiments), `analysis` (store -> result; `analysis.figures` the figures it dra
 `pareto` (`--pareto`, the Pareto front over states) a side investigation of the same shape.
 `--validate` is the study `baseline` (`evorobo_studies.baseline`).
 
-This module keeps its top level light and names the package's public definitions lazily.
+This module is only the package's map: the CLI imports the study (`study`) to list it.
 """
-
-from evorobo.faces import lazy
-
-_NAMES = {
-    "STUDY": "evorobo_studies.memory.study",
-    "RECIPE": "evorobo_studies.memory.study",
-    "MemoryParams": "evorobo_studies.memory.presets",
-    "FULL": "evorobo_studies.memory.presets",
-    "QUICK": "evorobo_studies.memory.presets",
-}
-__getattr__, __dir__ = lazy(__name__, _NAMES)
-__all__ = list(_NAMES)

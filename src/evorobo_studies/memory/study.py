@@ -7,10 +7,10 @@ front (`evorobo_studies.memory.pareto`)."""
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from evorobo.studies import driver
-from evorobo.studies.protocol import PageContent, Study
+from evorobo.studies.protocol import Study
+from evorobo_studies import on_call
 from evorobo_studies.memory import analysis, plan, tables
 from evorobo_studies.memory.presets import PRESETS
 
@@ -27,6 +27,9 @@ loaded 2-core machine, and the kernel 8x faster on one thread than on two there)
 
 class MemoryStudy(Study):
     """`evorobo study memory`: the study on the driver, `--validate`, `--pareto`."""
+
+    report_page = on_call("evorobo_studies.memory.page:report_page")
+    scaling_base = on_call("evorobo_studies.memory.plan:scaling_base")
 
     def add_arguments(self, p: argparse.ArgumentParser) -> None:
         """The driver's options, then `--validate` (with `--deap-runs`) and `--pareto`."""
@@ -56,15 +59,6 @@ class MemoryStudy(Study):
             return driver.drive(PARETO, args)
         return driver.drive(RECIPE, args)
 
-    def report_page(self, db: Path, names: list[str], data: dict, figdir: Path) -> PageContent:
-        """Its report page (`evorobo_studies.memory.page.report_page`)."""
-        from evorobo_studies.memory.page import report_page
-
-        return report_page(db, names, data, figdir)
-
-    def scaling_base(self) -> dict:
-        """A small experiment for `evorobo bench scaling memory` (`plan.scaling_base`)."""
-        return plan.scaling_base()
 
 
 STUDY = MemoryStudy(

@@ -7,8 +7,8 @@ import pytest
 
 from evorobo.cli import main
 from evorobo.tasks.resolve import resolve_config
-from evorobo_studies.baseline import VALIDATION
 from evorobo_studies.baseline.plan import validation_specs
+from evorobo_studies.baseline.presets import VALIDATION
 
 
 def test_validation_configs_are_kozas_settings():

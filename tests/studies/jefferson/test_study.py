@@ -131,10 +131,11 @@ def test_truncation_selection_is_an_option_with_its_ratio(tmp_path):
     config are as before (no ratio in its name)."""
     import argparse
 
-    from evorobo_studies.jefferson import add_arguments, config
+    from evorobo_studies.jefferson.plan import config
+    from evorobo_studies.jefferson.study import STUDY
 
     p = argparse.ArgumentParser()
-    add_arguments(p)
+    STUDY.add_arguments(p)
     plain = config(p.parse_args([]))
     assert plain["experiment"]["name"] == "jefferson"
     assert plain["evolution"]["selection"] == "tournament"

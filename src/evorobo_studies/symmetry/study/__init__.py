@@ -17,7 +17,8 @@ import time
 from pathlib import Path
 
 from evorobo.studies import driver
-from evorobo.studies.protocol import PageContent, Study
+from evorobo.studies.protocol import Study
+from evorobo_studies import on_call
 from evorobo_studies.symmetry import analysis, plan
 from evorobo_studies.symmetry.presets import FULL, QUICK, QUICK_NOISE_RUNS, SymmetryParams
 
@@ -117,16 +118,6 @@ def _sizes_modes(p: argparse.ArgumentParser) -> None:
                         "the GP of the same budget (evorobo_studies.symmetry.illuminate)")
 
 
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    """The driver's options (`evorobo.studies.driver.add_options`) with the study's own: the
-    cases and noise ratios, the sizes, `--noise-runs`, `--variant` and `--illuminate`."""
-    driver.add_options(p, RECIPE, quick="a reduced preset (a few minutes)",
-                       runs="runs per case and noise ratio",
-                       before={"--db": _cases_noise, "--out": _sizes_modes},
-                       helps={"--out": "folder for tables and figures",
-                              "--analyse-only": "analyse what the db holds"})
-
-
 def params_from_args(args) -> tuple[SymmetryParams, int | None]:
     """The parameters of the options (the preset with `--runs`, `--cases`, `--noise`, ...:
     `driver.preset`), `--workers` and `--seed` checked, and `--noise-runs`; a bad value is a
@@ -140,50 +131,6 @@ def params_from_args(args) -> tuple[SymmetryParams, int | None]:
     if args.noise_runs is not None and args.noise_runs < 1:
         raise UserError(f"--noise-runs: must be at least 1, got {args.noise_runs}")
     return params, args.noise_runs
-
-
-def run(args: argparse.Namespace) -> int:
-    """`evorobo study symmetry`: run (resuming) the experiments of each variant, analyse them,
-    write summary.json and tables.md and print the tables; `--illuminate` runs MAP-Elites
-    instead. The exit status."""
-    if getattr(args, "illuminate", False):
-        from evorobo_studies.symmetry.illuminate.analysis import run as illuminate
-
-        return illuminate(args)
-    from evorobo.options import results_console
-    from evorobo_studies.symmetry.variants import analysis as sv
-
-    params, noise_runs = params_from_args(args)
-    if args.quick and noise_runs is None:
-        noise_runs = QUICK_NOISE_RUNS
-    names = sv.parse_variants(args.variant) if args.variant is not None else ["baseline"]
-    db = Path(args.db)
-    out = args.out or RECIPE.default_out(db, args.quick)
-    prefix = RECIPE.experiment_prefix(args.quick)
-    overrides = bool(getattr(args, "set", None)) or getattr(args, "seed", None) is not None
-    base = params  # the readings the variants are read against (the options', no variant's)
-    per_variant = {}
-    for name in names:
-        vp = sv.variant_params(params, name) if args.variant is not None else params
-        per_variant[name] = (vp, driver.overridden(RECIPE.plan(vp, prefix, noise_runs), args))
-    params, specs = per_variant[names[0]]
-    t0 = time.perf_counter()
-    if not args.analyse_only:
-        todo = {s["name"]: s for _, sp in per_variant.values() for s in sp}
-        driver.run_plan(list(todo.values()), db, args.workers, quiet=args.quiet,
-                        title=RECIPE.title, label=RECIPE.label, max_segment=RECIPE.max_segment)
-    seconds = time.perf_counter() - t0
-    compare = None if overrides else (prefix, noise_runs, base)
-    result = driver.analysed(lambda: RECIPE.analyse(db, specs, params, out, compare=compare), db)
-    result["seconds_this_command"] = round(seconds, 1)
-    driver.write_files(out, RECIPE.files(result), db)
-    con = results_console()
-    con.print(result["tables_md"], markup=False, highlight=False)
-    if args.quick:
-        con.print(stored_landscape(), markup=False, highlight=False)
-        con.print(stored_verdicts(), markup=False, highlight=False)
-    con.print(f"tables, figures and summary.json in {out}")
-    return 0
 
 
 def stored_landscape() -> str:
@@ -232,24 +179,61 @@ def stored_verdicts() -> str:
 class SymmetryStudy(Study):
     """`evorobo study symmetry` and the study's commands of the pursuit arena."""
 
+    report_page = on_call("evorobo_studies.symmetry.page:report_page")
+    add_commands = on_call("evorobo_studies.symmetry.study.commands:add_commands")
+
     def add_arguments(self, p: argparse.ArgumentParser) -> None:
-        add_arguments(p)
+        """The driver's options (`evorobo.studies.driver.add_options`) with the study's own: the
+        cases and noise ratios, the sizes, `--noise-runs`, `--variant` and `--illuminate`."""
+        driver.add_options(p, RECIPE, quick="a reduced preset (a few minutes)",
+                           runs="runs per case and noise ratio",
+                           before={"--db": _cases_noise, "--out": _sizes_modes},
+                           helps={"--out": "folder for tables and figures",
+                                  "--analyse-only": "analyse what the db holds"})
 
     def run(self, args: argparse.Namespace) -> int:
-        return run(args)
+        """`evorobo study symmetry`: run (resuming) the experiments of each variant, analyse them,
+        write summary.json and tables.md and print the tables; `--illuminate` runs MAP-Elites
+        instead. The exit status."""
+        if getattr(args, "illuminate", False):
+            from evorobo_studies.symmetry.illuminate.analysis import run as illuminate
 
-    def report_page(self, db: Path, names: list[str], data: dict, figdir: Path) -> PageContent:
-        """Its report page (`evorobo_studies.symmetry.page.report_page`)."""
-        from evorobo_studies.symmetry.page import report_page
+            return illuminate(args)
+        from evorobo.options import results_console
+        from evorobo_studies.symmetry.variants import analysis as sv
 
-        return report_page(db, names, data, figdir)
-
-    def add_commands(self, hooks) -> None:
-        """`evorobo pursuit show|classify|landscape|census` (`commands`), added to the arena's
-        command through its hook (`evorobo.cli_hooks`)."""
-        from evorobo_studies.symmetry.study.commands import add_commands
-
-        add_commands(hooks)
+        params, noise_runs = params_from_args(args)
+        if args.quick and noise_runs is None:
+            noise_runs = QUICK_NOISE_RUNS
+        names = sv.parse_variants(args.variant) if args.variant is not None else ["baseline"]
+        db = Path(args.db)
+        out = args.out or RECIPE.default_out(db, args.quick)
+        prefix = RECIPE.experiment_prefix(args.quick)
+        overrides = bool(getattr(args, "set", None)) or getattr(args, "seed", None) is not None
+        base = params  # the readings the variants are read against (the options', no variant's)
+        per_variant = {}
+        for name in names:
+            vp = sv.variant_params(params, name) if args.variant is not None else params
+            per_variant[name] = (vp, driver.overridden(RECIPE.plan(vp, prefix, noise_runs), args))
+        params, specs = per_variant[names[0]]
+        t0 = time.perf_counter()
+        if not args.analyse_only:
+            todo = {s["name"]: s for _, sp in per_variant.values() for s in sp}
+            driver.run_plan(list(todo.values()), db, args.workers, quiet=args.quiet,
+                            title=RECIPE.title, label=RECIPE.label, max_segment=RECIPE.max_segment)
+        seconds = time.perf_counter() - t0
+        compare = None if overrides else (prefix, noise_runs, base)
+        result = driver.analysed(
+            lambda: RECIPE.analyse(db, specs, params, out, compare=compare), db)
+        result["seconds_this_command"] = round(seconds, 1)
+        driver.write_files(out, RECIPE.files(result), db)
+        con = results_console()
+        con.print(result["tables_md"], markup=False, highlight=False)
+        if args.quick:
+            con.print(stored_landscape(), markup=False, highlight=False)
+            con.print(stored_verdicts(), markup=False, highlight=False)
+        con.print(f"tables, figures and summary.json in {out}")
+        return 0
 
     def scaling_base(self) -> dict:
         """A small experiment for `evorobo bench scaling symmetry` (enough work to be measured:
