@@ -187,7 +187,8 @@ def test_study_defaults_share_the_database(monkeypatch, tmp_path):
     and the experiment names keep the quick and full presets apart."""
     from evorobo.studies.registry import load_study
     from evorobo.studies.reproduce import study_args
-    from evorobo_studies import memory, symmetry
+    from evorobo_studies import symmetry
+    from evorobo_studies.memory import presets as memory
     from evorobo_studies.memory.plan import make_specs
 
     monkeypatch.chdir(tmp_path)
@@ -265,7 +266,7 @@ def test_reproduce_json_is_the_only_stdout(tmp_path, monkeypatch, capsys):
         make(Path(args.db), only=1)
         return 0
 
-    monkeypatch.setitem(sys.modules, "evorobo_studies.memory",
+    monkeypatch.setitem(sys.modules, "evorobo_studies.memory.study",
                         stand_in_study("memory", add_arguments, run))
     db, out = tmp_path / "r.db", tmp_path / "rep"
     assert main(["reproduce", "--quick", "--only", "memory", "--db", str(db), "--out", str(out),
