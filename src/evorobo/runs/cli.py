@@ -15,7 +15,8 @@ from evorobo.options import dumps
 DEFAULT_DB = options.STANDARD_DB
 
 
-def register(commands, bench, study) -> None:
+def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAction,
+             study: argparse._SubParsersAction) -> None:
     """Register the `run`, `status` and `export` commands."""
     p = commands.add_parser("run", help="run (or resume) a batch of evolutionary runs")
     p.add_argument("config", metavar="CONFIG.toml", type=Path)

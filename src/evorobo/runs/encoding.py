@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 
-def canonical_json(obj) -> str:
+def canonical_json(obj: object) -> str:
     """`obj` as JSON with sorted keys and no spaces: the same value always gives the same text
     (hashes compare)."""
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=True)

@@ -37,6 +37,10 @@ from evorobo import signals
 from evorobo.evolve.timing import timed
 
 if TYPE_CHECKING:
+    import numpy as np
+
+    from evorobo.evolve.evaluation import Scores
+    from evorobo.genomes.space import Population
     from evorobo.runs.executors import SpooledPool
 
 # Pieces per evaluation worker: few while a generation is quick (each piece costs a message and a
@@ -49,7 +53,7 @@ HELPER_RETRIES = 2  # a chunk whose helper died is scored again this often, then
 
 
 # -- the segment function ----------------------------------------------------------------------
-def segment(config: dict, run_index: int, checkpoint, max_generations: int,
+def segment(config: dict, run_index: int, checkpoint: dict | None, max_generations: int,
             stop_at: int | None = None) -> dict:
     """`evorobo.tasks.resolve.run_segment`, each generation scored on `experiment.eval_workers`
     processes. The result carries `helper_cpu_seconds` (the helpers' CPU time, compilation
@@ -127,7 +131,8 @@ class LocalChunks(_Stats):
         super().__init__(config, n)
         self.pool = local_pool(n)
 
-    def map(self, pops, generation, seed, indices):
+    def map(self, pops: list[Population], generation: int, seed: int,
+            indices: list[np.ndarray]) -> list[Scores]:
         return self._timed_map(self._map, pops, generation, seed, indices)
 
     def _map(self, pops, generation, seed, indices):
@@ -154,7 +159,8 @@ class LocalChunks(_Stats):
 class DaskChunks(_Stats):
     """Chunks as tasks of the Dask cluster this segment runs on."""
 
-    def map(self, pops, generation, seed, indices):
+    def map(self, pops: list[Population], generation: int, seed: int,
+            indices: list[np.ndarray]) -> list[Scores]:
         return self._timed_map(self._map, pops, generation, seed, indices)
 
     def _map(self, pops, generation, seed, indices):

@@ -28,14 +28,20 @@ import warnings
 from concurrent.futures import FIRST_COMPLETED, CancelledError, Future, ProcessPoolExecutor
 from concurrent.futures import wait as cf_wait
 from concurrent.futures.process import BrokenProcessPool
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 from evorobo import signals
 from evorobo.errors import UserError
 from evorobo.runs import spool
 
+if TYPE_CHECKING:
+    from collections.abc import Callable, Iterable, Iterator
+    from multiprocessing.context import BaseContext
 
-def timed_segment(fn, config, run_index, checkpoint, max_generations):
+
+def timed_segment(fn: Callable[..., Any], config: dict[str, Any], run_index: int,
+                  checkpoint: dict[str, Any] | None,
+                  max_generations: int) -> tuple[Any, float, float]:
     """Run one segment in a worker; returns (result, wall seconds, cpu seconds). Numba's
     compilation is not counted in either: `result["numba_seconds"]` has it (with that of the
     segment's evaluation helpers, whose CPU seconds are added; `evorobo.runs.evalpool`)."""
@@ -113,7 +119,8 @@ def _end_worker() -> None:
         os._exit(_leaving or 0)
 
 
-def worker_pool(workers: int, threads: int, ctx=None) -> ProcessPoolExecutor:
+def worker_pool(workers: int, threads: int,
+                ctx: BaseContext | None = None) -> ProcessPoolExecutor:
     """A pool of `workers` processes (spawned unless `ctx` says otherwise) with `threads` Numba
     threads each, which leave Ctrl-C to this process, leave at once when stopped (SIGTERM,
     `stop_processes`) and die with this process, even when it is killed (SIGKILL). They start
@@ -133,7 +140,7 @@ LEAVE_GRACE_SECONDS = 5.0
 
 
 @contextlib.contextmanager
-def computing():
+def computing() -> Iterator[None]:
     """Marks a worker's call (`_spooled_segment`, the evaluation helpers' `_spooled`): a stop
     (SIGTERM) inside unwinds it with `signals.Leaving` up to the wrapper, which leaves; outside,
     between calls, the worker leaves at once."""
@@ -257,7 +264,8 @@ class SpooledPool:
     (`evorobo.runs.evalpool`).
     """
 
-    def __init__(self, processes: int, threads: int, ctx=None, kill: bool = False):
+    def __init__(self, processes: int, threads: int, ctx: BaseContext | None = None,
+                 kill: bool = False) -> None:
         self.processes, self.threads, self.ctx, self.kill = processes, threads, ctx, kill
         self.spool = spool.make()  # named after this process: removed once it is gone
         self.count = 0
@@ -266,7 +274,7 @@ class SpooledPool:
     def _new(self) -> ProcessPoolExecutor:
         return worker_pool(self.processes, self.threads, self.ctx)
 
-    def submit(self, fn, *args) -> Future:
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Future:
         """A future of fn(*args) computed by one of the processes (a module-level `fn`); a
         process that died under it gives BrokenProcessPool (the pool is rebuilt at the next
         `submit`, or by `rebuild`)."""
@@ -336,9 +344,9 @@ class Executor(Protocol):
     @property
     def slots(self) -> int: ...
 
-    def submit(self, fn, *args) -> Future: ...
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Any: ...
 
-    def wait(self, futures, timeout: float) -> set: ...
+    def wait(self, futures: Iterable[Any], timeout: float) -> set[Any]: ...
 
     def retryable(self, exc: BaseException) -> bool: ...
 
@@ -355,7 +363,7 @@ class InProcess:
     name = "local"
     slots = 1
 
-    def submit(self, fn, *args) -> Future:
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Future:
         fut: Future = Future()
         try:
             fut.set_result(timed_segment(fn, *args))
@@ -363,7 +371,7 @@ class InProcess:
             fut.set_exception(exc)
         return fut
 
-    def wait(self, futures, timeout):
+    def wait(self, futures: Iterable[Future], timeout: float) -> set[Future]:
         return {f for f in futures if f.done()}
 
     def retryable(self, exc: BaseException) -> bool:
@@ -394,10 +402,10 @@ class LocalPool:
         self.ctx = multiprocessing.get_context(start_method)
         self.pool = SpooledPool(workers, _threads_per_worker(workers * eval_workers), self.ctx)
 
-    def submit(self, fn, *args) -> Future:
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Future:
         return self.pool.submit(timed_segment, fn, *args)
 
-    def wait(self, futures, timeout):
+    def wait(self, futures: Iterable[Future], timeout: float) -> set[Future]:
         with signals.deferred():  # see SpooledPool.submit
             done, _ = cf_wait(futures, timeout=timeout, return_when=FIRST_COMPLETED)
         return done
@@ -517,11 +525,11 @@ class DaskExecutor:
             threads = 0
         return 2 * max(threads, self.workers)
 
-    def submit(self, fn, *args):
+    def submit(self, fn: Callable[..., Any], *args: Any) -> Any:  # a distributed.Future
         # pure=False: a resubmitted segment gets a new key instead of the failed one's result.
         return self.client.submit(timed_segment, fn, *args, pure=False)
 
-    def wait(self, futures, timeout):
+    def wait(self, futures: Iterable[Any], timeout: float) -> set[Any]:
         from distributed import wait
         from distributed.client import FIRST_COMPLETED as D_FIRST
         from distributed.client import FuturesCancelledError
@@ -602,7 +610,8 @@ def make_executor(kind: str, workers: int, scheduler: str | None = None, quiet: 
     raise UserError(f"--executor: unknown executor {kind!r} (choose local or dask)")
 
 
-def run_each(todo: list[tuple[int, object]], fn, workers: int, report) -> None:
+def run_each(todo: list[tuple[int, Any]], fn: Callable[[Any], Any], workers: int,
+             report: Callable[[int, Any], object]) -> None:
     """`report(i, fn(a))` for each (i, a) of `todo`: here, or as each finishes on a pool of
     `workers` spawned processes (a module-level `fn`): Ctrl-C, SIGTERM or an error cancels
     the queued calls and stops the running ones at once (`_in_processes`)."""

@@ -5,9 +5,13 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from evorobo.errors import UserError
 from evorobo.runs.store import Store
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 FORMATS = ("csv", "json", "parquet")
 TABLES = ("runs", "generations", "elites", "experiments", "metrics", "archive", "front")
@@ -16,7 +20,7 @@ TABLES = ("runs", "generations", "elites", "experiments", "metrics", "archive", 
 SUFFIXES = {"csv": (".csv",), "json": (".json",), "parquet": (".parquet", ".pq")}
 
 
-def check_suffix(out, fmt: str, force: bool = False) -> None:
+def check_suffix(out: Path | str, fmt: str, force: bool = False) -> None:
     """Refuse an --out whose suffix names another format (a .csv for --format json); streams and
     --force pass."""
     from evorobo.files import stream_fd
@@ -41,7 +45,7 @@ def _clean(value):
     return value
 
 
-def frame(store: Store, table: str, experiment: str | None):
+def frame(store: Store, table: str, experiment: str | None) -> pd.DataFrame:
     """One table of the store as a pandas frame (`experiment`: only its rows); an unknown table is
     a `UserError`."""
     if table not in TABLES:
@@ -54,7 +58,7 @@ def frame(store: Store, table: str, experiment: str | None):
     return getattr(store, table)(experiment)
 
 
-def records(df, store: Store | None = None) -> list[dict]:
+def records(df: pd.DataFrame, store: Store | None = None) -> list[dict]:
     """JSON records; genome columns are parsed JSON objects, missing values are null (a genome
     that is not JSON too: `store.damage` then says where)."""
     out = []

@@ -8,9 +8,13 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from evorobo.errors import UserError
 from evorobo.evolve.evaluation import EvaluationError, TaskExit
+
+if TYPE_CHECKING:
+    from evorobo.runs.executors import Executor
 
 
 def errors_log(db: Path) -> Path:
@@ -19,8 +23,8 @@ def errors_log(db: Path) -> Path:
     return db.with_name(f"{db.stem}-errors.log")
 
 
-def settle(exc: Exception, executor, tries: int, max_retries: int, db: Path, config: dict,
-           idx: int, checkpoint) -> None:
+def settle(exc: Exception, executor: Executor, tries: int, max_retries: int, db: Path,
+           config: dict, idx: int, checkpoint: dict | None) -> None:
     """A segment of run `idx` (from `checkpoint`, tried `tries` times before) failed with
     `exc` on `executor`: returns when it is to be submitted again, else raises what ends the
     command."""
@@ -39,8 +43,8 @@ def settle(exc: Exception, executor, tries: int, max_retries: int, db: Path, con
     raise segment_failed(exc, db, config, idx, checkpoint, executor.died(exc, tries)) from None
 
 
-def segment_failed(exc: BaseException, db: Path, config: dict, idx: int, checkpoint,
-                   died: int = 0) -> UserError:
+def segment_failed(exc: BaseException, db: Path, config: dict, idx: int,
+                   checkpoint: dict | None, died: int = 0) -> UserError:
     """A segment that raised (a user's fitness, a task's code) or whose worker kept dying
     (`died` times): its traceback appended to the errors log, and one line that names the
     experiment, the task, the run and the generation (and the genome, when known). The run

@@ -20,6 +20,11 @@ import site
 import sys
 import sysconfig
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
+    from types import ModuleType
 
 MAX_MODULES = 500  # modules followed at most (a closure this big is hashed as far as it got)
 
@@ -46,7 +51,7 @@ def _excluded_roots() -> tuple[str, ...]:
     return tuple(sorted({os.path.realpath(r) for r in roots if r}))
 
 
-def is_user_file(file) -> bool:
+def is_user_file(file: str | os.PathLike[str] | None) -> bool:
     """A Python source file of the user's own (see the module docstring)."""
     if not file:
         return False
@@ -129,7 +134,7 @@ def _module_name(file: Path) -> str | None:
     return ".".join(parts) or None
 
 
-def user_imports(modules) -> dict[str, Path]:
+def user_imports(modules: Iterable[ModuleType | None]) -> dict[str, Path]:
     """{module name: source file} of the user's own modules that `modules` (module objects)
     import, directly or through one another, the given modules excluded."""
     start = []

@@ -18,10 +18,16 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from evorobo.errors import UserError
+
+if TYPE_CHECKING:
+    from evorobo.evolve.params import EvolutionParams
+    from evorobo.evolve.problem import Problem
+    from evorobo.genomes.space import GenomeSpace
 
 COPIES = 4
 SHARE = 0.8  # refuse above this share of the free memory
@@ -66,7 +72,7 @@ def _arrays(obj) -> list[np.ndarray]:
     return [a for v in items for a in _arrays(v) if isinstance(a, np.ndarray)]
 
 
-def genome_bytes(space) -> int:
+def genome_bytes(space: GenomeSpace) -> int:
     """Bytes one genome takes in `space`'s population as the space holds it in memory (padded
     to the widest genome allowed: FSM tables to `max_states`), or what the space says it
     takes at most (`bytes_per_genome()`: GP code rows are made `max_size` wide)."""
@@ -77,7 +83,8 @@ def genome_bytes(space) -> int:
     return max(1, max(held, stored) // 2, int(said()) if callable(said) else 0)
 
 
-def strategy_bytes(config: dict, problem, params) -> tuple[int, str, str] | None:
+def strategy_bytes(config: dict, problem: Problem,
+                   params: EvolutionParams) -> tuple[int, str, str] | None:
     """(bytes, what, key) a run's strategy keeps beside its population (its driver's
     `memory_bytes`: the bytes, what holds them for a message, the key that sizes it), or
     None."""
@@ -87,7 +94,7 @@ def strategy_bytes(config: dict, problem, params) -> tuple[int, str, str] | None
     return fn(problem, params, genome_bytes(problem.space)) if callable(fn) else None
 
 
-def check_config(config: dict, problem, at_once: int = 1) -> int:
+def check_config(config: dict, problem: Problem, at_once: int = 1) -> int:
     """`check` for a resolved config: its population and what its strategy keeps."""
     from evorobo.evolve.run_contract import evolution_params
 
@@ -95,7 +102,7 @@ def check_config(config: dict, problem, at_once: int = 1) -> int:
     return check(problem, params.population, at_once, strategy_bytes(config, problem, params))
 
 
-def check(problem, population: int, at_once: int = 1,
+def check(problem: Problem, population: int, at_once: int = 1,
           extra: tuple[int, str, str] | None = None) -> int:
     """The estimated bytes (see the module docstring); a one-line `UserError` when that is
     more than `SHARE` of the memory free now. `extra`: (bytes, what, key) a strategy keeps

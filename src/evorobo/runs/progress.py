@@ -51,7 +51,8 @@ class Progress:
                                       if generations else None, info="")
         self.bar.start()
 
-    def initial(self, done: int, gens_done: int, successes: int, lo, hi) -> None:
+    def initial(self, done: int, gens_done: int, successes: int, lo: float | None,
+                hi: float | None) -> None:
         self.successes = successes
         if self.maximize is not None:
             self.best = hi if self.maximize else lo

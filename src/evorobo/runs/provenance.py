@@ -35,8 +35,13 @@ import socket
 import subprocess
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from evorobo import __version__
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
+    from types import ModuleType
 
 LIBRARIES = ("numpy", "numba", "scipy", "pandas", "mujoco")
 _COMMAND: list[str] | None = None  # set by the CLI: the evorobo command being run
@@ -197,7 +202,7 @@ def _digest(files: list[Path], root: Path) -> tuple[str, bool]:
     return digest.hexdigest(), False
 
 
-def code_hashes(items) -> dict:
+def code_hashes(items: Iterable[tuple[str, object]]) -> dict:
     """{role: what identifies the code} for (role, module or callable) pairs (see the module's
     docstring). A role whose code is part of evorobo records only its module name."""
     out = {}
@@ -229,7 +234,7 @@ def code_hashes(items) -> dict:
 EXTRA = ("imports", "data_files", "environment")  # a code record's keys that are not roles
 
 
-def task_code(config: dict, scorer=None) -> dict:
+def task_code(config: dict, scorer: ModuleType | None = None) -> dict:
     """What identifies the user's code a resolved config runs: `code_hashes` of the task's
     module, of the fitness function of a `function_task` when it lives elsewhere, of the
     `evolution.crossover_op` / `mutation_op` functions and of `scorer` (a module: the script

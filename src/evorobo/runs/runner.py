@@ -22,6 +22,7 @@ import functools
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from evorobo.errors import UserError
 from evorobo.evolve import callbacks as cbs
@@ -31,6 +32,11 @@ from evorobo.runs.executors import make_executor
 from evorobo.runs.progress import Progress, planned_generations, print_summary
 from evorobo.runs.store import Store
 
+if TYPE_CHECKING:
+    from collections.abc import Callable, Iterable, Iterator
+
+    from evorobo.evolve.callbacks import Callback
+
 # `--eval-workers` of a command that runs a study: the default for every experiment it runs
 # whose config does not say (`experiment.eval_workers`).
 _EVAL_WORKERS: contextvars.ContextVar[int | None] = contextvars.ContextVar("eval_workers",
@@ -38,7 +44,7 @@ _EVAL_WORKERS: contextvars.ContextVar[int | None] = contextvars.ContextVar("eval
 
 
 @contextlib.contextmanager
-def eval_workers(n: int | None):
+def eval_workers(n: int | None) -> Iterator[None]:
     """Within the block, experiments whose config does not set `experiment.eval_workers` score
     their generations on `n` processes (None: leave them as they are)."""
     token = _EVAL_WORKERS.set(n)
@@ -82,8 +88,9 @@ class Runner:
 
     def __init__(self, config: dict, db: Path, *, workers: int, executor: str,
                  scheduler: str | None, quiet: bool, segment_generations: int,
-                 lease_seconds: float, segment, allow_changed_code: bool, callbacks,
-                 max_retries: int, poll_seconds: float):
+                 lease_seconds: float, segment: Callable[..., dict[str, Any]] | None,
+                 allow_changed_code: bool, callbacks: Iterable[Callback] | None,
+                 max_retries: int, poll_seconds: float) -> None:
         self.callbacks = cbs.check(callbacks)
         if segment_generations < 1:
             raise UserError(f"--segment: must be at least 1, got {segment_generations}")
@@ -303,7 +310,8 @@ class Runner:
         self.progress.others(counts["done"])
         return counts["done"] >= self.n_runs
 
-    def submit(self, idx: int, checkpoint, tries: int = 0, stop_at: int | None = None) -> None:
+    def submit(self, idx: int, checkpoint: dict[str, Any] | None, tries: int = 0,
+               stop_at: int | None = None) -> None:
         """The next segment of run `idx` from `checkpoint`; `stop_at`: a callback's stop,
         replayed (up to that generation, then the run is finished)."""
         if stop_at is None:
@@ -327,7 +335,8 @@ class Runner:
                 continue
             self.store_segment(idx, checkpoint, stop_at, result, wall, cpu)
 
-    def store_segment(self, idx: int, checkpoint, stop_at: int | None, result: dict,
+    def store_segment(self, idx: int, checkpoint: dict[str, Any] | None, stop_at: int | None,
+                      result: dict,
                       wall: float, cpu: float) -> None:
         """A computed segment of run `idx`: shown to the callbacks (a stop replays it), stored
         unless the claim was lost, and the run's next segment submitted."""
