@@ -13,13 +13,13 @@ import re
 _CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f]")
 
 
-def shown(text) -> str:
+def shown(text: object) -> str:
     """`text` with control characters written as escapes, so a name cannot move the cursor or
     recolour the terminal."""
     return _CONTROL.sub(lambda m: repr(m.group())[1:-1], str(text))
 
 
-def markup(text) -> str:
+def markup(text: object) -> str:
     """`shown(text)` escaped for rich markup (a name with brackets stays text)."""
     from rich.markup import escape
 

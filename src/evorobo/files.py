@@ -62,7 +62,7 @@ def _short(path) -> str:
     return s if len(s) <= 120 else f"{s[:60]}...{s[-40:]} ({len(s)} characters)"
 
 
-def check_path(path, key: str) -> None:
+def check_path(path: str | os.PathLike[str], key: str) -> None:
     """A path the file system can look up: no component too long, no symbolic-link loop on the
     way. Whether it exists is the caller's business (one line, exit 2, otherwise)."""
     try:
@@ -76,7 +76,7 @@ def check_path(path, key: str) -> None:
         raise UserError(f"{key}: the path holds a NUL character") from None
 
 
-def stream_fd(path) -> int | None:
+def stream_fd(path: str | os.PathLike[str]) -> int | None:
     """The file descriptor that `path` names (``/dev/stdout`` 1, ``/dev/fd/N`` N, a link to
     one of those), or None for an ordinary path."""
     s = str(path)
@@ -194,7 +194,7 @@ def _missing_parent(key: str, path, parent: Path) -> UserError:
                      f"(create it first, e.g. mkdir -p {_short(parent)})")
 
 
-def check_db_folder(path, create: bool, key: str = "--db") -> None:
+def check_db_folder(path: str | os.PathLike[str], create: bool, key: str = "--db") -> None:
     """The folder of a database must exist: a typo in --db must not make folders. The one
     exception is `results/` in the current folder, the documented home of databases (and of
     the default one), which a command that creates the database makes when missing."""
@@ -218,7 +218,8 @@ def check_db_folder(path, create: bool, key: str = "--db") -> None:
                     f"does not exist{hint}")
 
 
-def check_output(path, key: str = "--out", inputs: Iterable = ()) -> Path:
+def check_output(path: str | os.PathLike[str], key: str = "--out",
+                 inputs: Iterable = ()) -> Path:
     """The real file to write for `path` (a link resolved), or a one-line error."""
     inputs = list(inputs)
     check_path(path, key)
@@ -257,7 +258,7 @@ def _refuse_tty(fd: int, key: str, path, binary: bool) -> None:
                         "it (redirect it to a file, e.g. > out.parquet, or give a file name)")
 
 
-def check_binary_target(path, key: str = "--out") -> None:
+def check_binary_target(path: str | os.PathLike[str], key: str = "--out") -> None:
     """Refuse at once binary output bound for a terminal (``-`` or ``/dev/stdout`` on a tty);
     a terminal device named by its path is refused when it is opened."""
     fd = 1 if str(path) == "-" else stream_fd(path)
@@ -298,7 +299,8 @@ def _write_fd(fd: int, write: Callable, key: str, path, binary: bool) -> None:
             os.close(dup)
 
 
-def write_output(path, write: Callable, key: str = "--out", inputs: Iterable = (),
+def write_output(path: str | os.PathLike[str], write: Callable, key: str = "--out",
+                 inputs: Iterable = (),
                  binary: bool = False) -> None:
     """Call ``write(f)`` with a file object open on a temporary file beside `path`, then move
     it into place. See the module's docstring for what is refused."""
@@ -406,7 +408,7 @@ def write_texts(texts: dict, key: str = "--out", inputs: Iterable = ()) -> None:
                   inputs)
 
 
-def check_output_dir(path, key: str = "--out") -> Path:
+def check_output_dir(path: str | os.PathLike[str], key: str = "--out") -> Path:
     """A folder a command will write files into: refused at once (before minutes of work) when
     it is a file, sits under a file, is a stream, or cannot be looked up or written. A missing
     folder (and missing folders above it) is created when the command writes (`ensure_dir`);
@@ -432,7 +434,7 @@ def check_output_dir(path, key: str = "--out") -> Path:
     return path
 
 
-def ensure_dir(path, key: str = "--out") -> Path:
+def ensure_dir(path: str | os.PathLike[str], key: str = "--out") -> Path:
     """Create the output folder (and the missing ones above it), one line on failure."""
     path = Path(path)
     try:

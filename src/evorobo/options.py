@@ -25,6 +25,16 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    import argparse
+    from typing import TypeVar
+
+    from rich.console import Console
+    from rich.table import Table
+
+    _T = TypeVar("_T")
 
 DB_ENV = "EVOROBO_DB"
 STANDARD_DB = Path("results") / "evorobo.db"
@@ -45,7 +55,7 @@ HELP = {
 }
 
 
-def finite(obj):
+def finite(obj: Any) -> Any:
     """`obj` with every non-finite float (inf, -inf, NaN; numpy's too) replaced by None."""
     import math
 
@@ -62,7 +72,7 @@ def finite(obj):
     return obj
 
 
-def dumps(obj, **kw) -> str:
+def dumps(obj: Any, **kw: Any) -> str:
     """Strict JSON text: non-finite numbers become null (never `Infinity`, which is not JSON).
     `default=float` turns numpy numbers into Python ones."""
     import json
@@ -85,17 +95,17 @@ def default_db() -> Path:
     return Path(env) if env else STANDARD_DB
 
 
-def add_db(p) -> None:
+def add_db(p: argparse.ArgumentParser) -> None:
     """Add the shared --db option."""
     p.add_argument("--db", type=Path, default=default_db(), metavar="PATH", help=HELP["db"])
 
 
-def add_workers(p) -> None:
+def add_workers(p: argparse.ArgumentParser) -> None:
     """Add the shared --workers option."""
     p.add_argument("--workers", type=int, default=WORKERS, metavar="N", help=HELP["workers"])
 
 
-def add_eval_workers(p) -> None:
+def add_eval_workers(p: argparse.ArgumentParser) -> None:
     """Add the shared --eval-workers option."""
     p.add_argument("--eval-workers", type=int, default=None, metavar="N",
                    help=HELP["eval_workers"])
@@ -110,24 +120,24 @@ def check_eval_workers(n: int | None) -> int | None:
     return n
 
 
-def add_quiet(p) -> None:
+def add_quiet(p: argparse.ArgumentParser) -> None:
     """Add the shared --quiet option."""
     p.add_argument("--quiet", action="store_true", help=HELP["quiet"])
 
 
-def add_json(p, what: str | None = None) -> None:
+def add_json(p: argparse.ArgumentParser, what: str | None = None) -> None:
     """Add the shared --json option (`what`: what the JSON holds, for the help)."""
     p.add_argument("--json", action="store_true",
                    help=HELP["json"] + (f" ({what})" if what else ""))
 
 
-def add_set(p) -> None:
+def add_set(p: argparse.ArgumentParser) -> None:
     """Add the shared --set SECTION.KEY=VALUE option (repeatable)."""
     p.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
                    help=HELP["set"])
 
 
-def add_seed(p, default: int | None, what: str) -> None:
+def add_seed(p: argparse.ArgumentParser, default: int | None, what: str) -> None:
     """`what` says what the default is, e.g. "the preset's, 2006"."""
     p.add_argument("--seed", type=int, default=default, metavar="N",
                    help=f"{HELP['seed']} (default: {what})")
@@ -158,7 +168,8 @@ def _flag(name: str) -> str:
     return "--" + name.replace("_", "-")
 
 
-def add_params(p, cls, names: tuple[str, ...] | None = None) -> None:
+def add_params(p: argparse.ArgumentParser, cls: type,
+               names: tuple[str, ...] | None = None) -> None:
     """Add to the parser `p` an option `--some-name` for each field `some_name` of the
     dataclass `cls` (or those in `names`, in their order), with the field's type, default and
     `param(...)` help; `checked(cls, args)` then checks the parsed values against the fields'
@@ -183,7 +194,7 @@ def add_params(p, cls, names: tuple[str, ...] | None = None) -> None:
                        metavar=name.upper(), help=help_text)
 
 
-def checked(cls, args):
+def checked(cls: type[_T], args: argparse.Namespace) -> _T:
     """The options of `cls` (a dataclass whose fields declare ranges and choices with
     `config.param`) read from the parsed `args`, each checked (`config.check_value`); an error
     is one line naming the option (`--trials: must be >= 1, found 0`). After construction, a
@@ -231,7 +242,7 @@ def study_overrides(specs: list[dict], overrides: list[str]) -> list[dict]:
 # -- consoles and tables --------------------------------------------------------------------------
 
 
-def status_console():
+def status_console() -> Console:
     """Progress bars and status lines: stderr, so stdout carries only results (status lines
     are not hard-wrapped when stderr is not a terminal)."""
     from rich.console import Console
@@ -240,7 +251,7 @@ def status_console():
     return con if con.is_terminal else Console(stderr=True, soft_wrap=True, emoji=False)
 
 
-def results_console():
+def results_console() -> Console:
     """Results on stdout; when stdout is not a terminal, lines are never hard-wrapped."""
     from rich.console import Console
 
@@ -250,7 +261,8 @@ def results_console():
     return con
 
 
-def fit_table(table, console, keep: int = 1, note: str = "--json has them all"):
+def fit_table(table: Table, console: Console, keep: int = 1,
+              note: str = "--json has them all") -> Table:
     """Drop the rightmost columns (after the first `keep`) until `table` fits the console's
     width (80 columns when not a terminal), and say in the caption which were dropped."""
     from rich.measure import Measurement

@@ -32,6 +32,10 @@ import signal
 import sys
 import threading
 from contextlib import contextmanager
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from collections.abc import Iterator
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
@@ -113,7 +117,7 @@ def _raise(signum, frame):
 
 
 @contextmanager
-def handled():
+def handled() -> Iterator[None]:
     """SIGINT and SIGTERM as exceptions in the main thread while the block runs (the previous
     handlers come back after it). Outside the main thread: nothing changes."""
     if threading.current_thread() is not threading.main_thread():
@@ -183,7 +187,7 @@ def last(status: int) -> None:
 
 
 @contextmanager
-def deferred():
+def deferred() -> Iterator[None]:
     """Hold SIGINT and SIGTERM until the block ends, then act on the first one as the handler
     in place would have (a Python handler is called; a default SIGTERM is sent again)."""
     if threading.current_thread() is not threading.main_thread():
@@ -227,7 +231,7 @@ TRACKER_QUIET = "ignore:resource_tracker:UserWarning"  # a -W option (see blocke
 
 
 @contextmanager
-def blocked_in_children():
+def blocked_in_children() -> Iterator[None]:
     """Processes started inside the block begin with SIGINT blocked (the mask is inherited
     through fork and exec, and Python leaves it so): Ctrl-C, sent to the whole process group,
     is the runner's to handle, even while a worker is still starting (before it could ignore

@@ -14,7 +14,8 @@ from evorobo.options import dumps
 DEFAULT_DB = options.STANDARD_DB
 
 
-def register(commands, bench, study) -> None:
+def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAction,
+             study: argparse._SubParsersAction) -> None:
     """Register the `effort` command."""
     p = commands.add_parser(
         "effort", help="success rate, Koza's computational effort and Lee's cost, with intervals")
@@ -120,7 +121,7 @@ def _has_success_test(config: dict, runs) -> bool:
     return problem.success is not None or problem.best_fitness is not None
 
 
-def fmt_effort(x) -> str:
+def fmt_effort(x: float | None) -> str:
     """A computational effort for a table ("unbounded" when no run succeeded)."""
     return "unbounded" if x is None else f"{x:,.0f}"
 

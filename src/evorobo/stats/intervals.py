@@ -7,11 +7,17 @@ are near-copies, so runs, not elites, are the independent units).
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+if TYPE_CHECKING:
+    from collections.abc import Callable, Iterable
 
-def mean_t(x, level: float = 0.95) -> tuple[float, float, float]:
+    from numpy.typing import ArrayLike
+
+
+def mean_t(x: Iterable[float | None], level: float = 0.95) -> tuple[float, float, float]:
     """(mean, low, high) with a Student-t interval over the finite values of `x` (None and NaN
     left out); NaN bounds for fewer than two values, all NaN for none."""
     x = np.asarray([v for v in x if v is not None and math.isfinite(v)], dtype=np.float64)
@@ -26,7 +32,8 @@ def mean_t(x, level: float = 0.95) -> tuple[float, float, float]:
     return m, m - h, m + h
 
 
-def welch_difference(x, y, level: float = 0.95) -> tuple[float, float, float]:
+def welch_difference(x: ArrayLike, y: ArrayLike,
+                     level: float = 0.95) -> tuple[float, float, float]:
     """(mean(x) - mean(y), low, high): Welch's interval (Welch-Satterthwaite degrees of freedom,
     not an integer); a zero-width interval where both samples are constant."""
     x, y = np.asarray(x, np.float64), np.asarray(y, np.float64)
@@ -42,7 +49,7 @@ def welch_difference(x, y, level: float = 0.95) -> tuple[float, float, float]:
     return d, d - h, d + h
 
 
-def mean_normal(v) -> tuple[float, float]:
+def mean_normal(v: ArrayLike) -> tuple[float, float]:
     """(mean, half-width) of a normal 95 % interval, 1.96 standard errors (half-width 0 for one
     value)."""
     v = np.asarray(v, dtype=np.float64)
@@ -50,7 +57,7 @@ def mean_normal(v) -> tuple[float, float]:
     return v.mean(), h
 
 
-def mean_sd(vals) -> tuple[float, float, int]:
+def mean_sd(vals: Iterable[float | None]) -> tuple[float, float, int]:
     """(mean, sample standard deviation, n) of the values that are not None (sd 0 for one value,
     (NaN, NaN, 0) for none)."""
     v = np.asarray([x for x in vals if x is not None], float)
@@ -59,7 +66,8 @@ def mean_sd(vals) -> tuple[float, float, int]:
     return (float(v.mean()), float(v.std(ddof=1)) if len(v) > 1 else 0.0, len(v))
 
 
-def median_order(x, level: float = 0.95) -> tuple[float, float, float, float]:
+def median_order(x: Iterable[float | None],
+                 level: float = 0.95) -> tuple[float, float, float, float]:
     """(median, low, high, coverage): the distribution-free interval of the median from order
     statistics, [x(j), x(n + 1 - j)] with the largest j whose exact coverage 1 - 2 P(B <= j - 1),
     B ~ Binomial(n, 1/2), is at least `level` (it holds for any continuous distribution; with
@@ -91,7 +99,8 @@ def clopper_pearson_binomtest(k: int, n: int, level: float = 0.95) -> tuple[floa
     return (float(ci.low), float(ci.high))
 
 
-def run_bootstrap_share(flags, runs, reps: int = 2000, seed: int = 0) -> tuple[float, float]:
+def run_bootstrap_share(flags: ArrayLike, runs: ArrayLike, reps: int = 2000,
+                        seed: int = 0) -> tuple[float, float]:
     """95 % percentile interval of the share of true `flags` over elites, resampling whole runs
     (`runs[i]` is the run of elite i); (NaN, NaN) for fewer than two runs."""
     flags = np.asarray(flags, float)
@@ -114,7 +123,8 @@ def _by_run(rows) -> list[list]:
     return list(by.values())
 
 
-def run_bootstrap(stat, *samples, reps: int = 1000, seed: int = 0) -> tuple[float, float]:
+def run_bootstrap(stat: Callable[..., float], *samples: list[dict[str, Any]], reps: int = 1000,
+                  seed: int = 0) -> tuple[float, float]:
     """95 % percentile interval of stat(*samples), resampling whole runs within each sample. A
     sample is a list of rows with a "run" key; NaN values of the statistic are left out, and the
     interval is (NaN, NaN) when a sample has fewer than two runs or over half the values are

@@ -4,10 +4,20 @@ Koza's P(M,i) and I(M,i,z) curves, and best-fitness histograms with a fitted bet
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from evorobo.stats import beta_model, effort
+
+if TYPE_CHECKING:
+    from typing import TypeVar
+
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+    from numpy.typing import ArrayLike
+
+    _P = TypeVar("_P", str, Path)
 
 
 def _plt():
@@ -19,7 +29,8 @@ def _plt():
     return plt
 
 
-def success_rates(ax, x, rate, lo, hi, label=None, **kw):
+def success_rates(ax: Axes, x: ArrayLike, rate: ArrayLike, lo: ArrayLike, hi: ArrayLike,
+                  label: str | None = None, **kw: Any) -> None:
     """Points with asymmetric interval bars."""
     rate, lo, hi = (np.asarray(v, dtype=np.float64) for v in (rate, lo, hi))
     ax.errorbar(x, rate, yerr=[rate - lo, hi - rate], fmt="o", capsize=3, label=label, **kw)
@@ -27,8 +38,8 @@ def success_rates(ax, x, rate, lo, hi, label=None, **kw):
     ax.set_ylabel("success rate")
 
 
-def curves(ax_p, ax_i, first_success, n_generations: int, population: int, label: str,
-           z: float = 0.99):
+def curves(ax_p: Axes, ax_i: Axes, first_success: ArrayLike, n_generations: int,
+           population: int, label: str, z: float = 0.99) -> None:
     """P(M, i) on ``ax_p`` and I(M, i, z) on ``ax_i`` (log scale; P = 0 points omitted).
 
     Called once per structure on the same pair of axes: the P axis is refitted to all the
@@ -79,7 +90,8 @@ def _say_when_empty(ax, sentence: str) -> None:
                        which="both")
 
 
-def beta_histogram(ax, x, fit: beta_model.BetaFit, title: str, bins: int = 45):
+def beta_histogram(ax: Axes, x: ArrayLike, fit: beta_model.BetaFit, title: str,
+                   bins: int = 45) -> None:
     """Normalised best fitness as a density histogram with the fitted beta density over it."""
     x = np.asarray(x, dtype=np.float64)
     ax.hist(x, bins=bins, range=(0, 1), density=True, alpha=0.5, color="C0")
@@ -102,7 +114,7 @@ def beta_histogram(ax, x, fit: beta_model.BetaFit, title: str, bins: int = 45):
     ax.tick_params(labelsize=7)
 
 
-def save(fig, path: Path) -> Path:
+def save(fig: Figure, path: Path) -> Path:
     """Write a matplotlib figure to `path` (its folder made) and close it; returns the path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -111,7 +123,7 @@ def save(fig, path: Path) -> Path:
     return path
 
 
-def save_png(fig, path):
+def save_png(fig: Figure, path: _P) -> _P:
     """Lay a figure out (`tight_layout`), write it as a PNG at 110 dpi and close it; returns
     `path` as given. The study figures' one way to save."""
     fig.tight_layout()
@@ -120,7 +132,7 @@ def save_png(fig, path):
     return path
 
 
-def figure(*args, **kw):
+def figure(*args: Any, **kw: Any) -> tuple[Figure, Any]:
     """`plt.subplots` with the constrained layout (matplotlib imported on first use)."""
     kw.setdefault("layout", "constrained")
     return _plt().subplots(*args, **kw)
