@@ -16,12 +16,18 @@ from __future__ import annotations
 
 import json
 import math
+from typing import TYPE_CHECKING
 
 from evorobo.report import blocks
 from evorobo.report.html import esc, fmt, json_script, slug
 from evorobo.report.page_parts import _table_with_csv_headers, metric_chart
 from evorobo.report.strategy_info import last_metric
 from evorobo.report.svg import _ticks, log_label
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from evorobo.report.page_parts import ExperimentView, Writer
 
 MAX_CELL_REPLAYS = 1000  # the best cells of the shown archive that get a replay
 REPLAYS_PER_FILE = 50
@@ -49,7 +55,7 @@ def score_text(maximize: bool | None) -> str:
         maximize, "score")
 
 
-def archive_part(e, w, notes: list[str]) -> dict:
+def archive_part(e: ExperimentView, w: Writer, notes: list[str]) -> dict:
     """{"top": the archive with its viewer, "after": the charts and the runs' table, "elites":
     the archive's elites} for experiment `e`'s page."""
     arch, lay = e.archive, e.layouts
@@ -150,7 +156,7 @@ def _tick_text(v: float) -> str:
         f"{int(v)}" if v == int(v) else f"{v:.3g}")
 
 
-def heatmap_svg(grid: dict, rows, maximize: bool | None, size: int = 480) -> str:
+def heatmap_svg(grid: dict, rows: pd.DataFrame, maximize: bool | None, size: int = 480) -> str:
     """The archive as an SVG map over the first two descriptors (one: a strip): each filled cell
     coloured by its elite's score (the best over the other descriptors), `data-i` the elite's
     index in `rows`; axis ticks in the descriptors' units and a colour bar with ticks."""

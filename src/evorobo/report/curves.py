@@ -12,8 +12,14 @@ function of its cumulative evaluation count, read on one grid of counts shared b
 from __future__ import annotations
 
 import warnings
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
+
+    import pandas as pd
 
 GRID = 300  # evaluation counts a curve against evaluations is read at
 
@@ -75,7 +81,8 @@ def _summary(x: list, vals: np.ndarray, cols: list[int]) -> dict | None:
             "runs": {c: _list(vals[:, j]) for j, c in enumerate(cols)}}
 
 
-def summarise(gens, runs, column: str = "best", so_far: bool = False,
+def summarise(gens: pd.DataFrame | None, runs: pd.DataFrame, column: str = "best",
+              so_far: bool = False,
               maximize: bool | None = None) -> dict | None:
     """{"generation" (also "x"), "median", "q25", "q75", "n": lists, "runs": {run: list}} by
     generation, or None when there are no finite values. `so_far`: the runs' best so far
@@ -89,7 +96,8 @@ def summarise(gens, runs, column: str = "best", so_far: bool = False,
     return out
 
 
-def by_evaluations(gens, runs, column: str = "best", so_far: bool = True,
+def by_evaluations(gens: pd.DataFrame | None, runs: pd.DataFrame, column: str = "best",
+                   so_far: bool = True,
                    maximize: bool | None = None, points: int = GRID) -> dict | None:
     """The same summary against the cumulative evaluation count (`generations.evaluations`):
     each run's value at a count is its last generation at or before it; a finished run keeps
@@ -123,12 +131,12 @@ def _list(a) -> list:
     return [None if not np.isfinite(v) else float(v) for v in np.asarray(a, dtype=np.float64)]
 
 
-def final_best(runs) -> dict:
+def final_best(runs: pd.DataFrame) -> dict:
     """The best fitness of the finished runs: median, quartiles, and how many."""
     return quartiles(runs.loc[runs["status"] == "done", "best_fitness"])
 
 
-def quartiles(values) -> dict:
+def quartiles(values: Iterable[float]) -> dict:
     """{"n", "median", "q25", "q75"} of the finite `values` (None where there are none)."""
     v = np.asarray(list(values), dtype=np.float64)
     v = v[np.isfinite(v)]

@@ -11,16 +11,20 @@ import json
 import math
 import re
 import unicodedata
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
 
 ASSET_VERSION = "4"
 
 
-def esc(x) -> str:
+def esc(x: object) -> str:
     """`x` as HTML text (None as empty), quotes escaped too."""
     return html.escape("" if x is None else str(x), quote=True)
 
 
-def json_script(element_id: str, obj) -> str:
+def json_script(element_id: str, obj: Any) -> str:
     """`obj` as JSON in a `<script type="application/json">` element that no content can close
     early."""
     text = json.dumps(obj, separators=(",", ":"), allow_nan=False)
@@ -29,7 +33,7 @@ def json_script(element_id: str, obj) -> str:
     return f'<script type="application/json" id="{esc(element_id)}">{text}</script>'
 
 
-def fmt(x, digits: int = 4) -> str:
+def fmt(x: Any, digits: int = 4) -> str:
     """A number for a table cell; None/NaN as an en dash."""
     if x is None:
         return "–"
@@ -68,12 +72,12 @@ def table(headers: list[str], rows: list[list], cls: str = "data", raw: bool = F
 _TAGS = re.compile(r"<[^>]*>")
 
 
-def plain(cell) -> str:
+def plain(cell: object) -> str:
     """A raw HTML cell as text (tags dropped, entities decoded)."""
     return html.unescape(_TAGS.sub("", str(cell)))
 
 
-def csv_cell(x) -> str | float | int:
+def csv_cell(x: object) -> str | float | int:
     """A value for a CSV cell: numbers as they are, text guarded against spreadsheet formulas
     (a name from the database such as "=HYPERLINK(...)" must stay text)."""
     if x is None:
@@ -114,14 +118,15 @@ def csv_text(headers: list[str], rows: list[list]) -> str:
     return buf.getvalue()
 
 
-def slug(text, limit: int = 60) -> str:
+def slug(text: object, limit: int = 60) -> str:
     """Lower-case ASCII letters, digits and single hyphens; "" when nothing is left."""
     t = unicodedata.normalize("NFKD", str(text)).encode("ascii", "ignore").decode()
     t = re.sub(r"[^a-z0-9]+", "-", t.lower()).strip("-")
     return t[:limit].rstrip("-")
 
 
-def unique_slugs(names, fallback: str = "experiment", limit: int = 60) -> dict:
+def unique_slugs(names: Iterable[str], fallback: str = "experiment",
+                 limit: int = 60) -> dict:
     """name -> a slug unique among `names` (stable: names keep their order), never empty."""
     out, used = {}, set()
     for name in names:
@@ -159,6 +164,7 @@ def better_text(maximize: bool | None) -> str:
                                                                    "direction unknown")
 
 
-def robot_title(name, run, fitness, maximize: bool | None) -> str:
+def robot_title(name: object, run: object, fitness: float | None,
+                maximize: bool | None) -> str:
     """The one fitness number shown with a robot: its run's best fitness, as stored."""
     return f"{name}, run {run}: best fitness {fmt(fitness)} ({better_text(maximize)})"

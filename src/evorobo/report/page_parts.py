@@ -6,9 +6,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from evorobo.report.html import csv_text, esc, fmt, json_script, plain, slug, table
 from evorobo.report.svg import line_chart
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
 
 
 @dataclass
@@ -83,7 +87,8 @@ class Writer:
         self.used.add(name)
         return name
 
-    def table(self, base: str, headers, rows, csv_rows=None, cls: str = "data",
+    def table(self, base: str, headers: Iterable[str], rows: list[list],
+              csv_rows: list[list] | None = None, cls: str = "data",
               raw: bool = False) -> str:
         """An HTML table and its CSV (`csv_rows`: the values for the file, default the cells
         as shown, tags dropped)."""
@@ -93,15 +98,16 @@ class Writer:
         (self.stage / name).write_text(csv_text(list(headers), csv_rows))
         return table(list(headers), rows, cls, raw, csv_href=name)
 
-    def chart(self, base: str, series, title: str, xlabel: str, ylabel: str, caption: str,
-              empty: str, data=None, **kw) -> str:
+    def chart(self, base: str, series: list[dict], title: str, xlabel: str, ylabel: str,
+              caption: str, empty: str, data: tuple[list[str], list] | None = None,
+              **kw: Any) -> str:
         """A chart (SVG file, shown as an image) with its caption and links, or the sentence
         `empty` when there is nothing to draw."""
         return self.figure("chart-" + base, line_chart(series, title, xlabel, ylabel, **kw),
                            title, caption, empty, data)
 
     def figure(self, base: str, svg: str | None, title: str, caption: str, empty: str,
-               data=None) -> str:
+               data: tuple[list[str], list] | None = None) -> str:
         """An SVG (`svg`, None: nothing to draw, the sentence `empty` instead) kept as a file
         and shown as an image, with its caption, its download link and its data as CSV."""
         if svg is None:
@@ -192,7 +198,8 @@ def _median_curve(metrics, name: str) -> tuple[list, list]:
     return [int(x) for x in g.index], [float(v) for v in g.values]
 
 
-def metric_chart(e, w, name: str, title: str, ylabel: str, caption: str) -> str:
+def metric_chart(e: ExperimentView, w: Writer, name: str, title: str, ylabel: str,
+                 caption: str) -> str:
     """A strategy's number over generations: the median over runs and each run (thin)."""
     x, y = _median_curve(e.metrics, name)
     series = [{"label": "median over runs", "x": x, "y": y}]

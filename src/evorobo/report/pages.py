@@ -11,6 +11,10 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
 
 from evorobo.report import blocks, strategy_info
 from evorobo.report.compare_page import _compare_body
@@ -33,7 +37,8 @@ GALLERY = 4  # robots on the index
 # -- the whole site -------------------------------------------------------------------------------
 
 
-def write(db: Path, data: dict, stage: Path, notes: list[str], studies=()) -> list[str]:
+def write(db: Path, data: dict, stage: Path, notes: list[str],
+          studies: Iterable[Any] = ()) -> list[str]:
     """Write every page into `stage`; returns the page names (index first). `studies`: the study
     pages to write (`evorobo.report.site.build`'s `pages`)."""
     w = Writer(stage)

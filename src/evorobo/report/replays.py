@@ -9,6 +9,10 @@ a task without a replay; `players_js(kinds)` is the players of the tasks named, 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
 
 
 def _task(kind):
@@ -17,7 +21,7 @@ def _task(kind):
     return load_task(kind)
 
 
-def replay_for(config: dict, genome) -> dict | None:
+def replay_for(config: dict, genome: Any) -> dict | None:
     """The task's replay of `genome` under `config`: the task's `replay(task, genome_config,
     genome, seed)` called with its typed config, the `[genome]` table and the experiment's seed
     (0 when the config names none: a hand-built robot's)."""
@@ -32,7 +36,7 @@ def replay_for(config: dict, genome) -> dict | None:
     return fn(task, dict(config["genome"]), genome, seed)
 
 
-def players_js(kinds) -> str:
+def players_js(kinds: Iterable[object]) -> str:
     """The players (`PLAYER` files) of the tasks in `kinds`, joined; tasks that fail to load or
     have no player are left out (their replays say "no player for this replay")."""
     parts, seen = [], set()

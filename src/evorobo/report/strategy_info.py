@@ -12,11 +12,19 @@ The pages of each strategy's own figures are named by its class (`Strategy.page`
 from __future__ import annotations
 
 import json
+from typing import TYPE_CHECKING
 
 from evorobo.evolve.strategies.base import OPERATOR_KEYS as VARIATION
 from evorobo.evolve.strategies.base import SELECTION_KEYS as SELECTION  # noqa: F401
 from evorobo.evolve.strategies.base import Measure, Strategy  # noqa: F401  (Measure: public)
 from evorobo.report.curves import quartiles
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Iterable
+
+    import pandas as pd
+
+    from evorobo.report.page_parts import ExperimentView
 
 # SELECTION, VARIATION: [evolution] keys that only some strategies read (the GA's selection and
 # replacement; the genome operators' rates, unused where a library makes the genomes). Any
@@ -130,7 +138,7 @@ def by_evaluations(cfgs: list[dict]) -> bool:
     return len(keys) > 1
 
 
-def headline(e) -> list[dict]:
+def headline(e: ExperimentView) -> list[dict]:
     """The experiment's headline numbers over its finished runs: [{"label", "n", "median",
     "q25", "q75", "best_run", "best"}] (the run best at it and its value, where a measure has a
     better direction)."""
@@ -154,7 +162,7 @@ def headline(e) -> list[dict]:
     return out
 
 
-def last_metric(metrics, name: str) -> dict:
+def last_metric(metrics: pd.DataFrame | None, name: str) -> dict:
     """{run: the metric's value at the run's last generation that has it}."""
     if metrics is None or not len(metrics):
         return {}
@@ -166,14 +174,14 @@ def last_metric(metrics, name: str) -> dict:
     return {int(r): float(v) for r, v in zip(last["run"], last["value"])}
 
 
-def names_best(exps) -> bool:
+def names_best(exps: Iterable[ExperimentView]) -> bool:
     """Whether the tables' result column of these experiments is their final best fitness
     (every one a GA or CMA-ES: no `table_headlines`), rather than each strategy's own
     headline."""
     return all(not strategy_class(e.cfg).table_headlines for e in exps)
 
 
-def result_text(e, iqr) -> str:
+def result_text(e: ExperimentView, iqr: Callable[[dict], str]) -> str:
     """The experiment's result in a table row: the final best fitness (`iqr(e.final)`), or the
     strategy's headline numbers, each named."""
     wanted = strategy_class(e.cfg).table_headlines

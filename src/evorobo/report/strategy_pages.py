@@ -17,16 +17,20 @@ from __future__ import annotations
 
 import importlib
 import json
+from typing import TYPE_CHECKING
 
 from evorobo.report.html import esc, fmt
 from evorobo.report.page_parts import _table_with_csv_headers, metric_chart
 from evorobo.report.strategy_info import last_metric, strategy_class
 from evorobo.report.svg import scatter_chart
 
+if TYPE_CHECKING:
+    from evorobo.report.page_parts import ExperimentView, Writer
+
 EMPTY = {"top": "", "after": "", "elites": None}
 
 
-def strategy_part(e, w, notes: list[str]) -> dict:
+def strategy_part(e: ExperimentView, w: Writer, notes: list[str]) -> dict:
     """The strategy's parts of experiment `e`'s page: {"top", "after", "elites"}."""
     page = strategy_class(e.cfg).page
     if not page:
@@ -36,7 +40,7 @@ def strategy_part(e, w, notes: list[str]) -> dict:
 
 
 # -- CMA-ES -------------------------------------------------------------------------------------
-def cmaes_part(e, w, notes: list[str]) -> dict:
+def cmaes_part(e: ExperimentView, w: Writer, notes: list[str]) -> dict:
     """CMA-ES's parts of experiment `e`'s page (nothing without stored metrics)."""
     if e.metrics is None:
         return dict(EMPTY)
@@ -65,7 +69,7 @@ def _objective_labels(e, names: list[str]) -> list[str]:
     return [f"{n} ({senses[k]})" if k < len(senses) else n for k, n in enumerate(names)]
 
 
-def nsga2_part(e, w, notes: list[str]) -> dict:
+def nsga2_part(e: ExperimentView, w: Writer, notes: list[str]) -> dict:
     """NSGA-II's parts of experiment `e`'s page (nothing without stored metrics)."""
     if e.metrics is None:
         return dict(EMPTY)

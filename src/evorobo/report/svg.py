@@ -132,7 +132,7 @@ class Axis:
             t = (v - self.lo) / (self.hi - self.lo)
         return self.p0 + t * (self.p1 - self.p0)
 
-    def ok(self, v) -> bool:
+    def ok(self, v: float | None) -> bool:
         """Whether `v` can be drawn on this axis (finite; positive on a log axis)."""
         return _finite(v) and (v > 0 or not self.log)
 
