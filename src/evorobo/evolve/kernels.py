@@ -10,7 +10,7 @@ from evorobo.genomes.rand import below, reseed
 
 
 @njit(cache=True)
-def tournament(fit, maximize, n, size, seed):
+def tournament(fit: np.ndarray, maximize: bool, n: int, size: int, seed: int) -> np.ndarray:
     """n tournaments of `size` entrants drawn with replacement; the better fitness wins (NaN is
     worst), ties go to the first drawn. Tournament i uses stream (seed, i)."""
     m = fit.shape[0]
@@ -32,7 +32,8 @@ def tournament(fit, maximize, n, size, seed):
 
 
 @njit(cache=True)
-def generation_stats(fit, maximize, sizes):
+def generation_stats(fit: np.ndarray, maximize: bool,
+                     sizes: np.ndarray) -> tuple[int, float, float, float, float, float]:
     """(best index, best, mean, median, worst, mean size) over the non-NaN scores; the best is
     the first of the largest (maximising) or smallest; NaN everywhere: index 0, NaN stats."""
     n = fit.shape[0]

@@ -28,8 +28,12 @@ import functools
 import importlib
 import inspect
 import re
+from typing import TYPE_CHECKING, Any
 
 from evorobo.errors import UserError
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
 
 SIGNATURES = {
     "selection": ("fitness", "n", "maximize", "rng"),
@@ -44,7 +48,7 @@ def is_path(value: str) -> bool:
     return isinstance(value, str) and ("." in value or ":" in value)
 
 
-def check(key: str, path: str):
+def check(key: str, path: str) -> Callable[..., Any]:
     """The function `path` names, checked for the signature of `evolution.<key>`."""
     return _load(key, path)
 

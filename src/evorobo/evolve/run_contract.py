@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -16,6 +17,13 @@ from evorobo.config import param, section
 from evorobo.errors import UserError
 from evorobo.evolve import loop
 from evorobo.evolve.problem import Problem
+
+if TYPE_CHECKING:
+    from types import ModuleType
+
+    from evorobo.evolve.callbacks import Callback
+    from evorobo.evolve.evaluation import ChunkMap
+    from evorobo.evolve.strategies.base import State, Strategy
 
 
 @dataclass(frozen=True)
@@ -73,8 +81,8 @@ def run_rng(experiment_seed: int, run_index: int) -> np.random.Generator:
 
 
 def advance(config: dict, problem: Problem, run_index: int, checkpoint: dict | None,
-            max_generations: int, chunks=None, *, callbacks=(), stop_at: int | None = None
-            ) -> dict:
+            max_generations: int, chunks: ChunkMap | None = None, *,
+            callbacks: tuple[Callback, ...] = (), stop_at: int | None = None) -> dict:
     """Run up to `max_generations` (>= 1) more generations of run `run_index` of `problem` (the
     resolved `config`'s; generation 0, the initial population, counts as one), from `checkpoint`
     or from the start when it is None. Returns generations (records), checkpoint, finished,
@@ -121,7 +129,8 @@ def advance(config: dict, problem: Problem, run_index: int, checkpoint: dict | N
     return segment_result(problem, params, state, records, strategy)
 
 
-def segment_result(problem: Problem, params, state, records: list, strategy=loop) -> dict:
+def segment_result(problem: Problem, params: loop.EvolutionParams, state: State,
+                   records: list, strategy: Strategy | ModuleType = loop) -> dict:
     """What `run_segment` returns for a state reached after `records` (`strategy`: the strategy
     object; a strategy adds what the store keeps beside the generations: `archive`, `front`)."""
     out = {

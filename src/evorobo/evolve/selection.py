@@ -2,7 +2,14 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from evorobo.evolve.params import EvolutionParams
 
 SELECTIONS = ("tournament", "truncation", "proportional", "koza", "roulette")
 
@@ -15,7 +22,8 @@ def _key(fit: np.ndarray, maximize: bool) -> np.ndarray:
 rank_key = _key  # for the replacement schemes: larger is better, NaN is worst
 
 
-def tournament(fit, n, size, maximize, rng):
+def tournament(fit: ArrayLike, n: int, size: int, maximize: bool,
+               rng: np.random.Generator) -> np.ndarray:
     """n tournaments of `size` drawn with replacement; ties go to the first drawn (a Numba
     kernel keyed by one seed drawn from `rng`)."""
     from evorobo.evolve.kernels import tournament as kernel
@@ -24,7 +32,8 @@ def tournament(fit, n, size, maximize, rng):
     return kernel(np.asarray(fit, np.float64), bool(maximize), n, size, draw_seed(rng))
 
 
-def truncation(fit, n, ratio, maximize, rng):
+def truncation(fit: np.ndarray, n: int, ratio: float, maximize: bool,
+               rng: np.random.Generator) -> np.ndarray:
     """Uniform choice among the best ceil(ratio * N) (at least one); ties by index."""
     key = _key(fit, maximize)
     m = max(1, int(np.ceil(ratio * len(fit) - 1e-9)))
@@ -32,7 +41,8 @@ def truncation(fit, n, ratio, maximize, rng):
     return best[rng.integers(0, m, size=n)]
 
 
-def proportional(fit, n, maximize, rng):
+def proportional(fit: np.ndarray, n: int, maximize: bool,
+                 rng: np.random.Generator) -> np.ndarray:
     """Roulette wheel. Weights: maximising, f - min f; minimising, 1 / (1 + f - min f) (Koza's
     adjusted fitness). All-equal weights select uniformly."""
     f = np.where(np.isnan(fit), np.nan, fit.astype(np.float64))
@@ -49,7 +59,7 @@ def proportional(fit, n, maximize, rng):
     return np.minimum(np.searchsorted(cum, rng.random(n) * cum[-1], side="right"), len(fit) - 1)
 
 
-def roulette(fit, n, maximize, rng):
+def roulette(fit: np.ndarray, n: int, maximize: bool, rng: np.random.Generator) -> np.ndarray:
     """Fitness-proportionate selection on the raw scores, as in Holland's GA and Jefferson et
     al.'s Genesys: individual j is drawn with probability f_j / sum f (scores must be >= 0 and
     maximised; NaN weighs 0). n independent spins, one uniform each from `rng`: the first j
@@ -65,7 +75,7 @@ def roulette(fit, n, maximize, rng):
     return np.minimum(np.searchsorted(cum, rng.random(n) * cum[-1], side="right"), len(w) - 1)
 
 
-def adjusted_fitness(fit, maximize, best=None) -> np.ndarray:
+def adjusted_fitness(fit: ArrayLike, maximize: bool, best: float | None = None) -> np.ndarray:
     """Koza's (1992) adjusted fitness a = 1 / (1 + s), s the standardized fitness (0 is best).
 
     Maximising, s = best - f, where `best` is the best attainable score (the ant: all food, so
@@ -84,7 +94,8 @@ def adjusted_fitness(fit, maximize, best=None) -> np.ndarray:
     return np.where(np.isnan(s), 0.0, 1.0 / (1.0 + np.where(np.isnan(s), 0.0, s)))
 
 
-def koza(fit, n, maximize, rng, best=None):
+def koza(fit: ArrayLike, n: int, maximize: bool, rng: np.random.Generator,
+         best: float | None = None) -> np.ndarray:
     """Fitness-proportionate selection as in Koza (1992): individual j is drawn with probability
     a_j / sum a (its normalized fitness), a the adjusted fitness above; n independent spins of
     the roulette wheel (one uniform each, from `rng`). Koza uses it for reproduction and for
@@ -98,7 +109,8 @@ def koza(fit, n, maximize, rng, best=None):
     return np.minimum(np.searchsorted(cum, rng.random(n) * cum[-1], side="right"), len(a) - 1)
 
 
-def select(fit, n, params, maximize, rng, best=None) -> np.ndarray:
+def select(fit: np.ndarray, n: int, params: EvolutionParams, maximize: bool,
+           rng: np.random.Generator, best: float | None = None) -> np.ndarray:
     """Parents for n offspring. `best`: the task's best attainable fitness (only "koza" uses
     it; the other selections ignore it, so their draws are unchanged)."""
     if params.selection == "tournament":
@@ -114,7 +126,7 @@ def select(fit, n, params, maximize, rng, best=None) -> np.ndarray:
     raise ValueError(f"unknown selection {params.selection!r}")
 
 
-def elite_indices(fit, k, maximize) -> np.ndarray:
+def elite_indices(fit: np.ndarray, k: int, maximize: bool) -> np.ndarray:
     """The k best (stable: ties by index). For a few of many, only the candidates at least as
     good as the k-th best are sorted (the same indices as sorting all, in less time)."""
     neg = -_key(fit, maximize)

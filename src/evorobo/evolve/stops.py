@@ -22,12 +22,19 @@ elite improves, whatever `strategy.qd_worst` is).
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import sqlite3
+
+    from evorobo.evolve.params import EvolutionParams
+    from evorobo.evolve.strategies.base import State
 
 REASONS = ("max_evaluations", "stagnation", "max_seconds")
 CALLBACK = "callback"  # the reason of a run a callback ended (evorobo.evolve.callbacks)
 
 
-def active(params) -> bool:
+def active(params: EvolutionParams) -> bool:
     """Whether the config sets any of the stops."""
     return any(getattr(params, k) is not None for k in REASONS)
 
@@ -53,7 +60,8 @@ def _progressed(s: dict, prev, state, record: dict | None) -> bool:
     return prev is None or not _same(float(state.best_fitness), float(prev.best_fitness))
 
 
-def after(params, prev, state, seconds: float, record: dict | None = None) -> None:
+def after(params: EvolutionParams, prev: State | None, state: State, seconds: float,
+          record: dict | None = None) -> None:
     """Count the generation that made `state` from `prev` (None: generation 0), which took
     `seconds` of wall time and recorded `record`, and end the run (`state.finished`,
     `state.stops["reason"]`) when a stop is reached and the run has not finished by itself."""
@@ -80,7 +88,7 @@ def after(params, prev, state, seconds: float, record: dict | None = None) -> No
     state.stops = s or None
 
 
-def by_callback(state) -> None:
+def by_callback(state: State) -> None:
     """End the run after this generation because a callback said so (`evorobo.Stop`), unless it
     has finished by itself: `state.finished`, and the reason "callback" in `state.stops`."""
     if state.finished:
@@ -89,12 +97,12 @@ def by_callback(state) -> None:
     state.stops = {**(state.stops or {}), "reason": CALLBACK}
 
 
-def reason(state) -> str | None:
+def reason(state: State) -> str | None:
     """The stop that ended the run (None: it ended by itself, or goes on)."""
     return (state.stops or {}).get("reason")
 
 
-def reasons_by_run(con) -> dict[str, dict[int, str]]:
+def reasons_by_run(con: sqlite3.Connection) -> dict[str, dict[int, str]]:
     """{experiment name: {run index: reason}} of the runs a stop ended (the per-run reading of
     `reasons_by_experiment`: the report's runs table shows it)."""
     out: dict = {}
@@ -106,7 +114,7 @@ def reasons_by_run(con) -> dict[str, dict[int, str]]:
     return out
 
 
-def reasons_by_experiment(con) -> dict[str, dict[str, int]]:
+def reasons_by_experiment(con: sqlite3.Connection) -> dict[str, dict[str, int]]:
     """{experiment name: {reason: runs}} of the runs a stop ended, from the runs' checkpoints in
     a results store's connection (what `status` and the report show)."""
     out: dict = {}

@@ -9,22 +9,26 @@ from __future__ import annotations
 
 import contextlib
 import time
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from collections.abc import Callable, Iterator
 
 
 class Clock:
     """Wall and CPU seconds spent under Numba's compiler lock (compiling or loading kernels)."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.wall = self.cpu = 0.0
         self._depth = 0
         self._t = self._c = 0.0
 
-    def on_start(self, event):
+    def on_start(self, event: object) -> None:
         if self._depth == 0:
             self._t, self._c = time.perf_counter(), time.process_time()
         self._depth += 1
 
-    def on_end(self, event):
+    def on_end(self, event: object) -> None:
         self._depth -= 1
         if self._depth == 0:
             self.wall += time.perf_counter() - self._t
@@ -32,7 +36,7 @@ class Clock:
 
 
 @contextlib.contextmanager
-def numba_clock():
+def numba_clock() -> Iterator[Clock]:
     """A `Clock` running while the block runs (this process's Numba compilation)."""
     clock = Clock()
     try:
@@ -56,7 +60,7 @@ def numba_clock():
         event.unregister("numba:compiler_lock", listener)
 
 
-def timed(fn, *args):
+def timed(fn: Callable[..., Any], *args: Any) -> tuple[Any, float, float, float, float]:
     """(fn(*args), wall, cpu, numba wall, numba cpu), the compile time not in wall and cpu."""
     t0, c0 = time.perf_counter(), time.process_time()
     with numba_clock() as clock:

@@ -3,10 +3,15 @@ that counts the generations told, and the archive's elites in cell order."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
+if TYPE_CHECKING:
+    from ribs.archives import GridArchive
 
-def archive_metrics(archive, maximize: bool) -> dict:
+
+def archive_metrics(archive: GridArchive, maximize: bool) -> dict:
     """Coverage, QD score (pyribs' definition), elites, best and mean elite score, summed over
     the scores in sorted order (pyribs' own running sums depend on the order things entered,
     not only on the archive, so a resumed run would differ in the last bits)."""
