@@ -11,12 +11,17 @@ values before any work starts (one line naming the option, exit status 2).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from evorobo import options
 from evorobo.config import param
 from evorobo.errors import UserError
 from evorobo.options import add_params, checked, dumps
 from evorobo.tasks.ant.cli import STEPS_MAX
+
+if TYPE_CHECKING:
+    import argparse
+    from collections.abc import Iterable
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -78,7 +83,8 @@ class StrategyOptions:
     quick: bool = param(False, help="only the small cases")
 
 
-def register(commands, bench, study) -> None:
+def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAction,
+             study: argparse._SubParsersAction) -> None:
     """Add the benchmarks to the `bench` sub-commands."""
     from evorobo.tasks.pursuit.cli_options import MODEL_NAMES, Model
 
@@ -159,7 +165,7 @@ def _run(args) -> int:
     return 0
 
 
-def rk4_steps(text, cases) -> dict:
+def rk4_steps(text: str | None, cases: Iterable[str]) -> dict:
     """The RK4 kernel's step of each case from `--rk4-dt` (SECONDS, or A:SECONDS,B:SECONDS;
     None: the chosen steps)."""
     from evorobo.bench.pursuit import RK4_DT

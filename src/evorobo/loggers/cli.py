@@ -8,7 +8,8 @@ import sys
 from evorobo import options
 
 
-def register(commands, bench, study) -> None:
+def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAction,
+             study: argparse._SubParsersAction) -> None:
     """Register the `log` command."""
     p = commands.add_parser(
         "log", help="replay stored runs into a tracker (TensorBoard, MLflow, W&B offline)",

@@ -4,14 +4,19 @@ range and help, from the `param(...)` declarations (the same text as docs/config
 from __future__ import annotations
 
 import types
+from typing import TYPE_CHECKING
 
 from evorobo.errors import UserError
+
+if TYPE_CHECKING:
+    import argparse
 
 SECTIONS = ("experiment", "evolution")
 BUILTIN_ORDER = ("ant", "pursuit", "modular", "external")
 
 
-def register(commands, bench, study) -> None:
+def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAction,
+             study: argparse._SubParsersAction) -> None:
     """Register the `config show` command."""
     p = commands.add_parser("config", help="describe config keys (defaults, ranges, help)")
     sub = p.add_subparsers(dest="config_command", metavar="ACTION", parser_class=type(p))
@@ -83,7 +88,7 @@ def strategy_text(name: str) -> str:
         "\n\n" + reads
 
 
-def genome_text(kind: str, cls) -> str:
+def genome_text(kind: str, cls: type) -> str:
     """The `[genome]` keys of genome kind `kind` (its config class `cls`) as Markdown."""
     return _block(f'[genome] kind = "{kind}"', cls)
 

@@ -7,10 +7,14 @@ import json
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from evorobo.config import param
 from evorobo.errors import UserError
 from evorobo.options import add_params, checked
+
+if TYPE_CHECKING:
+    import argparse
 
 STEPS_MAX = 2**31 - 1  # the kernel counts steps in int32
 
@@ -23,7 +27,8 @@ class EvalOptions:
     steps: int = param(600, min=1, max=STEPS_MAX, help="step limit (default 600)")
 
 
-def register(commands, bench, study) -> None:
+def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAction,
+             study: argparse._SubParsersAction) -> None:
     """Add `ant eval`."""
     ant = commands.add_parser("ant", help="the artificial ant: evaluate programs and FSMs")
     sub = ant.add_subparsers(dest="ant_command", metavar="ACTION")
@@ -51,7 +56,7 @@ def _read_lines(name: str) -> list[str]:
         raise UserError(f"{name}: cannot read it ({exc})") from None
 
 
-def cmd_eval(args) -> int:
+def cmd_eval(args: argparse.Namespace) -> int:
     """`ant eval`: every line parsed first (a bad one: nothing printed), then one JSON line of
     food and steps a controller."""
     import numpy as np

@@ -11,6 +11,7 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -21,6 +22,9 @@ from evorobo.genomes.fsm_space import FSMConfig, FSMSpace
 from evorobo.genomes.gp_space import GPConfig, GPSpace
 from evorobo.tasks.ant.bits import BitsFSMConfig
 
+if TYPE_CHECKING:
+    from evorobo.genomes.space import Population
+
 GENOME_KINDS = {"gp": GPConfig, "fsm": FSMConfig, "bits": BitsFSMConfig}
 MAXIMIZE = True
 FITNESS_LABEL = "food eaten"
@@ -28,7 +32,7 @@ SUCCESS = "all the food eaten"  # the evaluator's flags (for reports)
 PLAYER = Path(__file__).with_name("player.js")  # draws what `replay` returns
 
 
-def replay(task: TaskConfig, genome_config: dict, genome, seed: int) -> dict:
+def replay(task: TaskConfig, genome_config: dict, genome: Any, seed: int) -> dict:
     """A stored genome replayed for the report's player:
     an FSM table, a GP program or a bit-string FSM run again on its trail."""
     from evorobo.tasks.ant.replay import replay as run
@@ -150,7 +154,7 @@ def _bits_problem(trail, steps: int, cfg: BitsFSMConfig) -> Problem:
                    measures=measures)
 
 
-def states_used(pop) -> np.ndarray:
+def states_used(pop: Population) -> np.ndarray:
     """Each machine's states once minimised (unreachable states removed, equivalent ones merged:
     `evorobo.genomes.fsm_space.minimise`), for strategies that ask for "states"."""
     from evorobo.genomes.fsm_space import minimise

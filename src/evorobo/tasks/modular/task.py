@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -20,6 +21,14 @@ from evorobo.tasks.modular.body import ModuleSpec
 from evorobo.tasks.modular.mjcf import Stairs
 from evorobo.tasks.modular.robust import RobustSet
 from evorobo.tasks.modular.sim import Episode
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from evorobo.evolve.problem import Problem
+    from evorobo.genomes.messy import MessySpace
+    from evorobo.genomes.space import GenomeSpace, Population
+    from evorobo.tasks.modular.body import Body
 
 MAX_CAP = 20
 
@@ -180,7 +189,7 @@ FITNESS_LABEL = "locomotion fitness (plane: distance, m; stairs: climbing level)
 PLAYER = Path(__file__).with_name("player.js")  # draws what `replay` returns
 
 
-def replay(task: TaskConfig, genome_config: dict, genome, seed: int) -> dict:
+def replay(task: TaskConfig, genome_config: dict, genome: Any, seed: int) -> dict:
     """A stored genome replayed for the report's player:
     a body simulated again in MuJoCo."""
     from evorobo.tasks.modular.replay import replay as run
@@ -188,7 +197,7 @@ def replay(task: TaskConfig, genome_config: dict, genome, seed: int) -> dict:
     return run(task, genome_config, genome, body_decoder)
 
 
-def messy_space(task: TaskConfig, cfg: MessyConfig):
+def messy_space(task: TaskConfig, cfg: MessyConfig) -> MessySpace:
     """The messy GA's genome space for this task (its template drawn from `template_seed`)."""
     from evorobo.genomes.messy import MessySpace
 
@@ -200,7 +209,8 @@ def messy_space(task: TaskConfig, cfg: MessyConfig):
                       competitive=cfg.template == "competitive")
 
 
-def body_decoder(task: TaskConfig, genome: dict):
+def body_decoder(task: TaskConfig,
+                 genome: dict) -> tuple[GenomeSpace, Callable[[Population, int], Body]]:
     """(space, decode(pop, i) -> Body) for a genome section."""
     kind = genome.get("kind")
     rest = {k: v for k, v in genome.items() if k != "kind"}
@@ -223,7 +233,7 @@ def body_decoder(task: TaskConfig, genome: dict):
     raise UserError(f"genome.kind: the modular task takes messy or gp, found {kind!r}")
 
 
-def build(task: TaskConfig, genome: dict):
+def build(task: TaskConfig, genome: dict) -> Problem:
     """The modular task's `Problem`: bodies decoded from the genome (messy or GP), scored in
     MuJoCo; `develop` gives the body of a genome."""
     from evorobo.evolve.problem import Problem

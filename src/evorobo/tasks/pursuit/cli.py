@@ -12,14 +12,19 @@ temporary name in the target folder, and renamed; on failure the temporary files
 from __future__ import annotations
 
 import json
+from typing import TYPE_CHECKING
 
 from evorobo import options
 from evorobo.cli_hooks import open_subcommands
 from evorobo.options import add_params, checked, dumps
 from evorobo.tasks.pursuit import cli_options as opt
 
+if TYPE_CHECKING:
+    import argparse
 
-def register(commands, bench, study) -> None:
+
+def register(commands: argparse._SubParsersAction, bench: argparse._SubParsersAction,
+             study: argparse._SubParsersAction) -> None:
     """Add `pursuit table|eval|dt-study`, its subcommands open to other packages (the symmetry
     study adds `show`, `classify`, `landscape` and `census`: `evorobo.cli_hooks`)."""
     p = commands.add_parser("pursuit", help="the symmetry study's arena: tables, evaluation")

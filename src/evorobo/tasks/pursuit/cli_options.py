@@ -9,6 +9,7 @@ any letter case, an integration step that divides the sensor period) are each cl
 from __future__ import annotations
 
 from dataclasses import dataclass, fields
+from typing import TYPE_CHECKING, Any
 
 from evorobo.config import param
 from evorobo.errors import UserError
@@ -24,12 +25,17 @@ from evorobo.tasks.pursuit.model import (
     check_dt,
 )
 
+if TYPE_CHECKING:
+    import numpy as np
+
+    from evorobo.tasks.pursuit.model import Arena
+
 SEED_MAX = 2**64 - 1  # the kernels' counter-based random numbers take a 64-bit seed
 SECONDS_MAX = 3600.0
 EXACT_DT = 0.05  # the exact kernel's contact sub-interval chosen by the step study (docs)
 
 
-def case_of(text, key: str = "--case") -> str:
+def case_of(text: object, key: str = "--case") -> str:
     """A case name (A or B, either letter case), checked."""
     case = str(text).upper()
     if case not in CASES:
@@ -37,7 +43,7 @@ def case_of(text, key: str = "--case") -> str:
     return case
 
 
-def cases_of(text, key: str) -> list[str]:
+def cases_of(text: object, key: str) -> list[str]:
     """A list of distinct cases: A, B or A,B."""
     cases = [c.strip().upper() for c in str(text).split(",") if c.strip()]
     if not cases or any(c not in CASES for c in cases) or len(set(cases)) != len(cases):
@@ -45,7 +51,7 @@ def cases_of(text, key: str) -> list[str]:
     return cases
 
 
-def step(key: str, value) -> float:
+def step(key: str, value: float | str) -> float:
     """An integration step that divides the sensor period (0.1 s)."""
     return check_dt(value, 0.1, key)
 
@@ -124,7 +130,7 @@ class Individual(Model):
         if self.dt is not None:
             step("--dt", self.dt)
 
-    def arena(self, **kw):
+    def arena(self, **kw: Any) -> Arena:
         """The arena these options describe."""
         from evorobo.tasks.pursuit.model import Arena
 
@@ -132,7 +138,7 @@ class Individual(Model):
         return Arena(case_of(self.case), dt=dt, integrator=self.integrator,
                      **self.arena_keys(), **kw)
 
-    def robot(self):
+    def robot(self) -> tuple[Arena, np.ndarray, np.ndarray]:
         """(arena, decision table, morphology) of these options (a bad tree or morphology: a
         one-line error)."""
         from evorobo.tasks.pursuit.genome import parse_morph, parse_tree, table_of

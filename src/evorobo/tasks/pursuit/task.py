@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -219,7 +220,7 @@ FITNESS_LABEL = "distance-keeping error (Eq. 1, mean over trials)"
 PLAYER = Path(__file__).with_name("player.js")  # draws what `replay` returns
 
 
-def replay(task: TaskConfig, genome_config: dict, genome, seed: int) -> dict:
+def replay(task: TaskConfig, genome_config: dict, genome: Any, seed: int) -> dict:
     """A stored genome replayed for the report's player:
     one fresh trial of a robot and its target."""
     from evorobo.tasks.pursuit.replay import replay as run
@@ -249,7 +250,7 @@ class PursuitSpace(SpaceBase):
         self.morphs = VectorSpace(MORPH_LOW, MORPH_HIGH, sigma=cfg.morph_sigma, gene_rate=1.0,
                                   crossover="blend", alpha=cfg.blend_alpha, names=MORPH_NAMES)
 
-    def init_population(self, n, rng):
+    def init_population(self, n: int, rng: np.random.Generator) -> PursuitPop:
         pop = PursuitPop(self.trees.init_population(n, rng), self.morphs.init_population(n, rng))
         return self._seeded(pop, n, rng) if self.cfg.seed_tree else pop
 
@@ -267,7 +268,8 @@ class PursuitSpace(SpaceBase):
         x[:k] = pool[pick]
         return PursuitPop(trees, VecPop(x))
 
-    def vary_ops(self, parents, ops, rng):
+    def vary_ops(self, parents: PursuitPop, ops: np.ndarray,
+                 rng: np.random.Generator) -> PursuitPop:
         ops = np.asarray(ops, np.int8)
         mut = ops == OP_MUTATE
         to_morph = mut & (rng.random(len(ops)) < self.cfg.morph_share)
@@ -314,20 +316,20 @@ class PursuitSpace(SpaceBase):
         x = np.clip(np.where(genes, new, x), MORPH_LOW, MORPH_HIGH)
         return PursuitPop(GPPop(code, tree.length.copy()), VecPop(x))
 
-    def take(self, pop, idx):
+    def take(self, pop: PursuitPop, idx: np.ndarray) -> PursuitPop:
         return PursuitPop(self.trees.take(pop.tree, idx), self.morphs.take(pop.morph, idx))
 
-    def size(self, pop) -> int:
+    def size(self, pop: PursuitPop) -> int:
         return len(pop.morph)
 
-    def sizes(self, pop):
+    def sizes(self, pop: PursuitPop) -> np.ndarray:
         return self.trees.sizes(pop.tree)
 
-    def to_json(self, pop, i):
+    def to_json(self, pop: PursuitPop, i: int) -> dict[str, Any]:
         return {"tree": self.trees.to_text(pop.tree, i),
                 "morph": [round(float(v), 9) for v in pop.morph.x[i]]}
 
-    def from_json(self, obj):
+    def from_json(self, obj: Any) -> PursuitPop:
         from evorobo.tasks.pursuit.model import check_morph
 
         if not isinstance(obj, dict) or "tree" not in obj or "morph" not in obj:
@@ -335,26 +337,26 @@ class PursuitSpace(SpaceBase):
         morph = check_morph(obj["morph"])
         return PursuitPop(self.trees.from_json({"tree": obj["tree"]}), VecPop(morph[None]))
 
-    def to_text(self, pop, i):
+    def to_text(self, pop: PursuitPop, i: int) -> str:
         return f"{self.trees.to_text(pop.tree, i)} | {self.morphs.to_text(pop.morph, i)}"
 
-    def to_arrays(self, pop):
+    def to_arrays(self, pop: PursuitPop) -> dict[str, np.ndarray]:
         out = {f"tree.{k}": v for k, v in self.trees.to_arrays(pop.tree).items()}
         out.update({f"morph.{k}": v for k, v in self.morphs.to_arrays(pop.morph).items()})
         return out
 
-    def from_arrays(self, arrays):
+    def from_arrays(self, arrays: dict[str, np.ndarray]) -> PursuitPop:
         def part(prefix):
             return {k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)}
 
         return PursuitPop(self.trees.from_arrays(part("tree.")),
                           self.morphs.from_arrays(part("morph.")))
 
-    def concat(self, pops):
+    def concat(self, pops: list[PursuitPop]) -> PursuitPop:
         return PursuitPop(self.trees.concat([p.tree for p in pops]),
                           self.morphs.concat([p.morph for p in pops]))
 
-    def tables(self, pop) -> np.ndarray:
+    def tables(self, pop: PursuitPop) -> np.ndarray:
         from evorobo.tasks.pursuit.genome import compile_tables
 
         return compile_tables(pop.tree.code, pop.tree.length.astype(np.int64))
