@@ -157,7 +157,8 @@ class BodyBuilder:
         return len(self.cells) >= self.max_modules
 
     def attach(
-        self, parent: int, face: int, axis: int, amplitude=0.0, phase=0.0, offset=0.0
+        self, parent: int, face: int, axis: int, amplitude: float = 0.0, phase: float = 0.0,
+        offset: float = 0.0,
     ) -> int:
         """Add a module on `parent`'s `face`; returns its index, or -1 if refused."""
         if self.full:

@@ -17,11 +17,15 @@ from __future__ import annotations
 
 from collections import OrderedDict
 from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from evorobo.tasks.modular.body import Body, ModuleSpec
 from evorobo.tasks.modular.sim import Episode, Outcome, run_episode
+
+if TYPE_CHECKING:
+    from evorobo.evolve.problem import Evaluation
 
 EXTRAS = ("distance", "progress", "height", "tread", "steps", "modules", "joints", "unstable")
 
@@ -30,8 +34,10 @@ class ModularEvaluator:
     """Scores a generation of modular genomes: each decoded to its body and run in MuJoCo, with a
     cache of bodies already run (a body's episode depends on nothing else)."""
     def __init__(self, decode: Callable[[object, int], Body], spec: ModuleSpec, episode: Episode,
-                 cache_size: int = 100_000, runner=run_episode, observe=None,
-                 robust: bool = False):
+                 cache_size: int = 100_000,
+                 runner: Callable[[Body, ModuleSpec, Episode], Outcome] = run_episode,
+                 observe: Callable[[Any, np.ndarray], object] | None = None,
+                 robust: bool = False) -> None:
         self.decode = decode
         self.spec = spec
         self.episode = episode
@@ -59,7 +65,7 @@ class ModularEvaluator:
                 self.cache.popitem(last=False)
         return out
 
-    def __call__(self, pop, generation: int, rng_seed: int):
+    def __call__(self, pop: Any, generation: int, rng_seed: int) -> Evaluation:
         from evorobo.evolve.problem import Evaluation
 
         fit, extra = self.evaluate_arrays(pop)
@@ -67,7 +73,7 @@ class ModularEvaluator:
             self.observe(pop, fit)
         return Evaluation(fitness=fit, success=None, extra=extra)
 
-    def evaluate_arrays(self, pop) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    def evaluate_arrays(self, pop: Any) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         n = len(pop)
         fit = np.empty(n)
         extra = {k: np.empty(n) for k in EXTRAS}

@@ -22,12 +22,18 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from evorobo.errors import UserError
 from evorobo.tasks.modular import encode_messy
 from evorobo.tasks.modular.body import RIGID, Body, BodyBuilder, perpendicular_axes
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
+
+    from numpy.typing import ArrayLike
 
 DATA = Path(__file__).with_name("data") / "handbuilt.json"
 FACE_NAMES = ("+x", "-x", "+y", "-y", "+z", "-z")
@@ -91,7 +97,7 @@ def load(path: Path = DATA) -> list[HandBuilt]:
     return [_entry(e) for e in obj["bodies"]]
 
 
-def by_name(names, path: Path = DATA) -> list[HandBuilt]:
+def by_name(names: Iterable[str], path: Path = DATA) -> list[HandBuilt]:
     """The hand-built bodies called `names`; an unknown name is a one-line `UserError` listing the
     known ones."""
     known = {h.name: h for h in load(path)}
@@ -167,7 +173,7 @@ class Controlled:
         if check.structure_hash() != body.structure_hash():
             raise ValueError("the Messy GA does not develop this body as written")
 
-    def values(self, x) -> np.ndarray:
+    def values(self, x: ArrayLike) -> np.ndarray:
         x = np.asarray(x, dtype=np.float64)
         if x.shape != (self.n,):
             raise ValueError(f"expected {self.n} controller values, got {x.shape}")
@@ -175,11 +181,11 @@ class Controlled:
         v[self.loci] = np.clip(x, 0.0, np.nextafter(1.0, 0.0))
         return v
 
-    def body(self, x) -> Body:
+    def body(self, x: ArrayLike) -> Body:
         return encode_messy.decode(self.values(x), self.max_modules, self.offset_range,
                                    self.freq_range)
 
-    def genome(self, x) -> dict:
+    def genome(self, x: ArrayLike) -> dict:
         """The robot as a complete Messy GA genome (JSON form: every locus named once)."""
         v = self.values(x)
         return {"loci": list(range(len(v))), "values": v.tolist()}

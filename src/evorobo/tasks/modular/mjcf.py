@@ -55,7 +55,8 @@ def _tag(indent: str, tag: str, **attrs) -> str:
     return f'{indent}<{tag} ' + " ".join(f'{k}="{text(v)}"' for k, v in attrs.items()) + "/>"
 
 
-def placement(body: Body, spec: ModuleSpec, shift=(0.0, 0.0, 0.0), yaw: float = 0.0) -> np.ndarray:
+def placement(body: Body, spec: ModuleSpec, shift: tuple[float, float, float] = (0.0, 0.0, 0.0),
+              yaw: float = 0.0) -> np.ndarray:
     """World position of the root cube's centre (plus `shift`: hand-placed test bodies and the
     robust fitness's start poses). `yaw` (rad) turns the body about the vertical line through
     the centre of its bounding box (in x and y) before the shift."""
@@ -74,7 +75,8 @@ def placement(body: Body, spec: ModuleSpec, shift=(0.0, 0.0, 0.0), yaw: float = 
     return pos + np.asarray(shift, dtype=np.float64)
 
 
-def body_xml(body: Body, spec: ModuleSpec, shift=(0.0, 0.0, 0.0), yaw: float = 0.0) -> str:
+def body_xml(body: Body, spec: ModuleSpec, shift: tuple[float, float, float] = (0.0, 0.0, 0.0),
+             yaw: float = 0.0) -> str:
     """The MJCF of a body's modules: nested bodies, one hinge joint where the body has one; the
     root turned by `yaw` (rad) about the vertical (`placement`), written only when not 0."""
     s = spec.size
@@ -142,7 +144,8 @@ def sensors_xml(body: Body) -> str:
 
 
 def model_xml(body: Body, spec: ModuleSpec, stairs: Stairs | None = None,
-              timestep: float = 0.002, shift=(0.0, 0.0, 0.0), yaw: float = 0.0) -> str:
+              timestep: float = 0.002, shift: tuple[float, float, float] = (0.0, 0.0, 0.0),
+              yaw: float = 0.0) -> str:
     """The whole MJCF model: floor (and stairs), the body, its servos and the sensors the fitness
     reads."""
     return f"""<mujoco model="modular">
@@ -181,7 +184,7 @@ def model_xml(body: Body, spec: ModuleSpec, stairs: Stairs | None = None,
 
 
 def compile_model(body: Body, spec: ModuleSpec, stairs: Stairs | None = None,
-                  timestep: float = 0.002, shift=(0.0, 0.0, 0.0),
+                  timestep: float = 0.002, shift: tuple[float, float, float] = (0.0, 0.0, 0.0),
                   yaw: float = 0.0) -> mujoco.MjModel:
     """The compiled MuJoCo model of `model_xml`."""
     return mujoco.MjModel.from_xml_string(model_xml(body, spec, stairs, timestep, shift, yaw))

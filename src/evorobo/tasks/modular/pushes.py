@@ -21,8 +21,12 @@ the drawn time (`round(t / dt)`; the sensor rows after it carry the new momentum
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import mujoco
 
 
 @dataclass(frozen=True)
@@ -61,7 +65,7 @@ def draw(every: float, impulse: float, seed: int, stream: int, start: float,
     return tuple(out)
 
 
-def forces(model, n_modules: int, pushes: tuple[Push, ...], nstep: int,
+def forces(model: mujoco.MjModel, n_modules: int, pushes: tuple[Push, ...], nstep: int,
            timestep: float) -> np.ndarray:
     """The `xfrc_applied` rows of an episode, (nstep, 6 nbody): zero but for the push steps."""
     import mujoco

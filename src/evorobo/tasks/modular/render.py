@@ -13,14 +13,23 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable, Sequence
+
+    from evorobo.tasks.modular.body import Body, ModuleSpec
+    from evorobo.tasks.modular.sim import Episode
+    from evorobo.tasks.modular.task import TaskConfig
 
 FPS = 10
 SIZE = (480, 360)  # width, height (the report shows them at this size)
 
 
-def poses(body, spec, episode, fps: int = FPS):
+def poses(body: Body, spec: ModuleSpec, episode: Episode,
+          fps: int = FPS) -> tuple[np.ndarray, np.ndarray]:
     """Module centres and orientations at `fps` frames per second over the episode."""
     from evorobo.tasks.modular.sim import applied, prepare, step_loop
 
@@ -106,7 +115,8 @@ def _matplotlib_frames(body, spec, episode, fps, size, azimuth):
     return frames
 
 
-def bodies_figure(bodies, titles, spec, path: Path) -> None:
+def bodies_figure(bodies: Sequence[Body], titles: Sequence[str], spec: ModuleSpec,
+                  path: Path) -> None:
     """Rest poses of several bodies side by side (root blue, hinge cubes orange, rigid grey)."""
     import matplotlib
 
@@ -148,7 +158,8 @@ def bodies_figure(bodies, titles, spec, path: Path) -> None:
     plt.close(fig)
 
 
-def write_media(frames, png: Path | None, gif: Path | None, fps: int = FPS) -> None:
+def write_media(frames: Iterable[np.ndarray], png: Path | None, gif: Path | None,
+                fps: int = FPS) -> None:
     """Write rendered frames as a still (the middle frame) and an animated GIF."""
     from PIL import Image
 
@@ -160,8 +171,8 @@ def write_media(frames, png: Path | None, gif: Path | None, fps: int = FPS) -> N
                        loop=0, optimize=True)
 
 
-def render(body, task, png: Path | None, gif: Path | None, fps: int = FPS,
-           size=SIZE, backend: str = "auto") -> str:
+def render(body: Body, task: TaskConfig, png: Path | None, gif: Path | None, fps: int = FPS,
+           size: tuple[int, int] = SIZE, backend: str = "auto") -> str:
     """Picture (mid-episode frame) and GIF of one episode; returns the renderer used."""
     azimuth = 100.0 if task.arena == "stairs" else 135.0
     if backend in ("auto", "mujoco"):

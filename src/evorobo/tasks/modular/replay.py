@@ -7,8 +7,16 @@ Rerunning is exact: the task is deterministic given config and seed.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from evorobo.genomes.space import GenomeSpace
+    from evorobo.tasks.modular.body import Body
+    from evorobo.tasks.modular.task import TaskConfig
 
 MODULAR_FPS = 25  # frames per simulated second in the modular player
 
@@ -17,7 +25,9 @@ def _r(a, digits: int = 4) -> list:
     return np.round(np.asarray(a, dtype=np.float64), digits).tolist()
 
 
-def replay(task, genome_config: dict, genome, body_decoder) -> dict:
+def replay(task: TaskConfig, genome_config: dict, genome: Any,
+           body_decoder: Callable[[TaskConfig, dict],
+                                  tuple[GenomeSpace, Callable[[Any, int], Body]]]) -> dict:
     """Module boxes (centre, rotation, half sizes) at MODULAR_FPS, and the static stairs, for
     `genome` under `task` (the TaskConfig) and `genome_config` (the `[genome]` table);
     `body_decoder` is the task's (evorobo.tasks.modular.task), handed over by its `replay`."""

@@ -28,12 +28,16 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from evorobo.errors import UserError
 from evorobo.tasks.modular.body import Body, ModuleSpec
 from evorobo.tasks.modular.sim import Episode, Outcome, run_many
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
 
 DESIGNS = ("full", "latin")
 POSE_STREAM = 0x706F7365  # "pose": the start poses' own random stream
@@ -154,7 +158,7 @@ def run_robust(body: Body, spec: ModuleSpec, episode: Episode, rset: RobustSet) 
     return combine(run_cells(body, spec, episode, rset)[1])
 
 
-def runner(rset: RobustSet | None):
+def runner(rset: RobustSet | None) -> Callable[[Body, ModuleSpec, Episode], Outcome]:
     """An episode runner `(body, spec, episode) -> Outcome` for the evaluator: the robust one
     over `rset`, or the plain `run_episode` when it is None."""
     if rset is None:

@@ -34,6 +34,7 @@ scores 0 and is flagged.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -42,6 +43,11 @@ from mujoco import rollout
 from evorobo.tasks.modular.body import Body, ModuleSpec
 from evorobo.tasks.modular.control import PeriodicController
 from evorobo.tasks.modular.mjcf import Stairs, compile_model
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from evorobo.tasks.modular.pushes import Push
 
 STATE_SPEC = mujoco.mjtState.mjSTATE_FULLPHYSICS
 CTRL_SPEC = int(mujoco.mjtState.mjSTATE_CTRL)
@@ -80,7 +86,7 @@ class Episode:
     push_stream: int = 0
 
     @property
-    def pushes(self):
+    def pushes(self) -> tuple[Push, ...]:
         """The drawn pushes (`evorobo.tasks.modular.pushes.draw`), () when off."""
         from evorobo.tasks.modular.pushes import draw
 
@@ -117,7 +123,8 @@ class Outcome:
     cells: tuple[float, ...] | None = None  # robust fitness: every cell's, in cell order
 
 
-def prepare(body: Body, spec: ModuleSpec, episode: Episode):
+def prepare(body: Body, spec: ModuleSpec,
+            episode: Episode) -> tuple[mujoco.MjModel, mujoco.MjData, np.ndarray, np.ndarray]:
     """Compiled model, fresh data, initial state and the control sequence of one episode."""
     model = compile_model(body, spec, episode.stairs if episode.task == "stairs" else None,
                           episode.timestep, episode.shift, episode.yaw)
@@ -132,7 +139,7 @@ def prepare(body: Body, spec: ModuleSpec, episode: Episode):
     return model, data, state, ctrl
 
 
-def applied(model, body: Body, episode: Episode) -> np.ndarray | None:
+def applied(model: mujoco.MjModel, body: Body, episode: Episode) -> np.ndarray | None:
     """The pushes' `xfrc_applied` rows (nstep, 6 nbody), or None when the episode has none."""
     pushes = episode.pushes
     if not pushes:
@@ -150,7 +157,8 @@ def rollout_inputs(ctrl: np.ndarray, xfrc: np.ndarray | None) -> tuple[np.ndarra
     return np.hstack([ctrl, xfrc]), CTRL_SPEC | int(mujoco.mjtState.mjSTATE_XFRC_APPLIED)
 
 
-def step_loop(model, data, ctrl: np.ndarray, xfrc: np.ndarray | None, k: int) -> None:
+def step_loop(model: mujoco.MjModel, data: mujoco.MjData, ctrl: np.ndarray,
+              xfrc: np.ndarray | None, k: int) -> None:
     """Step k of an episode stepped in Python (`mj_step`), as `rollout` steps it."""
     data.ctrl[:] = ctrl[k]
     if xfrc is not None:
@@ -158,7 +166,7 @@ def step_loop(model, data, ctrl: np.ndarray, xfrc: np.ndarray | None, k: int) ->
     mujoco.mj_step(model, data)
 
 
-def tread_index(x, y, stairs: Stairs):
+def tread_index(x: ArrayLike, y: ArrayLike, stairs: Stairs) -> np.ndarray:
     """Step number (0 floor, 1..count) of the tread under points (x, y)."""
     x = np.asarray(x, dtype=np.float64)
     y = np.asarray(y, dtype=np.float64)
