@@ -10,16 +10,21 @@ morphologies (uniform over the gene ranges), each over `trials` trials with the 
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from evorobo.tasks.pursuit import sim
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW, Arena
 
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
 CANDIDATES = (0.002, 0.005, 0.01, 0.02, 0.025, 0.05, 0.1)
 REFERENCE_DT = 0.001
 
 
-def random_genomes(genomes: int, seed: int):
+def random_genomes(genomes: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     """`genomes` random (table, morphology) pairs from `seed`."""
     rng = np.random.default_rng(seed)
     tables = rng.integers(0, 5, (genomes, 4)).astype(np.int8)
@@ -27,13 +32,14 @@ def random_genomes(genomes: int, seed: int):
     return tables, morphs
 
 
-def reference_fitness(case: str, tables, morphs, seed: int, trials: int, **model) -> np.ndarray:
+def reference_fitness(case: str, tables: np.ndarray, morphs: np.ndarray, seed: int,
+                      trials: int, **model: Any) -> np.ndarray:
     """The fitness of each genome under RK4 at the reference step (1 ms)."""
     arena = Arena(case, dt=REFERENCE_DT, integrator="rk4", **model)
     return sim.evaluate(tables, morphs, arena, seed, trials)[0]
 
 
-def accuracy_row(f, ref) -> dict:
+def accuracy_row(f: np.ndarray, ref: np.ndarray) -> dict:
     """Relative errors of fitness `f` against the reference `ref`: mean, median, largest, and of
     the mean."""
     rel = np.abs(f - ref) / ref
@@ -43,8 +49,8 @@ def accuracy_row(f, ref) -> dict:
 
 
 def step_study(case: str = "A", genomes: int = 100, trials: int = 4, seed: int = 2024,
-               candidates=CANDIDATES, tolerance: float = 0.01, integrator: str = "exact",
-               **model) -> dict:
+               candidates: Sequence[float] = CANDIDATES, tolerance: float = 0.01,
+               integrator: str = "exact", **model: Any) -> dict:
     """`evorobo pursuit dt-study`: the error of each candidate step against RK4 at 1 ms, and the
     largest step within `tolerance`."""
     tables, morphs = random_genomes(genomes, seed)

@@ -8,12 +8,19 @@ bool condition and two action branches). With two one-bit sensors every tree is 
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numba import njit
 
 from evorobo.errors import ParseError, UserError
 from evorobo.genomes.gp import Primitive, PrimitiveSet
 from evorobo.tasks.pursuit.model import ACTIONS
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
+
+    from numpy.typing import ArrayLike
 
 PSET = PrimitiveSet(
     [
@@ -40,7 +47,7 @@ def parse_tree(text: str) -> np.ndarray:
         raise ParseError(f"bad tree: {exc}") from None
 
 
-def table_of(code) -> np.ndarray:
+def table_of(code: ArrayLike) -> np.ndarray:
     """Reference compiler: evaluate the tree on the four sensor states (plain recursion).
     A tree nested deeper than Python's recursion allows goes to the iterative batch compiler
     (the two agree on every tree; the tests check it)."""
@@ -72,13 +79,13 @@ def table_of(code) -> np.ndarray:
     return np.array([ev(0, s >> 1, s & 1)[0] for s in range(4)], dtype=np.int8)
 
 
-def table_json(table) -> dict[str, str]:
+def table_json(table: Iterable[int]) -> dict[str, str]:
     """A decision table as {"LR": action} for each sensor state."""
     return {k: ACTIONS[int(a)] for k, a in zip(TABLE_KEYS, table)}
 
 
 @njit(cache=True)
-def compile_tables(codes, lengths):
+def compile_tables(codes: np.ndarray, lengths: np.ndarray) -> np.ndarray:
     """Batch compiler over padded prefix codes int16[n, maxlen]: a reverse-scan stack machine."""
     n = codes.shape[0]
     out = np.empty((n, 4), dtype=np.int8)

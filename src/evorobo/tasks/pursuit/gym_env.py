@@ -29,10 +29,16 @@ target), the target with its distance-D circle, and the recent trails.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from evorobo.errors import UserError
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from evorobo.tasks.pursuit.model import Arena
 
 try:
     import gymnasium as gym
@@ -81,9 +87,9 @@ class PursuitEnv(_base() if gym is not None else object):
     one of the five actions out; the reward is minus the period's share of Eq. 1."""
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
-    def __init__(self, case: str = "A", morph=(30, 20, -10, 30, 20, 10), dt: float = 0.05,
-                 full_state: bool = False, seed: int = 0, render_mode: str | None = None,
-                 **arena):
+    def __init__(self, case: str = "A", morph: Sequence[float] = (30, 20, -10, 30, 20, 10),
+                 dt: float = 0.05, full_state: bool = False, seed: int = 0,
+                 render_mode: str | None = None, **arena: Any) -> None:
         _base()
         from evorobo.tasks.pursuit.model import Arena
 
@@ -132,7 +138,8 @@ class PursuitEnv(_base() if gym is not None else object):
         return np.clip(obs, space.low, space.high)
 
     # -- the API -------------------------------------------------------------------------------
-    def reset(self, *, seed=None, options=None):
+    def reset(self, *, seed: int | None = None,
+              options: dict | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         from evorobo.tasks.pursuit import sim
 
         if seed is not None:
@@ -151,7 +158,7 @@ class PursuitEnv(_base() if gym is not None else object):
         return self._obs(), {"seconds": self.n_samples * self.arena.sample,
                              "trial": self._episode, "seed": self._seed}
 
-    def step(self, action):
+    def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         from evorobo.tasks.pursuit import kernel
 
         if self.n_samples == 0:
@@ -176,13 +183,14 @@ class PursuitEnv(_base() if gym is not None else object):
         s = self.state
         return (float(s[0]), float(s[1]), float(s[5]), float(s[6]))
 
-    def render(self):
+    def render(self) -> np.ndarray | None:
         if self.render_mode != "rgb_array":
             return None
         return draw_arena(self.arena, self.state, self.morph, self._bits, self._trail)
 
 
-def draw_arena(arena, state, morph_rad, bits, trail=(), size: int = RENDER_SIZE) -> np.ndarray:
+def draw_arena(arena: Arena, state: np.ndarray, morph_rad: np.ndarray, bits: Sequence[int],
+               trail: Sequence[tuple[float, ...]] = (), size: int = RENDER_SIZE) -> np.ndarray:
     """RGB uint8[size, size, 3] picture of the arena, drawn as the report's replay player."""
     from PIL import Image, ImageDraw
 

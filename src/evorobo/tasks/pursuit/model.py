@@ -61,10 +61,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from evorobo.errors import UserError
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from numpy.typing import ArrayLike
 
 ACTIONS = ("MOVE_F", "TURN_L", "TURN_R", "MOVE_B", "STOP")
 MOVE_F, TURN_L, TURN_R, MOVE_B, STOP = range(5)
@@ -232,7 +238,7 @@ class Arena:
                 out[name] = float(value) if isinstance(value, int | float) else value
         return out
 
-    def with_(self, **kw) -> Arena:
+    def with_(self, **kw: Any) -> Arena:
         return replace(self, **kw)
 
     def to_json(self) -> dict:
@@ -273,7 +279,7 @@ def _fraction(key: str, value, low: float, high: float, high_open: bool = False)
 
 
 def check_combination(turn: str, arc_inner: float, target: str, target_drive: float,
-                      key=lambda name: name) -> None:
+                      key: Callable[[str], str] = lambda name: name) -> None:
     """A reading set where it does not apply is refused (`key` names a key as the user wrote
     it: `task.arc_inner`, `--arc-inner`)."""
     if turn != "arc" and arc_inner != READING_DEFAULTS["arc_inner"]:
@@ -298,7 +304,7 @@ def _check_readings(a: Arena) -> None:
             raise UserError(f"sensor_range: must be a distance > 0 m (or none), found {r!r}")
 
 
-def check_dt(dt, sample: float = 0.1, key: str = "dt") -> float:
+def check_dt(dt: float | str, sample: float = 0.1, key: str = "dt") -> float:
     """A finite integration step in [DT_MIN, sample] that divides the sensor period."""
     try:
         dt = float(dt)
@@ -313,7 +319,7 @@ def check_dt(dt, sample: float = 0.1, key: str = "dt") -> float:
     return dt
 
 
-def check_morph(morph) -> np.ndarray:
+def check_morph(morph: ArrayLike) -> np.ndarray:
     """Degrees in, validated float64[6] out (UserError names the bad gene)."""
     m = np.asarray(morph, dtype=float).reshape(-1)
     if m.size != 6:

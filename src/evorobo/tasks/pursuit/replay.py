@@ -6,12 +6,18 @@ Rerunning is exact: the task is deterministic given config and seed.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from evorobo.tasks.pursuit.task import TaskConfig
 
 PURSUIT_MAX_SECONDS = 40.0  # the player shows at most this much of a trial
 
 
-def replay(task, genome, seed: int, max_seconds: float = PURSUIT_MAX_SECONDS) -> dict:
+def replay(task: TaskConfig, genome: Any, seed: int,
+           max_seconds: float = PURSUIT_MAX_SECONDS) -> dict:
     """One fresh trial (trial 0 of the trial set of the experiment seed `seed`) of a pursuit
     individual under `task` (the TaskConfig): robot, target and sensor states every sample, up
     to `max_seconds`."""

@@ -11,11 +11,15 @@ with the same seed (common random numbers), while sensor errors are keyed by ind
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from evorobo.tasks.pursuit import draws, lane_loops
 from evorobo.tasks.pursuit.model import MORPH_HIGH, MORPH_LOW, Arena
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 GP_NOISE_SD = 1.0 / 3.0  # deg; G-P disturbance is normal, clipped to +-1 deg (source: +-1 deg)
 GP_NOISE_CLIP = 1.0
@@ -34,7 +38,8 @@ def setups(arena: Arena, seed: int, n_trials: int) -> np.ndarray:
 GP_MODES = ("share", "scale")
 
 
-def develop(morphs_deg, seed: int, ratio: float, keys=None, sd: float = GP_NOISE_SD,
+def develop(morphs_deg: ArrayLike, seed: int, ratio: float, keys: ArrayLike | None = None,
+            sd: float = GP_NOISE_SD,
             clip: float = GP_NOISE_CLIP, mode: str = "share") -> np.ndarray:
     """Phenotype angles (degrees) after G-P noise; ratio 0 returns the genotype.
 
@@ -53,9 +58,10 @@ def develop(morphs_deg, seed: int, ratio: float, keys=None, sd: float = GP_NOISE
                            share, sd, float(clip), MORPH_LOW, MORPH_HIGH)
 
 
-def evaluate(tables, morphs_deg, arena: Arena, seed: int, n_trials: int, keys=None,
-             gp_ratio: float = 0.0, gp_sd: float = GP_NOISE_SD, gp_clip: float = GP_NOISE_CLIP,
-             gp_mode: str = "share"):
+def evaluate(tables: ArrayLike, morphs_deg: ArrayLike, arena: Arena, seed: int, n_trials: int,
+             keys: ArrayLike | None = None, gp_ratio: float = 0.0, gp_sd: float = GP_NOISE_SD,
+             gp_clip: float = GP_NOISE_CLIP,
+             gp_mode: str = "share") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """-> (fitness float64[n], per-trial fitness [n, N], per-trial mean distance [n, N])."""
     tables = np.ascontiguousarray(tables, dtype=np.int8).reshape(-1, 4)
     morphs_deg = np.asarray(morphs_deg, dtype=np.float64).reshape(-1, 6)
@@ -68,7 +74,8 @@ def evaluate(tables, morphs_deg, arena: Arena, seed: int, n_trials: int, keys=No
     return fit.mean(axis=1), fit, dist
 
 
-def trace(table, morph_deg, arena: Arena, seed: int, trial: int = 0, key: int = 0):
+def trace(table: ArrayLike, morph_deg: ArrayLike, arena: Arena, seed: int, trial: int = 0,
+          key: int = 0) -> tuple[float, float, np.ndarray]:
     """One trial of one individual -> (fitness, mean distance, rows[n_samples, 10])."""
     st = setups(arena, seed, trial + 1)
     return lane_loops.trace_lane(_integrator(arena), np.asarray(table, dtype=np.int8), np.radians(
