@@ -24,7 +24,7 @@ _CDF = TARGET_ACTION_CDF.copy()
 
 
 @njit(cache=True)
-def key_hash(seed, stream, a, b, c):
+def key_hash(seed: int | np.uint64, stream: int, a: int, b: int, c: int) -> np.uint64:
     """A 64-bit key of (seed, stream, a, b, c): the counter of a random draw, the same whatever
     thread or process draws it."""
     h = mix64(np.uint64(seed) ^ GOLD)
@@ -35,7 +35,7 @@ def key_hash(seed, stream, a, b, c):
 
 
 @njit(cache=True, inline="always")
-def key_prefix(seed, stream, a, b):
+def key_prefix(seed: int | np.uint64, stream: int, a: int, b: int) -> np.uint64:
     """`key_hash(seed, stream, a, b, c) == key_last(key_prefix(seed, stream, a, b), c)`."""
     h = mix64(np.uint64(seed) ^ GOLD)
     h = mix64((h ^ np.uint64(stream)) + GOLD)
@@ -44,19 +44,19 @@ def key_prefix(seed, stream, a, b):
 
 
 @njit(cache=True, inline="always")
-def key_last(prefix, c):
+def key_last(prefix: np.uint64, c: int) -> np.uint64:
     """`key_hash` with its last field `c` added to a prefix made by `key_prefix`."""
     return mix64((prefix ^ np.uint64(c)) + GOLD)
 
 
 @njit(cache=True)
-def uniform(h):
+def uniform(h: np.uint64) -> float:
     """A uniform float in [0, 1) from the 53 high bits of a key."""
     return float(h >> _S11) * _INV53
 
 
 @njit(cache=True)
-def normal(h):
+def normal(h: np.uint64) -> float:
     """Standard normal from one hash value (Box-Muller, cosine branch)."""
     u1 = (float(h >> _S11) + 0.5) * _INV53
     u2 = float(mix64(h + GOLD) >> _S11) * _INV53
@@ -64,7 +64,7 @@ def normal(h):
 
 
 @njit(cache=True, inline="always")
-def target_action(u):
+def target_action(u: float) -> int:
     """The two-wheeled target's action for a uniform draw u (TARGET_ACTION_CDF)."""
     a = 0
     while a < 4 and u >= _CDF[a]:
@@ -73,7 +73,8 @@ def target_action(u):
 
 
 @njit(cache=True)
-def trial_setups(seed, n_trials, sample, t_min, t_max, half, min_gap):
+def trial_setups(seed: int | np.uint64, n_trials: int, sample: float, t_min: float, t_max: float,
+                 half: float, min_gap: float) -> np.ndarray:
     """Start state and length of each trial: (rx, ry, rtheta, tx, ty, tphi, n_samples)."""
     out = np.zeros((n_trials, 7))
     for j in range(n_trials):
@@ -96,7 +97,8 @@ def trial_setups(seed, n_trials, sample, t_min, t_max, half, min_gap):
 
 
 @njit(cache=True)
-def gp_noise(morphs_deg, keys, seed, ratio, sd, clip, low, high):
+def gp_noise(morphs_deg: np.ndarray, keys: np.ndarray, seed: int | np.uint64, ratio: float,
+             sd: float, clip: float, low: np.ndarray, high: np.ndarray) -> np.ndarray:
     """Development with G-P noise: an individual is disturbed with probability `ratio`; then each
     of its 6 angles gets a normal disturbance (sd, clipped to +-clip degrees), kept in range."""
     out = morphs_deg.copy()

@@ -82,7 +82,8 @@ _EDGE_MARGIN = 1e-9  # rad: a reading this close to certain is computed with its
 
 
 @njit(cache=True, inline="always")
-def sensor_on(rx, ry, th, pos, axis, width, tx, ty, eps, sr, disc_r, lim2):
+def sensor_on(rx: float, ry: float, th: float, pos: float, axis: float, width: float,
+              tx: float, ty: float, eps: float, sr: float, disc_r: float, lim2: float) -> int:
     """1 when the target's centre (disc_r 0) or its disc of radius disc_r overlaps the wedge of
     full width `width` whose apex is the sensor (at angle `pos` on the circle of radius sr) and
     whose axis is at `axis` from the heading, and the centre lies within sqrt(lim2) of the
@@ -108,7 +109,7 @@ def sensor_on(rx, ry, th, pos, axis, width, tx, ty, eps, sr, disc_r, lim2):
 
 
 @njit(cache=True, inline="always")
-def sensor_axes(morph, radial):
+def sensor_axes(morph: np.ndarray, radial: bool) -> tuple[float, float, float, float]:
     """Mounting angles and axis directions (from the heading) of L and R, radians."""
     a_l, g_l, a_r, g_r = morph[0], morph[2], morph[3], morph[5]
     if radial:
@@ -117,7 +118,7 @@ def sensor_axes(morph, radial):
 
 
 @njit(cache=True)
-def sensor_thresholds(half_w, nclip):
+def sensor_thresholds(half_w: float, nclip: float) -> tuple[float, float]:
     """tan of the half-angles within which a reading is ON whatever its error (-1: none) and
     beyond which it is OFF whatever its error."""
     lo = half_w - nclip - _EDGE_MARGIN
@@ -200,7 +201,9 @@ def _weight(d, dd, w_in):
 
 
 @njit(cache=True)
-def resolve_contacts(rx, ry, th, tx, ty, phi, r, half, mirror):
+def resolve_contacts(rx: float, ry: float, th: float, tx: float, ty: float, phi: float,
+                     r: float, half: float,
+                     mirror: bool) -> tuple[float, float, float, float, float]:
     """Project overlapping bodies apart (robot-target: half each, equal masses); a heading-walk
     target (`mirror`) that reaches a wall has its heading mirrored. Speeds are left alone."""
     for _ in range(2):
@@ -242,7 +245,7 @@ def resolve_contacts(rx, ry, th, tx, ty, phi, r, half, mirror):
 
 
 @njit(cache=True)
-def flow_constants(P, dt):
+def flow_constants(P: np.ndarray, dt: float) -> np.ndarray:
     """(E_v at the two nodes and the end, E_w likewise, tau_w (1 - E_w) likewise, node times
     and dt) for the closed-form flow over one sub-interval of length dt."""
     tv = P[P_MASS] / P[P_CV]
@@ -411,7 +414,8 @@ STATE_SIZE = 10  # (rx, ry, th, v, w, tx, ty, phi, target speed, target turn rat
 
 
 @njit(cache=True)
-def advance(state, act, P, seed, trial, k):
+def advance(state: np.ndarray, act: int, P: np.ndarray, seed: int | np.uint64, trial: int,
+            k: int) -> tuple[float, float]:
     """Sensor period k for step-wise users (the Gymnasium env): the same physics as `_lane`,
     the target's random input drawn as there. Returns the period's integrals of Eq. 1's
     integrand and of the distance."""
@@ -439,7 +443,8 @@ def advance(state, act, P, seed, trial, k):
 
 
 @njit(cache=True)
-def sense(state, morph, P, seed, key, trial, k):
+def sense(state: np.ndarray, morph: np.ndarray, P: np.ndarray, seed: int | np.uint64, key: int,
+          trial: int, k: int) -> tuple[int, int]:
     """The two sensor bits at sample k (with the recognition error of `_lane`)."""
     nsd = P[P_NOISE_SD]
     nclip = P[P_NOISE_CLIP]

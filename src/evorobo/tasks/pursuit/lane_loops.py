@@ -30,7 +30,9 @@ def _one(integrator, table, morph, P, setup, seed, key, trial, trace, rec):
 
 
 @njit(cache=True, parallel=True)
-def evaluate_lanes(integrator, tables, morphs, P, setups, seed, keys):
+def evaluate_lanes(integrator: int, tables: np.ndarray, morphs: np.ndarray, P: np.ndarray,
+                   setups: np.ndarray, seed: int | np.uint64,
+                   keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """tables int8[n, 4] (index 2L+R), morphs float64[n, 6] radians, setups float64[m, 7];
     returns (fitness, mean distance), each float64[n, m]. The RK4 lanes step by P[P_DT]."""
     n = tables.shape[0]
@@ -49,7 +51,9 @@ def evaluate_lanes(integrator, tables, morphs, P, setups, seed, keys):
 
 
 @njit(cache=True)
-def trace_lane(integrator, table, morph, P, setup, seed, key, trial):
+def trace_lane(integrator: int, table: np.ndarray, morph: np.ndarray, P: np.ndarray,
+               setup: np.ndarray, seed: int | np.uint64, key: int,
+               trial: int) -> tuple[float, float, np.ndarray]:
     """One lane with a row per sensor sample (columns `kernel.TRACE_COLS`)."""
     trace = np.zeros((int(setup[6]), 10))
     f, d = _one(integrator, table, morph, P, setup, seed, key, trial, trace, True)

@@ -12,6 +12,7 @@ drawn, as before.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit
@@ -46,8 +47,14 @@ from evorobo.tasks.pursuit.model import (
     P_WHEEL,
 )
 
+if TYPE_CHECKING:
+    from typing import TypeVar
 
-def rk4_step(x, y, th, v, w, force, torque, dt, m, inertia, cv, cw):
+    _F = TypeVar("_F", float, np.ndarray)
+
+
+def rk4_step(x: _F, y: _F, th: _F, v: _F, w: _F, force: _F, torque: _F, dt: float, m: float,
+             inertia: float, cv: float, cw: float) -> tuple[_F, _F, _F, _F, _F]:
     """One classic RK4 step of Eq. 2 in body coordinates with the torques held, on floats or on
     NumPy arrays of lanes (the bench's NumPy twin runs it so); `_rk4` is its Numba build."""
     def rates(heading, speed, turn):  # the heading's direction and Eq. 2's accelerations
