@@ -24,8 +24,10 @@ OP_COPY, OP_CROSS, OP_MUTATE = 0, 1, 2
 
 
 @njit(cache=True)
-def generate(out, pos, t, d, budget, full, min_fun, st, arity, argt, pmin, tmin, by_type,
-             n_by_type, slot_t, slot_d):
+def generate(out: np.ndarray, pos: int, t: int, d: int, budget: int, full: bool, min_fun: int,
+             st: np.ndarray, arity: np.ndarray, argt: np.ndarray, pmin: np.ndarray,
+             tmin: np.ndarray, by_type: np.ndarray, n_by_type: np.ndarray, slot_t: np.ndarray,
+             slot_d: np.ndarray) -> int:
     """Write a random tree of type `t`, depth <= d and size <= budget at out[pos:]; return the
     end position. `full`: functions until the depth runs out (Koza's full); else grow: functions
     above depth `min_fun`, then uniform over the primitives that still fit (as DEAP's genGrow).
@@ -73,8 +75,10 @@ def generate(out, pos, t, d, budget, full, min_fun, st, arity, argt, pmin, tmin,
 
 
 @njit(cache=True)
-def init_population(n, seed, root, min_depth, max_depth, max_size, arity, argt, pmin, tmin,
-                    by_type, n_by_type, minh_root, out, length, random_depths):
+def init_population(n: int, seed: int, root: int, min_depth: int, max_depth: int, max_size: int,
+                    arity: np.ndarray, argt: np.ndarray, pmin: np.ndarray, tmin: np.ndarray,
+                    by_type: np.ndarray, n_by_type: np.ndarray, minh_root: int, out: np.ndarray,
+                    length: np.ndarray, random_depths: bool) -> None:
     """Ramped half-and-half: individual i gets depth min_depth + i % ramp, full when
     (i // ramp) is even, grow otherwise (Koza's even split); grow trees have functions above
     min_depth, so none is a lone terminal when min_depth > 0. `random_depths`: each tree draws
@@ -100,7 +104,8 @@ def init_population(n, seed, root, min_depth, max_depth, max_size, arity, argt, 
 
 
 @njit(cache=True)
-def prefix_walk(code, lo, hi, arity, depth, rem, one_tree):
+def prefix_walk(code: np.ndarray, lo: int, hi: int, arity: np.ndarray, depth: np.ndarray,
+                rem: np.ndarray, one_tree: bool) -> tuple[int, int, int]:
     """Walk code[lo:hi] in prefix order with node lo at depth 0: depth[i - lo] = the depth of
     node i. `one_tree`: stop where the subtree rooted at lo ends. Returns (end, height, open):
     one past the last node walked, the deepest depth met, and the depth the next node would
@@ -133,13 +138,15 @@ def prefix_walk(code, lo, hi, arity, depth, rem, one_tree):
 
 
 @njit(cache=True)
-def node_depths(code, n, arity, depth, rem):
+def node_depths(code: np.ndarray, n: int, arity: np.ndarray, depth: np.ndarray,
+                rem: np.ndarray) -> int:
     """depth[i] = depth of node i (root 0); returns the tree depth."""
     return prefix_walk(code, 0, n, arity, depth, rem, False)[1]
 
 
 @njit(cache=True)
-def subtree_ends(code, n, arity, end, stack):
+def subtree_ends(code: np.ndarray, n: int, arity: np.ndarray, end: np.ndarray,
+                 stack: np.ndarray) -> None:
     """end[i] = one past the subtree rooted at i."""
     sp = 0
     for i in range(n - 1, -1, -1):
@@ -261,7 +268,8 @@ def _depth_at(code, p, arity, depth, rem):
 
 
 @njit(cache=True)
-def splice(dst, a, na, lo, hi, b, blo, bhi):
+def splice(dst: np.ndarray, a: np.ndarray, na: int, lo: int, hi: int, b: np.ndarray, blo: int,
+           bhi: int) -> int:
     """dst = a[:lo] + b[blo:bhi] + a[hi:na]; returns the new length. (Loops: Numba's slice
     copies made a Koza generation's variation 117 us instead of 81.)"""
     for k in range(lo):
@@ -315,10 +323,13 @@ def _keep_marks(dst, marks, a, na, p, e, m):
 
 
 @njit(cache=True)
-def vary_population(code, length, idx, ops, seed, max_depth, max_size, internal_prob,
-                    mut_depth, point_share, tries, deap_points, arity, ret, argt, pmin, tmin,
-                    by_type, n_by_type, alt, n_alt, minh, out, out_len, same, marks, out_marks,
-                    inherit):
+def vary_population(code: np.ndarray, length: np.ndarray, idx: np.ndarray, ops: np.ndarray,
+                    seed: int, max_depth: int, max_size: int, internal_prob: float, mut_depth: int,
+                    point_share: float, tries: int, deap_points: bool, arity: np.ndarray,
+                    ret: np.ndarray, argt: np.ndarray, pmin: np.ndarray, tmin: np.ndarray,
+                    by_type: np.ndarray, n_by_type: np.ndarray, alt: np.ndarray, n_alt: np.ndarray,
+                    minh: np.ndarray, out: np.ndarray, out_len: np.ndarray, same: np.ndarray,
+                    marks: np.ndarray, out_marks: np.ndarray, inherit: np.ndarray) -> None:
     """Offspring i from parent idx[i] (a row of code) by ops[i]: copy, mutation (subtree or
     point), or subtree crossover with its mate (pairs 2k, 2k+1 both marked OP_CROSS). A
     crossover child that would break a limit after `tries` draws is replaced by its parent
@@ -461,7 +472,8 @@ def vary_population(code, length, idx, ops, seed, max_depth, max_size, internal_
 
 
 @njit(cache=True)
-def compact(out, out_len, same, out_marks):
+def compact(out: np.ndarray, out_len: np.ndarray, same: np.ndarray,
+            out_marks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The rows of `out` cut to their lengths, zero padded to the longest (int16[n, w]), and
     likewise `out_marks` (rows not `same` (identical or inheriting) zeroed: an evaluation gives
     them their marks)."""
@@ -491,7 +503,7 @@ def compact(out, out_len, same, out_marks):
 
 
 @njit(cache=True)
-def batch_depths(code, length, arity):
+def batch_depths(code: np.ndarray, length: np.ndarray, arity: np.ndarray) -> np.ndarray:
     """The depth of each tree of a padded batch (int64[n])."""
     n = code.shape[0]
     out = np.empty(n, np.int64)
@@ -504,7 +516,8 @@ def batch_depths(code, length, arity):
 
 
 @njit(cache=True)
-def render(code, n, arity, name_bytes, name_off, buf):
+def render(code: np.ndarray, n: int, arity: np.ndarray, name_bytes: np.ndarray,
+           name_off: np.ndarray, buf: np.ndarray) -> int:
     """The S-expression of `code[:n]` as bytes in buf (same text as PrimitiveSet.to_text);
     returns the byte length. buf must hold sum of name lengths + 3 * n bytes."""
     depth = np.empty(n + 1, np.int64)

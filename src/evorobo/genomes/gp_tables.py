@@ -5,12 +5,17 @@ alternatives (point mutation)."""
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from evorobo.genomes.gp import PrimitiveSet
 
 BIG = 1 << 40  # "no tree fits": larger than any size limit
 
 
-def tables(pset, max_depth: int):
+def tables(pset: PrimitiveSet, max_depth: int) -> tuple[np.ndarray, ...]:
     """Arrays the kernels need: arity, ret, arg_types, pmin[P, D+1], tmin[T, D+1], by_type[T, P],
     n_by_type[T], alt[P, P] (same-signature alternatives), n_alt[P]."""
     P, T = len(pset), len(pset.types)

@@ -20,7 +20,7 @@ _INV53 = 1.0 / 9007199254740992.0
 
 
 @njit(cache=True, inline="always")
-def mix(z):
+def mix(z: np.uint64) -> np.uint64:
     """SplitMix64's finaliser: a well-mixed 64-bit value of `z`."""
     z = (z ^ (z >> _S30)) * _M1
     z = (z ^ (z >> _S27)) * _M2
@@ -28,7 +28,7 @@ def mix(z):
 
 
 @njit(cache=True)
-def stream(seed, lane):
+def stream(seed: int | np.uint64, lane: int) -> np.ndarray:
     """A one-element uint64 state array for lane `lane` of kernel seed `seed`."""
     st = np.empty(1, np.uint64)
     st[0] = mix(np.uint64(seed) ^ mix(np.uint64(lane) * _GOLDEN + _GOLDEN))
@@ -36,26 +36,26 @@ def stream(seed, lane):
 
 
 @njit(cache=True, inline="always")
-def reseed(st, seed, lane):
+def reseed(st: np.ndarray, seed: int | np.uint64, lane: int) -> None:
     """Point an existing state array at lane `lane` (as `stream`, without allocating)."""
     st[0] = mix(np.uint64(seed) ^ mix(np.uint64(lane) * _GOLDEN + _GOLDEN))
 
 
 @njit(cache=True, inline="always")
-def next_u64(st):
+def next_u64(st: np.ndarray) -> np.uint64:
     """The next 64-bit value of the SplitMix64 stream whose counter is `st[0]`."""
     st[0] += _GOLDEN
     return mix(st[0])
 
 
 @njit(cache=True, inline="always")
-def uniform(st):
+def uniform(st: np.ndarray) -> float:
     """A float in [0, 1)."""
     return float(next_u64(st) >> _S11) * _INV53
 
 
 @njit(cache=True, inline="always")
-def below(st, n):
+def below(st: np.ndarray, n: int) -> int:
     """An int in [0, n) for n >= 1."""
     k = int(uniform(st) * n)
     return k if k < n else n - 1

@@ -11,7 +11,8 @@ _U = np.uint64  # an index that cannot be negative: Numba then adds no wraparoun
 
 
 @njit(cache=True)
-def take_rows(code, length, marks, idx):
+def take_rows(code: np.ndarray, length: np.ndarray, marks: np.ndarray,
+              idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(code[idx, :w], length[idx], marks[idx, :w]), w the longest of the chosen trees (at
     least 1); `marks` with no rows: none (an empty result). An index out of range raises."""
     n = idx.shape[0]
@@ -40,7 +41,7 @@ def take_rows(code, length, marks, idx):
 
 
 @njit(cache=True)
-def put_rows(dst, rows, src):
+def put_rows(dst: np.ndarray, rows: np.ndarray, src: np.ndarray) -> None:
     """dst[rows[i]] = src[i], cut or zero padded to dst's width."""
     w = dst.shape[1]
     m = min(w, src.shape[1])

@@ -107,7 +107,7 @@ def _decode_row(words, i, states, b, lut_start, lut_entry, tables, starts):
 
 
 @njit(cache=True, parallel=True)
-def decode_words(words, states, tables, starts):
+def decode_words(words: np.ndarray, states: int, tables: np.ndarray, starts: np.ndarray) -> None:
     """Packed genomes (uint64 words, `evorobo.genomes.bits_space.pack_bits`) -> kernel tables
     int32[n, S, 2] and start states: the start field, then per state and input the next state
     and the action."""
@@ -118,7 +118,8 @@ def decode_words(words, states, tables, starts):
 
 
 @njit(cache=True)
-def decode_words_serial(words, states, tables, starts):
+def decode_words_serial(words: np.ndarray, states: int, tables: np.ndarray,
+                        starts: np.ndarray) -> None:
     """`decode_words` on one thread: for a few genomes (a parallel launch costs more)."""
     b = state_bits_kernel(states)
     lut_start, lut_entry = _luts(states, b)
@@ -127,7 +128,7 @@ def decode_words_serial(words, states, tables, starts):
 
 
 @njit(cache=True)
-def state_bits_kernel(states):
+def state_bits_kernel(states: int) -> int:
     """`state_bits` in Numba."""
     b = 1
     while (1 << b) < states:

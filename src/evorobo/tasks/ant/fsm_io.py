@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -76,7 +77,7 @@ def _no_duplicates(pairs):
     return dict(pairs)
 
 
-def fsm_from_json(obj) -> FSM:
+def fsm_from_json(obj: str | dict[str, Any]) -> FSM:
     """An `FSM` from its JSON (text or parsed); anything malformed is a one-line `ParseError`."""
     if isinstance(obj, str):
         try:

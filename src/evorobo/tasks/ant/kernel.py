@@ -384,7 +384,8 @@ def run_tables(
     return out_food, out_steps
 
 
-def evaluate_tables(actions, nexts, starts, trail: Trail, steps: int):
+def evaluate_tables(actions: np.ndarray, nexts: np.ndarray, starts: np.ndarray, trail: Trail,
+                    steps: int) -> tuple[np.ndarray, np.ndarray]:
     """Unpacked form: action int[B,S,2], next int[B,S,2], start int[B]."""
     from evorobo.tasks.ant.programs import pack_tables
 

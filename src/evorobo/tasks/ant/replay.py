@@ -6,10 +6,15 @@ Rerunning is exact: the task is deterministic given config and seed.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
+if TYPE_CHECKING:
+    from evorobo.tasks.ant.task import TaskConfig
 
-def replay(task, genome) -> dict:
+
+def replay(task: TaskConfig, genome: Any) -> dict:
     """`genome` (an FSM table or a GP program, JSON) run again on the trail of `task` (the
     ant's TaskConfig)."""
     from evorobo.tasks.ant.programs import ANT_PSET, parse_program

@@ -58,7 +58,8 @@ def walk(action: np.ndarray, nxt: np.ndarray, start: int, trail: Trail, steps: i
     return out
 
 
-def trace_table(action: np.ndarray, nxt: np.ndarray, start: int, trail: Trail, steps: int):
+def trace_table(action: np.ndarray, nxt: np.ndarray, start: int, trail: Trail,
+                steps: int) -> dict[str, list]:
     """A dict of lists: row, col, heading (0 east, 1 south, 2 west, 3 north), eaten, action.
     Actions 0 move, 1 left, 2 right, 3 no-op (Tracker's "think": a step that does nothing;
     Tracker's own codes are `TRACKER_CODES[action]` here).
@@ -71,7 +72,7 @@ def trace_table(action: np.ndarray, nxt: np.ndarray, start: int, trail: Trail, s
             "eaten": [0, *run["eaten"]], "action": [None, *(names[a] for a in run["action"])]}
 
 
-def trace_program(code: np.ndarray, trail: Trail, steps: int):
+def trace_program(code: np.ndarray, trail: Trail, steps: int) -> dict[str, list]:
     """The step-by-step path of one ant program on `trail` (compiled to its machine first)."""
     action, nxt = compile_program(code)
     return trace_table(action, nxt, 0, trail, steps)
