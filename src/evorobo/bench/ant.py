@@ -36,7 +36,8 @@ def random_program(rng: np.random.Generator, depth: int, full: bool) -> list[int
     return out
 
 
-def random_programs(n: int, seed: int, min_depth: int = 2, max_depth: int = 6):
+def random_programs(n: int, seed: int, min_depth: int = 2,
+                    max_depth: int = 6) -> tuple[np.ndarray, np.ndarray]:
     """Ramped half-and-half: a padded int16 array and the lengths."""
     rng = np.random.default_rng(seed)
     progs = []

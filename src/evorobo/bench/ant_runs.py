@@ -16,6 +16,10 @@ import statistics
 import time
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from pathlib import Path
 
 KOZA = {
     "experiment": {"name": "bench-santafe-gp", "seed": 2024, "runs": 20},
@@ -177,7 +181,7 @@ def _batch(kind: str, config: dict, runs: int, workers: int, progress, task_id) 
     }
 
 
-def plot(ours: dict, theirs: dict | None, path) -> None:
+def plot(ours: dict, theirs: dict | None, path: str | Path) -> None:
     """Mean best-of-generation fitness and mean tree size per generation, both systems."""
     import matplotlib
 
@@ -217,7 +221,7 @@ def _outcome(batch: dict, prefix: str = "") -> dict:
 
 
 def bench_run(runs: int = 20, deap_runs: int | None = None, workers: int = 2,
-              seed: int = 2024, quiet: bool = False, plot_path=None) -> dict:
+              seed: int = 2024, quiet: bool = False, plot_path: str | Path | None = None) -> dict:
     """`evorobo bench run`: whole Santa Fe GP runs at Koza's settings, evorobo against DEAP in
     worker pools; CPU seconds per run, success and the targets (see the module docstring)."""
     from rich.console import Console

@@ -9,6 +9,7 @@ DEAP is a `bench` extra: import this module only when DEAP is installed.
 from __future__ import annotations
 
 from functools import partial
+from typing import TYPE_CHECKING
 
 import numpy as np
 from deap import gp
@@ -16,18 +17,22 @@ from deap import gp
 from evorobo.tasks.ant.programs import ANT_PSET
 from evorobo.tasks.ant.trails import Trail
 
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
 
 def _progn(*args):
     for arg in args:
         arg()
 
 
-def prog2(out1, out2):
+def prog2(out1: Callable[[], object], out2: Callable[[], object]) -> Callable[[], None]:
     """DEAP's `prog2`: run two branches in turn."""
     return partial(_progn, out1, out2)
 
 
-def prog3(out1, out2, out3):
+def prog3(out1: Callable[[], object], out2: Callable[[], object],
+          out3: Callable[[], object]) -> Callable[[], None]:
     """DEAP's `prog3`: run three branches in turn."""
     return partial(_progn, out1, out2, out3)
 
@@ -60,17 +65,17 @@ class AntSimulator:
     def _can_act(self):
         return self.moves < self.max_moves and self.eaten < self.total
 
-    def turn_left(self):
+    def turn_left(self) -> None:
         if self._can_act():
             self.moves += 1
             self.dir = (self.dir - 1) % 4
 
-    def turn_right(self):
+    def turn_right(self) -> None:
         if self._can_act():
             self.moves += 1
             self.dir = (self.dir + 1) % 4
 
-    def move_forward(self):
+    def move_forward(self) -> None:
         if self._can_act():
             self.moves += 1
             self.row = (self.row + self.dir_row[self.dir]) % self.rows
@@ -79,15 +84,16 @@ class AntSimulator:
                 self.eaten += 1
                 self.food[self.row][self.col] = False
 
-    def sense_food(self):
+    def sense_food(self) -> bool:
         r = (self.row + self.dir_row[self.dir]) % self.rows
         c = (self.col + self.dir_col[self.dir]) % self.cols
         return self.food[r][c]
 
-    def if_food_ahead(self, out1, out2):
+    def if_food_ahead(self, out1: Callable[[], object],
+                      out2: Callable[[], object]) -> Callable[[], None]:
         return partial(_if_then_else, self.sense_food, out1, out2)
 
-    def run(self, routine):
+    def run(self, routine: Callable[[], object]) -> None:
         self._reset()
         while self._can_act():
             routine()

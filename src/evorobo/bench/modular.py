@@ -14,11 +14,16 @@ from __future__ import annotations
 
 import statistics
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+if TYPE_CHECKING:
+    from evorobo.tasks.modular.body import Body, ModuleSpec
+    from evorobo.tasks.modular.sim import Episode
 
-def bench_body(n_modules: int = 8):
+
+def bench_body(n_modules: int = 8) -> Body:
     """A fixed body: a chain along x with legs, hinges everywhere (deterministic)."""
     from evorobo.tasks.modular.body import BodyBuilder, perpendicular_axes
 
@@ -131,7 +136,8 @@ def _rollout_seconds(model, data, state, ctrl, nstep: int, repeats: int) -> floa
     return statistics.median(ts)
 
 
-def profile_body(body, spec, episode, repeats: int = 5, steps=(0.001, 0.002, 0.004, 0.005)):
+def profile_body(body: Body, spec: ModuleSpec, episode: Episode, repeats: int = 5,
+                 steps: tuple[float, ...] = (0.001, 0.002, 0.004, 0.005)) -> dict:
     """Where an episode's time goes: CPU microseconds per step of the whole episode in
     `rollout` as it is, with contacts off (`mjDSBL_CONTACT`: no collision detection, no
     contact constraints) and with the constraint solver off (`mjDSBL_CONSTRAINT`); contacts

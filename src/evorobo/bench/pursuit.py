@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import time
+from typing import TYPE_CHECKING, Any
 
 import numba
 import numpy as np
@@ -33,6 +34,11 @@ from evorobo.tasks.pursuit.model import (
     Arena,
 )
 from evorobo.tasks.pursuit.rk4 import rk4_step
+
+if TYPE_CHECKING:
+    from collections.abc import Iterable
+
+    from numpy.typing import ArrayLike
 
 RK4_DT = {"A": 0.05, "B": 0.02}  # the steps chosen for the RK4 kernel (the first kernel built)
 
@@ -79,7 +85,8 @@ def _sensor(rx, ry, th, pos, axis, width, tx, ty, eps, sr, disc_r=0.0, lim2=math
     return on.astype(np.int64)
 
 
-def numpy_lanes(tables, morphs_rad, arena: Arena, setups, seed, keys):
+def numpy_lanes(tables: np.ndarray, morphs_rad: np.ndarray, arena: Arena, setups: np.ndarray,
+                seed: int | np.uint64, keys: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Lane i = (individual i // m, trial i % m); every trial must have the same length."""
     n, m = len(tables), len(setups)
     ind = np.repeat(np.arange(n), m)
@@ -217,7 +224,7 @@ def _compile(arena, seed):
 
 
 def numpy_twin(lanes: int = 600, seconds: float = 20.0, dt: float = 0.05, repeats: int = 3,
-               trials: int = 2, seed: int = 7, **model) -> dict:
+               trials: int = 2, seed: int = 7, **model: Any) -> dict:
     """The RK4 kernel against its NumPy twin: same steps, same answers, speeds."""
     arena = Arena("A", dt=dt, t_min=seconds, t_max=seconds, init_half=1.5, integrator="rk4",
                   **model)
@@ -250,7 +257,7 @@ def numpy_twin(lanes: int = 600, seconds: float = 20.0, dt: float = 0.05, repeat
 
 def bench_case(case: str, dt: float = 0.05, rk4_dt: float | None = None, genomes: int = 300,
                trials: int = 5, accuracy_genomes: int = 100, accuracy_trials: int = 4,
-               repeats: int = 3, seed: int = 7, **model) -> dict:
+               repeats: int = 3, seed: int = 7, **model: Any) -> dict:
     """One case of `evorobo bench pursuit`: robot-seconds per second of the exact kernel and the
     RK4 kernel (and its NumPy twin) on a study-sized generation, and their accuracy against RK4 at
     1 ms."""
@@ -287,10 +294,11 @@ def bench_case(case: str, dt: float = 0.05, rk4_dt: float | None = None, genomes
                          "genomes": accuracy_genomes, "trials": accuracy_trials, **acc}}
 
 
-def run_bench(cases=("A", "B"), dt: float = 0.05, rk4_dt: dict | None = None, genomes: int = 300,
+def run_bench(cases: Iterable[str] = ("A", "B"), dt: float = 0.05, rk4_dt: dict | None = None,
+              genomes: int = 300,
               trials: int = 5, accuracy_genomes: int = 100, accuracy_trials: int = 4,
               lanes: int = 600, seconds: float = 20.0, repeats: int = 3, seed: int = 7,
-              **model) -> dict:
+              **model: Any) -> dict:
     """`evorobo bench pursuit`: `bench_case` for each case, with the threads and the model
     named."""
     rk4_dt = rk4_dt or {}

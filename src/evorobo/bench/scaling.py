@@ -15,12 +15,16 @@ import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from evorobo.errors import UserError
 from evorobo.options import dumps
 
+if TYPE_CHECKING:
+    import argparse
 
-def add_arguments(p, studies: list[str]) -> None:
+
+def add_arguments(p: argparse.ArgumentParser, studies: list[str]) -> None:
     """The options of `evorobo bench scaling`: the study (one of `studies`, the slugs of those
     with a `scaling_base()`), the parameter to vary and its values."""
     p.add_argument("study", choices=studies)
@@ -58,7 +62,7 @@ def _values(text: str):
     return key.strip(), [parse_value(v.strip()) for v in vals.split(",") if v.strip()]
 
 
-def run(args, base_of: Callable[[str], dict]) -> int:
+def run(args: argparse.Namespace, base_of: Callable[[str], dict]) -> int:
     """`evorobo bench scaling`: the study's base experiment (`base_of(slug)`: its
     `scaling_base()`, handed over by `evorobo.studies.cli`, as this floor imports no study) at
     each value of the varied parameter, each into a fresh database; the wall time and the

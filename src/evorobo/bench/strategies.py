@@ -19,8 +19,12 @@ from __future__ import annotations
 
 import os
 import time
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
 
 TARGET = 1.5
 
@@ -200,7 +204,7 @@ def _side_by_side(ours, peer, generations: int, blocks: int) -> tuple[float, flo
     return float(np.median(a)), float(np.median(b))
 
 
-def cases(quick: bool = False):
+def cases(quick: bool = False) -> list[tuple[str, str, Callable[[], Any], Callable[[], Any], str]]:
     """(strategy, setting, make ours, make the peer, peer's name); `quick`: the small ones."""
     out = [
         ("cmaes", "10-D, lambda 10", lambda: _Ours(_config("cmaes", 10, 10, {}), False),
@@ -240,7 +244,8 @@ def cases(quick: bool = False):
     return out
 
 
-def run(generations: int = 50, blocks: int = 7, quick: bool = False, progress=None) -> dict:
+def run(generations: int = 50, blocks: int = 7, quick: bool = False,
+        progress: Callable[[str], object] | None = None) -> dict:
     """`evorobo bench strategies`: each strategy's ask + tell per generation against its library
     called directly (alternating blocks, medians); rows of seconds and ratios."""
     rows = []
