@@ -17,7 +17,8 @@ if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
 
-def mean_t(x: Iterable[float | None], level: float = 0.95) -> tuple[float, float, float]:
+def mean_t(x: ArrayLike | Iterable[float | None],
+           level: float = 0.95) -> tuple[float, float, float]:
     """(mean, low, high) with a Student-t interval over the finite values of `x` (None and NaN
     left out); NaN bounds for fewer than two values, all NaN for none."""
     x = np.asarray([v for v in x if v is not None and math.isfinite(v)], dtype=np.float64)
