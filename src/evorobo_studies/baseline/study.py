@@ -104,7 +104,7 @@ class BaselineStudy(Study):
         from evorobo.errors import UserError
 
         if getattr(args, "power", False):
-            from evorobo_studies.baseline.power import RECIPE as POWER
+            from evorobo_studies.baseline.power.analysis import RECIPE as POWER
 
             return driver.drive(POWER, args)
         for flag in ("cross_runs", "margin", "deap_evaluator"):

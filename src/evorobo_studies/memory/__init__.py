@@ -10,9 +10,10 @@ Parameters the chapter does not give are the fields of `presets.MemoryParams`
 (docs/memory-study.md). The package, on the study driver (`evorobo.studies.driver`), in the
 book's shape (docs/architecture.md, "The engine and the book"): `study` (the `Study`, its
 options and `run`, and the driver's `RECIPE`), `presets` (the parameters), `plan` (the
-experiments), `analysis` (store -> result; `analysis.figures` the figures it draws), `tables`
-(what the result is shown as on the console and in markdown), `page` (its report page);
-`pareto` (`--pareto`, the Pareto front over states) a side investigation of the same shape.
+experiments), `analysis` (store -> result; `analysis.figures` the figures it draws,
+`analysis.tables` what the result is shown as on the console and in markdown), `page` (its
+report page); `pareto` (`--pareto`, the Pareto front over states) a side investigation of the
+same shape.
 `--validate` is the study `baseline` (`evorobo_studies.baseline`).
 
 This module is only the package's map: the CLI imports the study (`study`) to list it.

@@ -11,7 +11,8 @@ import argparse
 from evorobo.studies import driver
 from evorobo.studies.protocol import Study
 from evorobo_studies import on_call
-from evorobo_studies.memory import analysis, plan, tables
+from evorobo_studies.memory import analysis, plan
+from evorobo_studies.memory.analysis import tables
 from evorobo_studies.memory.presets import PRESETS
 
 # One database for every command (evorobo.options: results/evorobo.db or $EVOROBO_DB); the

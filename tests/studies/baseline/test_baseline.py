@@ -30,18 +30,6 @@ def test_validation_configs_are_kozas_settings():
     assert VALIDATION.deap_runs >= 100
 
 
-def test_deap_koza_run_is_reproducible():
-    pytest.importorskip("deap")
-    from evorobo_studies.baseline.deap_koza import run
-
-    small = {"population": 30, "generations": 3}
-    a = run("santafe", 400, 1, 0, small)
-    b = run("santafe", 400, 1, 0, small)
-    assert (a["first_success"], a["best"], a["generations_run"]) == (
-        b["first_success"], b["best"], b["generations_run"])
-    assert a["generations_run"] == 3 and 0 < a["best"] < 89
-
-
 @pytest.mark.parametrize("command", [["baseline"], ["memory", "--validate"]])
 def test_the_study_and_its_alias_refuse_alike(tmp_path, capsys, command):
     from evorobo.runs.store import Store

@@ -10,13 +10,13 @@ from pathlib import Path
 
 from evorobo.options import dumps
 from evorobo_studies.memory.analysis.figures import figures
-from evorobo_studies.memory.presets import MemoryParams
-from evorobo_studies.memory.tables import (
+from evorobo_studies.memory.analysis.tables import (
     amount,
     matrix_markdown,
     report_markdown,
     table_markdown,
 )
+from evorobo_studies.memory.presets import MemoryParams
 
 
 def analyse(db: Path, specs: list[dict], params: MemoryParams, out: Path) -> dict:

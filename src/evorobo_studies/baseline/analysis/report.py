@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from evorobo_studies.memory.tables import amount
+from evorobo_studies.memory.analysis.tables import amount
 
 
 def validation_markdown(res: dict) -> str:

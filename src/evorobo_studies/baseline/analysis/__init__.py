@@ -1,6 +1,7 @@
 """The baseline study's analysis: per experiment (and DEAP's runs), success rate with its
 interval, Koza's effort E with its interval, Kim's Eq. 1 effort, the success curve P(M, i); the
-tests between them; the figures and the markdown (`report`)."""
+tests between them; the figures and the markdown (`analysis.report`). DEAP's runs are
+`analysis.deap_koza` (the DEAP twin)."""
 
 from __future__ import annotations
 
@@ -8,8 +9,8 @@ import dataclasses
 import json
 from pathlib import Path
 
+from evorobo_studies.baseline.analysis.report import validation_figures, validation_markdown
 from evorobo_studies.baseline.presets import DEAP_SEED, ValidationParams
-from evorobo_studies.baseline.report import validation_figures, validation_markdown
 
 
 def deap_path(db: Path) -> Path:
@@ -18,9 +19,9 @@ def deap_path(db: Path) -> Path:
 
 
 def run_deap(db: Path, runs: int, workers: int) -> list[dict]:
-    """DEAP at Koza's settings (`evorobo_studies.baseline.deap_koza`), 400 steps; one JSON line
-    per run next to the database, so an interrupted batch resumes."""
-    from evorobo_studies.baseline.deap_koza import run_batch
+    """DEAP at Koza's settings (`deap_koza`, this package's), 400 steps; one JSON line per run
+    next to the database, so an interrupted batch resumes."""
+    from evorobo_studies.baseline.analysis.deap_koza import run_batch
 
     path = deap_path(db)
     done = {}

@@ -1,7 +1,7 @@
-"""The powered comparison's analysis (`power`): per experiment the success rate P(M, 50) with
-its intervals, Koza's effort, the food eaten and the CPU time; the TOST of evorobo against
-DEAP, the food compared, the initialisation and crossover crosses read; its markdown and
-figure."""
+"""The powered comparison's result (of the runs `power.analysis` makes): per experiment the
+success rate P(M, 50) with its intervals, Koza's effort, the food eaten and the CPU time; the
+TOST of evorobo against DEAP, the food compared, the initialisation and crossover crosses
+read; its markdown and figure."""
 
 from __future__ import annotations
 
@@ -191,7 +191,7 @@ def _food(f: dict) -> str:
 
 
 def _fmt_e(x) -> str:
-    from evorobo_studies.memory.tables import amount
+    from evorobo_studies.memory.analysis.tables import amount
 
     return amount(x)
 

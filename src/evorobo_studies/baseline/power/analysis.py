@@ -10,11 +10,11 @@ Six experiments, 51 generations each, population 500, seed 1992:
 - the same with DEAP's crossover points (`genome.crossover_points = "deap"`: its
   `cxOnePointLeafBiased`, never the root, nothing crossed where a parent lacks the drawn kind),
   and with both DEAP's crossover points and its initialisation;
-- DEAP at Koza's settings (`deap_koza`), its own `genHalfAndHalf`;
-- DEAP with evorobo's initialisation (`deap_koza`'s `init = "ramped"`).
+- DEAP at Koza's settings (`analysis.deap_koza`), its own `genHalfAndHalf`;
+- DEAP with evorobo's initialisation (`analysis.deap_koza`'s `init = "ramped"`).
 
 The evorobo runs go to the results store, DEAP's to a JSON-lines file beside it (one line per
-run, so an interrupted command resumes). The analysis (`power_report`) tests P(M, 50) for
+run, so an interrupted command resumes). The analysis (`power.report`) tests P(M, 50) for
 equivalence within a margin (`evorobo.stats.equivalence`), compares the food eaten, and reads
 the initialisation and crossover crosses against the plain comparison.
 """
@@ -173,7 +173,7 @@ def run_deap(db: Path, pp: PowerParams, prefix: str, workers: int, quiet: bool,
     from rich.console import Console
     from rich.progress import Progress
 
-    from evorobo_studies.baseline.deap_koza import run_batch
+    from evorobo_studies.baseline.analysis.deap_koza import run_batch
 
     path = deap_path(db)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -247,7 +247,7 @@ def _extra(args: argparse.Namespace, pp: PowerParams, db: Path, workers: int) ->
 
 
 def _analyse(db: Path, specs: list[dict], pp: PowerParams, out: Path) -> dict:
-    from evorobo_studies.baseline.power_report import analyse
+    from evorobo_studies.baseline.power.report import analyse
 
     prefix = specs[0]["name"].split("-santafe-")[0]
     seed = int(specs[0]["config"]["experiment"]["seed"])
