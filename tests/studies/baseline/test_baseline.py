@@ -1,5 +1,5 @@
-"""The baseline study (the memory study's GP validated): Koza's settings, the DEAP twin, and
-`study baseline` with its alias `study memory --validate`."""
+"""The baseline study (the memory study's GP validated): Koza's settings, and `study baseline`
+with its alias `study memory --validate` (the DEAP twin: `analysis/test_deap_koza.py`)."""
 
 import json
 

@@ -9,8 +9,8 @@ import pytest
 from evorobo.cli import main
 from evorobo.errors import UserError
 from evorobo.tasks.resolve import resolve_config
-from evorobo_studies.baseline import power
 from evorobo_studies.baseline.plan import koza_config
+from evorobo_studies.baseline.power import analysis as power
 
 
 def test_the_evorobo_experiments_are_kozas_settings_with_either_initialisation_and_crossover():
