@@ -1,5 +1,5 @@
-"""The baseline study (the memory study's GP validated): Koza's settings, the DEAP twin, and
-`study baseline` with its alias `study memory --validate`."""
+"""The baseline study (the memory study's GP validated): Koza's settings, and `study baseline`
+with its alias `study memory --validate` (the DEAP twin: `analysis/test_deap_koza.py`)."""
 
 import json
 
@@ -28,18 +28,6 @@ def test_validation_configs_are_kozas_settings():
     assert [c["task"]["steps"] for c in study] == [400, 600]
     assert all(c["evolution"]["selection"] == "tournament" for c in study)
     assert VALIDATION.deap_runs >= 100
-
-
-def test_deap_koza_run_is_reproducible():
-    pytest.importorskip("deap")
-    from evorobo_studies.baseline.deap_koza import run
-
-    small = {"population": 30, "generations": 3}
-    a = run("santafe", 400, 1, 0, small)
-    b = run("santafe", 400, 1, 0, small)
-    assert (a["first_success"], a["best"], a["generations_run"]) == (
-        b["first_success"], b["best"], b["generations_run"])
-    assert a["generations_run"] == 3 and 0 < a["best"] < 89
 
 
 @pytest.mark.parametrize("command", [["baseline"], ["memory", "--validate"]])
