@@ -34,6 +34,10 @@ def test_a_converged_cmaes_run_starts_again_on_both_sides():
     from evorobo.bench import strategies as bench
 
     ours, peer = bench._Ours(bench._config("cmaes", 2, 6, {}), False), bench._PyCMA(2, 6)
-    for _ in range(1500):
+    first_es, after = peer.es, 0
+    for _ in range(1500):  # until both sides started again, then a few steps more
         assert ours.step() >= 0 and peer.step() >= 0
+        after += ours.starts > 1 and peer.es is not first_es
+        if after > 20:
+            break
     assert ours.starts > 1

@@ -19,15 +19,18 @@ pytest.importorskip("ribs")  # MAP-Elites
 
 ROOT = Path(__file__).resolve().parents[2]
 TASKS = "tests.evolve.strategies.tasks"
+# Small enough for the suite, long enough that every segment size the tests use (2 to 7
+# generations) cuts each run several times, and that the kill test's kills (3 to 12 segments of
+# 2 generations apart) all land before the last segment.
 CONFIGS = {
     "cmaes": {"experiment": {"name": "s-cmaes", "seed": 4, "runs": 2},
               "task": {"kind": f"{TASKS}:rosenbrock"},
-              "evolution": {"strategy": "cmaes", "generations": 45, "stop_at_success": False},
+              "evolution": {"strategy": "cmaes", "generations": 24, "stop_at_success": False},
               "strategy": {"restarts": 2, "options": {"tolfun": 1.0}}},
     "map-elites": {"experiment": {"name": "s-me", "seed": 4, "runs": 2},
                    "task": {"kind": f"{TASKS}:described"},
                    "evolution": {"strategy": "map-elites", "population": 16,
-                                 "generations": 30},
+                                 "generations": 16},
                    "strategy": {"descriptors": ["d0", "d1"], "bins": [8, 8], "low": [0, 0],
                                 "high": [1, 1], "emitter": "cma-me", "emitters": 2}},
     "nsga2": {"experiment": {"name": "s-nsga2", "seed": 4, "runs": 2},

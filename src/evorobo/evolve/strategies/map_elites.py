@@ -75,6 +75,37 @@ EMITTERS = ("auto", "genome", "gaussian", "iso-line", "cma-me", "cma-mae")
 LIBRARY = ("gaussian", "iso-line", "cma-me", "cma-mae")
 
 
+_PYRIBS_CACHED: list[bool] = []
+
+
+def _cache_pyribs_kernels() -> None:
+    """Numba's disk cache for pyribs' CMA-ES helpers, which pyribs jits without it: each new
+    process (a run worker, a Dask worker, a resumed command) compiled them again, seconds of
+    CPU each. Where Numba finds no folder to cache in, they compile as before."""
+    if _PYRIBS_CACHED:
+        return
+    _PYRIBS_CACHED.append(True)
+    import importlib
+
+    from numba.core.dispatcher import Dispatcher
+
+    for name in ("_cma_es", "_sep_cma_es", "_lm_ma_es"):
+        try:
+            mod = importlib.import_module(f"ribs.emitters.opt.{name}")
+        except ImportError:  # another pyribs: its own helpers, compiled as before
+            continue
+        classes = [c for c in vars(mod).values()
+                   if isinstance(c, type) and c.__module__ == mod.__name__]
+        for cls in classes:
+            for attr in vars(cls).values():
+                fn = getattr(attr, "__func__", attr)
+                if isinstance(fn, Dispatcher) and type(fn._cache).__name__ == "NullCache":
+                    try:
+                        fn.enable_caching()
+                    except RuntimeError:  # no folder to cache in: compiled in memory
+                        pass
+
+
 @dataclass(frozen=True)
 class MapElitesConfig:
     """`[strategy]` keys of `evolution.strategy = "map-elites"`."""
@@ -427,6 +458,9 @@ class MapElites(Replayed):
                    ) -> _Scheduler:
         from ribs.emitters import EvolutionStrategyEmitter, GaussianEmitter, IsoLineEmitter
         from ribs.schedulers import Scheduler
+
+        if data["kind"] in ("cma-me", "cma-mae"):
+            _cache_pyribs_kernels()
 
         space: Any = problem.space  # a VectorSpace (the vector emitters)
         cfg = self.cfg
