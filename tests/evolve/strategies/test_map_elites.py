@@ -165,3 +165,14 @@ def test_cma_mae_is_pyribs_driven_directly_and_resumes_bit_for_bit():
                                learning_rate=1.0, sigma=0.2), 0, None, 100)
     assert other["archive"] != one["archive"]
     assert "learning_rate" not in config(emitter="cma-mae", qd_worst=-1.0)["strategy"]
+
+
+def test_pyribs_cma_es_helpers_are_cached_on_disk():
+    """pyribs jits its CMA-ES helpers without Numba's cache; a CMA-ME run turns it on, so a run
+    worker or a resumed command loads them instead of compiling them again (seconds each)."""
+    from numba.core.caching import FunctionCache
+    from ribs.emitters.opt._cma_es import CMAEvolutionStrategy
+
+    run_segment(config(generations=2, emitter="cma-me"), 0, None, 100)
+    for name in ("_transform_and_check_sol", "_calc_cov_update"):
+        assert isinstance(vars(CMAEvolutionStrategy)[name].__func__._cache, FunctionCache), name
