@@ -99,7 +99,8 @@ def _cache_pyribs_kernels() -> None:
         for cls in classes:
             for attr in vars(cls).values():
                 fn = getattr(attr, "__func__", attr)
-                if isinstance(fn, Dispatcher) and type(fn._cache).__name__ == "NullCache":
+                cache = getattr(fn, "_cache", None)  # Numba's NullCache: not cached
+                if isinstance(fn, Dispatcher) and type(cache).__name__ == "NullCache":
                     try:
                         fn.enable_caching()
                     except RuntimeError:  # no folder to cache in: compiled in memory
