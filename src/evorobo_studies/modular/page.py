@@ -204,6 +204,8 @@ def modular_source(name: str) -> str:
 
 
 ROBUST = Path(__file__).parent / "rescore" / "data" / "modular_robust.json"
+# the bests of the runs made with the robust fitness (hand-built and evolved), re-scored
+ROBUST_RUNS = Path(__file__).parent / "rescore" / "data" / "modular_robust_runs.json"
 
 
 def load_robust(path: Path | None = None) -> dict | None:
@@ -217,28 +219,53 @@ def load_robust(path: Path | None = None) -> dict | None:
         return None
 
 
+def _grid_words(stored: dict) -> str:
+    grid = stored["grid"]
+    return (f"{len(stored['cells'])} episodes a robot: steps "
+            f"{', '.join(f'{x * 1e3:g}' for x in grid['steps'])} ms x frictions "
+            f"{', '.join(f'{x:g}' for x in grid['frictions'])} x {grid['poses']} start poses "
+            f"(MuJoCo {stored.get('mujoco', '?')}, {stored.get('date', '?')})")
+
+
+def _rescore_section(stored: dict, figdir: Path, tables: list, tag: str, what: str) -> dict:
+    """A re-score as a part of the page: `tables` (title, Markdown lines, note) and a figure
+    per task, copied into `figdir` under `tag`."""
+    from evorobo_studies.modular.rescore import report as rr
+
+    sec: dict = {"tables": [], "errors": [], "figures": [], "replays": []}
+    for title, lines, note in tables:
+        if len(lines) > 2:
+            cut = [[c.strip() for c in ln.strip("|").split("|")] for ln in lines]
+            sec["tables"].append({"title": title, "headers": cut[0], "rows": cut[2:],
+                                  "note": note})
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            files, captions = [], {}
+            for arena in sorted({g["arena"] for g in stored["groups"]}):
+                path = Path(tmp) / f"rescore-{arena}.png"
+                rr.figure(stored, arena, path)
+                files.append(path)
+                captions[path.name] = (f"{arena}: {what}: each robot's nominal fitness, its "
+                                       f"mean over the grid and its worst cell, by group")
+            sec["figures"] += copy_figures(files, figdir, tag, captions)
+    except Exception as exc:
+        sec["errors"].append(f"{what}: no figure ({type(exc).__name__}: {exc})")
+    return sec
+
+
 def robust_block(figdir: Path) -> dict:
     """The re-scored bests (`evorobo study modular --rescore`) as a part of the page: each
     group's fitness before and under the perturbation grid and whether its finding survives,
     the hand-built bodies against their control, the findings' existence by budget, and a
-    figure per task (empty without a stored summary)."""
+    figure per task (empty without a stored summary); then the same for the runs made with
+    the robust fitness, where the package has them."""
     from evorobo_studies.modular.rescore import report as rr
 
+    secs = []
     stored = load_robust()
-    if not stored:
-        return {}
-    sec: dict = {"tables": [], "errors": [], "figures": [], "replays": []}
-    grid = stored["grid"]
-    where = (f"{len(stored['cells'])} episodes a robot: steps "
-             f"{', '.join(f'{x * 1e3:g}' for x in grid['steps'])} ms x frictions "
-             f"{', '.join(f'{x:g}' for x in grid['frictions'])} x {grid['poses']} start poses "
-             f"(MuJoCo {stored.get('mujoco', '?')}, {stored.get('date', '?')})")
-
-    def rows_of(lines: list[str]) -> tuple[list[str], list[list[str]]]:
-        cut = [[c.strip() for c in ln.strip("|").split("|")] for ln in lines]
-        return cut[0], cut[2:]
-
-    for title, lines, note in (
+    if stored:
+        where = _grid_words(stored)
+        secs.append(_rescore_section(stored, figdir, [
             ("Stored bests under perturbation", rr.group_table(stored),
              f"Every stored best robot re-scored in {where}. A finding survives when it reads "
              "in at least half of them; rates over robots with Clopper-Pearson intervals, "
@@ -252,21 +279,17 @@ def robust_block(figdir: Path) -> dict:
             ("The finding's rate as stored, today, and under the grid", rr.reconcile_table(stored),
              "The evolved experiments' summaries recorded the finding with the detectors and "
              "the MuJoCo of their day (rest pose only before the motion reading); the same "
-             "robots read today in the nominal cell and over the grid.")):
-        if len(lines) > 2:
-            headers, rows = rows_of(lines)
-            sec["tables"].append({"title": title, "headers": headers, "rows": rows,
-                                  "note": note})
-    try:
-        with tempfile.TemporaryDirectory() as tmp:
-            files, captions = [], {}
-            for arena in sorted({g["arena"] for g in stored["groups"]}):
-                path = Path(tmp) / f"rescore-{arena}.png"
-                rr.figure(stored, arena, path)
-                files.append(path)
-                captions[path.name] = (f"{arena}: each stored best's nominal fitness, its mean "
-                                       f"over the grid and its worst cell, by group")
-            sec["figures"] += copy_figures(files, figdir, "modular-robust", captions)
-    except Exception as exc:
-        sec["errors"].append(f"re-scored bests: no figure ({type(exc).__name__}: {exc})")
-    return sec
+             "robots read today in the nominal cell and over the grid.")],
+            "modular-robust", "stored bests"))
+    runs = load_robust(ROBUST_RUNS)
+    if runs:
+        where = _grid_words(runs)
+        secs.append(_rescore_section(runs, figdir, [
+            ("Runs with the robust fitness, under perturbation", rr.group_table(runs),
+             f"The bests of the runs evolved with the robust fitness (`task.robust = true`, "
+             f"the latin design), hand-built bodies (CMA-ES) and evolved studies, with the "
+             f"nominal study of the same seeds and budget beside them, re-scored in {where}."),
+            ("Robust runs: hand-built bodies against their control", rr.contrast_table(runs),
+             "As above, for the runs with the robust fitness.")],
+            "modular-robust-runs", "bests of the robust runs"))
+    return _merge(*secs) if secs else {}

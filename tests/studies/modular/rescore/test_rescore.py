@@ -58,11 +58,22 @@ def test_rescore_a_stored_database(stored_db, tmp_path, monkeypatch, capsys):
     from evorobo_studies.modular import page
 
     monkeypatch.setattr(page, "ROBUST", out / "rescore-stored.json")
+    monkeypatch.setattr(page, "ROBUST_RUNS", tmp_path / "none.json")
     (tmp_path / "fig").mkdir()
     sec = page.robust_block(tmp_path / "fig")
     assert not sec["errors"] and len(sec["figures"]) == 1
     assert sec["tables"][0]["rows"][0][1] == "modular-stairs-tiny"
     assert sec["tables"][0]["headers"][0] == "task"
+    # the robust runs' re-score, where the package has one, follows as its own section
+    monkeypatch.setattr(page, "ROBUST_RUNS", out / "rescore-stored.json")
+    (tmp_path / "fig2").mkdir()
+    both = page.robust_block(tmp_path / "fig2")
+    assert not both["errors"] and len(both["figures"]) == 2
+    titles = [t["title"] for t in both["tables"]]
+    assert titles[0] == "Stored bests under perturbation"
+    assert "Runs with the robust fitness, under perturbation" in titles
+    assert len({f["file"] for f in both["figures"]}) == 2 and all(
+        (tmp_path / "fig2" / f["file"]).stat().st_size > 0 for f in both["figures"])
     # a second command reads every robot back from its file: nothing is simulated again
     monkeypatch.setattr(rescore, "rescore_robot", lambda *a: pytest.fail("simulated again"))
     assert main(["study", "modular", "--rescore", "--task", "stairs", "--db", str(stored_db),
