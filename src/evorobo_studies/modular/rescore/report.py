@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 
 import numpy as np
 
@@ -342,7 +343,7 @@ def figure(summary: dict, arena: str, path) -> None:
         ax.scatter(x, [r["worst"] for r in rows], s=14, marker="v", color="#c2571a",
                    label="worst cell" if k == 0 else None)
     ax.set_xticks(range(len(groups)))
-    ax.set_xticklabels([g["group"].replace(": ", ":\n") for g in groups], fontsize=6,
+    ax.set_xticklabels([tick_label(g["group"]) for g in groups], fontsize=6,
                        rotation=30, ha="right")
     ax.set_ylabel("fitness")
     ax.set_title(f"{arena}: stored bests re-scored over {len(summary['cells'])} perturbed "
@@ -350,6 +351,23 @@ def figure(summary: dict, arena: str, path) -> None:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     save_png(fig, path)
+
+
+def tick_label(group: str, width: int = 28) -> str:
+    """A group's name on a figure's axis: the override sections' prefixes dropped (an
+    override's key alone says which), wrapped at hyphens so a long name stays readable."""
+    text = re.sub(r"\b(evolution|task|genome|experiment)\.", "", group)
+    lines = []
+    for part in text.split(": "):
+        line = ""
+        for word in part.split("-"):
+            if line and len(line) + 1 + len(word) > width:
+                lines.append(line + "-")
+                line = word
+            else:
+                line = f"{line}-{word}" if line else word
+        lines.append(line)
+    return "\n".join(lines)
 
 
 def files(summary: dict, out) -> dict[str, str]:
